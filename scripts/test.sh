@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# The test command: installs what is missing, configures, builds and runs every test.
+# Usage: scripts/test.sh [preset]   (release by default; asan runs the same tests sanitized)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+preset=${1:-release}
+scripts/build.sh "$preset"
+ctest --preset "$preset" -j "${G2P_JOBS:-$(nproc)}"

@@ -1,0 +1,13 @@
+find_package(CLI11 REQUIRED)
+add_executable(gesture2path main.cc cli.cc)
+target_link_libraries(gesture2path PRIVATE CLI11::CLI11)
+g2p_apply_flags(gesture2path)
+# each built module contributes its subcommands from cmd_<module>.cc
+foreach(module IN LISTS G2P_BUILT_MODULES)
+  target_link_libraries(gesture2path PRIVATE g2p::${module})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_${module}.cc)
+    target_sources(gesture2path PRIVATE cmd_${module}.cc)
+    string(TOUPPER ${module} upper)
+    target_compile_definitions(gesture2path PRIVATE G2P_HAVE_${upper})
+  endif()
+endforeach()

@@ -1,0 +1,61 @@
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+
+#include "commands.h"
+#include "g2p/core/error.h"
+#include "g2p/core/log.h"
+
+namespace g2p::apps {
+
+void AddConfigOptions(CLI::App* cmd, ConfigArgs* args, const std::string& default_config) {
+  args->config = default_config;
+  cmd->add_option("--config,-c", args->config, "YAML config file (defaults when omitted)");
+  cmd->add_option("--set", args->overrides,
+                  "override a config key, e.g. --set mpc.horizon=40 (repeatable)");
+}
+
+int Main(int argc, char** argv) {
+  CLI::App app{"gesture2path: gesture-aware navigation by imitation learning + iLQR MPC"};
+  app.require_subcommand(1);
+  std::string level = "info";
+  app.add_option("--log-level", level, "trace|debug|info|warn|error|off")->capture_default_str();
+  CLI::App& bench = *app.add_subcommand("bench", "measure speed; prints JSON with --json");
+  bench.require_subcommand(1);
+#ifdef G2P_HAVE_GRID
+  AddGridCommands(app, bench);
+#endif
+#ifdef G2P_HAVE_MPC
+  AddMpcCommands(app, bench);
+#endif
+#ifdef G2P_HAVE_SIM
+  AddSimCommands(app, bench);
+#endif
+#ifdef G2P_HAVE_DATA
+  AddDataCommands(app, bench);
+#endif
+#ifdef G2P_HAVE_MODEL
+  AddModelCommands(app, bench);
+#endif
+#ifdef G2P_HAVE_POLICY
+  AddPolicyCommands(app, bench);
+#endif
+#ifdef G2P_HAVE_EVAL
+  AddEvalCommands(app, bench);
+#endif
+  app.parse_complete_callback([&] { log::Init(level); });
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const Error& e) {
+    std::fprintf(stderr, "gesture2path: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "gesture2path: unexpected error: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}
+
+}  // namespace g2p::apps
