@@ -1,0 +1,4 @@
+g2p_module(NAME grid
+  SOURCES occupancy_grid.cc distance_field.cc
+  DEPS g2p::core Eigen3::Eigen
+  PRIVATE_DEPS yaml-cpp)

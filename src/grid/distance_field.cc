@@ -1,0 +1,181 @@
+#include "g2p/grid/distance_field.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "g2p/core/error.h"
+
+namespace g2p::grid {
+namespace {
+
+// "no feature": finite so that parabola intersections never compute inf - inf
+constexpr double kFar = 1e20;
+
+// Felzenszwalb-Huttenlocher 1D squared distance transform of the sampled function f[0..n):
+// d[q] = min_p (q - p)^2 + f[p]. v and z are scratch of size n and n + 1.
+void SquaredEdt1d(const double* f, int n, double* d, int* v, double* z) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  int k = 0;
+  v[0] = 0;
+  z[0] = -kInf;
+  z[1] = kInf;
+  // lower envelope: add parabolas left to right, popping those the new one hides
+  for (int q = 1; q < n; ++q) {
+    const double fq = f[q] + double(q) * q;
+    double s = (fq - (f[v[k]] + double(v[k]) * v[k])) / (2.0 * (q - v[k]));
+    while (s <= z[k]) {
+      --k;
+      s = (fq - (f[v[k]] + double(v[k]) * v[k])) / (2.0 * (q - v[k]));
+    }
+    ++k;
+    v[k] = q;
+    z[k] = s;
+    z[k + 1] = kInf;
+  }
+  // read the envelope out left to right
+  k = 0;
+  for (int q = 0; q < n; ++q) {
+    while (z[k + 1] < q) ++k;
+    const double dq = double(q - v[k]);
+    d[q] = dq * dq + f[v[k]];
+  }
+}
+
+}  // namespace
+
+DistanceField::DistanceField(const OccupancyGrid& grid, const DistanceFieldOptions& options)
+    : options_(options) {
+  Update(grid);
+}
+
+void DistanceField::Update(const OccupancyGrid& grid) {
+  Require(!grid.empty(), "DistanceField: the occupancy grid is empty");
+  Require(options_.max_distance > 0.0, "DistanceField: max_distance must be > 0, got {}",
+          options_.max_distance);
+  const int w = grid.width(), h = grid.height();
+  const size_t n = size_t(w) * h;
+  width_ = w;
+  height_ = h;
+  resolution_ = grid.resolution();
+  origin_ = grid.origin();
+  // buffers: resize only changes capacity when the grid grew
+  if (values_.size() != n) values_.resize(n);
+  if (outside_.size() != n) outside_.resize(n);
+  if (inside_.size() != n) inside_.resize(n);
+  const size_t line = size_t(std::max(w, h));
+  if (f_.size() != line) f_.resize(line);
+  if (d_.size() != line) d_.resize(line);
+  if (v_.size() != line) v_.resize(line);
+  if (z_.size() != line + 1) z_.resize(line + 1);
+
+  const int8_t threshold = options_.occupied_threshold;
+  const bool unknown_occupied = options_.unknown_is_occupied;
+  const std::span<const int8_t> cells = grid.data();
+  auto occupied = [&](size_t i) {
+    const int8_t c = cells[i];
+    return c >= threshold || (unknown_occupied && c == OccupancyGrid::kUnknown);
+  };
+
+  // pass 1 (columns): the 1D transform of a 0/far function is the squared distance to the
+  // nearest feature in the column, found with one sweep down and one sweep up; rows are
+  // processed whole so that memory is read contiguously. outside: feature = occupied,
+  // inside: feature = free. Distances are in cells, kept unsquared until the end of the pass.
+  const double far_cells = double(w + h + 1);  // farther than any in-grid distance
+  bool any_occupied = false;
+  for (int x = 0; x < w; ++x) {
+    const bool occ = occupied(size_t(x));
+    any_occupied |= occ;
+    outside_[x] = occ ? 0.0 : far_cells;
+    inside_[x] = occ ? far_cells : 0.0;
+  }
+  for (int y = 1; y < h; ++y) {
+    const size_t row = size_t(y) * w, prev = row - w;
+    for (int x = 0; x < w; ++x) {
+      const bool occ = occupied(row + x);
+      any_occupied |= occ;
+      outside_[row + x] = occ ? 0.0 : outside_[prev + x] + 1.0;
+      inside_[row + x] = occ ? inside_[prev + x] + 1.0 : 0.0;
+    }
+  }
+  // no obstacle at all: the field is max_distance everywhere
+  if (!any_occupied) {
+    std::fill(values_.begin(), values_.end(), options_.max_distance);
+    return;
+  }
+  for (int y = h - 2; y >= 0; --y) {
+    const size_t row = size_t(y) * w, next = row + w;
+    for (int x = 0; x < w; ++x) {
+      outside_[row + x] = std::min(outside_[row + x], outside_[next + x] + 1.0);
+      inside_[row + x] = std::min(inside_[row + x], inside_[next + x] + 1.0);
+    }
+  }
+  // square, mapping "no feature in this column" to far
+  for (size_t i = 0; i < n; ++i) {
+    const double o = outside_[i], in = inside_[i];
+    outside_[i] = o >= far_cells ? kFar : o * o;
+    inside_[i] = in >= far_cells ? kFar : in * in;
+  }
+
+  // pass 2 (rows): Felzenszwalb-Huttenlocher over each row of the column result, then the
+  // signed value in metres, clamped to +/- max_distance
+  const double res = resolution_, dmax = options_.max_distance;
+  double* f = f_.data();
+  double* d = d_.data();
+  for (int y = 0; y < h; ++y) {
+    const size_t row = size_t(y) * w;
+    double* out = &values_[row];
+    SquaredEdt1d(&outside_[row], w, d, v_.data(), z_.data());
+    for (int x = 0; x < w; ++x) out[x] = std::min(std::sqrt(d[x]) * res, dmax);
+    SquaredEdt1d(&inside_[row], w, f, v_.data(), z_.data());
+    for (int x = 0; x < w; ++x) {
+      if (f[x] > 0.0) out[x] = -std::min(std::sqrt(f[x]) * res, dmax);
+    }
+  }
+}
+
+double DistanceField::Distance(const Eigen::Vector2d& p) const {
+  return Evaluate(p, nullptr, nullptr);
+}
+
+double DistanceField::Evaluate(const Eigen::Vector2d& p, Eigen::Vector2d* gradient,
+                               Eigen::Matrix2d* hessian) const {
+  // continuous coordinates with cell centres on integers: u = 0 at the centre of column 0
+  const Eigen::Vector2d local = origin_.InverseTransformPoint(p);
+  double u = local.x() / resolution_ - 0.5;
+  double v = local.y() / resolution_ - 0.5;
+  // clamp to the outermost centres; a clamped axis has no derivative
+  double su = 1.0, sv = 1.0;
+  if (!(u > 0.0)) u = 0.0, su = 0.0;
+  if (!(u < width_ - 1.0)) u = width_ - 1.0, su = 0.0;
+  if (!(v > 0.0)) v = 0.0, sv = 0.0;
+  if (!(v < height_ - 1.0)) v = height_ - 1.0, sv = 0.0;
+  // the cell of four centres around (u, v); a grid one cell wide uses the same column twice
+  const int i0 = std::min(int(u), std::max(width_ - 2, 0));
+  const int j0 = std::min(int(v), std::max(height_ - 2, 0));
+  const int i1 = std::min(i0 + 1, width_ - 1), j1 = std::min(j0 + 1, height_ - 1);
+  const double tx = u - i0, ty = v - j0;
+  const double v00 = values_[size_t(j0) * width_ + i0], v10 = values_[size_t(j0) * width_ + i1];
+  const double v01 = values_[size_t(j1) * width_ + i0], v11 = values_[size_t(j1) * width_ + i1];
+  const double a = v00 + tx * (v10 - v00), b = v01 + tx * (v11 - v01);
+  const double value = a + ty * (b - a);
+  if (gradient == nullptr && hessian == nullptr) return value;
+  // derivatives of the bilinear form in (u, v), then chained to the parent frame:
+  // (u, v) = R^T (p - t) / res  =>  d/dp = R d/d(u,v) / res
+  const double du = su * ((1.0 - ty) * (v10 - v00) + ty * (v11 - v01));
+  const double dv = sv * ((1.0 - tx) * (v01 - v00) + tx * (v11 - v10));
+  const double duv = su * sv * (v00 - v10 - v01 + v11);
+  const double c = std::cos(origin_.theta), s = std::sin(origin_.theta);
+  const double inv = 1.0 / resolution_;
+  if (gradient != nullptr) {
+    *gradient << inv * (c * du - s * dv), inv * (s * du + c * dv);
+  }
+  if (hessian != nullptr) {
+    // R [[0, duv], [duv, 0]] R^T / res^2
+    const double k = duv * inv * inv;
+    *hessian << 2.0 * c * s * k, (c * c - s * s) * k, (c * c - s * s) * k, -2.0 * c * s * k;
+  }
+  return value;
+}
+
+}  // namespace g2p::grid
