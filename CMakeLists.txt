@@ -35,7 +35,12 @@ endif()
 
 # modules in dependency order (ARCHITECTURE.md): a module is built once its folder exists
 set(G2P_MODULES core grid mpc sim judge expert data model policy eval)
+# -DG2P_ONLY=core;grid builds just those modules (handy while others are half-written)
+set(G2P_ONLY "" CACHE STRING "build only these modules (empty: every module present)")
 foreach(module IN LISTS G2P_MODULES)
+  if(G2P_ONLY AND NOT module IN_LIST G2P_ONLY)
+    continue()
+  endif()
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${module}/CMakeLists.txt)
     add_subdirectory(src/${module})
     list(APPEND G2P_BUILT_MODULES ${module})

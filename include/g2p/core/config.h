@@ -90,10 +90,10 @@ class Reader {
   static void Decode(const YAML::Node& node, const Source& source, const std::string& path,
                      T& value) {
     if constexpr (ConfigStruct<T>) {
-      if (!node.IsMap() && !(node.IsNull() && !node.IsDefined()))
+      if (node.IsNull()) return;  // "section:" with nothing keeps the defaults
+      if (!node.IsMap())
         Fail("{}: key '{}' expects a map, got {}", source.Where(path, node), path,
              TypeName(node));
-      if (node.IsNull()) return;
       Reader sub(node, source, path);
       value.Visit(sub);
       sub.CheckUnknown();

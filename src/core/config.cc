@@ -1,0 +1,155 @@
+#include "g2p/core/config.h"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+
+namespace g2p::config_internal {
+
+std::string Source::Where(const std::string& key, const YAML::Node& node) const {
+  // a value set on the command line is reported as such (its own or an enclosing key)
+  for (const auto& [k, text] : overrides) {
+    if (key == k || key.starts_with(k + ".") || key.starts_with(k + "["))
+      return fmt::format("command-line override '{}'", text);
+  }
+  const std::string name = file.empty() ? "<defaults>" : file;
+  const YAML::Mark mark = node.Mark();
+  if (mark.is_null() || mark.line < 0) return name;
+  return fmt::format("{}:{}", name, mark.line + 1);
+}
+
+std::string Join(const std::string& prefix, const std::string& key) {
+  return prefix.empty() ? key : prefix + "." + key;
+}
+
+std::string TypeName(const YAML::Node& node) {
+  if (!node.IsDefined()) return "nothing";
+  switch (node.Type()) {
+    case YAML::NodeType::Null:
+      return "an empty value";
+    case YAML::NodeType::Scalar:
+      return fmt::format("'{}'", node.Scalar());
+    case YAML::NodeType::Sequence:
+      return "a list";
+    case YAML::NodeType::Map:
+      return "a map";
+    default:
+      return "an undefined value";
+  }
+}
+
+void Reader::CheckUnknown() const {
+  if (!node_.IsMap()) return;
+  for (auto it = node_.begin(); it != node_.end(); ++it) {
+    const std::string key = it->first.as<std::string>();
+    if (seen_.count(key)) continue;
+    std::string known;
+    for (const auto& k : seen_) known += (known.empty() ? "" : ", ") + k;
+    Fail("{}: unknown key '{}' (known keys here: {})", source_.Where(Join(prefix_, key), it->first),
+         Join(prefix_, key), known.empty() ? "none" : known);
+  }
+}
+
+namespace {
+
+void RequireScalar(const YAML::Node& node, const Source& source, const std::string& path,
+                   const char* expected) {
+  if (!node.IsScalar())
+    Fail("{}: key '{}' expects {}, got {}", source.Where(path, node), path, expected,
+         TypeName(node));
+}
+
+template <class T>
+T Convert(const YAML::Node& node, const Source& source, const std::string& path,
+          const char* expected) {
+  RequireScalar(node, source, path, expected);
+  try {
+    return node.as<T>();
+  } catch (const YAML::Exception&) {
+    Fail("{}: key '{}' expects {}, got {}", source.Where(path, node), path, expected,
+         TypeName(node));
+  }
+}
+
+}  // namespace
+
+void Reader::DecodeScalar(const YAML::Node& node, const Source& source, const std::string& path,
+                          bool& value) {
+  value = Convert<bool>(node, source, path, "true or false");
+}
+
+void Reader::DecodeScalar(const YAML::Node& node, const Source& source, const std::string& path,
+                          std::string& value) {
+  value = Convert<std::string>(node, source, path, "a string");
+}
+
+void Reader::DecodeScalar(const YAML::Node& node, const Source& source, const std::string& path,
+                          double& value) {
+  value = Convert<double>(node, source, path, "a number");
+}
+
+void Reader::DecodeScalar(const YAML::Node& node, const Source& source, const std::string& path,
+                          float& value) {
+  value = static_cast<float>(Convert<double>(node, source, path, "a number"));
+}
+
+void Reader::DecodeScalar(const YAML::Node& node, const Source& source, const std::string& path,
+                          int64_t& value) {
+  value = Convert<int64_t>(node, source, path, "an integer");
+}
+
+void ApplyOverrides(YAML::Node& root, const std::vector<std::string>& overrides, Source* source) {
+  for (const std::string& text : overrides) {
+    const auto eq = text.find('=');
+    if (eq == std::string::npos || eq == 0)
+      Fail("command-line override '{}': expected key.sub=value", text);
+    const std::string key = text.substr(0, eq);
+    const std::string value_text = text.substr(eq + 1);
+    YAML::Node value;
+    try {
+      value = YAML::Load(value_text);
+    } catch (const YAML::Exception& e) {
+      Fail("command-line override '{}': malformed value: {}", text, e.msg);
+    }
+    if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+    // walk the dotted path, creating maps as needed (reset() rebinds; operator= would assign)
+    YAML::Node node;
+    node.reset(root);
+    size_t start = 0;
+    while (true) {
+      const auto dot = key.find('.', start);
+      const std::string part = key.substr(start, dot == std::string::npos ? dot : dot - start);
+      if (part.empty()) Fail("command-line override '{}': empty key segment", text);
+      if (!node.IsMap() && !node.IsNull())
+        Fail("command-line override '{}': '{}' is not a map", text, key.substr(0, start - 1));
+      if (dot == std::string::npos) {
+        node[part] = value;
+        break;
+      }
+      YAML::Node child = node[part];
+      if (!child.IsDefined() || child.IsNull()) {
+        node[part] = YAML::Node(YAML::NodeType::Map);
+        child = node[part];
+      }
+      node.reset(child);
+      start = dot + 1;
+    }
+    source->overrides[key] = text;
+  }
+}
+
+YAML::Node LoadYamlFile(const std::string& path) {
+  if (!std::filesystem::exists(path)) Fail("config file '{}' does not exist", path);
+  try {
+    YAML::Node node = YAML::LoadFile(path);
+    if (node.IsDefined() && !node.IsNull() && !node.IsMap())
+      Fail("{}: a config file must be a map of keys, got {}", path, TypeName(node));
+    return node;
+  } catch (const YAML::ParserException& e) {
+    Fail("{}:{}: malformed YAML: {}", path, e.mark.line + 1, e.msg);
+  } catch (const YAML::BadFile&) {
+    Fail("cannot read config file '{}'", path);
+  }
+}
+
+}  // namespace g2p::config_internal
