@@ -236,11 +236,14 @@ YAML::Node LoadYamlFile(const std::string& path);
 }  // namespace config_internal
 
 /// Reads `node` into a T with defaults for absent keys; `source_name` appears in errors.
+/// The overrides are written into `node` itself (YAML nodes share their data; cloning would lose
+/// the line numbers that errors report).
 template <config_internal::ConfigStruct T>
-T ParseConfig(const YAML::Node& node, const std::string& source_name,
+T ParseConfig(YAML::Node node, const std::string& source_name,
               const std::vector<std::string>& overrides = {}) {
   config_internal::Source source{source_name, {}};
-  YAML::Node root = node.IsDefined() && !node.IsNull() ? YAML::Clone(node) : YAML::Node();
+  YAML::Node root;
+  if (node.IsDefined() && !node.IsNull()) root.reset(node);
   config_internal::ApplyOverrides(root, overrides, &source);
   T value{};
   if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);

@@ -1,0 +1,170 @@
+#include "g2p/core/config.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "g2p/core/fileio.h"
+
+namespace g2p {
+namespace {
+
+struct TermConfig {
+  bool enabled = true;
+  double weight = 1.0;
+  template <class V>
+  void Visit(V& v) {
+    v("enabled", enabled, "turn the term on or off");
+    v("weight", weight, "scale");
+  }
+  void Validate() const { Require(weight >= 0, "weight must be >= 0, got {}", weight); }
+};
+
+struct TestConfig {
+  std::string name;
+  int horizon = 30;
+  double dt = 0.1;
+  std::vector<double> limits = {0.8, 1.2};
+  std::array<double, 3> origin = {0, 0, 0};
+  std::vector<std::string> gestures = {"left", "right"};
+  TermConfig goal;
+  std::vector<TermConfig> extra;
+  uint64_t seed = 1;
+  template <class V>
+  void Visit(V& v) {
+    v.Required("name", name, "run name");
+    v("horizon", horizon, "steps");
+    v("dt", dt, "s");
+    v("limits", limits);
+    v("origin", origin);
+    v("gestures", gestures);
+    v("goal", goal);
+    v("extra", extra);
+    v("seed", seed);
+  }
+};
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+class ConfigFileTest : public ::testing::Test {
+ protected:
+  std::string Write(const std::string& text) {
+    const auto dir = std::filesystem::temp_directory_path() / "g2p_config_test";
+    std::filesystem::create_directories(dir);
+    const std::string path = (dir / (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".yaml")).string();
+    WriteFileAtomic(path, text);
+    return path;
+  }
+};
+
+TEST_F(ConfigFileTest, ReadsValuesAndKeepsDefaults) {
+  const auto path = Write("name: demo\nhorizon: 40\ngoal:\n  weight: 2.5\nextra:\n  - {weight: 3}\n");
+  const auto c = LoadConfig<TestConfig>(path);
+  EXPECT_EQ(c.name, "demo");
+  EXPECT_EQ(c.horizon, 40);
+  EXPECT_DOUBLE_EQ(c.dt, 0.1);
+  EXPECT_DOUBLE_EQ(c.goal.weight, 2.5);
+  EXPECT_TRUE(c.goal.enabled);
+  ASSERT_EQ(c.extra.size(), 1u);
+  EXPECT_DOUBLE_EQ(c.extra[0].weight, 3.0);
+}
+
+TEST_F(ConfigFileTest, UnknownKeyNamesKeyFileAndLine) {
+  const auto path = Write("name: demo\ngoal:\n  weight: 2\n  wieght: 3\n");
+  const std::string e = ErrorOf([&] { LoadConfig<TestConfig>(path); });
+  EXPECT_NE(e.find("unknown key 'goal.wieght'"), std::string::npos) << e;
+  EXPECT_NE(e.find(path + ":4"), std::string::npos) << e;
+}
+
+TEST_F(ConfigFileTest, WrongTypeNamesKeyFileAndLine) {
+  const auto path = Write("name: demo\nhorizon: thirty\n");
+  const std::string e = ErrorOf([&] { LoadConfig<TestConfig>(path); });
+  EXPECT_NE(e.find("key 'horizon' expects an integer, got 'thirty'"), std::string::npos) << e;
+  EXPECT_NE(e.find(path + ":2"), std::string::npos) << e;
+  const auto path2 = Write("name: demo\nlimits: 3\n");
+  EXPECT_NE(ErrorOf([&] { LoadConfig<TestConfig>(path2); }).find("'limits' expects a list"),
+            std::string::npos);
+  const auto path3 = Write("name: demo\norigin: [1, 2]\n");
+  EXPECT_NE(ErrorOf([&] { LoadConfig<TestConfig>(path3); }).find("expects a list of 3 values"),
+            std::string::npos);
+  const auto path4 = Write("name: demo\nhorizon: 2.5\n");
+  EXPECT_NE(ErrorOf([&] { LoadConfig<TestConfig>(path4); }).find("expects an integer"),
+            std::string::npos);
+}
+
+TEST_F(ConfigFileTest, MissingRequiredKeyIsAnError) {
+  const auto path = Write("horizon: 3\n");
+  const std::string e = ErrorOf([&] { LoadConfig<TestConfig>(path); });
+  EXPECT_NE(e.find("missing required key 'name'"), std::string::npos) << e;
+  EXPECT_NE(e.find(path), std::string::npos) << e;
+}
+
+TEST_F(ConfigFileTest, ValidateFailureNamesTheSection) {
+  const auto path = Write("name: x\ngoal:\n  weight: -1\n");
+  const std::string e = ErrorOf([&] { LoadConfig<TestConfig>(path); });
+  EXPECT_NE(e.find("invalid 'goal'"), std::string::npos) << e;
+  EXPECT_NE(e.find("weight must be >= 0"), std::string::npos) << e;
+  EXPECT_NE(e.find(path + ":3"), std::string::npos) << e;
+}
+
+TEST_F(ConfigFileTest, MalformedYamlAndMissingFile) {
+  const auto path = Write("name: [unclosed\n");
+  EXPECT_NE(ErrorOf([&] { LoadConfig<TestConfig>(path); }).find("malformed YAML"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] { LoadConfig<TestConfig>("/nonexistent/x.yaml"); })
+                .find("'/nonexistent/x.yaml' does not exist"),
+            std::string::npos);
+}
+
+TEST_F(ConfigFileTest, OverridesApplyAndAreNamedInErrors) {
+  const auto path = Write("name: demo\ngoal:\n  weight: 2\n");
+  const auto c = LoadConfig<TestConfig>(
+      path, {"goal.weight=7", "horizon=12", "limits=[1, 2, 3]", "goal.enabled=false"});
+  EXPECT_DOUBLE_EQ(c.goal.weight, 7.0);
+  EXPECT_FALSE(c.goal.enabled);
+  EXPECT_EQ(c.horizon, 12);
+  EXPECT_EQ(c.limits, (std::vector<double>{1, 2, 3}));
+  std::string e = ErrorOf([&] { LoadConfig<TestConfig>(path, {"goal.wieght=1"}); });
+  EXPECT_NE(e.find("command-line override 'goal.wieght=1'"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key 'goal.wieght'"), std::string::npos) << e;
+  e = ErrorOf([&] { LoadConfig<TestConfig>(path, {"horizon=abc"}); });
+  EXPECT_NE(e.find("command-line override 'horizon=abc'"), std::string::npos) << e;
+  e = ErrorOf([&] { LoadConfig<TestConfig>(path, {"horizon"}); });
+  EXPECT_NE(e.find("expected key.sub=value"), std::string::npos) << e;
+  // defaults only, plus overrides
+  EXPECT_EQ(LoadConfig<TestConfig>("", {"name=x"}).name, "x");
+}
+
+TEST_F(ConfigFileTest, ResolvedYamlRoundTrips) {
+  TestConfig c;
+  c.name = "round";
+  c.horizon = 17;
+  c.dt = 0.123456789012345;
+  c.goal.weight = 1e-7;
+  c.extra = {TermConfig{false, 4.0}};
+  c.seed = 123456789012345ull;
+  const std::string yaml = ToYaml(c);
+  const auto d = ParseConfigString<TestConfig>(yaml);
+  EXPECT_EQ(ToYaml(d), yaml);
+  EXPECT_EQ(d.dt, c.dt);
+  EXPECT_EQ(d.seed, c.seed);
+  EXPECT_EQ(d.extra.size(), 1u);
+  EXPECT_FALSE(d.extra[0].enabled);
+  const auto path = Write("");
+  WriteConfig(c, path);
+  EXPECT_EQ(LoadConfig<TestConfig>(path).horizon, 17);
+  const auto j = ToJson(c);
+  EXPECT_EQ(j["goal"]["weight"].get<double>(), 1e-7);
+  EXPECT_EQ(j["gestures"][1].get<std::string>(), "right");
+}
+
+}  // namespace
+}  // namespace g2p
