@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# The main job: the end-to-end demo on the embedded default config.
+#   collect a demo-size dataset with the scripted expert -> train Gesture2Path -> run the study
+#   (Gesture2Path vs the MPC baseline vs the expert on held-out participants) -> write the report.
+# Stages whose commands are not built yet are reported and skipped.
+# Usage: scripts/demo.sh [OUT_DIR]   (default out/demo). Set G2P_DEMO_FAST=1 for a smoke run.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=${1:-out/demo}
+scripts/build.sh release gesture2path
+cli=build/release/src/apps/gesture2path
+mkdir -p "$out"
+has() { "$cli" "$@" --help >/dev/null 2>&1; }
+missing=()
+stage() { printf '\n=== %s ===\n' "$*"; }
+start=$(date +%s)
+
+stage "map: render the atrium map and its distance field"
+if has map render; then
+  "$cli" map info configs/maps/atrium.yaml
+  "$cli" map render configs/maps/atrium.yaml --out "$out/atrium_map.png"
+else missing+=("map (grid)"); fi
+
+stage "mpc: closed-loop iLQR MPC across the atrium"
+if has mpc plan; then
+  "$cli" mpc plan --map configs/maps/atrium.yaml --start 1.5,4.5,0 --goal 10.5,4.5 --out "$out/mpc_plan.png"
+else missing+=("mpc plan (mpc)"); fi
+
+stage "sim: one episode of the simulated study room"
+if has sim; then
+  "$cli" sim --scenario left --participant 3 --out "$out/sim_left"
+else missing+=("sim (sim)"); fi
+
+stage "collect: expert demonstrations (configs/demo.yaml)"
+if has collect; then
+  "$cli" collect --config configs/demo.yaml --out "$out/demos.h5" --resume
+else missing+=("collect (judge, expert, data)"); fi
+
+stage "train: the Gesture2Path policies"
+if has train && [[ -f "$out/demos.h5" ]]; then
+  for g in left,right circle follow all; do
+    "$cli" train --config configs/demo.yaml --data "$out/demos.h5" --gestures "$g" \
+      --out "$out/runs/${g//,/_}" --resume
+  done
+else missing+=("train (model)"); fi
+
+stage "study: paired evaluation and report"
+if has study && [[ -d "$out/runs" ]]; then
+  "$cli" study --config configs/demo.yaml --models "$out/runs" --out "$out/report"
+else missing+=("study (policy, eval)"); fi
+
+printf '\n=== summary ===\n'
+echo "outputs in $out/ ($(( $(date +%s) - start )) s)"
+ls -1 "$out"
+if ((${#missing[@]})); then
+  echo "not built yet (stages skipped):"
+  printf '  - %s\n' "${missing[@]}"
+fi
