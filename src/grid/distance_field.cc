@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include "g2p/core/error.h"
 
@@ -12,33 +11,43 @@ namespace {
 // "no feature": finite so that parabola intersections never compute inf - inf
 constexpr double kFar = 1e20;
 
-// Felzenszwalb-Huttenlocher 1D squared distance transform of the sampled function f[0..n):
-// d[q] = min_p (q - p)^2 + f[p]. v and z are scratch of size n and n + 1.
-void SquaredEdt1d(const double* f, int n, double* d, int* v, double* z) {
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  int k = 0;
-  v[0] = 0;
-  z[0] = -kInf;
-  z[1] = kInf;
+// Felzenszwalb-Huttenlocher 1D squared distance transform, in place:
+// f[q] <- min_p (q - p)^2 + f[p], where samples with f[p] >= kFar are not sites (a line without
+// any site stays kFar). The lower envelope of the parabolas is kept on a stack: site v[k] with
+// g[k] = f[v] + v^2, starting at the intersection zn[k] / zd[k] (zd > 0) with the site below it.
+// Intersections stay fractions so that the loop has no division; every quantity is an integer
+// well below 2^53, so the comparisons are exact.
+void SquaredEdt1d(double* f, int n, int* v, double* g, double* zn, double* zd) {
+  int top = -1;
   // lower envelope: add parabolas left to right, popping those the new one hides
-  for (int q = 1; q < n; ++q) {
-    const double fq = f[q] + double(q) * q;
-    double s = (fq - (f[v[k]] + double(v[k]) * v[k])) / (2.0 * (q - v[k]));
-    while (s <= z[k]) {
-      --k;
-      s = (fq - (f[v[k]] + double(v[k]) * v[k])) / (2.0 * (q - v[k]));
-    }
-    ++k;
-    v[k] = q;
-    z[k] = s;
-    z[k + 1] = kInf;
-  }
-  // read the envelope out left to right
-  k = 0;
   for (int q = 0; q < n; ++q) {
-    while (z[k + 1] < q) ++k;
-    const double dq = double(q - v[k]);
-    d[q] = dq * dq + f[v[k]];
+    if (f[q] >= kFar) continue;
+    const double gq = f[q] + double(q) * q;
+    if (top < 0) {
+      top = 0;
+      v[0] = q;
+      g[0] = gq;
+      continue;
+    }
+    double num = gq - g[top], den = 2.0 * (q - v[top]);
+    // the new parabola is below v[top] from num/den on; pop v[top] if that is before it starts
+    while (top > 0 && num * zd[top] <= zn[top] * den) {
+      --top;
+      num = gq - g[top];
+      den = 2.0 * (q - v[top]);
+    }
+    ++top;
+    v[top] = q;
+    g[top] = gq;
+    zn[top] = num;
+    zd[top] = den;
+  }
+  if (top < 0) return;  // no site: the line stays far
+  // read the envelope out left to right: (q - p)^2 + f[p] = g - 2 q p + q^2
+  int k = 0;
+  for (int q = 0; q < n; ++q) {
+    while (k < top && zn[k + 1] < q * zd[k + 1]) ++k;
+    f[q] = g[k] + double(q) * (q - 2.0 * v[k]);
   }
 }
 
@@ -117,19 +126,32 @@ void DistanceField::Update(const OccupancyGrid& grid) {
     inside_[i] = in >= far_cells ? kFar : in * in;
   }
 
-  // pass 2 (rows): Felzenszwalb-Huttenlocher over each row of the column result, then the
-  // signed value in metres, clamped to +/- max_distance
+  // pass 2 (rows): Felzenszwalb-Huttenlocher along each row. A free cell's nearest occupied
+  // site beyond the run of free cells it lies in is never closer than the occupied cell that
+  // ends the run (whose column value is 0), so each run of free cells is transformed on its
+  // own together with its two bounding cells, and likewise each run of occupied cells on the
+  // inside values: every cell is transformed once, not twice.
   const double res = resolution_, dmax = options_.max_distance;
-  double* f = f_.data();
-  double* d = d_.data();
   for (int y = 0; y < h; ++y) {
     const size_t row = size_t(y) * w;
-    double* out = &values_[row];
-    SquaredEdt1d(&outside_[row], w, d, v_.data(), z_.data());
-    for (int x = 0; x < w; ++x) out[x] = std::min(std::sqrt(d[x]) * res, dmax);
-    SquaredEdt1d(&inside_[row], w, f, v_.data(), z_.data());
+    double* out = &outside_[row];
+    double* in = &inside_[row];
+    for (int a = 0; a < w;) {
+      // the run [a, b) of cells of one class: free cells have inside = 0 from pass 1
+      const bool run_free = in[a] == 0.0;
+      int b = a + 1;
+      while (b < w && (in[b] == 0.0) == run_free) ++b;
+      const int lo = std::max(a - 1, 0), hi = std::min(b + 1, w);
+      SquaredEdt1d((run_free ? out : in) + lo, hi - lo, v_.data(), f_.data(), d_.data(),
+                   z_.data());
+      a = b;
+    }
+    // signed value in metres: a free cell has inside = 0 and an occupied one outside = 0
+    double* value = &values_[row];
     for (int x = 0; x < w; ++x) {
-      if (f[x] > 0.0) out[x] = -std::min(std::sqrt(f[x]) * res, dmax);
+      const double o = out[x] >= kFar ? dmax : std::min(std::sqrt(out[x]) * res, dmax);
+      const double i = in[x] >= kFar ? dmax : std::min(std::sqrt(in[x]) * res, dmax);
+      value[x] = o - i;
     }
   }
 }
