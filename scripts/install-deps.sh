@@ -11,7 +11,7 @@ packages=(
   libtorch-dev
   coinor-libipopt-dev
   googletest libgtest-dev libgmock-dev libbenchmark-dev
-  python3-h5py python3-scipy python3-statsmodels python3-numpy
+  python3-h5py python3-scipy python3-statsmodels python3-pandas python3-numpy
 )
 
 missing=()
