@@ -1,0 +1,199 @@
+#include "g2p/eval/metrics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace g2p::eval {
+namespace {
+
+using judge::Gesture;
+
+double SegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double s = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (p - (a + s * ab)).norm();
+}
+
+// first index j >= from such that ok[i] holds for every i in [j, to); -1 when none
+int FirstStablyTrue(const std::vector<bool>& ok, int from, int to) {
+  int j = -1;
+  for (int i = to - 1; i >= from; --i) {
+    if (!ok[i]) break;
+    j = i;
+  }
+  return j;
+}
+
+}  // namespace
+
+EpisodeMetrics ComputeMetrics(const judge::JudgeInput& in, const judge::Verdict& verdict,
+                              const std::vector<double>& speeds, const MetricsConfig& config,
+                              const judge::JudgeConfig& jc) {
+  EpisodeMetrics m;
+  const auto& t = in.robot.t;
+  const auto& X = in.robot.X_WR;
+  const int n = static_cast<int>(t.size());
+  m.correct = verdict.answered;
+  m.score = verdict.score;
+  m.collisions = verdict.collisions;
+  m.success = verdict.passed;
+  m.path_length_m = verdict.path_length_m;
+  m.duration_s = verdict.goal_reached ? verdict.time_to_goal_s : EpisodeMetrics::kNaN;
+  if (n < 2) return m;
+  const double onset = in.gesture_start_s;
+  int first_after_onset = n;
+  for (int i = 0; i < n; ++i)
+    if (t[i] >= onset) {
+      first_after_onset = i;
+      break;
+    }
+
+  // safety: clearance to the person along the episode, time inside the zones
+  m.min_clearance_m = verdict.min_person_clearance_m;
+  for (int i = 0; i + 1 < n; ++i) {
+    const Pose2 X_WH = judge::PersonAt(in.person, t[i]);
+    const double clearance = (X[i].translation() - X_WH.translation()).norm() -
+                             in.robot_radius_m - in.person_radius_m;
+    const double dt = t[i + 1] - t[i];
+    if (clearance < config.intimate_m) m.time_within_045_s += dt;
+    if (clearance < config.personal_m) m.time_within_12_s += dt;
+  }
+
+  // path irregularity: heading turned beyond the initial turn a straight path needs
+  double turned = 0;
+  for (int i = 0; i + 1 < n; ++i) turned += std::abs(WrapAngle(X[i + 1].theta - X[i].theta));
+  const Eigen::Vector2d to_goal = in.goal - in.start.translation();
+  const double needed = std::abs(WrapAngle(std::atan2(to_goal.y(), to_goal.x()) - in.start.theta));
+  m.path_irregularity_rad = std::max(0.0, turned - needed);
+
+  // response latency: first departure from the straight start-goal line after onset
+  for (int i = first_after_onset; i < n; ++i) {
+    if (SegmentDistance(X[i].translation(), in.start.translation(), in.goal) > config.departure_m) {
+      m.response_latency_s = t[i] - onset;
+      break;
+    }
+  }
+
+  // legibility: onset until the robot commits to the right answer and stays committed
+  const Pose2 X_WP = judge::PersonAt(in.person, onset);
+  std::vector<bool> ok(n, false);
+  if ((in.gesture == Gesture::kLeft || in.gesture == Gesture::kRight) && verdict.answered) {
+    const double side = in.gesture == Gesture::kLeft ? 1.0 : -1.0;
+    int end = n;
+    for (int i = 0; i < n; ++i)
+      if (t[i] > verdict.pass.time_s) {
+        end = i;
+        break;
+      }
+    for (int i = 0; i < end; ++i)
+      ok[i] = side * X_WP.InverseTransformPoint(X[i].translation()).y() >= config.commit_offset_m;
+    const int j = FirstStablyTrue(ok, first_after_onset, end);
+    if (j >= 0) m.legibility_s = t[j] - onset;
+  } else if (in.gesture == Gesture::kCircle && verdict.answered) {
+    // net counter-clockwise turning of the path tangent since onset
+    double net = 0, last_angle = 0;
+    bool have = false;
+    for (int i = first_after_onset; i + 1 < n; ++i) {
+      const Eigen::Vector2d d = X[i + 1].translation() - X[i].translation();
+      if (d.norm() < 1e-4) continue;
+      const double a = std::atan2(d.y(), d.x());
+      if (have) net += WrapAngle(a - last_angle);
+      last_angle = a;
+      have = true;
+      if (net >= config.commit_turn_rad) {
+        m.legibility_s = t[i + 1] - onset;
+        break;
+      }
+    }
+  } else if (in.gesture == Gesture::kFollow && verdict.follow.walked) {
+    // behind the walking person within the band for most of the rest of the walk
+    const double cos_half = std::cos(jc.behind_half_angle_deg * std::numbers::pi / 180.0);
+    int end = n;
+    for (int i = 0; i < n; ++i)
+      if (t[i] > verdict.follow.walk_end_s) {
+        end = i;
+        break;
+      }
+    for (int i = 0; i < end; ++i) {
+      const Pose2 X_WH = judge::PersonAt(in.person, t[i]);
+      const Eigen::Vector2d d = X[i].translation() - X_WH.translation();
+      const double dist = d.norm();
+      const Eigen::Vector2d back = -X_WH.RotateVector({1, 0});
+      ok[i] = dist >= jc.follow_min_m && dist <= jc.follow_max_m && dist > 0 &&
+              d.dot(back) / dist >= cos_half;
+    }
+    // suffix share of committed samples, scanning backwards
+    int good = 0;
+    int best = -1;
+    for (int i = end - 1; i >= first_after_onset; --i) {
+      good += ok[i] ? 1 : 0;
+      if (ok[i] && good >= 0.8 * (end - i)) best = i;
+    }
+    if (best >= 0 && verdict.answered) m.legibility_s = t[best] - onset;
+  }
+
+  // jerk from the executed forward speeds (estimated from poses when not given)
+  std::vector<double> v = speeds;
+  if (static_cast<int>(v.size()) != n) {
+    v.assign(n, 0.0);
+    for (int i = 1; i < n; ++i)
+      v[i] = (X[i].translation() - X[i - 1].translation()).norm() / std::max(1e-9, t[i] - t[i - 1]);
+    v[0] = v[1];  // no speed before the first sample: assume it matched the second
+  }
+  int end = n;
+  if (verdict.goal_reached)
+    for (int i = 0; i < n; ++i)
+      if (t[i] > verdict.time_to_goal_s) {
+        end = i;
+        break;
+      }
+  double sum = 0;
+  int count = 0;
+  for (int i = 0; i + 2 < end; ++i) {
+    const double dt0 = t[i + 1] - t[i], dt1 = t[i + 2] - t[i + 1];
+    const double a0 = (v[i + 1] - v[i]) / dt0, a1 = (v[i + 2] - v[i + 1]) / dt1;
+    const double j = (a1 - a0) / (0.5 * (dt0 + dt1));
+    sum += j * j;
+    ++count;
+  }
+  m.jerk_rms = count ? std::sqrt(sum / count) : 0.0;
+  return m;
+}
+
+const std::vector<std::string>& MetricNames() {
+  static const std::vector<std::string> names = {
+      "correct", "score", "min_clearance_m", "time_within_045_s", "time_within_12_s",
+      "collisions", "legibility_s", "path_irregularity_rad", "response_latency_s", "duration_s",
+      "success", "path_length_m", "jerk_rms"};
+  return names;
+}
+
+double MetricValue(const EpisodeMetrics& m, const std::string& name) {
+  if (name == "correct") return m.correct ? 1.0 : 0.0;
+  if (name == "score") return m.score;
+  if (name == "min_clearance_m") return m.min_clearance_m;
+  if (name == "time_within_045_s") return m.time_within_045_s;
+  if (name == "time_within_12_s") return m.time_within_12_s;
+  if (name == "collisions") return m.collisions;
+  if (name == "legibility_s") return m.legibility_s;
+  if (name == "path_irregularity_rad") return m.path_irregularity_rad;
+  if (name == "response_latency_s") return m.response_latency_s;
+  if (name == "duration_s") return m.duration_s;
+  if (name == "success") return m.success ? 1.0 : 0.0;
+  if (name == "path_length_m") return m.path_length_m;
+  if (name == "jerk_rms") return m.jerk_rms;
+  Fail("unknown metric '{}'", name);
+}
+
+nlohmann::ordered_json ToJson(const EpisodeMetrics& m) {
+  nlohmann::ordered_json j;
+  for (const auto& name : MetricNames()) {
+    const double v = MetricValue(m, name);
+    j[name] = std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+  }
+  return j;
+}
+
+}  // namespace g2p::eval
