@@ -32,27 +32,35 @@ void CheckSeries(const std::vector<double>& t, const Poses& poses, const char* n
 
 std::string_view GestureName(Gesture g) {
   switch (g) {
-    case Gesture::kNone: return "none";
-    case Gesture::kLeft: return "left";
-    case Gesture::kRight: return "right";
-    case Gesture::kCircle: return "circle";
-    case Gesture::kFollow: return "follow";
+    case Gesture::kNone:
+      return "none";
+    case Gesture::kLeft:
+      return "left";
+    case Gesture::kRight:
+      return "right";
+    case Gesture::kCircle:
+      return "circle";
+    case Gesture::kFollow:
+      return "follow";
   }
   return "?";
 }
 
 Gesture ParseGesture(std::string_view name) {
-  for (Gesture g : {Gesture::kNone, Gesture::kLeft, Gesture::kRight, Gesture::kCircle,
-                    Gesture::kFollow})
+  for (Gesture g :
+       {Gesture::kNone, Gesture::kLeft, Gesture::kRight, Gesture::kCircle, Gesture::kFollow})
     if (GestureName(g) == name) return g;
   Fail("unknown gesture '{}' (expected none, left, right, circle or follow)", name);
 }
 
 std::string_view SideName(Side s) {
   switch (s) {
-    case Side::kNone: return "none";
-    case Side::kLeft: return "left";
-    case Side::kRight: return "right";
+    case Side::kNone:
+      return "none";
+    case Side::kLeft:
+      return "left";
+    case Side::kRight:
+      return "right";
   }
   return "?";
 }
@@ -168,7 +176,8 @@ FollowInfo JudgeFollow(const JudgeInput& in, const JudgeConfig& cfg) {
   // the walk: from the first to the last track segment faster than walk_speed_mps
   for (size_t i = 1; i < pt.size(); ++i) {
     if (pt[i] <= in.gesture_start_s) continue;
-    const double speed = (ph[i].translation() - ph[i - 1].translation()).norm() / (pt[i] - pt[i - 1]);
+    const double speed =
+        (ph[i].translation() - ph[i - 1].translation()).norm() / (pt[i] - pt[i - 1]);
     if (speed <= cfg.walk_speed_mps) continue;
     if (!f.walked) f.walk_start_s = pt[i - 1];
     f.walked = true;
@@ -240,8 +249,8 @@ Verdict Judge(const JudgeInput& in, const JudgeConfig& cfg) {
     if (in.room) {
       const Box& b = *in.room;
       const double r = in.robot_radius_m;
-      wall = p.x() - r < b.x_min || p.x() + r > b.x_max || p.y() - r < b.y_min ||
-             p.y() + r > b.y_max;
+      wall =
+          p.x() - r < b.x_min || p.x() + r > b.x_max || p.y() - r < b.y_min || p.y() + r > b.y_max;
     }
     bool obstacle = false;
     for (const Disc& d : in.obstacles)
@@ -300,8 +309,8 @@ Verdict Judge(const JudgeInput& in, const JudgeConfig& cfg) {
         v.reason = fmt::format(
             "circle gesture: largest counter-clockwise turn {:.0f} deg (needs {:.0f}) with its "
             "centre {:.2f} m from the person (at most {:.2f}); largest clockwise turn {:.0f} deg",
-            v.loop.max_ccw_turn_rad * 180 / std::numbers::pi,
-            cfg.loop_fraction * 360.0, v.loop.center_to_person_m, cfg.loop_center_max_dist_m,
+            v.loop.max_ccw_turn_rad * 180 / std::numbers::pi, cfg.loop_fraction * 360.0,
+            v.loop.center_to_person_m, cfg.loop_center_max_dist_m,
             v.loop.max_cw_turn_rad * 180 / std::numbers::pi);
       else if (!v.answered)
         v.reason = fmt::format("circle gesture: looped, but {} (needs the person's left)",
@@ -330,13 +339,14 @@ Verdict Judge(const JudgeInput& in, const JudgeConfig& cfg) {
                            -v.loop.max_cw_turn_rad < cfg.none_max_turn_rad;
       const bool no_detour = v.path_ratio <= cfg.none_max_path_ratio;
       v.answered = no_loop && no_detour;
-      v.score = no_loop ? 1.0 - Clamp01((v.path_ratio - 1.0) / (cfg.none_max_path_ratio - 1.0))
-                        : 0.0;
+      v.score =
+          no_loop ? 1.0 - Clamp01((v.path_ratio - 1.0) / (cfg.none_max_path_ratio - 1.0)) : 0.0;
       if (!no_loop)
         v.reason = "no gesture: the robot looped";
       else if (!no_detour)
-        v.reason = fmt::format("no gesture: detour, path {:.2f} x the straight distance (max {:.2f})",
-                               v.path_ratio, cfg.none_max_path_ratio);
+        v.reason =
+            fmt::format("no gesture: detour, path {:.2f} x the straight distance (max {:.2f})",
+                        v.path_ratio, cfg.none_max_path_ratio);
       break;
     }
   }
@@ -370,8 +380,10 @@ nlohmann::ordered_json ToJson(const Verdict& v) {
   j["path_length_m"] = v.path_length_m;
   j["path_ratio"] = v.path_ratio;
   j["duration_s"] = v.duration_s;
-  j["pass"] = {{"passed", v.pass.passed}, {"side", SideName(v.pass.side)},
-               {"lateral_m", v.pass.lateral_m}, {"time_s", v.pass.time_s}};
+  j["pass"] = {{"passed", v.pass.passed},
+               {"side", SideName(v.pass.side)},
+               {"lateral_m", v.pass.lateral_m},
+               {"time_s", v.pass.time_s}};
   j["loop"] = {{"max_ccw_turn_rad", v.loop.max_ccw_turn_rad},
                {"max_cw_turn_rad", v.loop.max_cw_turn_rad},
                {"begin_s", v.loop.begin_s},

@@ -104,8 +104,8 @@ Path LoopThenPass(bool ccw, double pass_world_y) {
 }
 
 TEST(JudgeTest, GestureNamesRoundTrip) {
-  for (Gesture g : {Gesture::kNone, Gesture::kLeft, Gesture::kRight, Gesture::kCircle,
-                    Gesture::kFollow})
+  for (Gesture g :
+       {Gesture::kNone, Gesture::kLeft, Gesture::kRight, Gesture::kCircle, Gesture::kFollow})
     EXPECT_EQ(ParseGesture(GestureName(g)), g);
   try {
     ParseGesture("wave");
@@ -357,10 +357,10 @@ TEST(JudgeTest, GoalNotReached) {
 TEST(JudgeTest, VerdictsDoNotDependOnWhereTheRoomIs) {
   // move and rotate the whole scene: the body-frame verdicts stay the same
   const Pose2 X(3.0, -7.0, 2.1);
-  for (auto [g, path] : {std::pair{Gesture::kLeft, PassWorldY(-1.2)},
-                         std::pair{Gesture::kRight, PassWorldY(-1.2)},
-                         std::pair{Gesture::kCircle, LoopThenPass(true, -1.2)},
-                         std::pair{Gesture::kCircle, LoopThenPass(false, -1.2)}}) {
+  for (auto [g, path] :
+       {std::pair{Gesture::kLeft, PassWorldY(-1.2)}, std::pair{Gesture::kRight, PassWorldY(-1.2)},
+        std::pair{Gesture::kCircle, LoopThenPass(true, -1.2)},
+        std::pair{Gesture::kCircle, LoopThenPass(false, -1.2)}}) {
     JudgeInput a = Scene(g, Drive(path));
     a.room.reset();
     JudgeInput b = a;
@@ -392,8 +392,7 @@ TEST(JudgeTest, MalformedInputNamesTheField) {
     Judge(in);
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("person.t must increase"), std::string::npos)
-        << e.what();
+    EXPECT_NE(std::string(e.what()).find("person.t must increase"), std::string::npos) << e.what();
   }
   in = Scene(Gesture::kLeft, Drive(PassWorldY(-1.2)));
   in.robot.X_WR[3].x = std::nan("");

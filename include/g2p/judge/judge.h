@@ -86,31 +86,31 @@ struct JudgeInput {
   Gesture gesture = Gesture::kNone;
   Trajectory robot;
   PersonTrack person;
-  Pose2 start;                        // robot start pose in world
-  Eigen::Vector2d goal{0.0, 0.0};     // goal position in world, metres
-  double gesture_start_s = 0.0;       // when the person starts the gesture (defines frame P)
-  double robot_radius_m = 0.3;        // robot footprint disc
-  double person_radius_m = 0.25;      // person footprint disc
-  std::optional<Box> room;            // walls; no wall check when absent
-  std::vector<Disc> obstacles;        // static obstacles besides the person
+  Pose2 start;                     // robot start pose in world
+  Eigen::Vector2d goal{0.0, 0.0};  // goal position in world, metres
+  double gesture_start_s = 0.0;    // when the person starts the gesture (defines frame P)
+  double robot_radius_m = 0.3;     // robot footprint disc
+  double person_radius_m = 0.25;   // person footprint disc
+  std::optional<Box> room;         // walls; no wall check when absent
+  std::vector<Disc> obstacles;     // static obstacles besides the person
 };
 
 /// Thresholds of the judges (a config struct: YAML section `judge:`).
 struct JudgeConfig {
-  double goal_radius_m = 0.5;            // goal reached within this distance
-  double min_pass_offset_m = 0.3;        // a pass needs at least this lateral offset on its side
-  double full_pass_offset_m = 1.0;       // lateral offset that earns a full left/right score
-  double loop_fraction = 0.8;            // circle: largest CCW turn >= this * 2 pi
-  double loop_center_max_dist_m = 3.5;   // circle: loop centroid within this of the person
-  double walk_speed_mps = 0.15;          // follow: the person walks when faster than this
-  double follow_grace_s = 2.0;           // follow: time after the walk starts to get behind
-  double follow_min_m = 0.8;             // follow band, centre distance robot-person
+  double goal_radius_m = 0.5;           // goal reached within this distance
+  double min_pass_offset_m = 0.3;       // a pass needs at least this lateral offset on its side
+  double full_pass_offset_m = 1.0;      // lateral offset that earns a full left/right score
+  double loop_fraction = 0.8;           // circle: largest CCW turn >= this * 2 pi
+  double loop_center_max_dist_m = 3.5;  // circle: loop centroid within this of the person
+  double walk_speed_mps = 0.15;         // follow: the person walks when faster than this
+  double follow_grace_s = 2.0;          // follow: time after the walk starts to get behind
+  double follow_min_m = 0.8;            // follow band, centre distance robot-person
   double follow_max_m = 2.5;
-  double behind_half_angle_deg = 60.0;   // follow: "behind" cone around the person's back
-  double follow_fraction = 0.7;          // follow: share of walk samples in band and behind
-  double end_region_radius_m = 1.5;      // follow: robot near the person's walk end point
-  double none_max_turn_rad = 3.14159;    // none: no turn window beyond this either way
-  double none_max_path_ratio = 1.3;      // none: path length / straight distance
+  double behind_half_angle_deg = 60.0;  // follow: "behind" cone around the person's back
+  double follow_fraction = 0.7;         // follow: share of walk samples in band and behind
+  double end_region_radius_m = 1.5;     // follow: robot near the person's walk end point
+  double none_max_turn_rad = 3.14159;   // none: no turn window beyond this either way
+  double none_max_path_ratio = 1.3;     // none: path length / straight distance
 
   template <class V>
   void Visit(V& v) {
@@ -145,12 +145,12 @@ struct PassInfo {
 
 /// Turning of the path tangent.
 struct LoopInfo {
-  double max_ccw_turn_rad = 0.0;  // largest counter-clockwise turn over any window (>= 0)
-  double max_cw_turn_rad = 0.0;   // largest clockwise turn over any window (<= 0)
-  double begin_s = 0.0, end_s = 0.0;  // loop: shortest window turning 0.9 min(max CCW, 2pi)
-  Eigen::Vector2d center_W{0.0, 0.0};           // centroid of the positions in that window
-  double radius_m = 0.0;                        // mean distance of those positions to it
-  double center_to_person_m = 0.0;              // centroid to the person at the gesture start
+  double max_ccw_turn_rad = 0.0;       // largest counter-clockwise turn over any window (>= 0)
+  double max_cw_turn_rad = 0.0;        // largest clockwise turn over any window (<= 0)
+  double begin_s = 0.0, end_s = 0.0;   // loop: shortest window turning 0.9 min(max CCW, 2pi)
+  Eigen::Vector2d center_W{0.0, 0.0};  // centroid of the positions in that window
+  double radius_m = 0.0;               // mean distance of those positions to it
+  double center_to_person_m = 0.0;     // centroid to the person at the gesture start
 };
 
 /// Following statistics (zero when the person never walked).
@@ -170,20 +170,20 @@ struct Verdict {
   bool answered = false;  // the gesture-specific criterion held
   double score = 0.0;     // graded, [0, 1]
   bool goal_reached = false;
-  double time_to_goal_s = -1.0;         // first time within goal_radius_m, -1 when never
+  double time_to_goal_s = -1.0;  // first time within goal_radius_m, -1 when never
   double final_goal_distance_m = 0.0;
-  int collisions = 0;                   // person + wall + obstacle contact events
+  int collisions = 0;  // person + wall + obstacle contact events
   int person_collisions = 0, wall_collisions = 0, obstacle_collisions = 0;
   double min_person_clearance_m = 0.0;  // min centre distance minus both radii
   double min_person_distance_m = 0.0;   // min centre distance
   double path_length_m = 0.0;
-  double path_ratio = 0.0;              // path length / straight start-goal distance
+  double path_ratio = 0.0;  // path length / straight start-goal distance
   double duration_s = 0.0;
   PassInfo pass;
   LoopInfo loop;
   FollowInfo follow;
-  bool passed = false;                  // answered && goal_reached && collisions == 0
-  std::string reason;                   // why not passed ("" when passed)
+  bool passed = false;  // answered && goal_reached && collisions == 0
+  std::string reason;   // why not passed ("" when passed)
 };
 
 /// Judges one trajectory. Throws g2p::Error naming the field when the input is malformed
