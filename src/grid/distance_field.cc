@@ -195,7 +195,7 @@ double DistanceField::Evaluate(const Eigen::Vector2d& p, Eigen::Vector2d* gradie
   if (hessian != nullptr) {
     // R [[0, duv], [duv, 0]] R^T / res^2
     const double k = duv * inv * inv;
-    *hessian << 2.0 * c * s * k, (c * c - s * s) * k, (c * c - s * s) * k, -2.0 * c * s * k;
+    *hessian << -2.0 * c * s * k, (c * c - s * s) * k, (c * c - s * s) * k, 2.0 * c * s * k;
   }
   return value;
 }

@@ -57,7 +57,8 @@ class OccupancyGrid {
   };
   Counts Count(int8_t occupied_threshold = 65) const;
 
-  bool operator==(const OccupancyGrid& o) const = default;
+  /// Same size, resolution, origin (x, y, theta compared exactly) and cells.
+  bool operator==(const OccupancyGrid& o) const;
 
  private:
   int width_ = 0, height_ = 0;

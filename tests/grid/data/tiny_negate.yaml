@@ -1,0 +1,6 @@
+image: tiny.pgm
+resolution: 0.1
+origin: [-1.0, 2.0, 0.0]
+negate: 1
+occupied_thresh: 0.65
+free_thresh: 0.196
