@@ -1,0 +1,148 @@
+#pragma once
+/// Demonstration datasets in HDF5 (robomimic layout, readable by h5py) and the training windows
+/// they give.
+///
+/// File layout (see episode.h for one demo):
+///   /data                 attributes: total (samples over all demos), num_demos, config (the
+///                         resolved run config as JSON), env_args (robomimic-style JSON),
+///                         format_version, image_size, grid_size
+///   /data/demo_<i>/...    one group per demonstration, i = the episode index in the plan
+///   /mask/train, /mask/valid   1-D arrays of fixed-length ASCII demo names (numpy 'S'),
+///                         the 90/10 split by trajectory
+/// Datasets are chunked (`chunk_frames` samples per chunk), byte-shuffled and deflated. Objects
+/// carry no modification times, so the same demos give byte-identical files.
+///
+/// Thread safety: the serial HDF5 library is not thread-safe; every function here takes one
+/// process-wide lock around its HDF5 calls, so they may be called from any thread.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "g2p/data/episode.h"
+#include "g2p/data/window.h"
+
+namespace g2p::data {
+
+struct WriterOptions {
+  int deflate_level = 4;  // gzip level 0-9 (4: most of the gain of 9 at a fraction of the time)
+  int chunk_frames = 4;   // samples per chunk of the per-step datasets
+  bool shuffle = true;    // byte shuffle before deflate (helps the float and int8 datasets)
+};
+
+/// Writes a dataset file under TempPathFor(path) and renames it to `path` in Finish(); the
+/// temporary file is removed when the writer is destroyed without Finish (nothing half-written
+/// ever carries the final name). Not copyable.
+class DatasetWriter {
+ public:
+  /// Creates the temporary file (parent folders too). Throws g2p::Error naming the path.
+  explicit DatasetWriter(std::string path, WriterOptions options = {});
+  ~DatasetWriter();
+  DatasetWriter(const DatasetWriter&) = delete;
+  DatasetWriter& operator=(const DatasetWriter&) = delete;
+
+  /// Appends one demonstration as /data/demo_<e.index>. Throws g2p::Error on a malformed episode
+  /// (Episode::Validate), a duplicate name or an image/grid size that differs from the first demo.
+  void Add(const Episode& e);
+  /// Copies every demo of another dataset file into this one (raw chunks, no recompression), in
+  /// name order of their episode index. Throws like Add and on a bad source file.
+  void CopyDemosFrom(const std::string& file);
+  /// Writes the masks and /data attributes, closes and renames. `config_json` is stored as the
+  /// /data attribute `config`.
+  void Finish(const std::string& config_json);
+
+  int64_t num_demos() const { return int64_t(names_.size()); }
+  int64_t total_samples() const { return total_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  void Register(const std::string& name, const std::string& split, int64_t length, int image,
+                int grid);
+
+  std::string path_, tmp_path_;
+  WriterOptions options_;
+  int64_t file_ = -1;  // hid_t
+  std::vector<std::string> names_, train_, valid_;
+  int64_t total_ = 0;
+  int image_size_ = 0, grid_size_ = 0;
+  bool finished_ = false;
+};
+
+/// Writes `episodes` to `path` in one go (DatasetWriter Add + Finish).
+void WriteDataset(const std::string& path, const std::vector<Episode>& episodes,
+                  const std::string& config_json = "{}", WriterOptions options = {});
+
+/// What the reader knows about one demo without loading its frames.
+struct DemoInfo {
+  std::string file;    // the dataset file
+  std::string name;    // "demo_<i>"
+  int64_t index = 0;   // episode_index attribute
+  int64_t length = 0;  // T
+  int image_size = 0, grid_size = 0;
+  std::string gesture, participant, split;  // split from /mask (train / valid)
+  uint64_t seed = 0;
+  int retries = 0;
+  double duration_s = 0.0;
+  bool judge_passed = false;
+  double judge_score = 0.0;
+};
+
+/// Opens each file and checks its structure: every demo has obs/rgb (T,H,W,3) uint8,
+/// obs/occupancy (T,G,G) int8, obs/pose (T,3), obs/goal (T,2), actions (T,2) with one T, the
+/// attributes above, and appears in exactly one of /mask/train and /mask/valid. Throws
+/// g2p::Error naming the file and the field ("<file>: /data/demo_3: missing dataset
+/// 'obs/occupancy'"), also for files that are not HDF5 or are truncated.
+std::vector<DemoInfo> ListDemos(const std::vector<std::string>& files);
+
+/// The /data attribute `config` (JSON text) of a dataset file.
+std::string ReadConfigJson(const std::string& file);
+
+/// One whole demo (frames only when `with_frames`). Throws g2p::Error naming file and field.
+Episode ReadEpisode(const std::string& file, const std::string& demo, bool with_frames = true);
+
+struct WindowOptions {
+  std::string split = "train";          // "train", "valid" or "all"
+  std::vector<std::string> gestures;    // keep demos of these gestures; empty = all
+  int k = 10;                           // history length
+  int l = 10;                           // prediction length
+  bool pad_end = true;                  // see sampler.h
+  int cache_demos = 8;                  // open demos kept (HDF5 handles + chunk cache)
+  int64_t chunk_cache_bytes = 8 << 20;  // HDF5 chunk cache per open dataset
+};
+
+/// Every window of the selected demos of `files`, streamed from disk: Get() reads the k frames
+/// of one window by hyperslab (poses and goals of all demos are held in memory, a few MB).
+/// Windows are ordered by file, then demo (episode index), then step n.
+class Hdf5Windows : public WindowSource {
+ public:
+  /// Validates the files (ListDemos) and indexes the windows. Throws g2p::Error on a bad file, an
+  /// unknown split, images of different sizes, or when no window is selected.
+  static std::unique_ptr<Hdf5Windows> Open(const std::vector<std::string>& files,
+                                           const WindowOptions& options);
+  ~Hdf5Windows() override;
+
+  WindowShape shape() const override { return shape_; }
+  int64_t size() const override;
+  /// Thread-safe. Throws g2p::Error on an index outside [0, size()) or a read failure.
+  void Get(int64_t index, Window* out) const override;
+
+  /// The selected demos, in window order.
+  const std::vector<DemoInfo>& demos() const { return demos_; }
+  /// The (demo position in demos(), step n) of a window.
+  std::pair<int, int64_t> Locate(int64_t index) const;
+
+ private:
+  Hdf5Windows() = default;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  WindowShape shape_;
+  WindowOptions options_;
+  std::vector<DemoInfo> demos_;
+};
+
+/// Hdf5Windows::Open as a WindowSource.
+std::unique_ptr<WindowSource> OpenWindows(const std::vector<std::string>& files,
+                                          const WindowOptions& options);
+
+}  // namespace g2p::data

@@ -1,0 +1,365 @@
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <list>
+#include <map>
+#include <set>
+
+#include "g2p/core/error.h"
+#include "g2p/data/dataset.h"
+#include "g2p/data/sampler.h"
+#include "h5util.h"
+
+namespace g2p::data {
+
+using h5::Check;
+using h5::Id;
+
+namespace {
+
+Id OpenFile(const std::string& file) {
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) Fail("{}: no such dataset file", file);
+  h5::Quiet();
+  const hid_t id = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (id < 0) h5::Throw(file, "not a readable HDF5 dataset (corrupt or truncated?)");
+  return Id(id);
+}
+
+enum class Kind { kU8, kI8, kFloat };
+
+// opens `where`/`name` and checks its element kind and shape; `dims` entries < 0 are free
+Id OpenChecked(hid_t group, const std::string& file, const std::string& where,
+               const std::string& name, Kind kind, const std::vector<int64_t>& dims,
+               std::vector<hsize_t>* got_dims) {
+  if (!h5::Exists(group, name)) Fail("{}: {}: missing dataset '{}'", file, where, name);
+  Id ds = Check(H5Dopen2(group, name.c_str(), H5P_DEFAULT), file,
+                where + ": cannot open dataset '" + name + "'");
+  Id type = Check(H5Dget_type(ds), file, where + "/" + name + ": H5Dget_type");
+  const H5T_class_t cls = H5Tget_class(type);
+  const size_t size = H5Tget_size(type);
+  bool ok = false;
+  const char* want = "";
+  switch (kind) {
+    case Kind::kU8:
+      ok = cls == H5T_INTEGER && size == 1 && H5Tget_sign(type) == H5T_SGN_NONE;
+      want = "uint8";
+      break;
+    case Kind::kI8:
+      ok = cls == H5T_INTEGER && size == 1 && H5Tget_sign(type) == H5T_SGN_2;
+      want = "int8";
+      break;
+    case Kind::kFloat:
+      ok = cls == H5T_FLOAT;
+      want = "floating point";
+      break;
+  }
+  if (!ok) Fail("{}: {}/{}: expected {} elements", file, where, name, want);
+  *got_dims = h5::Dims(ds);
+  bool shape_ok = got_dims->size() == dims.size();
+  for (size_t i = 0; shape_ok && i < dims.size(); ++i)
+    shape_ok = dims[i] < 0 || int64_t((*got_dims)[i]) == dims[i];
+  if (!shape_ok) {
+    std::vector<std::string> g, w;
+    for (auto d : *got_dims) g.push_back(std::to_string(d));
+    for (auto d : dims) w.push_back(d < 0 ? "*" : std::to_string(d));
+    Fail("{}: {}/{}: shape ({}) but expected ({})", file, where, name, fmt::join(g, ", "),
+         fmt::join(w, ", "));
+  }
+  return ds;
+}
+
+DemoInfo InspectDemo(hid_t data, const std::string& file, const std::string& name) {
+  const std::string where = "/data/" + name;
+  Id g = Check(H5Gopen2(data, name.c_str(), H5P_DEFAULT), file, "cannot open " + where);
+  DemoInfo d;
+  d.file = file;
+  d.name = name;
+  std::vector<hsize_t> dims;
+  OpenChecked(g, file, where, "obs/pose", Kind::kFloat, {-1, 3}, &dims);
+  const int64_t T = int64_t(dims[0]);
+  if (T <= 0) Fail("{}: {}: obs/pose has no samples", file, where);
+  d.length = T;
+  OpenChecked(g, file, where, "obs/rgb", Kind::kU8, {T, -1, -1, 3}, &dims);
+  if (dims[1] != dims[2] || dims[1] == 0)
+    Fail("{}: {}/obs/rgb: images must be square, got {}x{}", file, where, dims[1], dims[2]);
+  d.image_size = int(dims[1]);
+  OpenChecked(g, file, where, "obs/occupancy", Kind::kI8, {T, -1, -1}, &dims);
+  if (dims[1] != dims[2] || dims[1] == 0)
+    Fail("{}: {}/obs/occupancy: grids must be square, got {}x{}", file, where, dims[1], dims[2]);
+  d.grid_size = int(dims[1]);
+  OpenChecked(g, file, where, "obs/goal", Kind::kFloat, {T, 2}, &dims);
+  OpenChecked(g, file, where, "actions", Kind::kFloat, {T, 2}, &dims);
+  // attributes
+  d.gesture = h5::ReadStringAttr(g, "gesture", file, where);
+  d.participant = h5::ReadStringAttr(g, "participant", file, where);
+  d.seed = h5::ReadUint64Attr(g, "seed", file, where);
+  d.index = h5::ReadInt64Attr(g, "episode_index", file, where);
+  d.retries = int(h5::ReadInt64Attr(g, "retries", file, where));
+  d.duration_s = h5::ReadDoubleAttr(g, "duration", file, where);
+  d.judge_passed = h5::ReadInt64Attr(g, "judge_passed", file, where) != 0;
+  d.judge_score = h5::ReadDoubleAttr(g, "judge_score", file, where);
+  const int64_t n = h5::ReadInt64Attr(g, "num_samples", file, where);
+  if (n != T) Fail("{}: {}: num_samples = {} but obs/pose has {} samples", file, where, n, T);
+  return d;
+}
+
+std::vector<DemoInfo> ListFile(const std::string& file) {
+  Id f = OpenFile(file);
+  if (!h5::Exists(f, "data")) Fail("{}: missing group '/data'", file);
+  Id data = Check(H5Gopen2(f, "data", H5P_DEFAULT), file, "cannot open /data");
+  std::vector<DemoInfo> demos;
+  for (const std::string& name : h5::Children(data, file, "/data"))
+    if (name.rfind("demo_", 0) == 0) demos.push_back(InspectDemo(data, file, name));
+  std::sort(demos.begin(), demos.end(),
+            [](const DemoInfo& a, const DemoInfo& b) { return a.index < b.index; });
+  // every demo in exactly one mask
+  std::map<std::string, std::string> split;
+  for (const char* mask : {"train", "valid"}) {
+    const std::string path = std::string("mask/") + mask;
+    for (const std::string& name : h5::ReadStringList(f, path, file)) {
+      if (!h5::Exists(data, name))
+        Fail("{}: /{} names '{}', which is not in /data", file, path, name);
+      if (split.count(name)) Fail("{}: '{}' is in both /mask/train and /mask/valid", file, name);
+      split[name] = mask;
+    }
+  }
+  for (DemoInfo& d : demos) {
+    auto it = split.find(d.name);
+    if (it == split.end())
+      Fail("{}: /data/{} is in neither /mask/train nor /mask/valid", file, d.name);
+    d.split = it->second;
+  }
+  return demos;
+}
+
+template <class T>
+void ReadAll(hid_t g, const std::string& name, hid_t mem, std::vector<T>* out, size_t count,
+             const std::string& file, const std::string& where) {
+  out->resize(count);
+  Id ds = Check(H5Dopen2(g, name.c_str(), H5P_DEFAULT), file, where + ": cannot open " + name);
+  Check(H5Dread(ds, mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, out->data()), file,
+        where + ": cannot read '" + name + "'");
+}
+
+}  // namespace
+
+std::vector<DemoInfo> ListDemos(const std::vector<std::string>& files) {
+  std::lock_guard lock(h5::H5Mutex());
+  std::vector<DemoInfo> all;
+  for (const std::string& file : files) {
+    auto demos = ListFile(file);
+    all.insert(all.end(), demos.begin(), demos.end());
+  }
+  return all;
+}
+
+std::string ReadConfigJson(const std::string& file) {
+  std::lock_guard lock(h5::H5Mutex());
+  Id f = OpenFile(file);
+  if (!h5::Exists(f, "data")) Fail("{}: missing group '/data'", file);
+  Id data = Check(H5Gopen2(f, "data", H5P_DEFAULT), file, "cannot open /data");
+  return h5::ReadStringAttr(data, "config", file, "/data");
+}
+
+Episode ReadEpisode(const std::string& file, const std::string& demo, bool with_frames) {
+  std::lock_guard lock(h5::H5Mutex());
+  Id f = OpenFile(file);
+  const std::string where = "/data/" + demo;
+  if (!h5::Exists(f, "data/" + demo)) Fail("{}: missing group '{}'", file, where);
+  Id data = Check(H5Gopen2(f, "data", H5P_DEFAULT), file, "cannot open /data");
+  const DemoInfo info = InspectDemo(data, file, demo);
+  Id g = Check(H5Gopen2(data, demo.c_str(), H5P_DEFAULT), file, "cannot open " + where);
+  Episode e;
+  const size_t T = size_t(info.length);
+  e.image_size = info.image_size;
+  e.grid_size = info.grid_size;
+  if (with_frames) {
+    ReadAll(g, "obs/rgb", H5T_NATIVE_UINT8, &e.rgb, T * e.image_size * e.image_size * 3, file,
+            where);
+    ReadAll(g, "obs/occupancy", H5T_NATIVE_INT8, &e.occupancy, T * e.grid_size * e.grid_size, file,
+            where);
+  }
+  ReadAll(g, "obs/pose", H5T_NATIVE_DOUBLE, &e.pose, 3 * T, file, where);
+  ReadAll(g, "obs/goal", H5T_NATIVE_DOUBLE, &e.goal, 2 * T, file, where);
+  ReadAll(g, "actions", H5T_NATIVE_DOUBLE, &e.actions, 2 * T, file, where);
+  if (h5::Exists(g, "person"))
+    ReadAll(g, "person", H5T_NATIVE_DOUBLE, &e.person, 3 * T, file, where);
+  e.index = info.index;
+  e.gesture = info.gesture;
+  e.participant = info.participant;
+  e.seed = info.seed;
+  e.retries = info.retries;
+  e.dt = h5::ReadDoubleAttr(g, "dt", file, where);
+  e.judge_passed = info.judge_passed;
+  e.judge_score = info.judge_score;
+  e.verdict_json = h5::ReadStringAttr(g, "verdict", file, where);
+  e.scenario_json = h5::ReadStringAttr(g, "scenario", file, where);
+  e.split = h5::ReadStringAttr(g, "split", file, where);
+  return e;
+}
+
+// ---- windows ---------------------------------------------------------------------------------
+
+struct Hdf5Windows::Impl {
+  struct Demo {
+    int file = 0;
+    std::vector<double> pose, goal;
+  };
+  struct Open {
+    int demo = -1;
+    Id rgb, occupancy;
+  };
+  std::vector<std::string> paths;
+  std::vector<Id> files;
+  std::vector<Demo> demos;
+  std::vector<int64_t> offsets;   // window offset of each demo, plus the total at the end
+  mutable std::list<Open> cache;  // most recently used first
+  int64_t chunk_cache_bytes = 0;
+  size_t cache_demos = 8;
+
+  // the open datasets of demo d (caller holds the HDF5 lock)
+  Open& Acquire(int d, const DemoInfo& info) const {
+    for (auto it = cache.begin(); it != cache.end(); ++it)
+      if (it->demo == d) {
+        cache.splice(cache.begin(), cache, it);
+        return cache.front();
+      }
+    Open o;
+    o.demo = d;
+    const std::string& file = paths[size_t(demos[size_t(d)].file)];
+    Id dapl(H5Pcreate(H5P_DATASET_ACCESS));
+    H5Pset_chunk_cache(dapl, 521, size_t(chunk_cache_bytes), 0.75);
+    const std::string base = "data/" + info.name + "/obs/";
+    o.rgb = Check(H5Dopen2(files[size_t(demos[size_t(d)].file)], (base + "rgb").c_str(), dapl),
+                  file, "cannot open /" + base + "rgb");
+    o.occupancy =
+        Check(H5Dopen2(files[size_t(demos[size_t(d)].file)], (base + "occupancy").c_str(), dapl),
+              file, "cannot open /" + base + "occupancy");
+    cache.push_front(std::move(o));
+    while (cache.size() > cache_demos) cache.pop_back();
+    return cache.front();
+  }
+};
+
+std::unique_ptr<Hdf5Windows> Hdf5Windows::Open(const std::vector<std::string>& files,
+                                               const WindowOptions& options) {
+  Require(!files.empty(), "windows: no dataset files given");
+  Require(options.split == "train" || options.split == "valid" || options.split == "all",
+          "windows: split must be train, valid or all, got '{}'", options.split);
+  Require(options.k > 0 && options.l > 0, "windows: k and l must be > 0 (got {}, {})", options.k,
+          options.l);
+  std::unique_ptr<Hdf5Windows> w(new Hdf5Windows());
+  w->options_ = options;
+  w->impl_ = std::make_unique<Impl>();
+  Impl& impl = *w->impl_;
+  impl.paths = files;
+  impl.chunk_cache_bytes = options.chunk_cache_bytes;
+  impl.cache_demos = size_t(std::max(1, options.cache_demos));
+  const std::set<std::string> gestures(options.gestures.begin(), options.gestures.end());
+
+  std::lock_guard lock(h5::H5Mutex());
+  impl.offsets.push_back(0);
+  for (size_t fi = 0; fi < files.size(); ++fi) {
+    const std::string& file = files[fi];
+    std::vector<DemoInfo> demos = ListFile(file);
+    impl.files.push_back(OpenFile(file));
+    for (DemoInfo& d : demos) {
+      if (options.split != "all" && d.split != options.split) continue;
+      if (!gestures.empty() && !gestures.count(d.gesture)) continue;
+      const int64_t count = WindowCount(d.length, options.l, options.pad_end);
+      if (count == 0) continue;
+      if (w->demos_.empty()) {
+        w->shape_ = WindowShape{options.k, options.l, d.image_size, d.grid_size};
+      } else {
+        Require(d.image_size == w->shape_.image_size && d.grid_size == w->shape_.grid_size,
+                "{}: /data/{} has {}x{} images and {}x{} grids, but {} has {}x{} and {}x{}", file,
+                d.name, d.image_size, d.image_size, d.grid_size, d.grid_size,
+                w->demos_.front().file, w->shape_.image_size, w->shape_.image_size,
+                w->shape_.grid_size, w->shape_.grid_size);
+      }
+      // poses and goals of every selected demo stay in memory
+      Impl::Demo demo;
+      demo.file = int(fi);
+      Id g = Check(H5Gopen2(impl.files.back(), ("data/" + d.name).c_str(), H5P_DEFAULT), file,
+                   "cannot open /data/" + d.name);
+      ReadAll(g, "obs/pose", H5T_NATIVE_DOUBLE, &demo.pose, size_t(3 * d.length), file,
+              "/data/" + d.name);
+      ReadAll(g, "obs/goal", H5T_NATIVE_DOUBLE, &demo.goal, size_t(2 * d.length), file,
+              "/data/" + d.name);
+      impl.demos.push_back(std::move(demo));
+      impl.offsets.push_back(impl.offsets.back() + count);
+      w->demos_.push_back(std::move(d));
+    }
+  }
+  Require(!w->demos_.empty(), "windows: no demos of split '{}'{} in {} file(s)", options.split,
+          gestures.empty() ? "" : fmt::format(" and gestures {}", fmt::join(gestures, ", ")),
+          files.size());
+  return w;
+}
+
+Hdf5Windows::~Hdf5Windows() {
+  // HDF5 handles are released under the lock
+  std::lock_guard lock(h5::H5Mutex());
+  impl_.reset();
+}
+
+int64_t Hdf5Windows::size() const { return impl_->offsets.back(); }
+
+std::pair<int, int64_t> Hdf5Windows::Locate(int64_t index) const {
+  Require(index >= 0 && index < size(), "windows: index {} is outside [0, {})", index, size());
+  const auto& off = impl_->offsets;
+  const int d = int(std::upper_bound(off.begin(), off.end(), index) - off.begin()) - 1;
+  return {d, index - off[size_t(d)]};
+}
+
+void Hdf5Windows::Get(int64_t index, Window* out) const {
+  const auto [d, n] = Locate(index);
+  const DemoInfo& info = demos_[size_t(d)];
+  const int k = shape_.k;
+  const hsize_t H = hsize_t(shape_.image_size), G = hsize_t(shape_.grid_size);
+  const size_t frame_rgb = H * H * 3, frame_occ = G * G;
+  out->rgb.resize(size_t(k) * frame_rgb);
+  out->occupancy.resize(size_t(k) * frame_occ);
+  // the real frames are one contiguous range; missing ones before 0 repeat frame 0
+  const int64_t lo = std::max<int64_t>(0, n - (k - 1));
+  const hsize_t count = hsize_t(n - lo + 1);
+  const size_t pad = size_t(k) - count;
+  {
+    std::lock_guard lock(h5::H5Mutex());
+    Impl::Open& o = impl_->Acquire(d, info);
+    auto read = [&](hid_t ds, hid_t mem_type, void* dst, std::vector<hsize_t> frame_dims,
+                    const char* what) {
+      std::vector<hsize_t> start(frame_dims.size() + 1, 0), dims(frame_dims.size() + 1);
+      start[0] = hsize_t(lo);
+      dims[0] = count;
+      std::copy(frame_dims.begin(), frame_dims.end(), dims.begin() + 1);
+      Id file_space(H5Dget_space(ds));
+      Check(H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start.data(), nullptr, dims.data(),
+                                nullptr),
+            info.file, "hyperslab");
+      Id mem_space(H5Screate_simple(int(dims.size()), dims.data(), nullptr));
+      Check(H5Dread(ds, mem_type, mem_space, file_space, H5P_DEFAULT, dst), info.file,
+            fmt::format("/data/{}/obs/{}: cannot read samples {}..{}", info.name, what, lo, n));
+    };
+    read(o.rgb, H5T_NATIVE_UINT8, out->rgb.data() + pad * frame_rgb, {H, H, 3}, "rgb");
+    read(o.occupancy, H5T_NATIVE_INT8, out->occupancy.data() + pad * frame_occ, {G, G},
+         "occupancy");
+  }
+  for (size_t j = 0; j < pad; ++j) {
+    std::copy_n(out->rgb.data() + pad * frame_rgb, frame_rgb, out->rgb.data() + j * frame_rgb);
+    std::copy_n(out->occupancy.data() + pad * frame_occ, frame_occ,
+                out->occupancy.data() + j * frame_occ);
+  }
+  const Impl::Demo& demo = impl_->demos[size_t(d)];
+  WindowTargets(demo.pose, demo.goal, n, shape_.l, &out->tau, &out->deltas);
+  out->gesture = info.gesture;
+}
+
+std::unique_ptr<WindowSource> OpenWindows(const std::vector<std::string>& files,
+                                          const WindowOptions& options) {
+  return Hdf5Windows::Open(files, options);
+}
+
+}  // namespace g2p::data

@@ -1,0 +1,65 @@
+#include "g2p/data/sampler.h"
+
+#include <cmath>
+
+#include "g2p/core/error.h"
+#include "g2p/data/episode.h"
+
+namespace g2p::data {
+
+int64_t WindowCount(int64_t length, int l, bool pad_end) {
+  if (length <= 0) return 0;
+  if (pad_end) return length;
+  return std::max<int64_t>(0, length - l);
+}
+
+void HistoryIndices(int64_t n, int k, std::vector<int64_t>* out) {
+  out->resize(size_t(k));
+  // oldest first; before the first sample the first observation repeats
+  for (int j = 0; j < k; ++j) (*out)[size_t(j)] = std::max<int64_t>(0, n - (k - 1) + j);
+}
+
+void WindowTargets(std::span<const double> pose, std::span<const double> goal, int64_t n, int l,
+                   std::array<float, 2>* tau, std::vector<float>* deltas) {
+  const int64_t T = int64_t(pose.size() / 3);
+  Require(n >= 0 && n < T, "window step {} is outside the trajectory of {} samples", n, T);
+  Require(goal.size() == size_t(2 * T), "goal has {} values, expected {}", goal.size(), 2 * T);
+  // rotation into the robot frame at step n: R(theta_n)^T
+  const double c = std::cos(pose[3 * n + 2]), s = std::sin(pose[3 * n + 2]);
+  auto to_robot = [&](double dx, double dy, float* out) {
+    out[0] = float(c * dx + s * dy);
+    out[1] = float(-s * dx + c * dy);
+  };
+  to_robot(goal[2 * n] - pose[3 * n], goal[2 * n + 1] - pose[3 * n + 1], tau->data());
+  deltas->assign(size_t(2 * l), 0.0f);
+  // deltas past the last pose stay zero: the robot stays where it stopped
+  for (int j = 0; j < l; ++j) {
+    const int64_t i = n + 1 + j;
+    if (i >= T) break;
+    to_robot(pose[3 * i] - pose[3 * (i - 1)], pose[3 * i + 1] - pose[3 * (i - 1) + 1],
+             &(*deltas)[size_t(2 * j)]);
+  }
+}
+
+void Episode::Validate() const {
+  const int64_t T = length();
+  Require(T > 0, "episode {}: no samples", name());
+  Require(pose.size() == size_t(3 * T), "episode {}: pose has {} values, not a multiple of 3",
+          name(), pose.size());
+  Require(image_size > 0 && grid_size > 0, "episode {}: image_size and grid_size must be > 0",
+          name());
+  auto check = [&](size_t got, size_t want, const char* field) {
+    Require(got == want, "episode {}: {} has {} values, expected {} for T = {}", name(), field, got,
+            want, T);
+  };
+  check(rgb.size(), size_t(T) * image_size * image_size * 3, "obs/rgb");
+  check(occupancy.size(), size_t(T) * grid_size * grid_size, "obs/occupancy");
+  check(goal.size(), size_t(2 * T), "obs/goal");
+  check(actions.size(), size_t(2 * T), "actions");
+  if (!person.empty()) check(person.size(), size_t(3 * T), "person");
+  Require(split == "train" || split == "valid",
+          "episode {}: split must be train or valid, got '{}'", name(), split);
+  Require(!gesture.empty(), "episode {}: gesture is empty", name());
+}
+
+}  // namespace g2p::data

@@ -1,0 +1,407 @@
+#include "g2p/data/dataset.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <thread>
+
+#include "g2p/core/error.h"
+#include "g2p/core/fileio.h"
+#include "g2p/data/sampler.h"
+
+namespace g2p::data {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string TempDir(const std::string& name) {
+  const fs::path dir = fs::path(G2P_BINARY_DIR) / "test_tmp" / "data" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+// a synthetic demo: frame t has every rgb byte = (t + index) % 256 and every cell = t % 100; the
+// robot drives a quarter circle
+Episode MakeEpisode(int64_t index, int T, const std::string& gesture, const std::string& split,
+                    int image = 8, int grid = 6) {
+  Episode e;
+  e.index = index;
+  e.image_size = image;
+  e.grid_size = grid;
+  e.gesture = gesture;
+  e.participant = "train-" + std::to_string(index % 3);
+  e.split = split;
+  e.seed = 0xF000000000000000ull + uint64_t(index);  // above INT64_MAX on purpose
+  e.retries = int(index % 2);
+  e.judge_passed = true;
+  e.judge_score = 0.5 + 0.01 * double(index);
+  e.verdict_json = R"({"passed": true})";
+  e.scenario_json = R"({"gesture": ")" + gesture + R"("})";
+  for (int t = 0; t < T; ++t) {
+    e.rgb.insert(e.rgb.end(), size_t(image * image * 3), uint8_t((t + index) % 256));
+    e.occupancy.insert(e.occupancy.end(), size_t(grid * grid), int8_t(t % 100));
+    const double a = 0.05 * t;
+    e.pose.insert(e.pose.end(), {3.0 * std::sin(a), 3.0 * (1 - std::cos(a)), a});
+    e.goal.insert(e.goal.end(), {5.0, 4.0});
+    e.actions.insert(e.actions.end(), {0.5, 0.1 * t});
+    e.person.insert(e.person.end(), {1.0, 2.0, std::numbers::pi});
+  }
+  return e;
+}
+
+std::string RunShell(const std::string& cmd, int* rc) {
+  std::string out;
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  char buf[4096];
+  while (size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  *rc = pclose(p);
+  return out;
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "<no error>";
+}
+
+TEST(SamplerTest, WindowCountsAndHistoryPadding) {
+  EXPECT_EQ(WindowCount(30, 10, true), 30);
+  EXPECT_EQ(WindowCount(30, 10, false), 20);
+  EXPECT_EQ(WindowCount(8, 10, false), 0);
+  EXPECT_EQ(WindowCount(0, 10, true), 0);
+  std::vector<int64_t> idx;
+  HistoryIndices(0, 4, &idx);
+  EXPECT_EQ(idx, (std::vector<int64_t>{0, 0, 0, 0}));
+  HistoryIndices(2, 4, &idx);
+  EXPECT_EQ(idx, (std::vector<int64_t>{0, 0, 1, 2}));
+  HistoryIndices(7, 4, &idx);
+  EXPECT_EQ(idx, (std::vector<int64_t>{4, 5, 6, 7}));
+}
+
+TEST(SamplerTest, DeltasAreInTheRobotFrameAtStepN) {
+  // the robot drives along world +y, facing +y: in its own frame every step is (0.1, 0) forward
+  std::vector<double> pose, goal;
+  for (int t = 0; t < 6; ++t) {
+    pose.insert(pose.end(), {2.0, 0.1 * t, std::numbers::pi / 2});
+    goal.insert(goal.end(), {1.0, 3.0});
+  }
+  std::array<float, 2> tau{};
+  std::vector<float> deltas;
+  WindowTargets(pose, goal, 1, 3, &tau, &deltas);
+  ASSERT_EQ(deltas.size(), 6u);
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_NEAR(deltas[2 * j], 0.1, 1e-6);
+    EXPECT_NEAR(deltas[2 * j + 1], 0.0, 1e-6);
+  }
+  // goal (1, 3) from (2, 0.1) facing +y: 2.9 ahead, 1.0 to the left
+  EXPECT_NEAR(tau[0], 2.9, 1e-6);
+  EXPECT_NEAR(tau[1], 1.0, 1e-6);
+  // near the end: deltas after the last pose are zero
+  WindowTargets(pose, goal, 4, 3, &tau, &deltas);
+  EXPECT_NEAR(deltas[0], 0.1, 1e-6);
+  EXPECT_EQ(deltas[2], 0.0f);
+  EXPECT_EQ(deltas[3], 0.0f);
+  EXPECT_EQ(deltas[5], 0.0f);
+  WindowTargets(pose, goal, 5, 3, &tau, &deltas);
+  EXPECT_EQ(deltas, std::vector<float>(6, 0.0f));
+  EXPECT_THROW(WindowTargets(pose, goal, 6, 3, &tau, &deltas), Error);
+}
+
+TEST(SamplerTest, DeltasSumToTheDisplacement) {
+  // the deltas summed and rotated back give p_{n+l} - p_n, whatever the heading
+  const Episode e = MakeEpisode(0, 40, "left", "train");
+  std::array<float, 2> tau{};
+  std::vector<float> deltas;
+  const int n = 12, l = 10;
+  WindowTargets(e.pose, e.goal, n, l, &tau, &deltas);
+  double sx = 0, sy = 0;
+  for (int j = 0; j < l; ++j) sx += deltas[2 * j], sy += deltas[2 * j + 1];
+  const double th = e.pose[3 * n + 2];
+  const double wx = std::cos(th) * sx - std::sin(th) * sy;
+  const double wy = std::sin(th) * sx + std::cos(th) * sy;
+  EXPECT_NEAR(wx, e.pose[3 * (n + l)] - e.pose[3 * n], 1e-5);
+  EXPECT_NEAR(wy, e.pose[3 * (n + l) + 1] - e.pose[3 * n + 1], 1e-5);
+}
+
+TEST(DatasetTest, RoundTripWithAttributesAndMasks) {
+  const std::string dir = TempDir("roundtrip");
+  const std::string path = dir + "/demos.h5";
+  std::vector<Episode> eps = {MakeEpisode(0, 20, "left", "train"),
+                              MakeEpisode(1, 25, "circle", "valid"),
+                              MakeEpisode(2, 30, "follow", "train")};
+  WriteDataset(path, eps, R"({"collect": {"seed": 7}})");
+  EXPECT_TRUE(fs::exists(path));
+  EXPECT_FALSE(fs::exists(TempPathFor(path)));
+
+  const auto demos = ListDemos({path});
+  ASSERT_EQ(demos.size(), 3u);
+  EXPECT_EQ(demos[1].name, "demo_1");
+  EXPECT_EQ(demos[1].gesture, "circle");
+  EXPECT_EQ(demos[1].split, "valid");
+  EXPECT_EQ(demos[0].split, "train");
+  EXPECT_EQ(demos[1].length, 25);
+  EXPECT_EQ(demos[1].seed, 0xF000000000000001ull);
+  EXPECT_EQ(demos[1].retries, 1);
+  EXPECT_NEAR(demos[1].duration_s, 2.4, 1e-12);
+  EXPECT_EQ(demos[2].image_size, 8);
+  EXPECT_EQ(demos[2].grid_size, 6);
+  EXPECT_EQ(ReadConfigJson(path), R"({"collect": {"seed": 7}})");
+
+  const Episode back = ReadEpisode(path, "demo_2");
+  EXPECT_EQ(back.rgb, eps[2].rgb);
+  EXPECT_EQ(back.occupancy, eps[2].occupancy);
+  EXPECT_EQ(back.pose, eps[2].pose);
+  EXPECT_EQ(back.goal, eps[2].goal);
+  EXPECT_EQ(back.actions, eps[2].actions);
+  EXPECT_EQ(back.person, eps[2].person);
+  EXPECT_EQ(back.gesture, "follow");
+  EXPECT_EQ(back.verdict_json, eps[2].verdict_json);
+  EXPECT_EQ(back.scenario_json, eps[2].scenario_json);
+  const Episode light = ReadEpisode(path, "demo_2", false);
+  EXPECT_TRUE(light.rgb.empty());
+  EXPECT_EQ(light.pose, eps[2].pose);
+}
+
+TEST(DatasetTest, OpensInH5pyWithShapesAndAttributes) {
+  const std::string dir = TempDir("h5py");
+  const std::string path = dir + "/demos.h5";
+  WriteDataset(
+      path,
+      {MakeEpisode(0, 20, "left", "train", 16, 12), MakeEpisode(3, 11, "right", "valid", 16, 12)},
+      R"({"k": 10})");
+  const std::string script = R"(
+import h5py, json, sys
+f = h5py.File(sys.argv[1], 'r')
+d = f['data']
+assert d.attrs['total'] == 31, d.attrs['total']
+assert json.loads(d.attrs['config'])['k'] == 10
+assert sorted(d.keys()) == ['demo_0', 'demo_3'], list(d.keys())
+g = d['demo_3']
+assert g['obs/rgb'].shape == (11, 16, 16, 3) and g['obs/rgb'].dtype == 'uint8'
+assert g['obs/occupancy'].shape == (11, 12, 12) and g['obs/occupancy'].dtype == 'int8'
+assert g['obs/pose'].shape == (11, 3) and g['obs/goal'].shape == (11, 2)
+assert g['actions'].shape == (11, 2)
+assert g['obs/rgb'].compression == 'gzip' and g['obs/rgb'].shuffle
+assert g['obs/rgb'].chunks == (4, 16, 16, 3), g['obs/rgb'].chunks
+assert g.attrs['gesture'] == 'right' and g.attrs['num_samples'] == 11
+assert g.attrs['seed'] == 0xF000000000000003
+assert abs(g.attrs['duration'] - 1.0) < 1e-12
+assert json.loads(g.attrs['verdict'])['passed'] is True
+assert int(g['obs/rgb'][5, 0, 0, 0]) == 8
+assert [m.decode() for m in f['mask/train'][:]] == ['demo_0']
+assert [m.decode() for m in f['mask/valid'][:]] == ['demo_3']
+print('h5py ok')
+)";
+  const std::string py = dir + "/check.py";
+  WriteFileAtomic(py, script);
+  int rc = 0;
+  const std::string out = RunShell("/usr/bin/python3 " + py + " " + path, &rc);
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("h5py ok"), std::string::npos) << out;
+}
+
+TEST(DatasetTest, SameDemosGiveByteIdenticalFiles) {
+  const std::string dir = TempDir("determinism");
+  std::vector<Episode> eps = {MakeEpisode(0, 20, "left", "train"),
+                              MakeEpisode(1, 12, "circle", "valid")};
+  WriteDataset(dir + "/a.h5", eps, "{}");
+  // a second later, so any embedded timestamp would differ
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  WriteDataset(dir + "/b.h5", eps, "{}");
+  EXPECT_EQ(ReadFile(dir + "/a.h5"), ReadFile(dir + "/b.h5"));
+}
+
+TEST(DatasetTest, UnfinishedWriterLeavesNothing) {
+  const std::string dir = TempDir("unfinished");
+  const std::string path = dir + "/demos.h5";
+  {
+    DatasetWriter w(path);
+    w.Add(MakeEpisode(0, 10, "left", "train"));
+    EXPECT_TRUE(fs::exists(TempPathFor(path)));
+    EXPECT_FALSE(fs::exists(path));
+    EXPECT_NE(ErrorOf([&] { w.Add(MakeEpisode(0, 10, "left", "train")); }).find("duplicate demo"),
+              std::string::npos);
+    Episode bad = MakeEpisode(1, 10, "left", "train");
+    bad.occupancy.pop_back();
+    EXPECT_NE(ErrorOf([&] { w.Add(bad); }).find("obs/occupancy has 359 values"), std::string::npos)
+        << ErrorOf([&] { w.Add(bad); });
+  }
+  EXPECT_FALSE(fs::exists(TempPathFor(path)));
+  EXPECT_FALSE(fs::exists(path));
+}
+
+TEST(DatasetTest, MergeCopiesDemosInEpisodeOrder) {
+  const std::string dir = TempDir("merge");
+  WriteDataset(dir + "/p2.h5", {MakeEpisode(2, 9, "left", "train")});
+  WriteDataset(dir + "/p0.h5",
+               {MakeEpisode(10, 7, "right", "valid"), MakeEpisode(0, 5, "left", "train")});
+  DatasetWriter w(dir + "/all.h5");
+  w.CopyDemosFrom(dir + "/p0.h5");
+  w.CopyDemosFrom(dir + "/p2.h5");
+  EXPECT_EQ(w.total_samples(), 21);
+  w.Finish("{}");
+  const auto demos = ListDemos({dir + "/all.h5"});
+  ASSERT_EQ(demos.size(), 3u);
+  EXPECT_EQ(demos[0].name, "demo_0");
+  EXPECT_EQ(demos[1].name, "demo_2");
+  EXPECT_EQ(demos[2].name, "demo_10");
+  EXPECT_EQ(demos[2].split, "valid");
+  EXPECT_EQ(ReadEpisode(dir + "/all.h5", "demo_10").rgb, MakeEpisode(10, 7, "right", "valid").rgb);
+}
+
+class WindowsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = TempDir("windows");
+    WriteDataset(dir_ + "/a.h5",
+                 {MakeEpisode(0, 20, "left", "train"), MakeEpisode(1, 15, "circle", "valid")});
+    WriteDataset(dir_ + "/b.h5", {MakeEpisode(2, 12, "right", "train")});
+  }
+  std::string dir_;
+};
+
+TEST_F(WindowsTest, SplitAndGestureFilters) {
+  WindowOptions o;
+  o.k = 4;
+  o.l = 3;
+  auto train = Hdf5Windows::Open({dir_ + "/a.h5", dir_ + "/b.h5"}, o);
+  EXPECT_EQ(train->size(), 20 + 12);  // every step of both training demos
+  EXPECT_EQ(train->shape(), (WindowShape{4, 3, 8, 6}));
+  ASSERT_EQ(train->demos().size(), 2u);
+  EXPECT_EQ(train->Locate(25), (std::pair<int, int64_t>{1, 5}));
+  o.split = "valid";
+  EXPECT_EQ(Hdf5Windows::Open({dir_ + "/a.h5", dir_ + "/b.h5"}, o)->size(), 15);
+  o.split = "all";
+  o.gestures = {"right", "circle"};
+  EXPECT_EQ(Hdf5Windows::Open({dir_ + "/a.h5", dir_ + "/b.h5"}, o)->size(), 15 + 12);
+  o.pad_end = false;
+  EXPECT_EQ(Hdf5Windows::Open({dir_ + "/a.h5", dir_ + "/b.h5"}, o)->size(), 12 + 9);
+  o.gestures = {"follow"};
+  EXPECT_NE(ErrorOf([&] { Hdf5Windows::Open({dir_ + "/a.h5"}, o); }).find("no demos"),
+            std::string::npos);
+  o.split = "test";
+  EXPECT_NE(ErrorOf([&] { Hdf5Windows::Open({dir_ + "/a.h5"}, o); }).find("split must be"),
+            std::string::npos);
+}
+
+TEST_F(WindowsTest, WindowContentAndPadding) {
+  WindowOptions o;
+  o.k = 4;
+  o.l = 3;
+  auto w = Hdf5Windows::Open({dir_ + "/a.h5", dir_ + "/b.h5"}, o);
+  const Episode e = MakeEpisode(0, 20, "left", "train");
+  Window win;
+  // n = 1: frames 0, 0, 0, 1 (the first repeats)
+  w->Get(1, &win);
+  ASSERT_EQ(win.rgb.size(), 4u * 8 * 8 * 3);
+  ASSERT_EQ(win.occupancy.size(), 4u * 6 * 6);
+  const size_t fr = 8 * 8 * 3, fo = 6 * 6;
+  EXPECT_EQ(win.rgb[0 * fr], 0);
+  EXPECT_EQ(win.rgb[2 * fr + 5], 0);
+  EXPECT_EQ(win.rgb[3 * fr], 1);
+  EXPECT_EQ(win.occupancy[3 * fo + 7], 1);
+  EXPECT_EQ(win.gesture, "left");
+  std::array<float, 2> tau{};
+  std::vector<float> deltas;
+  WindowTargets(e.pose, e.goal, 1, 3, &tau, &deltas);
+  EXPECT_EQ(win.tau, tau);
+  EXPECT_EQ(win.deltas, deltas);
+  // n = 10: frames 7..10
+  w->Get(10, &win);
+  for (int j = 0; j < 4; ++j) EXPECT_EQ(win.rgb[j * fr + 3], 7 + j);
+  // last window of demo_0: zero deltas past the end
+  w->Get(19, &win);
+  EXPECT_EQ(win.deltas, std::vector<float>(6, 0.0f));
+  // the second file's demo (index 2): rgb value = t + 2
+  w->Get(20 + 5, &win);
+  EXPECT_EQ(win.rgb[3 * fr], 5 + 2);
+  EXPECT_EQ(win.gesture, "right");
+  EXPECT_THROW(w->Get(w->size(), &win), Error);
+}
+
+TEST_F(WindowsTest, GetIsThreadSafe) {
+  WindowOptions o;
+  o.k = 5;
+  o.l = 4;
+  o.cache_demos = 1;  // force handle churn across threads
+  auto w = Hdf5Windows::Open({dir_ + "/a.h5", dir_ + "/b.h5"}, o);
+  std::atomic<int> bad{0};
+  std::vector<std::thread> threads;
+  for (int th = 0; th < 4; ++th)
+    threads.emplace_back([&, th] {
+      Window win;
+      for (int it = 0; it < 200; ++it) {
+        const int64_t i = (it * 7 + th * 13) % w->size();
+        w->Get(i, &win);
+        const auto [d, n] = w->Locate(i);
+        const int64_t index = w->demos()[size_t(d)].index;
+        if (win.rgb[4 * 8 * 8 * 3] != uint8_t((n + index) % 256)) ++bad;
+      }
+    });
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(bad.load(), 0);
+}
+
+TEST(DatasetErrorsTest, CorruptAndTruncatedFilesNameTheFile) {
+  const std::string dir = TempDir("corrupt");
+  const std::string path = dir + "/demos.h5";
+  WriteDataset(path, {MakeEpisode(0, 40, "left", "train", 32, 32)});
+  // truncated to half
+  const std::string half = dir + "/half.h5";
+  fs::copy_file(path, half);
+  fs::resize_file(half, fs::file_size(path) / 2);
+  std::string msg = ErrorOf([&] { ListDemos({half}); });
+  EXPECT_NE(msg.find(half), std::string::npos) << msg;
+  EXPECT_NE(msg.find("corrupt or truncated"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("truncated file"), std::string::npos) << msg;  // HDF5's own reason
+  // not HDF5 at all
+  const std::string junk = dir + "/junk.h5";
+  WriteFileAtomic(junk, std::string(4096, 'x'));
+  msg = ErrorOf([&] { ListDemos({junk}); });
+  EXPECT_NE(msg.find(junk), std::string::npos) << msg;
+  EXPECT_NE(msg.find("not a readable HDF5"), std::string::npos) << msg;
+  // absent
+  msg = ErrorOf([&] { Hdf5Windows::Open({dir + "/nope.h5"}, {}); });
+  EXPECT_NE(msg.find("nope.h5: no such dataset file"), std::string::npos) << msg;
+}
+
+TEST(DatasetErrorsTest, MissingFieldsNameFileAndField) {
+  const std::string dir = TempDir("missing");
+  struct Case {
+    const char* edit;
+    const char* expect;
+  } cases[] = {
+      {"del f['data/demo_0/obs/occupancy']", "/data/demo_0: missing dataset 'obs/occupancy'"},
+      {"del f['data/demo_0/actions']", "/data/demo_0: missing dataset 'actions'"},
+      {"del f['data/demo_0'].attrs['gesture']", "/data/demo_0: missing attribute 'gesture'"},
+      {"del f['mask/valid']", "missing dataset 'mask/valid'"},
+      {"del f['data/demo_0/obs/goal']; f['data/demo_0/obs/goal'] = [[0.0, 0.0, 0.0]]",
+       "/data/demo_0/obs/goal: shape (1, 3) but expected (10, 2)"},
+      {"del f['data']", "missing group '/data'"},
+  };
+  int i = 0;
+  for (const Case& c : cases) {
+    const std::string path = dir + "/case" + std::to_string(i++) + ".h5";
+    WriteDataset(path, {MakeEpisode(0, 10, "left", "train")});
+    int rc = 0;
+    const std::string out = RunShell("/usr/bin/python3 -c \"import h5py; f = h5py.File('" + path +
+                                         "', 'r+'); " + c.edit + "; f.close()\"",
+                                     &rc);
+    ASSERT_EQ(rc, 0) << out;
+    const std::string msg = ErrorOf([&] { ListDemos({path}); });
+    EXPECT_NE(msg.find(path), std::string::npos) << msg;
+    EXPECT_NE(msg.find(c.expect), std::string::npos) << msg;
+  }
+}
+
+}  // namespace
+}  // namespace g2p::data
