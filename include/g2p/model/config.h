@@ -1,0 +1,153 @@
+#pragma once
+/// Configuration of the Gesture2Path network and of its training (plain C++, no torch).
+///
+/// The network (paper Sec. III-A, Fig. 3): the k RGB frames and the k occupancy grids of a window
+/// each go through a branch of 3D convolutions to a 64-d embedding, tau = g - p_n goes through a
+/// linear layer to a 64-d latent, the three are added, and three dense layers (the last linear)
+/// give l position deltas (metres, robot frame at step n, see g2p/data/window.h).
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "g2p/core/error.h"
+
+namespace g2p::model {
+
+/// The network's shape. k, l, image_size and grid_size are the window shape (training takes them
+/// from the data); the rest are the layer widths.
+struct NetConfig {
+  int k = 10;            // history length (frames per window)
+  int l = 10;            // prediction length (deltas per window)
+  int image_size = 64;   // RGB frames are image_size x image_size x 3
+  int grid_size = 64;    // occupancy grids are grid_size x grid_size
+  // RGB branch: a 1xPxP stride-P patch stem with rgb_channels[0] channels, then one
+  // 3x4x4 stride-2 (time and space) convolution per further entry. Spatial kernels >= 4 keep every
+  // layer on oneDNN at batch 1 (LibTorch 1.13 otherwise falls back to slow_conv3d).
+  std::vector<int> rgb_channels = {16, 32, 48};
+  std::vector<int> grid_channels = {8, 16, 32};  // occupancy branch, same layer pattern
+  int rgb_patch = 0;     // stem patch P of the RGB branch; 0: max(4, image_size / 32)
+  int grid_patch = 0;    // stem patch of the occupancy branch; 0: max(4, grid_size / 32)
+  int pool_depth = 2;    // each branch ends in adaptive average pooling to depth x size x size,
+  int pool_size = 4;     // flattened, then Linear -> embed_dim (keeps where things are in view)
+  int embed_dim = 64;    // the paper's 64-d embeddings of images, grids and tau
+  int hidden = 256;      // width of the first two dense layers (ReLU); the third is linear
+  bool blind = false;    // ablation: the network sees tau but zero images and grids
+
+  template <class V>
+  void Visit(V& v) {
+    v("k", k, "history length (set from the data when training)");
+    v("l", l, "prediction length (set from the data when training)");
+    v("image_size", image_size, "RGB frame side in pixels (set from the data when training)");
+    v("grid_size", grid_size, "occupancy grid side in cells (set from the data when training)");
+    v("rgb_channels", rgb_channels, "RGB branch: patch-stem width, then one stride-2 conv each");
+    v("grid_channels", grid_channels, "occupancy branch widths, same pattern");
+    v("rgb_patch", rgb_patch, "RGB stem patch size (>= 4); 0: max(4, image_size / 32)");
+    v("grid_patch", grid_patch, "occupancy stem patch size (>= 4); 0: max(4, grid_size / 32)");
+    v("pool_depth", pool_depth, "time bins of the pooled branch output");
+    v("pool_size", pool_size, "spatial bins (per side) of the pooled branch output");
+    v("embed_dim", embed_dim, "embedding width of images, grids and tau (paper: 64)");
+    v("hidden", hidden, "width of the first two dense layers");
+    v("blind", blind, "ablation: zero images and grids, the network sees only tau");
+  }
+  void Validate() const {
+    Require(k >= 1 && l >= 1, "k and l must be >= 1 (got k={}, l={})", k, l);
+    Require(image_size >= 4 && image_size % 4 == 0, "image_size must be a multiple of 4, got {}",
+            image_size);
+    Require(grid_size >= 4 && grid_size % 4 == 0, "grid_size must be a multiple of 4, got {}",
+            grid_size);
+    Require(!rgb_channels.empty() && !grid_channels.empty(),
+            "rgb_channels and grid_channels need at least one entry");
+    for (int c : rgb_channels) Require(c >= 1, "rgb_channels entries must be >= 1");
+    for (int c : grid_channels) Require(c >= 1, "grid_channels entries must be >= 1");
+    Require(rgb_patch == 0 || (rgb_patch >= 4 && image_size % rgb_patch == 0),
+            "rgb_patch must be 0 or >= 4 and divide image_size, got {}", rgb_patch);
+    Require(grid_patch == 0 || (grid_patch >= 4 && grid_size % grid_patch == 0),
+            "grid_patch must be 0 or >= 4 and divide grid_size, got {}", grid_patch);
+    Require(pool_depth >= 1 && pool_size >= 1, "pool_depth and pool_size must be >= 1");
+    Require(embed_dim >= 1 && hidden >= 1, "embed_dim and hidden must be >= 1");
+  }
+  bool operator==(const NetConfig&) const = default;
+};
+
+/// The stem patch actually used: `patch` when set, else the largest power of two >= 4 that is
+/// <= max(4, size / 32) and divides `size` (64 -> 4, 128 -> 4, 256 -> 8, 512 -> 16).
+inline int ResolvedPatch(int patch, int size) {
+  if (patch > 0) return patch;
+  int p = 4;
+  while (p * 2 <= size / 32 && size % (p * 2) == 0) p *= 2;
+  return p;
+}
+
+/// Training hyper-parameters (the `train` command's config file holds one of these).
+struct TrainConfig {
+  NetConfig net;
+  int epochs = 120;              // paper: converges after about 120 epochs
+  int batch_size = 32;
+  int batches_per_epoch = 0;     // 0: ceil(training windows / batch_size)
+  double lr = 1e-3;              // Adam learning rate
+  double lr_final_fraction = 0.1;  // cosine decay from lr to lr * this over the epochs; 1 = constant
+  double weight_decay = 0.0;     // Adam L2 weight decay
+  int val_max_windows = 0;       // 0: every validation window each epoch; else a fixed subset
+  int norm_max_windows = 2000;   // windows sampled to compute the normalization statistics
+  int threads = 2;               // torch intra-op threads
+  bool prefetch = true;          // assemble the next batch in a second thread
+  uint64_t seed = 0;             // initial weights and batch order
+  double progress_period_s = 5;  // progress line period when stderr is not a terminal
+
+  template <class V>
+  void Visit(V& v) {
+    v("net", net, "network shape");
+    v("epochs", epochs, "number of epochs");
+    v("batch_size", batch_size, "windows per mini-batch");
+    v("batches_per_epoch", batches_per_epoch, "0: one pass over the training windows");
+    v("lr", lr, "Adam learning rate");
+    v("lr_final_fraction", lr_final_fraction, "cosine decay to lr * this; 1 keeps lr constant");
+    v("weight_decay", weight_decay, "Adam weight decay");
+    v("val_max_windows", val_max_windows, "0: all validation windows; else a fixed subset");
+    v("norm_max_windows", norm_max_windows, "windows sampled for normalization statistics");
+    v("threads", threads, "torch intra-op threads");
+    v("prefetch", prefetch, "assemble the next batch in a background thread");
+    v("seed", seed, "seed of the initial weights and of the batch order");
+    v("progress_period_s", progress_period_s, "progress line period (non-terminal)");
+  }
+  void Validate() const {
+    net.Validate();
+    Require(epochs >= 1, "epochs must be >= 1, got {}", epochs);
+    Require(batch_size >= 1, "batch_size must be >= 1, got {}", batch_size);
+    Require(batches_per_epoch >= 0, "batches_per_epoch must be >= 0");
+    Require(lr > 0, "lr must be > 0, got {}", lr);
+    Require(lr_final_fraction > 0 && lr_final_fraction <= 1, "lr_final_fraction must be in (0, 1]");
+    Require(weight_decay >= 0, "weight_decay must be >= 0");
+    Require(val_max_windows >= 0 && norm_max_windows >= 1, "bad val/norm window counts");
+    Require(threads >= 1, "threads must be >= 1, got {}", threads);
+  }
+};
+
+/// Normalization statistics, computed on the training windows and stored in the checkpoint.
+/// The network applies them inside its forward pass, so callers pass raw uint8 images, raw int8
+/// grids (0 free, 100 occupied, -1 unknown), tau in metres and get deltas in metres.
+struct NormStats {
+  std::vector<float> rgb_mean = {0.5f, 0.5f, 0.5f};  // per channel, on pixel / 255
+  std::vector<float> rgb_std = {0.25f, 0.25f, 0.25f};
+  float grid_mean = 0.f;  // on the mapped grid value: free 0, occupied 1, unknown 0.5
+  float grid_std = 1.f;
+  std::vector<float> tau_mean = {0.f, 0.f};  // (x, y), metres
+  std::vector<float> tau_std = {1.f, 1.f};
+  std::vector<float> delta_mean;  // l * 2 values (one per output), metres; empty = 0
+  std::vector<float> delta_std;   // l * 2 values; empty = 1
+
+  template <class V>
+  void Visit(V& v) {
+    v("rgb_mean", rgb_mean);
+    v("rgb_std", rgb_std);
+    v("grid_mean", grid_mean);
+    v("grid_std", grid_std);
+    v("tau_mean", tau_mean);
+    v("tau_std", tau_std);
+    v("delta_mean", delta_mean);
+    v("delta_std", delta_std);
+  }
+};
+
+}  // namespace g2p::model

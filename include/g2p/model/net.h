@@ -1,0 +1,123 @@
+#pragma once
+/// The Gesture2Path network and its checkpoint files (LibTorch).
+///
+/// This header includes torch: only src/model and tests/model include it. Other modules use
+/// g2p/model/predictor.h and g2p/model/train.h, which are plain C++.
+
+#include <torch/torch.h>
+
+#include <string>
+#include <vector>
+
+#include "g2p/model/config.h"
+#include "g2p/model/predictor.h"
+
+namespace g2p::model {
+
+/// One 3D-conv branch: a 1xPxP stride-P patch stem, then 3x4x4 stride-2 convolutions (ReLU after
+/// each), adaptive average pooling to pool_depth x pool_size x pool_size, flatten, Linear to
+/// embed_dim (no activation).
+struct ConvBranchImpl : torch::nn::Module {
+  ConvBranchImpl(int in_channels, const std::vector<int>& channels, int patch, int k, int size,
+                 const NetConfig& config);
+  /// x: (B, in_channels, k, size, size) normalized float -> (B, embed_dim).
+  torch::Tensor forward(const torch::Tensor& x);
+
+  std::vector<torch::nn::Conv3d> convs;
+  torch::nn::Linear proj{nullptr};
+  int pool_depth = 2, pool_size = 4;
+};
+TORCH_MODULE(ConvBranch);
+
+/// The network of paper Fig. 3: RGB branch + occupancy branch + Linear(tau), summed, then three
+/// dense layers (ReLU, ReLU, linear) to l*2 outputs. The normalization statistics are buffers
+/// (saved with the weights) and are applied inside forward().
+struct Gesture2PathNetImpl : torch::nn::Module {
+  explicit Gesture2PathNetImpl(const NetConfig& config);
+
+  /// rgb: uint8 (B, k, image_size, image_size, 3), oldest frame first, raw pixels.
+  /// grid: int8 (B, k, grid_size, grid_size), 0 free / 100 occupied / -1 unknown.
+  /// tau: float (B, 2), metres. Returns float (B, l, 2) deltas in metres.
+  torch::Tensor forward(const torch::Tensor& rgb, const torch::Tensor& grid,
+                        const torch::Tensor& tau);
+
+  /// rgb uint8 (B, k, H, W, 3) -> normalized float (B, 3, k, H, W), contiguous.
+  torch::Tensor NormalizeRgb(const torch::Tensor& rgb) const;
+  /// grid int8 (B, k, G, G) -> normalized float (B, 1, k, G, G): free 0, occupied 1, unknown 0.5,
+  /// then (x - grid_mean) / grid_std.
+  torch::Tensor NormalizeGrid(const torch::Tensor& grid) const;
+  /// The part after normalization: rgb_n (B, 3, k, H, W) and grid_n (B, 1, k, G, G) normalized
+  /// float, tau float (B, 2) raw metres -> (B, l, 2) metres. Blind nets ignore rgb_n and grid_n.
+  torch::Tensor ForwardNormalized(const torch::Tensor& rgb_n, const torch::Tensor& grid_n,
+                                  const torch::Tensor& tau);
+
+  void SetStats(const NormStats& stats);
+  NormStats GetStats() const;
+  const NetConfig& config() const { return config_; }
+  int64_t ParameterCount() const;
+
+  NetConfig config_;
+  ConvBranch rgb_branch{nullptr}, grid_branch{nullptr};
+  torch::nn::Linear tau_proj{nullptr}, fc1{nullptr}, fc2{nullptr}, fc3{nullptr};
+  // normalization buffers
+  torch::Tensor rgb_scale, rgb_offset;    // (1, 3, 1, 1, 1): x_norm = pixel * scale + offset
+  torch::Tensor grid_mean, grid_std;      // (1)
+  torch::Tensor tau_mean, tau_std;        // (1, 2)
+  torch::Tensor delta_mean, delta_std;    // (1, l*2)
+};
+TORCH_MODULE(Gesture2PathNet);
+
+/// Maps raw int8 occupancy values to 0 (free), 1 (occupied), 0.5 (unknown); same rule as the net.
+inline float GridValue(int8_t v) { return v < 0 ? 0.5f : (v >= 50 ? 1.f : 0.f); }
+
+/// Computes normalization statistics on up to `max_windows` windows of `source` (evenly spaced).
+NormStats ComputeNormStats(const data::WindowSource& source, int max_windows);
+
+/// Everything a checkpoint holds besides the weights.
+struct CheckpointMeta {
+  NormStats stats;  // informational copy; the net's buffers are authoritative
+  int epoch = 0;
+  double best_val_l2 = 0;
+  std::string run_config_json;
+  std::string train_state_json;  // training history, for resume
+};
+
+/// Writes net + meta (+ the Adam state when `optimizer` is given) to `path` atomically.
+void SaveCheckpoint(const std::string& path, Gesture2PathNetImpl& net, const CheckpointMeta& meta,
+                    torch::optim::Optimizer* optimizer = nullptr);
+
+struct LoadedCheckpoint {
+  Gesture2PathNet net{nullptr};
+  CheckpointInfo info;
+  std::string train_state_json;
+};
+
+/// Reads a checkpoint: builds the net from its stored NetConfig and loads the weights and the
+/// normalization buffers. Throws g2p::Error naming the file when it is missing, truncated/corrupt,
+/// or its NetConfig differs from `*expected` (the message lists the differing keys).
+LoadedCheckpoint LoadCheckpoint(const std::string& path, const NetConfig* expected = nullptr);
+
+/// Loads the optimizer state stored in `path` into `optimizer` (false when it holds none).
+bool LoadOptimizerState(const std::string& path, torch::optim::Optimizer* optimizer);
+
+/// mallopt for torch's allocation pattern: large activation buffers stay in the heap instead of
+/// being mmapped and unmapped every forward pass (5x faster for one net, see NOTES.md). Process-
+/// wide and idempotent.
+void TuneMalloc();
+
+/// A batch in tensor form (raw values; the net normalizes).
+struct Batch {
+  torch::Tensor rgb;     // uint8 (B, k, H, W, 3)
+  torch::Tensor grid;    // int8 (B, k, G, G)
+  torch::Tensor tau;     // float (B, 2)
+  torch::Tensor deltas;  // float (B, l, 2)
+};
+
+/// Copies the windows `indices` of `source` into a Batch. Throws g2p::Error on a window whose
+/// sizes disagree with the source's shape.
+Batch AssembleBatch(const data::WindowSource& source, const std::vector<int64_t>& indices);
+
+/// The L2 loss: per window the sum of squared delta errors (m^2), mean over the batch.
+torch::Tensor DeltaL2(const torch::Tensor& predicted, const torch::Tensor& target);
+
+}  // namespace g2p::model

@@ -1,0 +1,68 @@
+#pragma once
+/// Inference with a trained Gesture2Path checkpoint behind a plain C++ interface (no torch in
+/// this header), for the policy module.
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "g2p/data/window.h"
+#include "g2p/model/config.h"
+
+namespace g2p::model {
+
+/// What a checkpoint file says about itself (see ReadCheckpointInfo).
+struct CheckpointInfo {
+  NetConfig net;
+  NormStats stats;
+  int epoch = 0;               // epochs completed when it was written
+  double best_val_l2 = 0;      // lowest validation L2 so far, m^2
+  std::string run_config_json; // the resolved run config
+};
+
+/// Reads the metadata of a checkpoint written by Train(). Throws g2p::Error naming the file when
+/// it is missing, truncated/corrupt, or (when `expected` is given) its NetConfig differs from
+/// `*expected` (the message lists the differing keys).
+CheckpointInfo ReadCheckpointInfo(const std::string& path, const NetConfig* expected = nullptr);
+
+struct PredictorOptions {
+  int threads = 1;        // torch intra-op threads (process-wide setting); 1 was fastest on 2 cores
+  bool warm_up = true;    // run one forward pass at construction (primitive creation ~100 ms)
+  bool tune_malloc = true;  // mallopt: keep freed activation buffers instead of unmapping them
+};
+
+/// A loaded network that predicts l deltas from the last k frames. Loads once; each Predict() at
+/// batch 1 reuses preallocated input tensors. Not thread-safe (one Predictor per thread).
+class Predictor {
+ public:
+  /// Loads `checkpoint_path`; throws g2p::Error as ReadCheckpointInfo does (and for `expected`).
+  explicit Predictor(const std::string& checkpoint_path, const PredictorOptions& options = {},
+                     const NetConfig* expected = nullptr);
+  ~Predictor();
+  Predictor(Predictor&&) noexcept;
+  Predictor& operator=(Predictor&&) noexcept;
+
+  const NetConfig& net_config() const;
+  const CheckpointInfo& info() const;
+  /// The window shape the network expects (k, l, image_size, grid_size).
+  data::WindowShape shape() const;
+
+  /// Predicts the l future deltas (metres, robot frame at the newest frame).
+  /// `rgb_frames`: k pointers, oldest first, each image_size*image_size*3 raw RGB bytes (HWC).
+  /// `grids`: k pointers, oldest first, each grid_size*grid_size int8 (0 / 100 / -1).
+  /// `tau`: goal minus current position in the robot frame, metres.
+  /// `deltas_out`: room for l*2 floats, (dx, dy) per step. Allocates nothing after the first call.
+  void Predict(const uint8_t* const* rgb_frames, const int8_t* const* grids,
+               std::array<float, 2> tau, float* deltas_out);
+
+  /// Convenience for a whole Window (checks sizes; throws g2p::Error on a mismatch).
+  std::vector<float> Predict(const data::Window& window);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace g2p::model

@@ -1,0 +1,73 @@
+#pragma once
+/// Imitation-learning training of the Gesture2Path network (plain C++ interface, no torch).
+///
+/// Adam on the L2 loss of the deltas: for each window, the sum over the l*2 outputs of the squared
+/// error in metres; a batch's loss is the mean over its windows. Mini-batches are drawn without
+/// replacement from a seeded permutation of all training windows, reshuffled per epoch from
+/// (seed, epoch), so a resumed run draws the same batches as an uninterrupted one. After every
+/// epoch the validation L2 (same definition) is measured; `best.pt` keeps the lowest, `last.pt`
+/// the latest state (weights + Adam state), from which `resume` continues.
+///
+/// The run folder holds: config.yaml (the resolved TrainConfig), metrics.csv (epoch, train_l2,
+/// val_l2, lr, seconds), curve.png (redrawn every epoch), best.pt, last.pt.
+
+#include <atomic>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "g2p/data/window.h"
+#include "g2p/model/config.h"
+
+namespace g2p::model {
+
+/// One row of metrics.csv.
+struct EpochMetrics {
+  int epoch = 0;          // 1-based
+  double train_l2 = 0;    // mean training loss over the epoch's batches, m^2
+  double val_l2 = 0;      // validation L2, m^2
+  double lr = 0;          // learning rate used in this epoch
+  double seconds = 0;     // wall time of the epoch (training + validation)
+};
+
+/// Where and how a training run goes (everything that is not a hyper-parameter).
+struct TrainRun {
+  std::string out_dir;            // run folder, created when missing
+  bool resume = false;            // continue from out_dir/last.pt
+  std::string run_config_json;    // stored in checkpoints (e.g. the CLI's full resolved config);
+                                  // empty: ToJson(TrainConfig)
+  bool handle_sigint = true;      // Ctrl-C saves last.pt and returns with interrupted = true
+  bool show_progress = true;      // Progress bar on stderr
+  /// Called after every epoch (after the checkpoints are written). Tests use it to stop early.
+  std::function<void(const EpochMetrics&)> on_epoch;
+  /// Training stops at the next batch boundary (saving last.pt) when this becomes true.
+  std::atomic<bool>* stop = nullptr;
+};
+
+struct TrainResult {
+  std::vector<EpochMetrics> history;  // every epoch so far, including those before a resume
+  int best_epoch = 0;
+  double best_val_l2 = 0;
+  bool interrupted = false;           // stopped by SIGINT or TrainRun::stop
+  std::string best_path, last_path;
+};
+
+/// Trains on `train`, validates on `val` (both must have the same WindowShape). The network's
+/// k, l, image_size and grid_size are taken from the data. Throws g2p::Error on bad config, empty
+/// sources, mismatched shapes or, with resume, a missing/incompatible last.pt.
+TrainResult Train(const TrainConfig& config, const data::WindowSource& train,
+                  const data::WindowSource& val, const TrainRun& run);
+
+/// The core of `gesture2path train`: splits nothing, only forwards to Train() after logging the
+/// sizes. Sources come from the data module (HDF5) or from MakeSyntheticWindows().
+TrainResult TrainFromSources(const TrainConfig& config, const data::WindowSource& train,
+                             const data::WindowSource& val, const TrainRun& run);
+
+/// Reads metrics.csv back (for tests and reports). Throws g2p::Error naming the file.
+std::vector<EpochMetrics> ReadMetricsCsv(const std::string& path);
+
+/// Draws the training curve (train and validation L2 per epoch, log scale) as a PNG.
+void DrawTrainingCurve(const std::vector<EpochMetrics>& history, const std::string& png_path,
+                       const std::string& title = "");
+
+}  // namespace g2p::model

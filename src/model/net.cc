@@ -1,0 +1,421 @@
+#include "g2p/model/net.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <malloc.h>
+#include <nlohmann/json.hpp>
+
+#include "g2p/core/config.h"
+#include "g2p/core/error.h"
+#include "g2p/core/fileio.h"
+
+namespace g2p::model {
+
+namespace {
+
+constexpr const char* kFormat = "gesture2path-checkpoint-v1";
+
+// spatial/temporal output size of a convolution along one axis
+int ConvOut(int in, int kernel, int stride, int pad) { return (in + 2 * pad - kernel) / stride + 1; }
+
+torch::Tensor StringTensor(const std::string& s) {
+  torch::Tensor t = torch::empty({int64_t(s.size())}, torch::kUInt8);
+  if (!s.empty()) std::memcpy(t.data_ptr<uint8_t>(), s.data(), s.size());
+  return t;
+}
+
+std::string FirstLine(const std::string& s) {
+  const auto end = s.find('\n');
+  return end == std::string::npos ? s : s.substr(0, end);
+}
+
+std::string ReadString(torch::serialize::InputArchive& archive, const std::string& key,
+                       const std::string& path) {
+  torch::Tensor t;
+  bool found = false;
+  try {
+    found = archive.try_read(key, t);
+  } catch (const std::exception& e) {
+    Fail("checkpoint '{}' is corrupt: cannot read '{}': {}", path, key, FirstLine(e.what()));
+  }
+  if (!found) Fail("checkpoint '{}' is not a gesture2path checkpoint: no '{}' entry", path, key);
+  t = t.contiguous().to(torch::kUInt8);
+  return std::string(reinterpret_cast<const char*>(t.data_ptr<uint8_t>()), size_t(t.numel()));
+}
+
+double ReadScalar(torch::serialize::InputArchive& archive, const std::string& key,
+                  const std::string& path) {
+  torch::Tensor t;
+  if (!archive.try_read(key, t) || t.numel() != 1)
+    Fail("checkpoint '{}' is corrupt: missing scalar '{}'", path, key);
+  return t.to(torch::kDouble).item<double>();
+}
+
+torch::serialize::InputArchive OpenArchive(const std::string& path) {
+  if (!std::filesystem::exists(path)) Fail("checkpoint '{}' does not exist", path);
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from(path);
+  } catch (const std::exception& e) {
+    Fail("checkpoint '{}' is truncated or corrupt (not a readable torch archive: {})", path,
+         FirstLine(e.what()));
+  }
+  return archive;
+}
+
+// reads and checks the metadata; the archive stays open for the weights
+CheckpointInfo ReadInfo(torch::serialize::InputArchive& archive, const std::string& path,
+                        const NetConfig* expected, std::string* train_state) {
+  const std::string format = ReadString(archive, "g2p_format", path);
+  Require(format == kFormat, "checkpoint '{}' has format '{}', expected '{}'", path, format,
+          kFormat);
+  CheckpointInfo info;
+  try {
+    info.net = ParseConfigString<NetConfig>(ReadString(archive, "g2p_net_config", path),
+                                            path + ": net_config");
+    info.stats = ParseConfigString<NormStats>(ReadString(archive, "g2p_norm_stats", path),
+                                              path + ": norm_stats");
+  } catch (const Error& e) {
+    Fail("checkpoint '{}' is corrupt: {}", path, e.what());
+  }
+  info.epoch = int(ReadScalar(archive, "g2p_epoch", path));
+  info.best_val_l2 = ReadScalar(archive, "g2p_best_val_l2", path);
+  info.run_config_json = ReadString(archive, "g2p_run_config", path);
+  if (train_state) *train_state = ReadString(archive, "g2p_train_state", path);
+  if (expected && !(info.net == *expected)) {
+    // name every key that differs
+    const auto got = ToJson(info.net), want = ToJson(*expected);
+    std::string diff;
+    for (const auto& [key, value] : want.items()) {
+      if (got.contains(key) && got[key] == value) continue;
+      if (!diff.empty()) diff += ", ";
+      diff += fmt::format("{} = {} (expected {})", key, got.contains(key) ? got[key].dump() : "?",
+                          value.dump());
+    }
+    Fail("checkpoint '{}' was written for a different network: {}", path, diff);
+  }
+  return info;
+}
+
+}  // namespace
+
+ConvBranchImpl::ConvBranchImpl(int in_channels, const std::vector<int>& channels, int patch, int k,
+                               int size, const NetConfig& config)
+    : pool_depth(config.pool_depth), pool_size(config.pool_size) {
+  namespace nn = torch::nn;
+  // patch stem: non-overlapping PxP patches of every frame
+  Require(size % patch == 0, "patch {} does not divide input size {}", patch, size);
+  int side = size / patch;
+  convs.push_back(register_module(
+      "conv0", nn::Conv3d(nn::Conv3dOptions(in_channels, channels[0], {1, patch, patch})
+                              .stride({1, patch, patch}))));
+  // stride-2 blocks over time and space
+  for (size_t i = 1; i < channels.size(); ++i) {
+    Require(side >= 2, "input size {} is too small for {} conv layers (patch {})", size,
+            channels.size(), patch);
+    convs.push_back(register_module(
+        "conv" + std::to_string(i),
+        nn::Conv3d(nn::Conv3dOptions(channels[i - 1], channels[i], {3, 4, 4})
+                       .stride({2, 2, 2})
+                       .padding({1, 1, 1}))));
+    side = ConvOut(side, 4, 2, 1);
+  }
+  proj = register_module("proj", nn::Linear(channels.back() * pool_depth * pool_size * pool_size,
+                                            config.embed_dim));
+}
+
+torch::Tensor ConvBranchImpl::forward(const torch::Tensor& input) {
+  torch::Tensor x = input;
+  for (auto& conv : convs) x = conv->forward(x).relu_();
+  x = torch::adaptive_avg_pool3d(x, {pool_depth, pool_size, pool_size});
+  return proj->forward(x.flatten(1));
+}
+
+Gesture2PathNetImpl::Gesture2PathNetImpl(const NetConfig& config) : config_(config) {
+  namespace nn = torch::nn;
+  config.Validate();
+  const int k = config.k;
+  rgb_branch = register_module(
+      "rgb_branch", ConvBranch(3, config.rgb_channels,
+                               ResolvedPatch(config.rgb_patch, config.image_size), k,
+                               config.image_size, config));
+  grid_branch = register_module(
+      "grid_branch", ConvBranch(1, config.grid_channels,
+                                ResolvedPatch(config.grid_patch, config.grid_size), k,
+                                config.grid_size, config));
+  tau_proj = register_module("tau_proj", nn::Linear(2, config.embed_dim));
+  fc1 = register_module("fc1", nn::Linear(config.embed_dim, config.hidden));
+  fc2 = register_module("fc2", nn::Linear(config.hidden, config.hidden));
+  fc3 = register_module("fc3", nn::Linear(config.hidden, config.l * 2));
+  rgb_scale = register_buffer("rgb_scale", torch::full({1, 3, 1, 1, 1}, 1.f / 255.f));
+  rgb_offset = register_buffer("rgb_offset", torch::zeros({1, 3, 1, 1, 1}));
+  grid_mean = register_buffer("grid_mean", torch::zeros({1}));
+  grid_std = register_buffer("grid_std", torch::ones({1}));
+  tau_mean = register_buffer("tau_mean", torch::zeros({1, 2}));
+  tau_std = register_buffer("tau_std", torch::ones({1, 2}));
+  delta_mean = register_buffer("delta_mean", torch::zeros({1, config.l * 2}));
+  delta_std = register_buffer("delta_std", torch::ones({1, config.l * 2}));
+}
+
+torch::Tensor Gesture2PathNetImpl::NormalizeRgb(const torch::Tensor& rgb) const {
+  const auto& c = config_;
+  Require(rgb.dim() == 5 && rgb.size(1) == c.k && rgb.size(2) == c.image_size &&
+              rgb.size(3) == c.image_size && rgb.size(4) == 3 && rgb.scalar_type() == torch::kUInt8,
+          "rgb must be uint8 (B, {}, {}, {}, 3)", c.k, c.image_size, c.image_size);
+  // per-channel affine map in HWC layout, then to (B, 3, k, H, W)
+  const auto scale = rgb_scale.view({1, 1, 1, 1, 3}), offset = rgb_offset.view({1, 1, 1, 1, 3});
+  return (rgb.to(torch::kFloat) * scale + offset).permute({0, 4, 1, 2, 3}).contiguous();
+}
+
+torch::Tensor Gesture2PathNetImpl::NormalizeGrid(const torch::Tensor& grid) const {
+  const auto& c = config_;
+  Require(grid.dim() == 4 && grid.size(1) == c.k && grid.size(2) == c.grid_size &&
+              grid.size(3) == c.grid_size && grid.scalar_type() == torch::kInt8,
+          "grid must be int8 (B, {}, {}, {})", c.k, c.grid_size, c.grid_size);
+  // free 0, occupied 1, unknown 0.5 (GridValue), then standardize
+  const auto v = (grid >= 50).to(torch::kFloat) + (grid < 0).to(torch::kFloat) * 0.5f;
+  return ((v - grid_mean) / grid_std).unsqueeze(1);
+}
+
+torch::Tensor Gesture2PathNetImpl::ForwardNormalized(const torch::Tensor& rgb_n,
+                                                     const torch::Tensor& grid_n,
+                                                     const torch::Tensor& tau) {
+  // the ablation sees blank images and grids
+  const auto rgb_in = config_.blind ? torch::zeros_like(rgb_n) : rgb_n;
+  const auto grid_in = config_.blind ? torch::zeros_like(grid_n) : grid_n;
+  // three 64-d embeddings, summed
+  auto z = rgb_branch->forward(rgb_in) + grid_branch->forward(grid_in) +
+           tau_proj->forward((tau - tau_mean) / tau_std);
+  // three dense layers, the last linear
+  z = fc1->forward(z).relu_();
+  z = fc2->forward(z).relu_();
+  z = fc3->forward(z);
+  // back to metres
+  return (z * delta_std + delta_mean).view({-1, config_.l, 2});
+}
+
+torch::Tensor Gesture2PathNetImpl::forward(const torch::Tensor& rgb, const torch::Tensor& grid,
+                                           const torch::Tensor& tau) {
+  Require(tau.dim() == 2 && tau.size(1) == 2 && tau.size(0) == rgb.size(0) &&
+              tau.size(0) == grid.size(0),
+          "tau must be float (B, 2) with the batch size of rgb and grid");
+  return ForwardNormalized(NormalizeRgb(rgb), NormalizeGrid(grid), tau.to(torch::kFloat));
+}
+
+void Gesture2PathNetImpl::SetStats(const NormStats& s) {
+  torch::NoGradGuard no_grad;
+  const int n = config_.l * 2;
+  Require(s.rgb_mean.size() == 3 && s.rgb_std.size() == 3, "rgb stats need 3 channels");
+  Require(s.tau_mean.size() == 2 && s.tau_std.size() == 2, "tau stats need 2 values");
+  Require(s.delta_mean.empty() || int(s.delta_mean.size()) == n,
+          "delta_mean needs l*2 = {} values, got {}", n, s.delta_mean.size());
+  Require(s.delta_std.empty() || int(s.delta_std.size()) == n,
+          "delta_std needs l*2 = {} values, got {}", n, s.delta_std.size());
+  for (int c = 0; c < 3; ++c) {
+    rgb_scale.view(-1)[c] = 1.f / (255.f * s.rgb_std[c]);
+    rgb_offset.view(-1)[c] = -s.rgb_mean[c] / s.rgb_std[c];
+  }
+  grid_mean.fill_(s.grid_mean);
+  grid_std.fill_(s.grid_std);
+  for (int i = 0; i < 2; ++i) {
+    tau_mean.view(-1)[i] = s.tau_mean[i];
+    tau_std.view(-1)[i] = s.tau_std[i];
+  }
+  for (int i = 0; i < n; ++i) {
+    delta_mean.view(-1)[i] = s.delta_mean.empty() ? 0.f : s.delta_mean[i];
+    delta_std.view(-1)[i] = s.delta_std.empty() ? 1.f : s.delta_std[i];
+  }
+}
+
+NormStats Gesture2PathNetImpl::GetStats() const {
+  NormStats s;
+  const auto scale = rgb_scale.view(-1), offset = rgb_offset.view(-1);
+  for (int c = 0; c < 3; ++c) {
+    s.rgb_std[c] = 1.f / (255.f * scale[c].item<float>());
+    s.rgb_mean[c] = -offset[c].item<float>() * s.rgb_std[c];
+  }
+  s.grid_mean = grid_mean.item<float>();
+  s.grid_std = grid_std.item<float>();
+  for (int i = 0; i < 2; ++i) {
+    s.tau_mean[i] = tau_mean.view(-1)[i].item<float>();
+    s.tau_std[i] = tau_std.view(-1)[i].item<float>();
+  }
+  const auto dm = delta_mean.view(-1).contiguous(), ds = delta_std.view(-1).contiguous();
+  s.delta_mean.assign(dm.data_ptr<float>(), dm.data_ptr<float>() + dm.numel());
+  s.delta_std.assign(ds.data_ptr<float>(), ds.data_ptr<float>() + ds.numel());
+  return s;
+}
+
+int64_t Gesture2PathNetImpl::ParameterCount() const {
+  int64_t n = 0;
+  for (const auto& p : parameters()) n += p.numel();
+  return n;
+}
+
+NormStats ComputeNormStats(const data::WindowSource& source, int max_windows) {
+  const int64_t n = source.size();
+  Require(n > 0, "cannot compute normalization statistics on an empty window source");
+  const auto shape = source.shape();
+  const int64_t m = std::min<int64_t>(n, std::max(1, max_windows));
+  double rgb_sum[3] = {0, 0, 0}, rgb_sq[3] = {0, 0, 0}, grid_sum = 0, grid_sq = 0;
+  double tau_sum[2] = {0, 0}, tau_sq[2] = {0, 0};
+  std::vector<double> d_sum(size_t(shape.l) * 2, 0.0), d_sq(size_t(shape.l) * 2, 0.0);
+  int64_t pixels = 0, cells = 0;
+  data::Window w;
+  for (int64_t i = 0; i < m; ++i) {
+    // evenly spaced windows over the whole source
+    source.Get(i * n / m, &w);
+    Require(w.deltas.size() == d_sum.size(), "window {} has {} delta values, expected {}",
+            i * n / m, w.deltas.size(), d_sum.size());
+    for (size_t p = 0; p < w.rgb.size(); p += 3)
+      for (int c = 0; c < 3; ++c) {
+        const double v = w.rgb[p + c] / 255.0;
+        rgb_sum[c] += v;
+        rgb_sq[c] += v * v;
+      }
+    pixels += int64_t(w.rgb.size() / 3);
+    for (int8_t g : w.occupancy) {
+      const double v = GridValue(g);
+      grid_sum += v;
+      grid_sq += v * v;
+    }
+    cells += int64_t(w.occupancy.size());
+    for (int j = 0; j < 2; ++j) {
+      tau_sum[j] += w.tau[j];
+      tau_sq[j] += double(w.tau[j]) * w.tau[j];
+    }
+    for (size_t j = 0; j < d_sum.size(); ++j) {
+      d_sum[j] += w.deltas[j];
+      d_sq[j] += double(w.deltas[j]) * w.deltas[j];
+    }
+  }
+  // std with a floor, so constant inputs do not blow up
+  auto stdev = [](double sum, double sq, double count, double floor) {
+    const double mean = sum / count;
+    return float(std::max(floor, std::sqrt(std::max(0.0, sq / count - mean * mean))));
+  };
+  NormStats s;
+  for (int c = 0; c < 3; ++c) {
+    s.rgb_mean[c] = float(rgb_sum[c] / std::max<int64_t>(1, pixels));
+    s.rgb_std[c] = stdev(rgb_sum[c], rgb_sq[c], double(std::max<int64_t>(1, pixels)), 1e-2);
+  }
+  s.grid_mean = float(grid_sum / std::max<int64_t>(1, cells));
+  s.grid_std = stdev(grid_sum, grid_sq, double(std::max<int64_t>(1, cells)), 1e-2);
+  for (int j = 0; j < 2; ++j) {
+    s.tau_mean[j] = float(tau_sum[j] / m);
+    s.tau_std[j] = stdev(tau_sum[j], tau_sq[j], double(m), 1e-2);
+  }
+  s.delta_mean.resize(d_sum.size());
+  s.delta_std.resize(d_sum.size());
+  for (size_t j = 0; j < d_sum.size(); ++j) {
+    s.delta_mean[j] = float(d_sum[j] / m);
+    s.delta_std[j] = stdev(d_sum[j], d_sq[j], double(m), 1e-3);
+  }
+  return s;
+}
+
+void SaveCheckpoint(const std::string& path, Gesture2PathNetImpl& net, const CheckpointMeta& meta,
+                    torch::optim::Optimizer* optimizer) {
+  torch::serialize::OutputArchive archive;
+  archive.write("g2p_format", StringTensor(kFormat));
+  archive.write("g2p_net_config", StringTensor(ToJson(net.config()).dump()));
+  archive.write("g2p_norm_stats", StringTensor(ToJson(net.GetStats()).dump()));
+  archive.write("g2p_epoch", torch::tensor(int64_t(meta.epoch)));
+  archive.write("g2p_best_val_l2", torch::tensor(meta.best_val_l2, torch::kDouble));
+  archive.write("g2p_run_config", StringTensor(meta.run_config_json));
+  archive.write("g2p_train_state", StringTensor(meta.train_state_json));
+  torch::serialize::OutputArchive weights;
+  net.save(weights);
+  archive.write("net", weights);
+  if (optimizer) {
+    torch::serialize::OutputArchive optim;
+    optimizer->save(optim);
+    archive.write("optimizer", optim);
+  }
+  WriteAtomically(path, [&](const std::string& tmp) {
+    try {
+      archive.save_to(tmp);
+    } catch (const std::exception& e) {
+      Fail("cannot write checkpoint '{}': {}", path, FirstLine(e.what()));
+    }
+  });
+}
+
+CheckpointInfo ReadCheckpointInfo(const std::string& path, const NetConfig* expected) {
+  auto archive = OpenArchive(path);
+  return ReadInfo(archive, path, expected, nullptr);
+}
+
+LoadedCheckpoint LoadCheckpoint(const std::string& path, const NetConfig* expected) {
+  auto archive = OpenArchive(path);
+  LoadedCheckpoint out;
+  out.info = ReadInfo(archive, path, expected, &out.train_state_json);
+  out.net = Gesture2PathNet(out.info.net);
+  try {
+    torch::serialize::InputArchive weights;
+    Require(archive.try_read("net", weights), "no 'net' entry");
+    out.net->load(weights);
+  } catch (const std::exception& e) {
+    Fail("checkpoint '{}' is corrupt: cannot load the weights: {}", path, FirstLine(e.what()));
+  }
+  out.net->eval();
+  return out;
+}
+
+bool LoadOptimizerState(const std::string& path, torch::optim::Optimizer* optimizer) {
+  auto archive = OpenArchive(path);
+  torch::serialize::InputArchive optim;
+  if (!archive.try_read("optimizer", optim)) return false;
+  try {
+    optimizer->load(optim);
+  } catch (const std::exception& e) {
+    Fail("checkpoint '{}': cannot load the optimizer state: {}", path, FirstLine(e.what()));
+  }
+  return true;
+}
+
+void TuneMalloc() {
+  // keep freed blocks up to 32 MB (the glibc maximum) in the heap and never trim it below 512 MB
+  static const bool done = [] {
+    mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
+    mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
+    return true;
+  }();
+  (void)done;
+}
+
+Batch AssembleBatch(const data::WindowSource& source, const std::vector<int64_t>& indices) {
+  const auto s = source.shape();
+  const int64_t b = int64_t(indices.size());
+  Batch batch;
+  batch.rgb = torch::empty({b, s.k, s.image_size, s.image_size, 3}, torch::kUInt8);
+  batch.grid = torch::empty({b, s.k, s.grid_size, s.grid_size}, torch::kInt8);
+  batch.tau = torch::empty({b, 2}, torch::kFloat);
+  batch.deltas = torch::empty({b, s.l, 2}, torch::kFloat);
+  const size_t rgb_n = size_t(s.k) * s.image_size * s.image_size * 3;
+  const size_t grid_n = size_t(s.k) * s.grid_size * s.grid_size;
+  const size_t delta_n = size_t(s.l) * 2;
+  data::Window w;
+  for (int64_t i = 0; i < b; ++i) {
+    source.Get(indices[size_t(i)], &w);
+    Require(w.rgb.size() == rgb_n && w.occupancy.size() == grid_n && w.deltas.size() == delta_n,
+            "window {} has sizes rgb {}, occupancy {}, deltas {}; the source's shape needs {}, {}, "
+            "{}",
+            indices[size_t(i)], w.rgb.size(), w.occupancy.size(), w.deltas.size(), rgb_n, grid_n,
+            delta_n);
+    std::memcpy(batch.rgb.data_ptr<uint8_t>() + size_t(i) * rgb_n, w.rgb.data(), rgb_n);
+    std::memcpy(batch.grid.data_ptr<int8_t>() + size_t(i) * grid_n, w.occupancy.data(), grid_n);
+    std::memcpy(batch.tau.data_ptr<float>() + size_t(i) * 2, w.tau.data(), 2 * sizeof(float));
+    std::memcpy(batch.deltas.data_ptr<float>() + size_t(i) * delta_n, w.deltas.data(),
+                delta_n * sizeof(float));
+  }
+  return batch;
+}
+
+torch::Tensor DeltaL2(const torch::Tensor& predicted, const torch::Tensor& target) {
+  return (predicted - target).pow(2).sum({1, 2}).mean();
+}
+
+}  // namespace g2p::model

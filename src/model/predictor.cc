@@ -1,0 +1,230 @@
+#include "g2p/model/predictor.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "g2p/core/error.h"
+#include "g2p/model/bench.h"
+#include "g2p/model/net.h"
+
+namespace g2p::model {
+
+struct Predictor::Impl {
+  Gesture2PathNet net{nullptr};
+  CheckpointInfo info;
+  // preallocated, already-normalized network inputs (batch 1)
+  torch::Tensor rgb_n, grid_n, tau;
+  // raw value -> normalized value, per RGB channel and for the grid
+  float rgb_lut[3][256];
+  float grid_lut[256];
+};
+
+Predictor::Predictor(const std::string& checkpoint_path, const PredictorOptions& options,
+                     const NetConfig* expected)
+    : impl_(std::make_unique<Impl>()) {
+  if (options.tune_malloc) TuneMalloc();
+  torch::set_num_threads(std::max(1, options.threads));
+  LoadedCheckpoint loaded = LoadCheckpoint(checkpoint_path, expected);
+  Impl& m = *impl_;
+  m.net = loaded.net;
+  m.info = loaded.info;
+  m.net->eval();
+  const NetConfig& c = m.info.net;
+  m.rgb_n = torch::zeros({1, 3, c.k, c.image_size, c.image_size});
+  m.grid_n = torch::zeros({1, 1, c.k, c.grid_size, c.grid_size});
+  m.tau = torch::zeros({1, 2});
+  // the same affine maps as Gesture2PathNetImpl::NormalizeRgb / NormalizeGrid, as lookup tables
+  const auto scale = m.net->rgb_scale.view(-1), offset = m.net->rgb_offset.view(-1);
+  for (int ch = 0; ch < 3; ++ch) {
+    const float a = scale[ch].item<float>(), b = offset[ch].item<float>();
+    for (int v = 0; v < 256; ++v) m.rgb_lut[ch][v] = float(v) * a + b;
+  }
+  const float gm = m.net->grid_mean.item<float>(), gs = m.net->grid_std.item<float>();
+  for (int v = -128; v < 128; ++v) m.grid_lut[v + 128] = (GridValue(int8_t(v)) - gm) / gs;
+  if (options.warm_up) {
+    c10::InferenceMode guard;
+    m.net->ForwardNormalized(m.rgb_n, m.grid_n, m.tau);
+  }
+}
+
+Predictor::~Predictor() = default;
+Predictor::Predictor(Predictor&&) noexcept = default;
+Predictor& Predictor::operator=(Predictor&&) noexcept = default;
+
+const NetConfig& Predictor::net_config() const { return impl_->info.net; }
+const CheckpointInfo& Predictor::info() const { return impl_->info; }
+
+data::WindowShape Predictor::shape() const {
+  const NetConfig& c = impl_->info.net;
+  return {c.k, c.l, c.image_size, c.grid_size};
+}
+
+void Predictor::Predict(const uint8_t* const* rgb_frames, const int8_t* const* grids,
+                        std::array<float, 2> tau, float* deltas_out) {
+  Impl& m = *impl_;
+  const NetConfig& c = m.info.net;
+  c10::InferenceMode guard;
+  if (!c.blind) {
+    // HWC uint8 frames -> normalized (3, k, H, W) planes
+    const size_t hw = size_t(c.image_size) * c.image_size;
+    float* dst = m.rgb_n.data_ptr<float>();
+    for (int t = 0; t < c.k; ++t) {
+      const uint8_t* src = rgb_frames[t];
+      float* r = dst + (size_t(0) * c.k + t) * hw;
+      float* g = dst + (size_t(1) * c.k + t) * hw;
+      float* b = dst + (size_t(2) * c.k + t) * hw;
+      for (size_t p = 0; p < hw; ++p) {
+        r[p] = m.rgb_lut[0][src[3 * p]];
+        g[p] = m.rgb_lut[1][src[3 * p + 1]];
+        b[p] = m.rgb_lut[2][src[3 * p + 2]];
+      }
+    }
+    // int8 grids -> normalized (1, k, G, G)
+    const size_t gg = size_t(c.grid_size) * c.grid_size;
+    float* gdst = m.grid_n.data_ptr<float>();
+    for (int t = 0; t < c.k; ++t) {
+      const int8_t* src = grids[t];
+      float* out = gdst + size_t(t) * gg;
+      for (size_t p = 0; p < gg; ++p) out[p] = m.grid_lut[int(src[p]) + 128];
+    }
+  }
+  float* tau_p = m.tau.data_ptr<float>();
+  tau_p[0] = tau[0];
+  tau_p[1] = tau[1];
+  const torch::Tensor out = m.net->ForwardNormalized(m.rgb_n, m.grid_n, m.tau).contiguous();
+  std::memcpy(deltas_out, out.data_ptr<float>(), sizeof(float) * size_t(c.l) * 2);
+}
+
+std::vector<float> Predictor::Predict(const data::Window& window) {
+  const NetConfig& c = impl_->info.net;
+  const size_t frame = size_t(c.image_size) * c.image_size * 3;
+  const size_t cells = size_t(c.grid_size) * c.grid_size;
+  Require(window.rgb.size() == frame * c.k,
+          "window rgb has {} bytes, the network needs k * {} * {} * 3 = {}", window.rgb.size(),
+          c.image_size, c.image_size, frame * c.k);
+  Require(window.occupancy.size() == cells * c.k,
+          "window occupancy has {} cells, the network needs k * {} * {} = {}",
+          window.occupancy.size(), c.grid_size, c.grid_size, cells * c.k);
+  std::vector<const uint8_t*> frames(size_t(c.k));
+  std::vector<const int8_t*> grids(size_t(c.k));
+  for (int t = 0; t < c.k; ++t) {
+    frames[size_t(t)] = window.rgb.data() + size_t(t) * frame;
+    grids[size_t(t)] = window.occupancy.data() + size_t(t) * cells;
+  }
+  std::vector<float> out(size_t(c.l) * 2);
+  Predict(frames.data(), grids.data(), window.tau, out.data());
+  return out;
+}
+
+BenchResult BenchModel(const BenchOptions& o) {
+  using Clock = std::chrono::steady_clock;
+  auto ms_since = [](Clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+  };
+  BenchResult r;
+  r.resolution = o.resolution;
+  r.k = o.k;
+  r.l = o.l;
+  r.threads = o.threads;
+  NetConfig net = o.net;
+  net.k = o.k;
+  net.l = o.l;
+  net.image_size = net.grid_size = o.resolution;
+  net.Validate();
+  TuneMalloc();
+
+  // a random network through the real checkpoint + Predictor path
+  torch::manual_seed(0);
+  Gesture2PathNet model(net);
+  r.parameters = model->ParameterCount();
+  const std::string tmp = (std::filesystem::temp_directory_path() /
+                           fmt::format("g2p_bench_model_{}.pt", ::getpid()))
+                              .string();
+  SaveCheckpoint(tmp, *model, CheckpointMeta{});
+  PredictorOptions po;
+  po.threads = o.threads;
+  po.warm_up = false;
+  Predictor predictor(tmp, po);
+  std::filesystem::remove(tmp);
+
+  // random frames and grids
+  const size_t frame = size_t(o.resolution) * o.resolution * 3;
+  const size_t cells = size_t(o.resolution) * o.resolution;
+  std::vector<uint8_t> rgb(frame * o.k);
+  std::vector<int8_t> grid(cells * o.k);
+  uint32_t state = 12345;
+  for (auto& v : rgb) v = uint8_t((state = state * 1664525u + 1013904223u) >> 24);
+  for (auto& v : grid) v = int8_t(((state = state * 1664525u + 1013904223u) >> 24) % 3 == 0 ? 100 : 0);
+  std::vector<const uint8_t*> frames;
+  std::vector<const int8_t*> grids;
+  for (int t = 0; t < o.k; ++t) {
+    frames.push_back(rgb.data() + size_t(t) * frame);
+    grids.push_back(grid.data() + size_t(t) * cells);
+  }
+  std::vector<float> out(size_t(o.l) * 2);
+
+  // cold call, warm-up, then timed batch-1 predictions
+  auto t0 = Clock::now();
+  predictor.Predict(frames.data(), grids.data(), {3.f, 0.5f}, out.data());
+  r.first_call_ms = ms_since(t0);
+  for (int i = 0; i < 10; ++i) predictor.Predict(frames.data(), grids.data(), {3.f, 0.5f}, out.data());
+  std::vector<double> ms;
+  for (int i = 0; i < std::max(1, o.iterations); ++i) {
+    t0 = Clock::now();
+    predictor.Predict(frames.data(), grids.data(), {3.f, 0.5f}, out.data());
+    ms.push_back(ms_since(t0));
+  }
+  std::sort(ms.begin(), ms.end());
+  auto pct = [&](double p) { return ms[std::min(ms.size() - 1, size_t(p * double(ms.size())))]; };
+  r.infer_ms_p50 = pct(0.5);
+  r.infer_ms_p99 = pct(0.99);
+  double sum = 0;
+  for (double v : ms) sum += v;
+  r.infer_ms_mean = sum / double(ms.size());
+
+  // training throughput: Adam steps on random batches
+  if (o.train_batches > 0) {
+    torch::set_num_threads(std::max(1, o.train_threads));
+    model->train();
+    torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(1e-3));
+    const int64_t b = o.train_batch_size;
+    Batch batch;
+    batch.rgb = torch::randint(0, 256, {b, o.k, o.resolution, o.resolution, 3}).to(torch::kUInt8);
+    batch.grid = (torch::randint(0, 3, {b, o.k, o.resolution, o.resolution}) * 50).to(torch::kInt8);
+    batch.tau = torch::randn({b, 2});
+    batch.deltas = torch::randn({b, o.l, 2}) * 0.05;
+    auto step = [&] {
+      optimizer.zero_grad();
+      DeltaL2(model->forward(batch.rgb, batch.grid, batch.tau), batch.deltas).backward();
+      optimizer.step();
+    };
+    step();
+    t0 = Clock::now();
+    for (int i = 0; i < o.train_batches; ++i) step();
+    r.train_samples_per_s = double(o.train_batches * b) / (ms_since(t0) / 1000.0);
+    torch::set_num_threads(std::max(1, o.threads));
+  }
+  return r;
+}
+
+std::string ToJsonString(const BenchResult& r) {
+  nlohmann::ordered_json j;
+  j["resolution"] = r.resolution;
+  j["k"] = r.k;
+  j["l"] = r.l;
+  j["threads"] = r.threads;
+  j["infer_ms_p50"] = r.infer_ms_p50;
+  j["infer_ms_p99"] = r.infer_ms_p99;
+  j["infer_ms_mean"] = r.infer_ms_mean;
+  j["first_call_ms"] = r.first_call_ms;
+  j["train_samples_per_s"] = r.train_samples_per_s;
+  j["parameters"] = r.parameters;
+  return j.dump();
+}
+
+}  // namespace g2p::model

@@ -1,0 +1,326 @@
+#include "g2p/model/train.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <filesystem>
+#include <future>
+#include <limits>
+#include <optional>
+#include <nlohmann/json.hpp>
+
+#include "g2p/core/config.h"
+#include "g2p/core/error.h"
+#include "g2p/core/fileio.h"
+#include "g2p/core/log.h"
+#include "g2p/core/progress.h"
+#include "g2p/core/rng.h"
+#include "g2p/model/net.h"
+
+namespace g2p::model {
+
+namespace {
+
+std::atomic<bool> g_sigint{false};
+
+extern "C" void OnSigint(int) {
+  g_sigint.store(true);
+  // a second Ctrl-C kills the process the usual way
+  std::signal(SIGINT, SIG_DFL);
+}
+
+// installs the Ctrl-C handler for the lifetime of a training run
+class SigintScope {
+ public:
+  explicit SigintScope(bool enabled) : enabled_(enabled) {
+    g_sigint.store(false);
+    if (enabled_) previous_ = std::signal(SIGINT, OnSigint);
+  }
+  ~SigintScope() {
+    if (enabled_) std::signal(SIGINT, previous_);
+  }
+  SigintScope(const SigintScope&) = delete;
+  SigintScope& operator=(const SigintScope&) = delete;
+
+ private:
+  bool enabled_;
+  void (*previous_)(int) = SIG_DFL;
+};
+
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+// cosine decay from lr to lr * final_fraction over the epochs (epoch is 1-based)
+double LearningRate(const TrainConfig& c, int epoch) {
+  if (c.epochs <= 1 || c.lr_final_fraction >= 1.0) return c.lr;
+  const double t = double(epoch - 1) / double(c.epochs - 1);
+  return c.lr * (c.lr_final_fraction + (1 - c.lr_final_fraction) * 0.5 * (1 + std::cos(M_PI * t)));
+}
+
+// the epoch's window order: seeded permutations of all training windows, as many as needed
+std::vector<int64_t> EpochOrder(uint64_t seed, int epoch, int64_t n, int64_t count) {
+  Rng rng = Rng::Stream(seed, "model.batch_order", uint64_t(epoch));
+  std::vector<int64_t> perm(static_cast<size_t>(n));
+  std::vector<int64_t> order;
+  order.reserve(size_t(count));
+  while (int64_t(order.size()) < count) {
+    for (int64_t i = 0; i < n; ++i) perm[size_t(i)] = i;
+    rng.Shuffle(perm.begin(), perm.end());
+    for (int64_t i = 0; i < n && int64_t(order.size()) < count; ++i)
+      order.push_back(perm[size_t(i)]);
+  }
+  return order;
+}
+
+// mean per-window L2 of `net` over the windows `indices`
+double Evaluate(Gesture2PathNetImpl& net, const data::WindowSource& source,
+                const std::vector<int64_t>& indices, int batch_size) {
+  c10::InferenceMode guard;
+  net.eval();
+  double sum = 0;
+  for (size_t start = 0; start < indices.size(); start += size_t(batch_size)) {
+    const size_t end = std::min(indices.size(), start + size_t(batch_size));
+    const std::vector<int64_t> chunk(indices.begin() + long(start), indices.begin() + long(end));
+    const Batch batch = AssembleBatch(source, chunk);
+    const auto pred = net.forward(batch.rgb, batch.grid, batch.tau);
+    sum += (pred - batch.deltas).pow(2).sum().item<double>();
+  }
+  net.train();
+  return sum / double(indices.size());
+}
+
+nlohmann::json HistoryToJson(const std::vector<EpochMetrics>& history, int best_epoch) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& m : history)
+    rows.push_back({m.epoch, m.train_l2, m.val_l2, m.lr, m.seconds});
+  return {{"history", rows}, {"best_epoch", best_epoch}};
+}
+
+std::vector<EpochMetrics> HistoryFromJson(const std::string& text, const std::string& path,
+                                          int* best_epoch) {
+  std::vector<EpochMetrics> history;
+  try {
+    const auto j = nlohmann::json::parse(text);
+    for (const auto& r : j.at("history"))
+      history.push_back({r.at(0).get<int>(), r.at(1).get<double>(), r.at(2).get<double>(),
+                         r.at(3).get<double>(), r.at(4).get<double>()});
+    *best_epoch = j.at("best_epoch").get<int>();
+  } catch (const std::exception& e) {
+    Fail("checkpoint '{}' has an unreadable training history: {}", path, e.what());
+  }
+  return history;
+}
+
+void WriteMetricsCsv(const std::vector<EpochMetrics>& history, const std::string& path) {
+  std::string text = "epoch,train_l2,val_l2,lr,seconds\n";
+  for (const auto& m : history)
+    text += fmt::format("{},{:.9g},{:.9g},{:.9g},{:.3f}\n", m.epoch, m.train_l2, m.val_l2, m.lr,
+                        m.seconds);
+  WriteFileAtomic(path, text);
+}
+
+}  // namespace
+
+std::vector<EpochMetrics> ReadMetricsCsv(const std::string& path) {
+  const std::string text = ReadFile(path);
+  std::vector<EpochMetrics> rows;
+  size_t pos = text.find('\n');
+  Require(pos != std::string::npos && text.substr(0, pos) == "epoch,train_l2,val_l2,lr,seconds",
+          "'{}' is not a metrics.csv (bad header)", path);
+  int line = 1;
+  while (++line, pos + 1 < text.size()) {
+    const size_t end = text.find('\n', pos + 1);
+    const std::string row = text.substr(pos + 1, end - pos - 1);
+    pos = end == std::string::npos ? text.size() : end;
+    if (row.empty()) continue;
+    EpochMetrics m;
+    Require(std::sscanf(row.c_str(), "%d,%lf,%lf,%lf,%lf", &m.epoch, &m.train_l2, &m.val_l2,
+                        &m.lr, &m.seconds) == 5,
+            "{}:{}: expected 5 comma-separated numbers", path, line);
+    rows.push_back(m);
+  }
+  return rows;
+}
+
+TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train,
+                  const data::WindowSource& val, const TrainRun& run) {
+  // the window shape comes from the data
+  const data::WindowShape shape = train.shape();
+  Require(val.shape() == shape,
+          "validation windows (k={}, l={}, image {}, grid {}) differ from training windows "
+          "(k={}, l={}, image {}, grid {})",
+          val.shape().k, val.shape().l, val.shape().image_size, val.shape().grid_size, shape.k,
+          shape.l, shape.image_size, shape.grid_size);
+  Require(train.size() > 0, "no training windows");
+  Require(val.size() > 0, "no validation windows");
+  Require(!run.out_dir.empty(), "training needs an output folder");
+  TrainConfig config = config_in;
+  config.net.k = shape.k;
+  config.net.l = shape.l;
+  config.net.image_size = shape.image_size;
+  config.net.grid_size = shape.grid_size;
+  config.Validate();
+
+  TuneMalloc();
+  torch::set_num_threads(config.threads);
+  MakeDirs(run.out_dir);
+  const std::filesystem::path dir(run.out_dir);
+  TrainResult result;
+  result.best_path = (dir / "best.pt").string();
+  result.last_path = (dir / "last.pt").string();
+  const std::string metrics_path = (dir / "metrics.csv").string();
+  const std::string curve_path = (dir / "curve.png").string();
+  WriteConfig(config, (dir / "config.yaml").string());
+  const std::string run_config =
+      run.run_config_json.empty() ? ToJson(config).dump() : run.run_config_json;
+
+  // the network: fresh (seeded, statistics from the training windows) or from last.pt
+  Gesture2PathNet net{nullptr};
+  int start_epoch = 0;
+  result.best_val_l2 = std::numeric_limits<double>::infinity();
+  if (run.resume) {
+    LoadedCheckpoint loaded = LoadCheckpoint(result.last_path, &config.net);
+    net = loaded.net;
+    start_epoch = loaded.info.epoch;
+    result.history = HistoryFromJson(loaded.train_state_json, result.last_path,
+                                     &result.best_epoch);
+    if (result.best_epoch > 0) result.best_val_l2 = loaded.info.best_val_l2;
+    log::info("resuming {} after epoch {} (best val L2 {:.6g} at epoch {})", result.last_path,
+              start_epoch, result.best_val_l2, result.best_epoch);
+  } else {
+    torch::manual_seed(config.seed);
+    net = Gesture2PathNet(config.net);
+    net->SetStats(ComputeNormStats(train, config.norm_max_windows));
+  }
+  net->train();
+  torch::optim::Adam optimizer(net->parameters(), torch::optim::AdamOptions(config.lr)
+                                                      .weight_decay(config.weight_decay));
+  if (run.resume) LoadOptimizerState(result.last_path, &optimizer);
+
+  // a fixed validation subset (evenly spaced) or every validation window
+  std::vector<int64_t> val_indices;
+  const int64_t val_n = config.val_max_windows > 0
+                            ? std::min<int64_t>(val.size(), config.val_max_windows)
+                            : val.size();
+  for (int64_t i = 0; i < val_n; ++i) val_indices.push_back(i * val.size() / val_n);
+
+  const int64_t batches =
+      config.batches_per_epoch > 0
+          ? config.batches_per_epoch
+          : (train.size() + config.batch_size - 1) / config.batch_size;
+  const int64_t bs = config.batch_size;
+
+  auto save = [&](const std::string& path, int epoch, bool with_optimizer) {
+    CheckpointMeta meta;
+    meta.epoch = epoch;
+    meta.best_val_l2 = result.best_val_l2;
+    meta.run_config_json = run_config;
+    meta.train_state_json = HistoryToJson(result.history, result.best_epoch).dump();
+    SaveCheckpoint(path, *net, meta, with_optimizer ? &optimizer : nullptr);
+  };
+
+  SigintScope sigint(run.handle_sigint);
+  auto stop_requested = [&] { return g_sigint.load() || (run.stop && run.stop->load()); };
+  std::optional<Progress> progress;
+  if (run.show_progress)
+    progress.emplace("train", int64_t(config.epochs - start_epoch) * batches, "batches",
+                     config.progress_period_s);
+  int64_t done = 0;
+  double last_train = std::nan(""), last_val = std::nan("");
+  if (!result.history.empty()) last_val = result.history.back().val_l2;
+
+  for (int epoch = start_epoch + 1; epoch <= config.epochs && !result.interrupted; ++epoch) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const double lr = LearningRate(config, epoch);
+    for (auto& group : optimizer.param_groups())
+      static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+    const std::vector<int64_t> order = EpochOrder(config.seed, epoch, train.size(), batches * bs);
+    auto indices_of = [&](int64_t b) {
+      return std::vector<int64_t>(order.begin() + long(b * bs), order.begin() + long((b + 1) * bs));
+    };
+    // the next batch is assembled in a second thread while this one trains
+    auto assemble = [&train](std::vector<int64_t> idx) { return AssembleBatch(train, idx); };
+    std::future<Batch> next = std::async(config.prefetch ? std::launch::async : std::launch::deferred,
+                                         assemble, indices_of(0));
+    double loss_sum = 0;
+    int64_t batches_done = 0;
+    for (int64_t b = 0; b < batches; ++b) {
+      if (stop_requested()) {
+        result.interrupted = true;
+        break;
+      }
+      Batch batch = next.get();
+      if (b + 1 < batches)
+        next = std::async(config.prefetch ? std::launch::async : std::launch::deferred, assemble,
+                          indices_of(b + 1));
+      // one Adam step on the L2 of the deltas
+      optimizer.zero_grad();
+      const auto loss = DeltaL2(net->forward(batch.rgb, batch.grid, batch.tau), batch.deltas);
+      loss.backward();
+      optimizer.step();
+      last_train = loss.item<double>();
+      loss_sum += last_train;
+      ++batches_done;
+      ++done;
+      if (progress) {
+        const double rate = double(batches_done) / std::max(1e-9, Seconds(t0));
+        progress->Update(done, fmt::format("epoch {}/{} | {:.2f} batch/s | train {:.4g} | val {:.4g}",
+                                          epoch, config.epochs, rate, last_train, last_val));
+      }
+    }
+    if (next.valid()) next.wait();
+    if (result.interrupted) {
+      // keep what was learned; the interrupted epoch is run again on resume
+      save(result.last_path, epoch - 1, true);
+      log::warn("interrupted in epoch {}: saved {} (resume with --resume)", epoch,
+                result.last_path);
+      break;
+    }
+
+    // validation, checkpoints, metrics, curve
+    EpochMetrics m;
+    m.epoch = epoch;
+    m.train_l2 = loss_sum / double(std::max<int64_t>(1, batches_done));
+    m.val_l2 = Evaluate(*net, val, val_indices, int(std::max<int64_t>(bs, 64)));
+    m.lr = lr;
+    m.seconds = Seconds(t0);
+    last_val = m.val_l2;
+    result.history.push_back(m);
+    if (m.val_l2 < result.best_val_l2) {
+      result.best_val_l2 = m.val_l2;
+      result.best_epoch = epoch;
+      save(result.best_path, epoch, false);
+    }
+    save(result.last_path, epoch, true);
+    WriteMetricsCsv(result.history, metrics_path);
+    DrawTrainingCurve(result.history, curve_path, run.out_dir);
+    log::debug("epoch {}: train {:.6g} val {:.6g} lr {:.3g} {:.1f}s", epoch, m.train_l2,
+                 m.val_l2, m.lr, m.seconds);
+    if (run.on_epoch) run.on_epoch(m);
+    if (stop_requested() && epoch < config.epochs) {
+      result.interrupted = true;
+      log::warn("interrupted after epoch {}: {} is up to date (resume with --resume)", epoch,
+                result.last_path);
+    }
+  }
+  if (progress)
+    progress->Finish(fmt::format("train {:.4g} | val {:.4g} | best {:.4g} (epoch {})", last_train,
+                              last_val, result.best_val_l2, result.best_epoch));
+  return result;
+}
+
+TrainResult TrainFromSources(const TrainConfig& config, const data::WindowSource& train,
+                             const data::WindowSource& val, const TrainRun& run) {
+  const auto s = train.shape();
+  log::info("training on {} windows, validating on {} (k={}, l={}, image {}, grid {}) -> {}",
+            train.size(), val.size(), s.k, s.l, s.image_size, s.grid_size, run.out_dir);
+  TrainResult result = Train(config, train, val, run);
+  if (result.best_epoch > 0)
+    log::info("best validation L2 {:.6g} m^2 at epoch {}: {}", result.best_val_l2,
+              result.best_epoch, result.best_path);
+  return result;
+}
+
+}  // namespace g2p::model

@@ -1,0 +1,433 @@
+// Tests of the Gesture2Path network, its checkpoints, the Predictor and training.
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+
+#include "g2p/core/config.h"
+#include "g2p/core/error.h"
+#include "g2p/core/fileio.h"
+#include "g2p/model/net.h"
+#include "g2p/model/predictor.h"
+#include "g2p/model/synthetic.h"
+#include "g2p/model/train.h"
+
+namespace g2p::model {
+namespace {
+
+namespace fs = std::filesystem;
+
+// a fresh empty folder per test
+std::string TempDir(const std::string& name) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("g2p_model_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+NetConfig TinyNet(int k = 2, int l = 3, int image = 16, int grid = 16) {
+  NetConfig c;
+  c.k = k;
+  c.l = l;
+  c.image_size = image;
+  c.grid_size = grid;
+  c.rgb_channels = {8, 16};
+  c.grid_channels = {4, 8};
+  c.hidden = 64;
+  return c;
+}
+
+TrainConfig TinyTrain(int epochs) {
+  TrainConfig c;
+  c.net = TinyNet();
+  c.epochs = epochs;
+  c.batch_size = 8;
+  c.lr = 3e-3;
+  c.threads = 1;
+  c.seed = 7;
+  return c;
+}
+
+TrainRun QuietRun(const std::string& dir) {
+  TrainRun run;
+  run.out_dir = dir;
+  run.show_progress = false;
+  run.handle_sigint = false;
+  return run;
+}
+
+data::WindowShape ShapeOf(const NetConfig& c) { return {c.k, c.l, c.image_size, c.grid_size}; }
+
+// (B, l, 2) outputs for several shapes, at batch 1 and 3, through forward and the Predictor
+TEST(Gesture2PathNet, OutputShapesForSeveralConfigs) {
+  torch::manual_seed(0);
+  const std::vector<NetConfig> configs = {TinyNet(2, 3, 16, 16), TinyNet(4, 5, 32, 16),
+                                          TinyNet(1, 1, 16, 32), NetConfig{}};
+  for (const NetConfig& c : configs) {
+    Gesture2PathNet net(c);
+    net->eval();
+    for (int64_t b : {1, 3}) {
+      const auto rgb = torch::randint(0, 256, {b, c.k, c.image_size, c.image_size, 3}).to(torch::kUInt8);
+      const auto grid = torch::zeros({b, c.k, c.grid_size, c.grid_size}, torch::kInt8);
+      const auto tau = torch::randn({b, 2});
+      torch::NoGradGuard no_grad;
+      const auto out = net->forward(rgb, grid, tau);
+      ASSERT_EQ(out.dim(), 3);
+      EXPECT_EQ(out.size(0), b);
+      EXPECT_EQ(out.size(1), c.l);
+      EXPECT_EQ(out.size(2), 2);
+      EXPECT_TRUE(torch::isfinite(out).all().item<bool>());
+    }
+  }
+}
+
+TEST(Gesture2PathNet, RejectsWrongInputShapes) {
+  Gesture2PathNet net(TinyNet());
+  const auto tau = torch::zeros({1, 2});
+  const auto grid = torch::zeros({1, 2, 16, 16}, torch::kInt8);
+  EXPECT_THROW(net->forward(torch::zeros({1, 3, 16, 16, 3}, torch::kUInt8), grid, tau), Error);
+  EXPECT_THROW(net->forward(torch::zeros({1, 2, 16, 16, 3}, torch::kFloat), grid, tau), Error);
+  EXPECT_THROW(net->forward(torch::zeros({1, 2, 16, 16, 3}, torch::kUInt8),
+                            torch::zeros({1, 2, 8, 8}, torch::kInt8), tau),
+               Error);
+}
+
+// statistics are applied inside the net: raw pixel 255 in channel c becomes (1 - mean) / std
+TEST(Gesture2PathNet, NormalizesRawInputsWithStoredStatistics) {
+  Gesture2PathNet net(TinyNet(1, 1, 16, 16));
+  NormStats s;
+  s.rgb_mean = {0.2f, 0.4f, 0.6f};
+  s.rgb_std = {0.1f, 0.2f, 0.3f};
+  s.grid_mean = 0.25f;
+  s.grid_std = 0.5f;
+  s.delta_mean = {0.05f, 0.0f};
+  s.delta_std = {0.01f, 0.03f};
+  net->SetStats(s);
+  auto rgb = torch::full({1, 1, 16, 16, 3}, 255, torch::kUInt8);
+  const auto n = net->NormalizeRgb(rgb);
+  ASSERT_EQ(n.sizes(), (std::vector<int64_t>{1, 3, 1, 16, 16}));
+  EXPECT_NEAR(n[0][0][0][0][0].item<float>(), (1 - 0.2f) / 0.1f, 1e-3);
+  EXPECT_NEAR(n[0][2][0][5][7].item<float>(), (1 - 0.6f) / 0.3f, 1e-3);
+  auto grid = torch::tensor({0, 100, -1, 0}, torch::kInt8).view({1, 1, 2, 2}).repeat({1, 1, 8, 8});
+  const auto g = net->NormalizeGrid(grid);
+  EXPECT_NEAR(g[0][0][0][0][0].item<float>(), (0 - 0.25f) / 0.5f, 1e-6);
+  EXPECT_NEAR(g[0][0][0][0][1].item<float>(), (1 - 0.25f) / 0.5f, 1e-6);
+  EXPECT_NEAR(g[0][0][0][1][0].item<float>(), (0.5f - 0.25f) / 0.5f, 1e-6);
+  const NormStats back = net->GetStats();
+  EXPECT_NEAR(back.rgb_mean[1], 0.4f, 1e-6);
+  EXPECT_NEAR(back.rgb_std[2], 0.3f, 1e-6);
+  EXPECT_NEAR(back.delta_std[1], 0.03f, 1e-7);
+}
+
+TEST(Gesture2PathNet, NormStatsOfSyntheticWindows) {
+  const auto windows = MakeSyntheticWindows({2, 3, 16, 16}, 20, 1);
+  const NormStats s = ComputeNormStats(windows, 100);
+  ASSERT_EQ(s.delta_mean.size(), 6u);
+  // half left (+0.03), half right (-0.03): dy mean 0, std 0.03
+  EXPECT_NEAR(s.delta_mean[1], 0.0, 1e-6);
+  EXPECT_NEAR(s.delta_std[1], 0.03, 1e-5);
+  EXPECT_GT(s.delta_mean[0], 0.04);
+  EXPECT_GT(s.tau_mean[0], 1.0);
+  EXPECT_GT(s.rgb_std[0], 0.05);
+}
+
+// the ablation sees only tau: changing the images and grids changes nothing
+TEST(Gesture2PathNet, BlindNetIgnoresImagesAndGrids) {
+  NetConfig c = TinyNet();
+  c.blind = true;
+  torch::manual_seed(3);
+  Gesture2PathNet net(c);
+  torch::NoGradGuard no_grad;
+  const auto tau = torch::tensor({{2.f, 0.5f}});
+  const auto a = net->forward(torch::zeros({1, 2, 16, 16, 3}, torch::kUInt8),
+                              torch::zeros({1, 2, 16, 16}, torch::kInt8), tau);
+  const auto b = net->forward(torch::full({1, 2, 16, 16, 3}, 200, torch::kUInt8),
+                              torch::full({1, 2, 16, 16}, 100, torch::kInt8), tau);
+  EXPECT_TRUE(torch::equal(a, b));
+  const auto c2 = net->forward(torch::zeros({1, 2, 16, 16, 3}, torch::kUInt8),
+                               torch::zeros({1, 2, 16, 16}, torch::kInt8),
+                               torch::tensor({{-2.f, 1.5f}}));
+  EXPECT_FALSE(torch::equal(a, c2));
+}
+
+// save -> load gives the same outputs, via the net and via the Predictor
+TEST(Checkpoint, SaveLoadGivesIdenticalOutputs) {
+  const std::string dir = TempDir("saveload");
+  const NetConfig c = TinyNet(3, 4, 16, 16);
+  torch::manual_seed(11);
+  Gesture2PathNet net(c);
+  const auto windows = MakeSyntheticWindows(ShapeOf(c), 4, 5);
+  net->SetStats(ComputeNormStats(windows, 10));
+  net->eval();
+  CheckpointMeta meta;
+  meta.epoch = 17;
+  meta.best_val_l2 = 0.125;
+  meta.run_config_json = R"({"hello":"world"})";
+  const std::string path = dir + "/net.pt";
+  SaveCheckpoint(path, *net, meta);
+
+  const Batch batch = AssembleBatch(windows, {0, 1, 2, 3});
+  torch::NoGradGuard no_grad;
+  const auto before = net->forward(batch.rgb, batch.grid, batch.tau);
+  LoadedCheckpoint loaded = LoadCheckpoint(path, &c);
+  const auto after = loaded.net->forward(batch.rgb, batch.grid, batch.tau);
+  EXPECT_TRUE(torch::equal(before, after));
+  EXPECT_EQ(loaded.info.epoch, 17);
+  EXPECT_DOUBLE_EQ(loaded.info.best_val_l2, 0.125);
+  EXPECT_EQ(loaded.info.run_config_json, meta.run_config_json);
+  EXPECT_EQ(loaded.info.net, c);
+  EXPECT_NEAR(loaded.info.stats.delta_std[1], net->GetStats().delta_std[1], 1e-7);
+
+  // the Predictor's lookup-table normalization matches the net's tensor normalization
+  Predictor predictor(path);
+  EXPECT_EQ(predictor.shape(), ShapeOf(c));
+  for (int i = 0; i < 4; ++i) {
+    data::Window w;
+    windows.Get(i, &w);
+    const std::vector<float> p = predictor.Predict(w);
+    ASSERT_EQ(p.size(), size_t(c.l) * 2);
+    for (int j = 0; j < c.l * 2; ++j)
+      EXPECT_NEAR(p[size_t(j)], before[i].view(-1)[j].item<float>(), 1e-6) << i << " " << j;
+  }
+  // repeated calls reuse the buffers and give the same answer
+  data::Window w;
+  windows.Get(2, &w);
+  EXPECT_EQ(predictor.Predict(w), predictor.Predict(w));
+  ReadCheckpointInfo(path, &c);
+}
+
+TEST(Checkpoint, ClearErrorsForMissingTruncatedCorruptAndOtherConfig) {
+  const std::string dir = TempDir("errors");
+  const NetConfig c = TinyNet();
+  Gesture2PathNet net(c);
+  const std::string path = dir + "/good.pt";
+  SaveCheckpoint(path, *net, CheckpointMeta{});
+  auto message = [](auto&& f) {
+    try {
+      f();
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no g2p::Error");
+  };
+  // missing
+  const std::string missing = dir + "/nope.pt";
+  std::string m = message([&] { LoadCheckpoint(missing); });
+  EXPECT_NE(m.find(missing), std::string::npos) << m;
+  EXPECT_NE(m.find("does not exist"), std::string::npos) << m;
+  EXPECT_NE(message([&] { Predictor p(missing); }).find("does not exist"), std::string::npos);
+  // truncated
+  const std::string bytes = ReadFile(path);
+  const std::string truncated = dir + "/truncated.pt";
+  WriteFileAtomic(truncated, bytes.substr(0, bytes.size() / 2));
+  m = message([&] { LoadCheckpoint(truncated); });
+  EXPECT_NE(m.find(truncated), std::string::npos) << m;
+  EXPECT_NE(m.find("truncated or corrupt"), std::string::npos) << m;
+  // not a checkpoint at all
+  const std::string garbage = dir + "/garbage.pt";
+  WriteFileAtomic(garbage, "this is not a zip archive");
+  m = message([&] { ReadCheckpointInfo(garbage); });
+  EXPECT_NE(m.find(garbage), std::string::npos) << m;
+  // another network config: names the file and the differing keys
+  NetConfig other = c;
+  other.k = 5;
+  other.hidden = 32;
+  m = message([&] { LoadCheckpoint(path, &other); });
+  EXPECT_NE(m.find(path), std::string::npos) << m;
+  EXPECT_NE(m.find("different network"), std::string::npos) << m;
+  EXPECT_NE(m.find("k = 2 (expected 5)"), std::string::npos) << m;
+  EXPECT_NE(m.find("hidden = 64 (expected 32)"), std::string::npos) << m;
+  EXPECT_NE(message([&] { Predictor p(path, {}, &other); }).find("different network"),
+            std::string::npos);
+  // the good one still loads
+  EXPECT_NO_THROW(LoadCheckpoint(path, &c));
+}
+
+// a tiny dataset is learned: training L2 falls by >= 10x and the side is read from the pixels
+TEST(Train, OverfitsTinyDatasetAndWritesRunFolder) {
+  const std::string dir = TempDir("overfit");
+  TrainConfig config = TinyTrain(40);
+  const auto train = MakeSyntheticWindows(ShapeOf(config.net), 16, 21);
+  const auto val = MakeSyntheticWindows(ShapeOf(config.net), 8, 22);
+  const TrainResult r = Train(config, train, val, QuietRun(dir));
+  ASSERT_EQ(r.history.size(), 40u);
+  EXPECT_FALSE(r.interrupted);
+  const double first = r.history.front().train_l2, last = r.history.back().train_l2;
+  EXPECT_LE(last * 10, first) << "first " << first << " last " << last;
+  // the run folder
+  for (const char* f : {"config.yaml", "metrics.csv", "curve.png", "best.pt", "last.pt"})
+    EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
+  const auto rows = ReadMetricsCsv(dir + "/metrics.csv");
+  ASSERT_EQ(rows.size(), 40u);
+  EXPECT_EQ(rows[39].epoch, 40);
+  EXPECT_NEAR(rows[39].val_l2, r.history[39].val_l2, 1e-6 * r.history[39].val_l2);
+  EXPECT_LT(rows[39].lr, rows[0].lr);  // cosine decay
+  const auto resolved = LoadConfig<TrainConfig>(dir + "/config.yaml");
+  EXPECT_EQ(resolved.net.k, 2);
+  EXPECT_EQ(resolved.epochs, 40);
+  // best.pt holds the lowest validation L2
+  double best = 1e9;
+  for (const auto& m : r.history) best = std::min(best, m.val_l2);
+  EXPECT_DOUBLE_EQ(r.best_val_l2, best);
+  const CheckpointInfo info = ReadCheckpointInfo(r.best_path);
+  EXPECT_EQ(info.epoch, r.best_epoch);
+  EXPECT_DOUBLE_EQ(info.best_val_l2, best);
+  EXPECT_EQ(ReadCheckpointInfo(r.last_path).epoch, 40);
+  // the predicted lateral deltas have the side of the blob
+  Predictor predictor(r.last_path);
+  for (int i = 0; i < 4; ++i) {
+    data::Window w;
+    train.Get(i, &w);
+    const auto p = predictor.Predict(w);
+    const float dy = p[1];
+    EXPECT_EQ(dy > 0, w.gesture == "left") << i << " dy " << dy;
+  }
+}
+
+// same seed, one thread: the same loss curve, number for number
+TEST(Train, SameSeedGivesSameLossCurve) {
+  TrainConfig config = TinyTrain(3);
+  const auto train = MakeSyntheticWindows(ShapeOf(config.net), 16, 31);
+  const auto val = MakeSyntheticWindows(ShapeOf(config.net), 8, 32);
+  const TrainResult a = Train(config, train, val, QuietRun(TempDir("seed_a")));
+  const TrainResult b = Train(config, train, val, QuietRun(TempDir("seed_b")));
+  ASSERT_EQ(a.history.size(), b.history.size());
+  for (size_t i = 0; i < a.history.size(); ++i) {
+    EXPECT_EQ(a.history[i].train_l2, b.history[i].train_l2) << i;
+    EXPECT_EQ(a.history[i].val_l2, b.history[i].val_l2) << i;
+  }
+  config.seed = 8;
+  const TrainResult c = Train(config, train, val, QuietRun(TempDir("seed_c")));
+  EXPECT_NE(a.history[0].train_l2, c.history[0].train_l2);
+}
+
+// an interrupted run (stop flag after epoch 2) resumed from last.pt ends where an uninterrupted
+// run ends
+TEST(Train, InterruptAndResumeMatchesUninterruptedRun) {
+  TrainConfig config = TinyTrain(4);
+  const auto train = MakeSyntheticWindows(ShapeOf(config.net), 16, 41);
+  const auto val = MakeSyntheticWindows(ShapeOf(config.net), 8, 42);
+  const TrainResult full = Train(config, train, val, QuietRun(TempDir("full")));
+
+  const std::string dir = TempDir("resume");
+  std::atomic<bool> stop{false};
+  TrainRun run = QuietRun(dir);
+  run.stop = &stop;
+  run.on_epoch = [&](const EpochMetrics& m) {
+    if (m.epoch == 2) stop = true;
+  };
+  const TrainResult first = Train(config, train, val, run);
+  EXPECT_TRUE(first.interrupted);
+  ASSERT_EQ(first.history.size(), 2u);
+  EXPECT_EQ(ReadCheckpointInfo(dir + "/last.pt").epoch, 2);
+
+  TrainRun again = QuietRun(dir);
+  again.resume = true;
+  const TrainResult second = Train(config, train, val, again);
+  EXPECT_FALSE(second.interrupted);
+  ASSERT_EQ(second.history.size(), 4u);
+  for (size_t i = 0; i < 4; ++i) {
+    EXPECT_NEAR(second.history[i].train_l2, full.history[i].train_l2,
+                1e-6 * full.history[i].train_l2) << i;
+    EXPECT_NEAR(second.history[i].val_l2, full.history[i].val_l2, 1e-6 * full.history[i].val_l2)
+        << i;
+  }
+  EXPECT_EQ(ReadMetricsCsv(dir + "/metrics.csv").size(), 4u);
+  // resuming a finished run does nothing more
+  const TrainResult done = Train(config, train, val, again);
+  EXPECT_EQ(done.history.size(), 4u);
+  // resuming with another network is refused, naming last.pt
+  TrainConfig other = config;
+  other.net.hidden = 32;
+  try {
+    Train(other, train, val, again);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("last.pt"), std::string::npos) << e.what();
+  }
+}
+
+// Ctrl-C: SIGINT during training saves last.pt and returns cleanly
+TEST(Train, SigintSavesLastAndReturns) {
+  TrainConfig config = TinyTrain(5);
+  const auto train = MakeSyntheticWindows(ShapeOf(config.net), 16, 51);
+  const auto val = MakeSyntheticWindows(ShapeOf(config.net), 8, 52);
+  const std::string dir = TempDir("sigint");
+  TrainRun run = QuietRun(dir);
+  run.handle_sigint = true;
+  run.on_epoch = [](const EpochMetrics& m) {
+    if (m.epoch == 1) std::raise(SIGINT);
+  };
+  const TrainResult r = Train(config, train, val, run);
+  EXPECT_TRUE(r.interrupted);
+  EXPECT_EQ(r.history.size(), 1u);
+  EXPECT_EQ(ReadCheckpointInfo(dir + "/last.pt").epoch, 1);
+  // the handler is gone again: a SIGINT now would kill, so only check it was restored
+  EXPECT_EQ(std::signal(SIGINT, SIG_DFL), SIG_DFL);
+}
+
+// the gesture is read from the pixels: a net that sees the images beats the blind ablation
+TEST(Train, SeeingNetBeatsBlindAblation) {
+  TrainConfig config = TinyTrain(15);
+  const auto train = MakeSyntheticWindows(ShapeOf(config.net), 64, 61);
+  const auto val = MakeSyntheticWindows(ShapeOf(config.net), 32, 62);
+  const TrainResult seeing = Train(config, train, val, QuietRun(TempDir("seeing")));
+  config.net.blind = true;
+  const TrainResult blind = Train(config, train, val, QuietRun(TempDir("blind")));
+  // the blind net cannot know the side: its L2 stays near l * 0.03^2 = 0.0027
+  EXPECT_GT(blind.best_val_l2, 0.0015);
+  EXPECT_LT(seeing.best_val_l2 * 4, blind.best_val_l2)
+      << "seeing " << seeing.best_val_l2 << " blind " << blind.best_val_l2;
+}
+
+TEST(Train, RejectsBadInput) {
+  TrainConfig config = TinyTrain(1);
+  const auto train = MakeSyntheticWindows({2, 3, 16, 16}, 4, 1);
+  const auto val = MakeSyntheticWindows({3, 3, 16, 16}, 4, 2);
+  EXPECT_THROW(Train(config, train, val, QuietRun(TempDir("bad"))), Error);
+  data::InMemoryWindows empty({2, 3, 16, 16});
+  EXPECT_THROW(Train(config, empty, train, QuietRun(TempDir("bad2"))), Error);
+  TrainRun resume = QuietRun(TempDir("bad3"));
+  resume.resume = true;
+  EXPECT_THROW(Train(config, train, train, resume), Error);  // no last.pt
+}
+
+// the CLI: train on synthetic windows, then bench at a small size
+TEST(Cli, TrainSyntheticAndBench) {
+  const char* cli = std::getenv("G2P_CLI");
+  ASSERT_NE(cli, nullptr);
+  const std::string dir = TempDir("cli");
+  const std::string train_cmd =
+      std::string(cli) + " --log-level warn train --synthetic 16 --out " + dir +
+      " --set epochs=2 --set net.k=2 --set net.l=3 --set net.image_size=16 --set net.grid_size=16"
+      " --set net.rgb_channels=[8,16] --set net.grid_channels=[4,8] --set threads=1 2>&1";
+  ASSERT_EQ(std::system(train_cmd.c_str()), 0) << train_cmd;
+  EXPECT_EQ(ReadMetricsCsv(dir + "/metrics.csv").size(), 2u);
+  EXPECT_EQ(ReadCheckpointInfo(dir + "/last.pt").net.k, 2);
+  // resume after the end is a no-op that succeeds; a bad key is a clear error
+  EXPECT_EQ(std::system((train_cmd + " --resume").c_str()), 0);
+  EXPECT_NE(std::system((std::string(cli) + " train --synthetic 4 --out " + dir +
+                         " --set nope=1 2>/dev/null").c_str()),
+            0);
+  const std::string json_path = dir + "/bench.json";
+  const std::string bench_cmd = std::string(cli) +
+                                " bench model --json --resolution 32 --k 2 --l 3 --iterations 5"
+                                " --train-batches 1 --train-batch-size 2 > " + json_path;
+  ASSERT_EQ(std::system(bench_cmd.c_str()), 0);
+  const auto j = nlohmann::json::parse(ReadFile(json_path));
+  EXPECT_EQ(j.at("resolution").get<int>(), 32);
+  EXPECT_EQ(j.at("k").get<int>(), 2);
+  EXPECT_GT(j.at("infer_ms_p50").get<double>(), 0);
+  EXPECT_GE(j.at("infer_ms_p99").get<double>(), j.at("infer_ms_p50").get<double>());
+  EXPECT_GT(j.at("train_samples_per_s").get<double>(), 0);
+}
+
+}  // namespace
+}  // namespace g2p::model
