@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -11,6 +12,12 @@
 #include "g2p/model/config.h"
 #include "g2p/model/synthetic.h"
 #include "g2p/model/train.h"
+
+// the data module's HDF5 reader, when it is built
+#if __has_include("g2p/data/dataset.h")
+#include "g2p/data/dataset.h"
+#define G2P_MODEL_HAVE_HDF5 1
+#endif
 
 namespace g2p::apps {
 
@@ -27,6 +34,18 @@ struct TrainArgs {
   int synthetic_val = 0;
   uint64_t synthetic_seed = 1;
 };
+
+// "left,right" -> {"left", "right"}; "" -> {} (all gestures)
+std::vector<std::string> SplitList(const std::string& text) {
+  std::vector<std::string> out;
+  size_t start = 0;
+  while (start <= text.size()) {
+    const size_t end = std::min(text.find(',', start), text.size());
+    if (end > start) out.push_back(text.substr(start, end - start));
+    start = end + 1;
+  }
+  return out;
+}
 
 void RunTrain(const TrainArgs& a) {
   model::TrainConfig config = LoadConfig<model::TrainConfig>(a.config.config, a.config.overrides);
@@ -46,10 +65,20 @@ void RunTrain(const TrainArgs& a) {
     return;
   }
   Require(!a.data.empty(), "train needs --data FILE.h5 [...] or --synthetic N");
-  // TODO(lead): wire --data / --gestures to the data module's HDF5 WindowSource (train/val split
-  // by trajectory) and call model::TrainFromSources(config, train, val, run) with it.
-  Fail("--data needs the data module's HDF5 window reader, which is not wired into "
-       "`gesture2path train` yet; use --synthetic N to exercise training");
+#ifdef G2P_MODEL_HAVE_HDF5
+  // windows of the dataset's train / valid masks (split by trajectory), streamed from disk
+  data::WindowOptions options;
+  options.k = config.net.k;
+  options.l = config.net.l;
+  options.gestures = SplitList(a.gestures);
+  options.split = "train";
+  const auto train = data::Hdf5Windows::Open(a.data, options);
+  options.split = "valid";
+  const auto val = data::Hdf5Windows::Open(a.data, options);
+  model::TrainFromSources(config, *train, *val, run);
+#else
+  Fail("--data needs the data module's HDF5 reader, which this build lacks; use --synthetic N");
+#endif
 }
 
 }  // namespace

@@ -121,6 +121,12 @@ std::vector<float> Predictor::Predict(const data::Window& window) {
   return out;
 }
 
+void WriteRandomCheckpoint(const std::string& path, const NetConfig& net, uint64_t seed) {
+  torch::manual_seed(seed);
+  Gesture2PathNet model(net);
+  SaveCheckpoint(path, *model, CheckpointMeta{});
+}
+
 BenchResult BenchModel(const BenchOptions& o) {
   using Clock = std::chrono::steady_clock;
   auto ms_since = [](Clock::time_point t) {

@@ -17,10 +17,10 @@ namespace g2p::model {
 /// The network's shape. k, l, image_size and grid_size are the window shape (training takes them
 /// from the data); the rest are the layer widths.
 struct NetConfig {
-  int k = 10;            // history length (frames per window)
-  int l = 10;            // prediction length (deltas per window)
-  int image_size = 64;   // RGB frames are image_size x image_size x 3
-  int grid_size = 64;    // occupancy grids are grid_size x grid_size
+  int k = 10;            // history length (frames per window); `train --data` cuts windows with it
+  int l = 10;            // prediction length (deltas per window); likewise
+  int image_size = 64;   // RGB frames are image_size x image_size x 3 (training: from the data)
+  int grid_size = 64;    // occupancy grids are grid_size x grid_size (training: from the data)
   // RGB branch: a 1xPxP stride-P patch stem with rgb_channels[0] channels, then one
   // 3x4x4 stride-2 (time and space) convolution per further entry. Spatial kernels >= 4 keep every
   // layer on oneDNN at batch 1 (LibTorch 1.13 otherwise falls back to slow_conv3d).
@@ -36,8 +36,8 @@ struct NetConfig {
 
   template <class V>
   void Visit(V& v) {
-    v("k", k, "history length (set from the data when training)");
-    v("l", l, "prediction length (set from the data when training)");
+    v("k", k, "history length (train --data cuts windows with it)");
+    v("l", l, "prediction length (train --data cuts windows with it)");
     v("image_size", image_size, "RGB frame side in pixels (set from the data when training)");
     v("grid_size", grid_size, "occupancy grid side in cells (set from the data when training)");
     v("rgb_channels", rgb_channels, "RGB branch: patch-stem width, then one stride-2 conv each");

@@ -27,6 +27,10 @@ struct CheckpointInfo {
 /// `*expected` (the message lists the differing keys).
 CheckpointInfo ReadCheckpointInfo(const std::string& path, const NetConfig* expected = nullptr);
 
+/// Writes an untrained, randomly initialised (seeded) checkpoint of `net` with default
+/// normalization statistics: for tests and benchmarks of code that needs a Predictor.
+void WriteRandomCheckpoint(const std::string& path, const NetConfig& net, uint64_t seed = 0);
+
 struct PredictorOptions {
   int threads = 1;        // torch intra-op threads (process-wide setting); 1 was fastest on 2 cores
   bool warm_up = true;    // run one forward pass at construction (primitive creation ~100 ms)
