@@ -34,6 +34,7 @@ class DistanceField {
   int height() const { return height_; }
   double resolution() const { return resolution_; }
   const Pose2& origin() const { return origin_; }
+  const DistanceFieldOptions& options() const { return options_; }
 
   /// Exact signed distance at the centre of cell (cx, cy), metres.
   double AtCell(int cx, int cy) const { return values_[size_t(cy) * width_ + cx]; }

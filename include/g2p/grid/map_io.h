@@ -7,7 +7,11 @@
 /// Semantics as map_server: p = (255 - pixel) / 255 (or pixel / 255 when negate);
 /// trinary: p > occupied_thresh -> 100, p < free_thresh -> 0, else -1;
 /// scale: as trinary but in-between values become 99 * (p - free) / (occupied - free) (rounded);
-/// raw: the pixel value itself (0..100, others -1).
+/// raw: the pixel value itself (0..100, others -1; negate does not apply).
+/// Keys image, resolution and origin are required; negate (0), occupied_thresh (0.65),
+/// free_thresh (0.196) and mode (trinary) default as shown; other keys are ignored.
+/// Images: 8-bit PGM, binary P5 or ascii P2 (maxval < 255 is rescaled to 0..255), or PNG (the
+/// mean of the colour channels).
 
 #include <string>
 
@@ -27,12 +31,17 @@ struct MapMetadata {
   MapMode mode = MapMode::kTrinary;
 };
 
-/// Loads a map_server YAML and its image. Throws g2p::Error naming the file and the key on a
-/// malformed YAML, a missing image, a bad image, or out-of-range thresholds.
+/// Loads a map_server YAML and its image. Throws g2p::Error naming the file (and the key and
+/// line) on a malformed YAML, a missing key or one of the wrong type, a non-positive resolution,
+/// an origin that is not [x, y, yaw], thresholds outside [0, 1] or free >= occupied, a missing
+/// image, a bad PGM header, or a wrong pixel count.
 OccupancyGrid LoadMap(const std::string& yaml_path, MapMetadata* metadata = nullptr);
 
 /// Writes `<yaml_path>` and a PGM beside it (same stem), as map_saver does (trinary, 254 free,
-/// 0 occupied, 205 unknown). Both files are written atomically.
+/// 0 occupied, 205 unknown): cells in [0, 100 free_thresh] are free, cells >= 100
+/// occupied_thresh occupied, anything else unknown. Resolution and origin are written so that
+/// they read back bit-exactly. Both files are written atomically. Throws g2p::Error on bad
+/// thresholds or when a file cannot be written.
 void SaveMap(const OccupancyGrid& grid, const std::string& yaml_path,
              double occupied_thresh = 0.65, double free_thresh = 0.196);
 

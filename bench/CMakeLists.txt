@@ -1,0 +1,11 @@
+# One Google Benchmark executable per module; each is built when its module is.
+if(TARGET g2p_grid AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/grid_bench.cc)
+  add_executable(grid_bench grid_bench.cc)
+  target_link_libraries(grid_bench PRIVATE g2p::grid benchmark::benchmark)
+  g2p_apply_flags(grid_bench)
+endif()
+if(TARGET g2p_model AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/model_bench.cc)
+  add_executable(model_bench model_bench.cc)
+  target_link_libraries(model_bench PRIVATE g2p::model benchmark::benchmark)
+  g2p_apply_flags(model_bench)
+endif()

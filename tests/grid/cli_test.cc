@@ -1,0 +1,73 @@
+// Runs the `gesture2path map` subcommands as a user would.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "g2p/core/fileio.h"
+
+namespace {
+
+const std::string kData = std::string(G2P_SOURCE_DIR) + "/tests/grid/data/";
+
+struct CliRun {
+  int status = -1;
+  std::string output;  // stdout and stderr
+};
+
+CliRun RunCli(const std::string& args) {
+  const char* cli = std::getenv("G2P_CLI");
+  EXPECT_NE(cli, nullptr) << "G2P_CLI is not set";
+  CliRun r;
+  if (cli == nullptr) return r;
+  const std::string command = std::string(cli) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  EXPECT_NE(pipe, nullptr);
+  if (pipe == nullptr) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
+  const int status = pclose(pipe);
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+bool Contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+TEST(GridCli, MapInfoPrintsSizeAndCounts) {
+  const CliRun r = RunCli("map info " + kData + "tiny_trinary.yaml");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(Contains(r.output, "4 x 3 cells")) << r.output;
+  EXPECT_TRUE(Contains(r.output, "0.1 m/cell")) << r.output;
+  EXPECT_TRUE(Contains(r.output, "origin:      [-1, 2, 0]")) << r.output;
+  EXPECT_TRUE(Contains(r.output, "free:        3 ")) << r.output;
+  EXPECT_TRUE(Contains(r.output, "occupied:    3 ")) << r.output;
+  EXPECT_TRUE(Contains(r.output, "unknown:     6 ")) << r.output;
+}
+
+TEST(GridCli, MapInfoFailsWithTheFileName) {
+  const CliRun r = RunCli("map info " + kData + "no_such_map.yaml");
+  EXPECT_NE(r.status, 0);
+  EXPECT_TRUE(Contains(r.output, "no_such_map.yaml")) << r.output;
+}
+
+TEST(GridCli, MapRenderWritesAPng) {
+  const std::string out =
+      (std::filesystem::path(G2P_BINARY_DIR) / "tmp" / "grid_cli" / "atrium.png").string();
+  std::filesystem::remove(out);
+  const CliRun r = RunCli("map render " + std::string(G2P_SOURCE_DIR) +
+                       "/configs/maps/atrium.yaml --out " + out + " --size 400");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string png = g2p::ReadFile(out);
+  ASSERT_GT(png.size(), 1000u);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+}
+
+}  // namespace
