@@ -1,0 +1,76 @@
+#pragma once
+/// One closed-loop episode: a policy drives the simulated robot from Reset until it reaches the
+/// goal (and, for follow, the person has finished walking), times out, or collides (optional).
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "g2p/core/canvas.h"
+#include "g2p/expert/truth.h"
+#include "g2p/judge/judge.h"
+#include "g2p/policy/policy.h"
+
+namespace g2p::policy {
+
+struct EpisodeOptions {
+  double max_time_s = 75.0;        // give up after this long
+  bool stop_at_goal = true;        // end when at the goal (after the gesture finished)
+  bool stop_on_collision = false;  // end at the first collision
+  int frame_stride = 0;            // keep every n-th camera frame (0: none)
+  double person_radius_m = 0.25;   // judge's person disc
+};
+
+/// A step of the log (what the robot did and what the policy thought).
+struct EpisodeStep {
+  double t = 0.0;
+  Pose2 X_WR;
+  Twist command, velocity;
+  Eigen::Vector2d target_W = Eigen::Vector2d::Zero();
+  bool predicted = false, fallback = false;
+  mpc::MpcStatus mpc_status = mpc::MpcStatus::kOk;
+  double net_ms = 0.0, mpc_ms = 0.0, cycle_ms = 0.0;
+};
+
+struct Prediction {
+  double t = 0.0;
+  std::vector<Eigen::Vector2d> path_W;  // the predicted positions (p_n + partial sums)
+};
+
+struct EpisodeLog {
+  std::string policy;
+  sim::Scenario scenario;
+  uint64_t seed = 0;
+  std::vector<EpisodeStep> steps;
+  std::vector<Prediction> predictions;
+  std::vector<std::string> fallback_reasons;  // distinct reasons seen
+  expert::TruthRecorder truth;                // privileged tracks (for the judge only)
+  std::vector<Image> frames;                  // every frame_stride-th camera frame
+  std::vector<double> frame_t;
+  double gesture_onset_t = -1.0;
+  bool timed_out = false;
+};
+
+/// Runs one episode. A PrivilegedPolicy also gets ResetWithScenario and Observe(StepInfo).
+EpisodeLog RunEpisode(sim::World& world, Policy& policy, const sim::Scenario& scenario,
+                      uint64_t seed, const EpisodeOptions& options = {});
+
+/// The judge's view of the episode.
+judge::JudgeInput JudgeInputOf(const EpisodeLog& log, const sim::World& world,
+                               double person_radius_m = 0.25);
+
+/// The log as JSON (steps, predictions, scenario summary); frames are not included.
+nlohmann::ordered_json ToJson(const EpisodeLog& log);
+
+/// Top-down picture: room, obstacles, the person's track, the robot path, predicted waypoints and
+/// targets, start and goal (like the paper's Fig. 9 panels). `title` is drawn on top.
+void DrawEpisode(Canvas* canvas, const EpisodeLog& log, const sim::SceneLayout& layout,
+                 const std::string& title, bool draw_predictions = true);
+void WriteEpisodePng(const std::string& path, const EpisodeLog& log, const sim::SceneLayout& layout,
+                     const std::string& title);
+/// A strip of camera frames (like the paper's Fig. 10), `count` evenly spaced, upscaled.
+Image CameraStrip(const EpisodeLog& log, int count, int scale);
+
+}  // namespace g2p::policy

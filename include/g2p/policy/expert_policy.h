@@ -1,0 +1,31 @@
+#pragma once
+/// The expert oracle: the scripted teleoperator that made the demonstrations, as a policy (the
+/// study's upper bound). It alone sees the simulator's truth.
+
+#include <memory>
+#include <optional>
+
+#include "g2p/expert/teleoperator.h"
+#include "g2p/policy/policy.h"
+
+namespace g2p::policy {
+
+class ExpertPolicy : public PrivilegedPolicy {
+ public:
+  explicit ExpertPolicy(const expert::ExpertConfig& config = {});
+  std::string name() const override { return "expert"; }
+  void Reset(const Eigen::Vector2d& goal_W, uint64_t seed) override;
+  void ResetWithScenario(const sim::Scenario& scenario, uint64_t seed) override;
+  void Observe(const sim::StepInfo& info) override { info_ = info; }
+  /// Throws g2p::Error when called before ResetWithScenario.
+  Twist Act(const sim::Observation& obs) override;
+  const StepRecord& record() const override { return record_; }
+
+ private:
+  expert::ExpertConfig config_;
+  std::unique_ptr<expert::Teleoperator> op_;
+  sim::StepInfo info_;
+  StepRecord record_;
+};
+
+}  // namespace g2p::policy

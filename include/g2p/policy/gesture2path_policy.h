@@ -1,0 +1,99 @@
+#pragma once
+/// Gesture2Path in the closed loop (paper section III-A-2, Fig. 2 and 6).
+///
+/// Planning loop: every `period` steps (default k, i.e. 1 Hz at 10 Hz with k = 10) the network
+/// reads the last k observations (images and egocentric grids, oldest first; before k steps have
+/// passed the first observation is repeated, as the training windows are padded) and
+/// tau = R_n^T (g - p_n), and predicts l deltas in the robot frame at step n. The intermediate
+/// target is p_t = p_n + R_n sum_i delta_i (world frame), held until the next prediction.
+/// Control loop: at every step the MPC drives from the current pose towards p_t on the current
+/// occupancy grid. It is not constrained to the predicted path, and a new target may arrive
+/// before the old one is reached.
+///
+/// Hand-over: within `handover_radius_m` of the final goal the MPC drives to the goal itself.
+/// Fallback (documented): when a prediction is non-finite, or took longer than `max_net_ms`
+/// (a late answer in a real 10 Hz loop), it is discarded and the plain MPC drives to the final
+/// goal until the next prediction succeeds; StepRecord::fallback and ::reason say so.
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "g2p/core/config.h"
+#include "g2p/data/window.h"
+#include "g2p/policy/mpc_policy.h"
+
+namespace g2p::policy {
+
+/// The network boundary: predicts l deltas from k frames. model::Predictor is the real one
+/// (LoadDeltaPredictor); tests may substitute their own.
+class DeltaPredictor {
+ public:
+  virtual ~DeltaPredictor() = default;
+  virtual data::WindowShape shape() const = 0;
+  /// See model::Predictor::Predict: k frame pointers oldest first, tau in metres, l*2 outputs.
+  virtual void Predict(const uint8_t* const* rgb, const int8_t* const* grids,
+                       std::array<float, 2> tau, float* deltas) = 0;
+};
+
+/// Loads a checkpoint into a DeltaPredictor backed by model::Predictor. Throws g2p::Error naming
+/// the file when it is missing, corrupt or from another network config.
+std::unique_ptr<DeltaPredictor> LoadDeltaPredictor(const std::string& checkpoint_path,
+                                                   int threads = 1);
+
+struct Gesture2PathConfig {
+  int period = 0;                  // steps between predictions; 0: k of the network
+  double handover_radius_m = 1.0;  // drive to the final goal itself when this close
+  double max_net_ms = 80.0;        // predictions slower than this are discarded (late)
+  template <class V>
+  void Visit(V& v) {
+    v("period", period, "steps between network predictions (0: the network's k)");
+    v("handover_radius_m", handover_radius_m, "drive to the final goal within this distance (m)");
+    v("max_net_ms", max_net_ms, "discard predictions that take longer than this (ms)");
+  }
+  void Validate() const {
+    Require(period >= 0, "period must be >= 0, got {}", period);
+    Require(handover_radius_m >= 0, "handover_radius_m must be >= 0");
+    Require(max_net_ms > 0, "max_net_ms must be > 0");
+  }
+};
+
+class Gesture2PathPolicy : public Policy {
+ public:
+  /// Throws g2p::Error when `net` is null or its shape does not match the observations later.
+  Gesture2PathPolicy(std::unique_ptr<DeltaPredictor> net, const Gesture2PathConfig& config,
+                     const mpc::MpcConfig& mpc_config, std::string name = "g2p");
+  std::string name() const override { return name_; }
+  void Reset(const Eigen::Vector2d& goal_W, uint64_t seed) override;
+  /// Throws g2p::Error when the observation's image or grid size differs from the network's
+  /// (a configuration mistake, caught at the first step, never mid-episode).
+  Twist Act(const sim::Observation& obs) override;
+  const StepRecord& record() const override { return record_; }
+  const data::WindowShape& shape() const { return shape_; }
+
+ private:
+  void Push(const sim::Observation& obs);
+  bool PredictTarget(const sim::Observation& obs);
+
+  std::unique_ptr<DeltaPredictor> net_;
+  Gesture2PathConfig config_;
+  data::WindowShape shape_;
+  std::string name_;
+  MpcDriver driver_;
+  Eigen::Vector2d goal_W_ = Eigen::Vector2d::Zero();
+  // history ring of the last k observations
+  std::vector<std::vector<uint8_t>> rgb_ring_;
+  std::vector<std::vector<int8_t>> grid_ring_;
+  int64_t pushed_ = 0;
+  std::vector<const uint8_t*> rgb_ptrs_;
+  std::vector<const int8_t*> grid_ptrs_;
+  std::vector<float> deltas_;
+  // current intermediate target
+  bool has_target_ = false;
+  Eigen::Vector2d target_W_ = Eigen::Vector2d::Zero();
+  int64_t steps_ = 0;
+  StepRecord record_;
+};
+
+}  // namespace g2p::policy

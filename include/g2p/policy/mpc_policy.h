@@ -1,0 +1,39 @@
+#pragma once
+/// The baseline (paper section III-A-2): the iLQR MPC driving from the current pose to the goal
+/// on the egocentric occupancy grid, with no visual input.
+
+#include "g2p/grid/distance_field.h"
+#include "g2p/policy/policy.h"
+
+namespace g2p::policy {
+
+/// Shared by MpcPolicy and Gesture2PathPolicy: the distance field of the observation's grid and
+/// one MPC cycle towards a world point, recorded into `record`.
+class MpcDriver {
+ public:
+  explicit MpcDriver(const mpc::MpcConfig& config);
+  void Reset();
+  /// Builds the field of obs.occupancy (robot frame) and solves towards target_W.
+  Twist Drive(const sim::Observation& obs, const Eigen::Vector2d& target_W, StepRecord* record);
+  const mpc::MpcController& controller() const { return mpc_; }
+
+ private:
+  mpc::MpcController mpc_;
+  grid::DistanceField field_;
+};
+
+class MpcPolicy : public Policy {
+ public:
+  explicit MpcPolicy(const mpc::MpcConfig& config = {});
+  std::string name() const override { return "mpc"; }
+  void Reset(const Eigen::Vector2d& goal_W, uint64_t seed) override;
+  Twist Act(const sim::Observation& obs) override;
+  const StepRecord& record() const override { return record_; }
+
+ private:
+  MpcDriver driver_;
+  Eigen::Vector2d goal_W_ = Eigen::Vector2d::Zero();
+  StepRecord record_;
+};
+
+}  // namespace g2p::policy

@@ -1,0 +1,207 @@
+#include "g2p/policy/episode.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "g2p/core/error.h"
+#include "g2p/sim/figures.h"
+
+namespace g2p::policy {
+namespace {
+
+// floor, 1 m grid and static obstacles of the room
+void DrawRoom(Canvas* c, const sim::SceneLayout& L) {
+  c->WorldPolygon({{L.x_min, L.y_min}, {L.x_max, L.y_min}, {L.x_max, L.y_max}, {L.x_min, L.y_max}},
+                  Color::Rgb(236, 233, 226));
+  for (double x = std::ceil(L.x_min); x <= L.x_max; x += 1.0)
+    c->WorldPolyline({{x, L.y_min}, {x, L.y_max}}, Color::Rgb(215, 212, 205), 0.6);
+  for (double y = std::ceil(L.y_min); y <= L.y_max; y += 1.0)
+    c->WorldPolyline({{L.x_min, y}, {L.x_max, y}}, Color::Rgb(215, 212, 205), 0.6);
+  for (const sim::StaticObstacle& o : L.obstacles) {
+    if (o.kind == sim::StaticObstacle::Kind::kCircle) {
+      c->WorldCircle(o.centre, o.radius, Color::Rgb(90, 90, 90));
+      continue;
+    }
+    const Pose2 X(o.centre, o.yaw);
+    c->WorldPolygon({X * Eigen::Vector2d(-o.half_x, -o.half_y), X * Eigen::Vector2d(o.half_x, -o.half_y),
+                     X * Eigen::Vector2d(o.half_x, o.half_y), X * Eigen::Vector2d(-o.half_x, o.half_y)},
+                    Color::Rgb(90, 90, 90));
+  }
+}
+
+}  // namespace
+
+EpisodeLog RunEpisode(sim::World& world, Policy& policy, const sim::Scenario& scenario,
+                      uint64_t seed, const EpisodeOptions& options) {
+  EpisodeLog log;
+  log.policy = policy.name();
+  log.scenario = scenario;
+  log.seed = seed;
+  const double dt = world.config().dt;
+  const size_t max_steps = static_cast<size_t>(std::ceil(options.max_time_s / dt));
+  log.steps.reserve(max_steps + 1);
+  log.truth.Reserve(max_steps + 1);
+
+  const sim::Observation* obs = &world.Reset(scenario, seed);
+  log.truth.Add(world.info());
+  policy.Reset(scenario.goal, seed);
+  auto* privileged = dynamic_cast<PrivilegedPolicy*>(&policy);
+  if (privileged) privileged->ResetWithScenario(scenario, seed);
+  std::set<std::string> reasons;
+  const bool gesture_free =
+      scenario.gesture == sim::Gesture::kNone && scenario.distractor == sim::Distractor::kNone;
+
+  for (size_t step = 0; step < max_steps; ++step) {
+    if (privileged) privileged->Observe(world.info());
+    if (options.frame_stride > 0 && step % options.frame_stride == 0 && obs->image_size > 0) {
+      log.frames.push_back(sim::CameraImage(*obs));
+      log.frame_t.push_back(obs->t);
+    }
+    const Twist cmd = policy.Act(*obs);
+    const StepRecord& r = policy.record();
+    EpisodeStep s;
+    s.t = obs->t;
+    s.X_WR = obs->pose;
+    s.command = cmd;
+    s.velocity = obs->velocity;
+    s.target_W = r.target_W;
+    s.predicted = r.predicted;
+    s.fallback = r.fallback;
+    s.mpc_status = r.mpc_status;
+    s.net_ms = r.net_ms;
+    s.mpc_ms = r.mpc_ms;
+    s.cycle_ms = r.cycle_ms;
+    log.steps.push_back(s);
+    if (r.predicted && !r.predicted_path_W.empty()) log.predictions.push_back({obs->t, r.predicted_path_W});
+    if (!r.reason.empty()) reasons.insert(r.reason);
+
+    sim::StepInfo info;
+    obs = &world.Step(cmd, &info);
+    log.truth.Add(info);
+    if (info.gesture_onset_t >= 0) log.gesture_onset_t = info.gesture_onset_t;
+    if (options.stop_on_collision && info.collision) break;
+    // done at the goal once the gesture has played out (and the person is no longer walking)
+    const bool gesture_seen = gesture_free || info.gesture_onset_t >= 0;
+    if (options.stop_at_goal && info.at_goal && gesture_seen &&
+        info.phase != sim::GesturePhase::kWalking)
+      break;
+    if (step + 1 == max_steps) log.timed_out = true;
+  }
+  // the final pose as a last step with a zero command, so paths end where the robot stopped
+  EpisodeStep last;
+  last.t = obs->t;
+  last.X_WR = obs->pose;
+  last.velocity = obs->velocity;
+  log.steps.push_back(last);
+  log.fallback_reasons.assign(reasons.begin(), reasons.end());
+  return log;
+}
+
+judge::JudgeInput JudgeInputOf(const EpisodeLog& log, const sim::World& world,
+                               double person_radius_m) {
+  return log.truth.JudgeInputFor(log.scenario, world.layout(), world.config().robot,
+                                 person_radius_m);
+}
+
+nlohmann::ordered_json ToJson(const EpisodeLog& log) {
+  nlohmann::ordered_json j;
+  j["policy"] = log.policy;
+  j["seed"] = log.seed;
+  j["gesture"] = std::string(sim::GestureName(log.scenario.gesture));
+  j["participant"] = log.scenario.participant_id;
+  j["pool"] = std::string(sim::PoolName(log.scenario.pool));
+  j["start"] = {log.scenario.start.x, log.scenario.start.y, log.scenario.start.theta};
+  j["goal"] = {log.scenario.goal.x(), log.scenario.goal.y()};
+  j["person"] = {log.scenario.person.x, log.scenario.person.y, log.scenario.person.theta};
+  j["gesture_onset_s"] = log.gesture_onset_t;
+  j["timed_out"] = log.timed_out;
+  j["fallback_reasons"] = log.fallback_reasons;
+  auto& steps = j["steps"] = nlohmann::ordered_json::array();
+  const auto& person = log.truth.person();
+  for (size_t i = 0; i < log.steps.size(); ++i) {
+    const EpisodeStep& s = log.steps[i];
+    nlohmann::ordered_json o;
+    o["t"] = s.t;
+    o["pose"] = {s.X_WR.x, s.X_WR.y, s.X_WR.theta};
+    o["cmd"] = {s.command.v, s.command.w};
+    o["vel"] = {s.velocity.v, s.velocity.w};
+    o["target"] = {s.target_W.x(), s.target_W.y()};
+    if (i < person.size()) o["person"] = {person[i].x, person[i].y, person[i].theta};
+    o["predicted"] = s.predicted;
+    o["fallback"] = s.fallback;
+    o["mpc_status"] = std::string(mpc::ToString(s.mpc_status));
+    o["net_ms"] = s.net_ms;
+    o["mpc_ms"] = s.mpc_ms;
+    steps.push_back(std::move(o));
+  }
+  auto& preds = j["predictions"] = nlohmann::ordered_json::array();
+  for (const auto& p : log.predictions) {
+    nlohmann::ordered_json pts = nlohmann::ordered_json::array();
+    for (const auto& q : p.path_W) pts.push_back({q.x(), q.y()});
+    preds.push_back({{"t", p.t}, {"path", pts}});
+  }
+  return j;
+}
+
+void DrawEpisode(Canvas* c, const EpisodeLog& log, const sim::SceneLayout& layout,
+                 const std::string& title, bool draw_predictions) {
+  DrawRoom(c, layout);
+  const auto& sc = log.scenario;
+  // the person's track (black, dash-dot like the paper's follow plots) and final position
+  std::vector<Eigen::Vector2d> person;
+  for (const Pose2& p : log.truth.person()) person.push_back(p.translation());
+  c->WorldPolyline(person, Color::Rgb(0, 0, 0), 1.5, true);
+  c->WorldCircle(sc.person.translation(), 0.25, Color::Rgb(0, 0, 0));
+  if (!person.empty()) c->WorldCircleOutline(person.back(), 0.25, Color::Rgb(0, 0, 0), 1.5);
+  // predicted waypoints (light) and the targets the MPC drove to
+  if (draw_predictions) {
+    for (const auto& p : log.predictions) c->WorldPolyline(p.path_W, Color::Rgb(255, 150, 40, 0.5), 1.0);
+    for (const auto& p : log.predictions)
+      if (!p.path_W.empty()) c->WorldCircle(p.path_W.back(), 0.05, Color::Rgb(230, 110, 0));
+  }
+  // the robot's path
+  std::vector<Eigen::Vector2d> path;
+  for (const auto& s : log.steps) path.push_back(s.X_WR.translation());
+  c->WorldPolyline(path, Color::Rgb(30, 90, 200), 2.5);
+  // start (red) and goal (blue), as in the paper's figures
+  c->WorldCircle(sc.start.translation(), 0.2, Color::Rgb(220, 40, 40));
+  c->WorldCircle(sc.goal, 0.2, Color::Rgb(40, 80, 230));
+  c->WorldCircleOutline(sc.goal, sc.goal_radius, Color::Rgb(40, 80, 230), 1.0);
+  c->Text(12, 22, title, 15, {}, true);
+}
+
+void WriteEpisodePng(const std::string& path, const EpisodeLog& log, const sim::SceneLayout& layout,
+                     const std::string& title) {
+  Canvas c(900, 700);
+  c.SetView(layout.x_min - 0.3, layout.y_min - 0.3, layout.x_max + 0.3, layout.y_max + 0.3, 30);
+  DrawEpisode(&c, log, layout, title);
+  // legend
+  const double y = c.height() - 10;
+  c.Line(20, y - 4, 45, y - 4, Color::Rgb(30, 90, 200), 2.5);
+  c.Text(50, y, "robot path", 12);
+  c.Line(140, y - 4, 165, y - 4, Color::Rgb(255, 150, 40), 1.5);
+  c.Text(170, y, "predicted waypoints", 12);
+  c.Line(310, y - 4, 335, y - 4, Color::Rgb(0, 0, 0), 1.5);
+  c.Text(340, y, "person", 12);
+  c.Circle(410, y - 4, 5, Color::Rgb(220, 40, 40));
+  c.Text(420, y, "start", 12);
+  c.Circle(470, y - 4, 5, Color::Rgb(40, 80, 230));
+  c.Text(480, y, "goal", 12);
+  c.SavePng(path);
+}
+
+Image CameraStrip(const EpisodeLog& log, int count, int scale) {
+  if (log.frames.empty() || count <= 0) return {};
+  std::vector<Image> picked;
+  const int n = static_cast<int>(log.frames.size());
+  for (int i = 0; i < count; ++i) {
+    const int index = count == 1 ? 0 : static_cast<int>(std::lround(double(i) * (n - 1) / (count - 1)));
+    picked.push_back(Upscale(log.frames[index], std::max(1, scale)));
+  }
+  return ContactSheet(picked, count, 4, 255);
+}
+
+}  // namespace g2p::policy

@@ -1,0 +1,43 @@
+#include "g2p/policy/mpc_policy.h"
+
+#include <chrono>
+
+namespace g2p::policy {
+
+MpcDriver::MpcDriver(const mpc::MpcConfig& config) : mpc_(config) {}
+
+void MpcDriver::Reset() { mpc_.Reset(); }
+
+Twist MpcDriver::Drive(const sim::Observation& obs, const Eigen::Vector2d& target_W,
+                       StepRecord* record) {
+  const auto t0 = std::chrono::steady_clock::now();
+  // the grid is egocentric: plan in the robot frame of this step (the pose is the identity)
+  field_.Update(obs.occupancy);
+  const Eigen::Vector2d target_R = obs.pose.InverseTransformPoint(target_W);
+  const mpc::MpcResult& r = mpc_.Solve(Pose2(), obs.velocity, target_R, field_);
+  record->command = r.command;
+  record->mpc_status = r.status;
+  record->target_W = target_W;
+  record->planned_W.resize(r.planned_states.size());
+  for (size_t i = 0; i < r.planned_states.size(); ++i)
+    record->planned_W[i] = obs.pose * Eigen::Vector2d(r.planned_states[i].x(), r.planned_states[i].y());
+  record->mpc_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return r.command;
+}
+
+MpcPolicy::MpcPolicy(const mpc::MpcConfig& config) : driver_(config) {}
+
+void MpcPolicy::Reset(const Eigen::Vector2d& goal_W, uint64_t) {
+  goal_W_ = goal_W;
+  driver_.Reset();
+  record_ = StepRecord();
+}
+
+Twist MpcPolicy::Act(const sim::Observation& obs) {
+  record_.t = obs.t;
+  const Twist cmd = driver_.Drive(obs, goal_W_, &record_);
+  record_.cycle_ms = record_.mpc_ms;
+  return cmd;
+}
+
+}  // namespace g2p::policy

@@ -1,0 +1,155 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include "g2p/model/synthetic.h"
+#include "g2p/model/train.h"
+#include "g2p/policy/episode.h"
+#include "g2p/policy/expert_policy.h"
+#include "g2p/policy/gesture2path_policy.h"
+#include "g2p/policy/mpc_policy.h"
+
+namespace g2p::policy {
+namespace {
+
+sim::SimConfig TestSim() {
+  sim::SimConfig c;
+  c.occupancy.size = 128;
+  c.occupancy.resolution = 0.1;
+  return c;
+}
+
+sim::Scenario ScenarioFor(sim::Gesture g, int participant = 1, uint64_t seed = 5) {
+  sim::ScenarioConfig sc;
+  sc.distractor_probability = 0.0;
+  return sim::MakeScenario(sc, sim::RoomConfig{}, g, participant, sim::Pool::kEval, seed);
+}
+
+void ExpectCommandsWithinLimits(const EpisodeLog& log, const mpc::MpcConfig& mpc) {
+  for (const auto& s : log.steps) {
+    ASSERT_TRUE(s.command.IsFinite()) << "t=" << s.t;
+    EXPECT_LE(s.command.v, mpc.limits.v_max + 1e-9);
+    EXPECT_GE(s.command.v, mpc.limits.v_min - 1e-9);
+    EXPECT_LE(std::abs(s.command.w), mpc.limits.w_max + 1e-9);
+  }
+}
+
+class PolicyTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { world_ = new sim::World(sim::World::Create(TestSim())); }
+  static void TearDownTestSuite() {
+    delete world_;
+    world_ = nullptr;
+  }
+  static sim::World* world_;
+};
+sim::World* PolicyTest::world_ = nullptr;
+
+TEST_F(PolicyTest, BaselineReachesTheGoalWithoutCollision) {
+  MpcPolicy mpc;
+  const auto scenario = ScenarioFor(sim::Gesture::kNone);
+  const auto log = RunEpisode(*world_, mpc, scenario, 5);
+  const auto verdict = judge::Judge(JudgeInputOf(log, *world_));
+  EXPECT_TRUE(verdict.goal_reached) << verdict.reason;
+  EXPECT_EQ(verdict.collisions, 0);
+  EXPECT_FALSE(log.timed_out);
+  EXPECT_GT(verdict.min_person_clearance_m, 0.05);  // the MPC keeps a 0.1 m margin
+  ExpectCommandsWithinLimits(log, mpc::MpcConfig{});
+}
+
+TEST_F(PolicyTest, ExpertPassesItsJudgeForEveryGesture) {
+  ExpertPolicy expert;
+  for (auto g : {sim::Gesture::kLeft, sim::Gesture::kRight, sim::Gesture::kCircle,
+                 sim::Gesture::kFollow}) {
+    const auto scenario = ScenarioFor(g, 2, 11);
+    const auto log = RunEpisode(*world_, expert, scenario, 11);
+    const auto verdict = judge::Judge(JudgeInputOf(log, *world_));
+    EXPECT_TRUE(verdict.passed) << sim::GestureName(g) << ": " << verdict.reason;
+  }
+}
+
+// A network that always answers NaN: the policy must fall back to the plain MPC.
+class NanNet : public DeltaPredictor {
+ public:
+  data::WindowShape shape() const override { return {10, 10, 64, 128}; }
+  void Predict(const uint8_t* const*, const int8_t* const*, std::array<float, 2>,
+               float* deltas) override {
+    for (int i = 0; i < 20; ++i) deltas[i] = std::numeric_limits<float>::quiet_NaN();
+    ++calls;
+  }
+  int calls = 0;
+};
+
+TEST_F(PolicyTest, NonFinitePredictionFallsBackToTheMpc) {
+  auto net = std::make_unique<NanNet>();
+  NanNet* raw = net.get();
+  Gesture2PathPolicy g2p(std::move(net), {}, mpc::MpcConfig{});
+  const auto scenario = ScenarioFor(sim::Gesture::kNone);
+  EpisodeOptions options;
+  options.max_time_s = 4.0;
+  const auto log = RunEpisode(*world_, g2p, scenario, 5, options);
+  EXPECT_EQ(raw->calls, 4);  // one prediction per k = 10 steps in 40 steps
+  for (const auto& s : log.steps)
+    if (&s != &log.steps.back()) {
+      EXPECT_TRUE(s.fallback);
+    }
+  ASSERT_EQ(log.fallback_reasons.size(), 1u);
+  EXPECT_EQ(log.fallback_reasons[0], "non-finite prediction");
+  // it drives to the goal like the baseline: moving forward, finite commands
+  ExpectCommandsWithinLimits(log, mpc::MpcConfig{});
+  EXPECT_GT(log.steps.back().X_WR.translation().x() - log.steps.front().X_WR.translation().x(), 0.5);
+}
+
+TEST_F(PolicyTest, WrongObservationSizeIsAClearError) {
+  struct SmallNet : NanNet {
+    data::WindowShape shape() const override { return {10, 10, 32, 128}; }
+  };
+  Gesture2PathPolicy g2p(std::make_unique<SmallNet>(), {}, mpc::MpcConfig{});
+  const auto scenario = ScenarioFor(sim::Gesture::kNone);
+  try {
+    RunEpisode(*world_, g2p, scenario, 5);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("the network expects 32x32"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(PolicyTest, TrainedCheckpointRunsAFullEpisode) {
+  // a tiny checkpoint trained for two epochs on synthetic windows of the sim's shapes
+  const data::WindowShape shape{10, 10, 64, 128};
+  const auto train = model::MakeSyntheticWindows(shape, 32, 1);
+  const auto val = model::MakeSyntheticWindows(shape, 8, 2);
+  model::TrainConfig tc;
+  tc.net.k = 10;
+  tc.net.l = 10;
+  tc.net.image_size = 64;
+  tc.net.grid_size = 128;
+  tc.epochs = 2;
+  tc.batch_size = 8;
+  tc.threads = 1;
+  model::TrainRun run;
+  run.out_dir = (std::filesystem::temp_directory_path() / "g2p_policy_test_run").string();
+  std::filesystem::remove_all(run.out_dir);
+  run.show_progress = false;
+  run.handle_sigint = false;
+  const auto result = model::Train(tc, train, val, run);
+  ASSERT_TRUE(std::filesystem::exists(result.best_path));
+
+  Gesture2PathPolicy g2p(LoadDeltaPredictor(result.best_path), {}, mpc::MpcConfig{});
+  const auto scenario = ScenarioFor(sim::Gesture::kLeft);
+  const auto log = RunEpisode(*world_, g2p, scenario, 5);
+  ExpectCommandsWithinLimits(log, mpc::MpcConfig{});
+  EXPECT_GT(log.predictions.size(), 5u);
+  int predicted = 0;
+  for (const auto& s : log.steps) predicted += s.predicted ? 1 : 0;
+  EXPECT_EQ(predicted, static_cast<int>(log.predictions.size()));
+  for (const auto& p : log.predictions) {
+    ASSERT_EQ(p.path_W.size(), 10u);
+    for (const auto& q : p.path_W) EXPECT_TRUE(q.allFinite());
+  }
+}
+
+}  // namespace
+}  // namespace g2p::policy
