@@ -166,7 +166,9 @@ torch::Tensor Gesture2PathNetImpl::NormalizeRgb(const torch::Tensor& rgb) const 
           "rgb must be uint8 (B, {}, {}, {}, 3)", c.k, c.image_size, c.image_size);
   // per-channel affine map in HWC layout, then to (B, 3, k, H, W)
   const auto scale = rgb_scale.view({1, 1, 1, 1, 3}), offset = rgb_offset.view({1, 1, 1, 1, 3});
-  return (rgb.to(torch::kFloat) * scale + offset).permute({0, 4, 1, 2, 3}).contiguous();
+  torch::Tensor x = rgb.to(torch::kFloat);
+  x.mul_(scale).add_(offset);
+  return x.permute({0, 4, 1, 2, 3}).contiguous();
 }
 
 torch::Tensor Gesture2PathNetImpl::NormalizeGrid(const torch::Tensor& grid) const {

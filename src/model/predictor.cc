@@ -14,14 +14,40 @@
 
 namespace g2p::model {
 
+namespace {
+
+// HWC uint8 pixels -> three normalized float planes (x * a + b). Cloned for AVX2 so the
+// de-interleave vectorizes where the CPU has it (the conversion is ~1/3 of a 256x256 prediction).
+__attribute__((target_clones("avx2", "default"))) void ConvertFrame(
+    const uint8_t* src, size_t pixels, const float* a, const float* b, float* r, float* g,
+    float* bl) {
+  const float a0 = a[0], a1 = a[1], a2 = a[2], b0 = b[0], b1 = b[1], b2 = b[2];
+  for (size_t p = 0; p < pixels; ++p) {
+    r[p] = float(src[3 * p]) * a0 + b0;
+    g[p] = float(src[3 * p + 1]) * a1 + b1;
+    bl[p] = float(src[3 * p + 2]) * a2 + b2;
+  }
+}
+
+// int8 occupancy -> normalized float: the values for free, occupied and unknown cells
+__attribute__((target_clones("avx2", "default"))) void ConvertGrid(
+    const int8_t* src, size_t cells, float free_v, float occupied_v, float unknown_v, float* out) {
+  for (size_t p = 0; p < cells; ++p) {
+    const int8_t v = src[p];
+    out[p] = v < 0 ? unknown_v : (v >= 50 ? occupied_v : free_v);
+  }
+}
+
+}  // namespace
+
 struct Predictor::Impl {
   Gesture2PathNet net{nullptr};
   CheckpointInfo info;
   // preallocated, already-normalized network inputs (batch 1)
   torch::Tensor rgb_n, grid_n, tau;
-  // raw value -> normalized value, per RGB channel and for the grid
-  float rgb_lut[3][256];
-  float grid_lut[256];
+  // raw value -> normalized value: x * rgb_a[c] + rgb_b[c]; grid free / occupied / unknown
+  float rgb_a[3], rgb_b[3];
+  float grid_free, grid_occupied, grid_unknown;
 };
 
 Predictor::Predictor(const std::string& checkpoint_path, const PredictorOptions& options,
@@ -38,14 +64,16 @@ Predictor::Predictor(const std::string& checkpoint_path, const PredictorOptions&
   m.rgb_n = torch::zeros({1, 3, c.k, c.image_size, c.image_size});
   m.grid_n = torch::zeros({1, 1, c.k, c.grid_size, c.grid_size});
   m.tau = torch::zeros({1, 2});
-  // the same affine maps as Gesture2PathNetImpl::NormalizeRgb / NormalizeGrid, as lookup tables
+  // the same affine maps as Gesture2PathNetImpl::NormalizeRgb / NormalizeGrid
   const auto scale = m.net->rgb_scale.view(-1), offset = m.net->rgb_offset.view(-1);
   for (int ch = 0; ch < 3; ++ch) {
-    const float a = scale[ch].item<float>(), b = offset[ch].item<float>();
-    for (int v = 0; v < 256; ++v) m.rgb_lut[ch][v] = float(v) * a + b;
+    m.rgb_a[ch] = scale[ch].item<float>();
+    m.rgb_b[ch] = offset[ch].item<float>();
   }
   const float gm = m.net->grid_mean.item<float>(), gs = m.net->grid_std.item<float>();
-  for (int v = -128; v < 128; ++v) m.grid_lut[v + 128] = (GridValue(int8_t(v)) - gm) / gs;
+  m.grid_free = (GridValue(0) - gm) / gs;
+  m.grid_occupied = (GridValue(100) - gm) / gs;
+  m.grid_unknown = (GridValue(-1) - gm) / gs;
   if (options.warm_up) {
     c10::InferenceMode guard;
     m.net->ForwardNormalized(m.rgb_n, m.grid_n, m.tau);
@@ -73,25 +101,15 @@ void Predictor::Predict(const uint8_t* const* rgb_frames, const int8_t* const* g
     // HWC uint8 frames -> normalized (3, k, H, W) planes
     const size_t hw = size_t(c.image_size) * c.image_size;
     float* dst = m.rgb_n.data_ptr<float>();
-    for (int t = 0; t < c.k; ++t) {
-      const uint8_t* src = rgb_frames[t];
-      float* r = dst + (size_t(0) * c.k + t) * hw;
-      float* g = dst + (size_t(1) * c.k + t) * hw;
-      float* b = dst + (size_t(2) * c.k + t) * hw;
-      for (size_t p = 0; p < hw; ++p) {
-        r[p] = m.rgb_lut[0][src[3 * p]];
-        g[p] = m.rgb_lut[1][src[3 * p + 1]];
-        b[p] = m.rgb_lut[2][src[3 * p + 2]];
-      }
-    }
+    for (int t = 0; t < c.k; ++t)
+      ConvertFrame(rgb_frames[t], hw, m.rgb_a, m.rgb_b, dst + (size_t(0) * c.k + t) * hw,
+                   dst + (size_t(1) * c.k + t) * hw, dst + (size_t(2) * c.k + t) * hw);
     // int8 grids -> normalized (1, k, G, G)
     const size_t gg = size_t(c.grid_size) * c.grid_size;
     float* gdst = m.grid_n.data_ptr<float>();
-    for (int t = 0; t < c.k; ++t) {
-      const int8_t* src = grids[t];
-      float* out = gdst + size_t(t) * gg;
-      for (size_t p = 0; p < gg; ++p) out[p] = m.grid_lut[int(src[p]) + 128];
-    }
+    for (int t = 0; t < c.k; ++t)
+      ConvertGrid(grids[t], gg, m.grid_free, m.grid_occupied, m.grid_unknown,
+                  gdst + size_t(t) * gg);
   }
   float* tau_p = m.tau.data_ptr<float>();
   tau_p[0] = tau[0];

@@ -283,7 +283,7 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train,
     EpochMetrics m;
     m.epoch = epoch;
     m.train_l2 = loss_sum / double(std::max<int64_t>(1, batches_done));
-    m.val_l2 = Evaluate(*net, val, val_indices, int(std::max<int64_t>(bs, 64)));
+    m.val_l2 = Evaluate(*net, val, val_indices, int(bs));
     m.lr = lr;
     m.seconds = Seconds(t0);
     last_val = m.val_l2;

@@ -66,7 +66,7 @@ TrainRun QuietRun(const std::string& dir) {
 data::WindowShape ShapeOf(const NetConfig& c) { return {c.k, c.l, c.image_size, c.grid_size}; }
 
 // (B, l, 2) outputs for several shapes, at batch 1 and 3, through forward and the Predictor
-TEST(Gesture2PathNet, OutputShapesForSeveralConfigs) {
+TEST(ModelNet, OutputShapesForSeveralConfigs) {
   torch::manual_seed(0);
   const std::vector<NetConfig> configs = {TinyNet(2, 3, 16, 16), TinyNet(4, 5, 32, 16),
                                           TinyNet(1, 1, 16, 32), NetConfig{}};
@@ -88,7 +88,7 @@ TEST(Gesture2PathNet, OutputShapesForSeveralConfigs) {
   }
 }
 
-TEST(Gesture2PathNet, RejectsWrongInputShapes) {
+TEST(ModelNet, RejectsWrongInputShapes) {
   Gesture2PathNet net(TinyNet());
   const auto tau = torch::zeros({1, 2});
   const auto grid = torch::zeros({1, 2, 16, 16}, torch::kInt8);
@@ -100,7 +100,7 @@ TEST(Gesture2PathNet, RejectsWrongInputShapes) {
 }
 
 // statistics are applied inside the net: raw pixel 255 in channel c becomes (1 - mean) / std
-TEST(Gesture2PathNet, NormalizesRawInputsWithStoredStatistics) {
+TEST(ModelNet, NormalizesRawInputsWithStoredStatistics) {
   Gesture2PathNet net(TinyNet(1, 1, 16, 16));
   NormStats s;
   s.rgb_mean = {0.2f, 0.4f, 0.6f};
@@ -126,7 +126,7 @@ TEST(Gesture2PathNet, NormalizesRawInputsWithStoredStatistics) {
   EXPECT_NEAR(back.delta_std[1], 0.03f, 1e-7);
 }
 
-TEST(Gesture2PathNet, NormStatsOfSyntheticWindows) {
+TEST(ModelNet, NormStatsOfSyntheticWindows) {
   const auto windows = MakeSyntheticWindows({2, 3, 16, 16}, 20, 1);
   const NormStats s = ComputeNormStats(windows, 100);
   ASSERT_EQ(s.delta_mean.size(), 6u);
@@ -139,7 +139,7 @@ TEST(Gesture2PathNet, NormStatsOfSyntheticWindows) {
 }
 
 // the ablation sees only tau: changing the images and grids changes nothing
-TEST(Gesture2PathNet, BlindNetIgnoresImagesAndGrids) {
+TEST(ModelNet, BlindNetIgnoresImagesAndGrids) {
   NetConfig c = TinyNet();
   c.blind = true;
   torch::manual_seed(3);
@@ -158,7 +158,7 @@ TEST(Gesture2PathNet, BlindNetIgnoresImagesAndGrids) {
 }
 
 // save -> load gives the same outputs, via the net and via the Predictor
-TEST(Checkpoint, SaveLoadGivesIdenticalOutputs) {
+TEST(ModelCheckpoint, SaveLoadGivesIdenticalOutputs) {
   const std::string dir = TempDir("saveload");
   const NetConfig c = TinyNet(3, 4, 16, 16);
   torch::manual_seed(11);
@@ -203,7 +203,7 @@ TEST(Checkpoint, SaveLoadGivesIdenticalOutputs) {
   ReadCheckpointInfo(path, &c);
 }
 
-TEST(Checkpoint, ClearErrorsForMissingTruncatedCorruptAndOtherConfig) {
+TEST(ModelCheckpoint, ClearErrorsForMissingTruncatedCorruptAndOtherConfig) {
   const std::string dir = TempDir("errors");
   const NetConfig c = TinyNet();
   Gesture2PathNet net(c);
@@ -251,7 +251,7 @@ TEST(Checkpoint, ClearErrorsForMissingTruncatedCorruptAndOtherConfig) {
 }
 
 // a tiny dataset is learned: training L2 falls by >= 10x and the side is read from the pixels
-TEST(Train, OverfitsTinyDatasetAndWritesRunFolder) {
+TEST(ModelTrain, OverfitsTinyDatasetAndWritesRunFolder) {
   const std::string dir = TempDir("overfit");
   TrainConfig config = TinyTrain(40);
   const auto train = MakeSyntheticWindows(ShapeOf(config.net), 16, 21);
@@ -292,7 +292,7 @@ TEST(Train, OverfitsTinyDatasetAndWritesRunFolder) {
 }
 
 // same seed, one thread: the same loss curve, number for number
-TEST(Train, SameSeedGivesSameLossCurve) {
+TEST(ModelTrain, SameSeedGivesSameLossCurve) {
   TrainConfig config = TinyTrain(3);
   const auto train = MakeSyntheticWindows(ShapeOf(config.net), 16, 31);
   const auto val = MakeSyntheticWindows(ShapeOf(config.net), 8, 32);
@@ -310,7 +310,7 @@ TEST(Train, SameSeedGivesSameLossCurve) {
 
 // an interrupted run (stop flag after epoch 2) resumed from last.pt ends where an uninterrupted
 // run ends
-TEST(Train, InterruptAndResumeMatchesUninterruptedRun) {
+TEST(ModelTrain, InterruptAndResumeMatchesUninterruptedRun) {
   TrainConfig config = TinyTrain(4);
   const auto train = MakeSyntheticWindows(ShapeOf(config.net), 16, 41);
   const auto val = MakeSyntheticWindows(ShapeOf(config.net), 8, 42);
@@ -355,7 +355,7 @@ TEST(Train, InterruptAndResumeMatchesUninterruptedRun) {
 }
 
 // Ctrl-C: SIGINT during training saves last.pt and returns cleanly
-TEST(Train, SigintSavesLastAndReturns) {
+TEST(ModelTrain, SigintSavesLastAndReturns) {
   TrainConfig config = TinyTrain(5);
   const auto train = MakeSyntheticWindows(ShapeOf(config.net), 16, 51);
   const auto val = MakeSyntheticWindows(ShapeOf(config.net), 8, 52);
@@ -374,7 +374,7 @@ TEST(Train, SigintSavesLastAndReturns) {
 }
 
 // the gesture is read from the pixels: a net that sees the images beats the blind ablation
-TEST(Train, SeeingNetBeatsBlindAblation) {
+TEST(ModelTrain, SeeingNetBeatsBlindAblation) {
   TrainConfig config = TinyTrain(15);
   const auto train = MakeSyntheticWindows(ShapeOf(config.net), 64, 61);
   const auto val = MakeSyntheticWindows(ShapeOf(config.net), 32, 62);
@@ -387,7 +387,7 @@ TEST(Train, SeeingNetBeatsBlindAblation) {
       << "seeing " << seeing.best_val_l2 << " blind " << blind.best_val_l2;
 }
 
-TEST(Train, RejectsBadInput) {
+TEST(ModelTrain, RejectsBadInput) {
   TrainConfig config = TinyTrain(1);
   const auto train = MakeSyntheticWindows({2, 3, 16, 16}, 4, 1);
   const auto val = MakeSyntheticWindows({3, 3, 16, 16}, 4, 2);
@@ -400,7 +400,7 @@ TEST(Train, RejectsBadInput) {
 }
 
 // the CLI: train on synthetic windows, then bench at a small size
-TEST(Cli, TrainSyntheticAndBench) {
+TEST(ModelCli, TrainSyntheticAndBench) {
   const char* cli = std::getenv("G2P_CLI");
   ASSERT_NE(cli, nullptr);
   const std::string dir = TempDir("cli");
