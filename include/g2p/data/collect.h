@@ -1,0 +1,160 @@
+#pragma once
+/// Collection of demonstrations: the scripted expert drives every planned scenario in the
+/// simulator at 10 Hz, the judge checks each run, and the runs that pass become the dataset.
+///
+///   gesture2path collect --config configs/demo.yaml --out demos.h5 [--shard i/n] [--resume]
+///
+/// The plan: `collect.counts` episodes per gesture, episode i (gestures in the order left, right,
+/// circle, follow, none) with participant i % participants from the training pool. Attempt a of
+/// episode i uses seed Rng::Stream(collect.seed, "episode", i * 64 + a); an attempt that fails
+/// its judge (or collides, or times out, or is shorter/longer than the duration bounds) is
+/// retried with the next attempt's seed, up to `max_attempts`. The 90/10 split is by trajectory,
+/// stratified by gesture, from Rng::Stream(collect.seed, "split"): the same for every shard.
+///
+/// Nothing is lost: every kept demo is written at once as its own small dataset file
+/// `<out>.parts/demo_<i>.h5` (temporary name, then rename); at the end the parts are copied into
+/// `<out>` (again under a temporary name) and the parts folder is removed. With --resume an
+/// interrupted collection skips the episodes whose part exists (its config must be the same).
+/// --shard s/n collects the episodes with i % n == s; the reader takes the shard files as a list.
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "g2p/data/dataset.h"
+#include "g2p/expert/teleoperator.h"
+#include "g2p/judge/judge.h"
+#include "g2p/sim/config.h"
+#include "g2p/sim/world.h"
+
+namespace g2p::data {
+
+struct GestureCounts {
+  int left = 10, right = 10, circle = 10, follow = 10, none = 0;
+  template <class V>
+  void Visit(V& v) {
+    v("left", left, "episodes of the left gesture");
+    v("right", right, "episodes of the right gesture");
+    v("circle", circle, "episodes of the circle gesture");
+    v("follow", follow, "episodes of the follow gesture");
+    v("none", none, "episodes without a gesture");
+  }
+  void Validate() const;
+  int total() const { return left + right + circle + follow + none; }
+};
+
+/// The `collect:` section.
+struct CollectOptions {
+  uint64_t seed = 1;  // everything of the collection derives from this
+  GestureCounts counts;
+  int participants = 6;          // training-pool demonstrators, cycled over the episodes
+  double valid_fraction = 0.1;   // share of each gesture's trajectories in /mask/valid
+  int max_attempts = 6;          // attempts per episode before the collection fails
+  double max_episode_s = 60.0;   // an attempt that has not reached the goal by then fails
+  double min_duration_s = 20.0;  // kept demos last [min, max] (paper: 20-40 s)
+  double max_duration_s = 40.0;
+  int deflate_level = 4;  // HDF5 gzip level
+  int chunk_frames = 4;   // samples per HDF5 chunk
+  template <class V>
+  void Visit(V& v) {
+    v("seed", seed, "seed of the whole collection");
+    v("counts", counts, "episodes per gesture");
+    v("participants", participants, "training demonstrators (ids 0..n-1), cycled");
+    v("valid_fraction", valid_fraction, "share of each gesture's demos in the validation mask");
+    v("max_attempts", max_attempts, "attempts per episode (retries with new seeds)");
+    v("max_episode_s", max_episode_s, "time limit of one attempt, s");
+    v("min_duration_s", min_duration_s, "shortest demo kept, s");
+    v("max_duration_s", max_duration_s, "longest demo kept, s");
+    v("deflate_level", deflate_level, "HDF5 gzip level 0-9");
+    v("chunk_frames", chunk_frames, "samples per HDF5 chunk");
+  }
+  void Validate() const;
+};
+
+/// The whole run config of `gesture2path collect` (configs/demo.yaml, configs/paper.yaml).
+struct CollectConfig {
+  sim::SimConfig sim;
+  sim::ScenarioConfig scenario;
+  expert::ExpertConfig expert;
+  judge::JudgeConfig judge;
+  CollectOptions collect;
+  template <class V>
+  void Visit(V& v) {
+    v("sim", sim, "the simulated room, robot and sensors");
+    v("scenario", scenario, "scenario randomization");
+    v("expert", expert, "the scripted teleoperator");
+    v("judge", judge, "thresholds of the gesture judges");
+    v("collect", collect, "what to collect");
+  }
+};
+
+/// One planned episode.
+struct PlannedEpisode {
+  int64_t index = 0;
+  sim::Gesture gesture = sim::Gesture::kNone;
+  int participant = 0;
+  std::string split = "train";
+};
+/// The whole plan (all shards), in episode order.
+std::vector<PlannedEpisode> MakePlan(const CollectOptions& options);
+
+/// One attempt: the episode recorded, its verdict, and why it was not kept ("" when kept).
+struct AttemptResult {
+  Episode episode;
+  judge::Verdict verdict;
+  bool kept = false;
+  std::string reason;
+  int steps = 0;
+};
+
+/// Runs one attempt with the expert in `world` (at 10 Hz, dt from the sim config) and judges it.
+AttemptResult RunAttempt(sim::World& world, const CollectConfig& config,
+                         const PlannedEpisode& planned, uint64_t seed);
+
+struct CollectRequest {
+  std::string out;  // the dataset file
+  int shard = 0;    // this process collects episodes with index % num_shards == shard
+  int num_shards = 1;
+  bool resume = false;      // continue an interrupted collection of the same config
+  bool progress = true;     // progress bar on stderr
+  std::string config_json;  // stored in /data attrs; "" = ToJson(config)
+  std::string failed_dir;   // when set, every attempt not kept is written there for inspection
+                            // (<failed_dir>/demo_<i>_attempt_<a>.h5)
+};
+
+struct GestureSummary {
+  int demos = 0;
+  int retries = 0;
+  int64_t samples = 0;
+  double min_duration_s = 0.0, max_duration_s = 0.0, mean_duration_s = 0.0;
+  double min_clearance_m = 0.0;  // smallest judge clearance to the person over the demos
+};
+
+struct CollectSummary {
+  std::string out;
+  std::map<std::string, GestureSummary> per_gesture;
+  int demos = 0, train = 0, valid = 0;
+  int retries = 0;                           // failed attempts over all kept episodes
+  std::map<std::string, int> retry_reasons;  // first words of the failure reasons (this run)
+  int resumed = 0;                           // episodes found done from an earlier run
+  int64_t samples = 0;
+  int64_t bytes = 0;
+  double seconds = 0.0;
+  int judge_failures_kept = 0;  // kept demos that fail their judge: always 0
+  int collisions_kept = 0;      // kept demos with a collision: always 0
+  std::string Text() const;     // the printed summary
+  nlohmann::ordered_json Json() const;
+};
+
+/// Runs (or resumes) a collection. Throws g2p::Error on bad config/arguments, on an episode
+/// that fails all its attempts (naming the episode and the last reason), or a file problem.
+CollectSummary Collect(const CollectConfig& config, const CollectRequest& request);
+
+/// A top-down figure of all demos in `files`, one panel per gesture: robot paths (colour per
+/// demo), start (red), goal (blue), the person at the gesture onset (black) and, for follow,
+/// their walks (dashed grey). Throws g2p::Error naming a bad file.
+void PlotDemos(const std::vector<std::string>& files, const std::string& png_path);
+
+}  // namespace g2p::data

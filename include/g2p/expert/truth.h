@@ -1,0 +1,48 @@
+#pragma once
+/// The privileged truth of one episode, recorded step by step for the judge (and figures).
+///
+///   expert::TruthRecorder truth;
+///   truth.Add(world.info());                // after Reset and after every Step
+///   judge::Verdict v = judge::Judge(truth.JudgeInputFor(world.scenario(), world.layout(),
+///                                                        world.config().robot));
+
+#include <vector>
+
+#include "g2p/core/pose2.h"
+#include "g2p/judge/judge.h"
+#include "g2p/sim/world.h"
+
+namespace g2p::expert {
+
+/// Conversion of sim names to judge names ("left" -> Gesture::kLeft, ...).
+judge::Gesture ToJudge(sim::Gesture g);
+
+class TruthRecorder {
+ public:
+  void Clear();
+  /// Appends one step's truth (allocation-free once capacity is reached).
+  void Add(const sim::StepInfo& info);
+  void Reserve(size_t steps);
+
+  int64_t size() const { return int64_t(t_.size()); }
+  const std::vector<double>& t() const { return t_; }
+  const std::vector<Pose2>& robot() const { return robot_; }
+  const std::vector<Pose2>& person() const { return person_; }
+  bool ever_collided() const { return ever_collided_; }
+  double gesture_onset_t() const { return onset_; }
+
+  /// The judge's input: the recorded tracks, the scenario's start/goal/gesture, the person disc
+  /// (radius `person_radius_m`), the robot disc circumscribing the base, the floor as the room
+  /// box and the circular obstacles. gesture_start_s = the recorded onset (0 when none).
+  judge::JudgeInput JudgeInputFor(const sim::Scenario& scenario, const sim::SceneLayout& layout,
+                                  const sim::RobotConfig& robot,
+                                  double person_radius_m = 0.25) const;
+
+ private:
+  std::vector<double> t_;
+  std::vector<Pose2> robot_, person_;
+  bool ever_collided_ = false;
+  double onset_ = -1.0;
+};
+
+}  // namespace g2p::expert

@@ -1,0 +1,142 @@
+// `gesture2path collect`, `gesture2path data plot|info` and `gesture2path bench data`.
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "g2p/core/config.h"
+#include "g2p/core/error.h"
+#include "g2p/core/fileio.h"
+#include "g2p/data/collect.h"
+#include "g2p/data/dataset.h"
+
+namespace g2p::apps {
+
+namespace {
+
+// "i/n" -> (i, n)
+void ParseShard(const std::string& s, int* shard, int* num) {
+  const auto slash = s.find('/');
+  try {
+    Require(slash != std::string::npos, "");
+    *shard = std::stoi(s.substr(0, slash));
+    *num = std::stoi(s.substr(slash + 1));
+  } catch (const std::exception&) {
+    Fail("--shard expects i/n (e.g. 0/4), got '{}'", s);
+  }
+  Require(*num >= 1 && *shard >= 0 && *shard < *num,
+          "--shard expects i/n with 0 <= i < n, got '{}'", s);
+}
+
+}  // namespace
+
+void AddDataCommands(CLI::App& app, CLI::App& bench) {
+  {
+    auto cmd = app.add_subcommand(
+        "collect",
+        "drive every planned scenario with the scripted expert, keep the demos that "
+        "pass their judge, write them as an HDF5 dataset (robomimic layout)");
+    auto args = std::make_shared<ConfigArgs>();
+    auto req = std::make_shared<data::CollectRequest>();
+    auto shard = std::make_shared<std::string>("0/1");
+    auto plot = std::make_shared<std::string>();
+    auto json = std::make_shared<std::string>();
+    AddConfigOptions(cmd, args.get(), "configs/demo.yaml");
+    cmd->add_option("--out", req->out, "dataset file (.h5)")->required();
+    cmd->add_option("--shard", *shard, "collect episodes i, i+n, ... of the plan (i/n)")
+        ->capture_default_str();
+    cmd->add_flag("--resume", req->resume, "continue an interrupted collection");
+    cmd->add_option("--plot", *plot, "also write the top-down figure of the demos (PNG)");
+    cmd->add_option("--summary-json", *json, "also write the summary as JSON");
+    cmd->add_option("--failed-dir", req->failed_dir,
+                    "write every attempt that was not kept into this folder (inspection)");
+    cmd->callback([=] {
+      const auto cfg = LoadConfig<data::CollectConfig>(args->config, args->overrides);
+      ParseShard(*shard, &req->shard, &req->num_shards);
+      const data::CollectSummary s = data::Collect(cfg, *req);
+      std::fputs(s.Text().c_str(), stdout);
+      if (!plot->empty()) {
+        data::PlotDemos({req->out}, *plot);
+        std::printf("  figure %s\n", plot->c_str());
+      }
+      if (!json->empty()) WriteFileAtomic(*json, s.Json().dump(2) + "\n");
+    });
+  }
+  {
+    auto cmd = app.add_subcommand("data", "inspect demonstration datasets");
+    cmd->require_subcommand(1);
+    auto plot = cmd->add_subcommand("plot", "top-down figure of all demos, one panel per gesture");
+    auto files = std::make_shared<std::vector<std::string>>();
+    auto out = std::make_shared<std::string>();
+    plot->add_option("files", *files, "dataset files")->required();
+    plot->add_option("--out", *out, "PNG file")->required();
+    plot->callback([=] { data::PlotDemos(*files, *out); });
+    auto info = cmd->add_subcommand("info", "list the demos of dataset files (validates them)");
+    auto info_files = std::make_shared<std::vector<std::string>>();
+    info->add_option("files", *info_files, "dataset files")->required();
+    info->callback([=] {
+      const auto demos = data::ListDemos(*info_files);
+      int64_t samples = 0;
+      for (const auto& d : demos) {
+        std::printf("%s %-9s %-7s %-9s %-6s T=%-4lld %5.1f s  retries %d  judge %s %.2f\n",
+                    d.file.c_str(), d.name.c_str(), d.gesture.c_str(), d.participant.c_str(),
+                    d.split.c_str(), static_cast<long long>(d.length), d.duration_s, d.retries,
+                    d.judge_passed ? "pass" : "FAIL", d.judge_score);
+        samples += d.length;
+      }
+      std::printf("%zu demos, %lld samples\n", demos.size(), static_cast<long long>(samples));
+    });
+  }
+  {
+    auto cmd = bench.add_subcommand("data", "time Hdf5Windows::Get (k past frames + l deltas)");
+    auto files = std::make_shared<std::vector<std::string>>();
+    auto opts = std::make_shared<data::WindowOptions>();
+    auto count = std::make_shared<int>(500);
+    auto as_json = std::make_shared<bool>(false);
+    cmd->add_option("files", *files, "dataset files")->required();
+    cmd->add_option("--split", opts->split, "train|valid|all")->capture_default_str();
+    cmd->add_option("--count", *count, "windows to read")->capture_default_str();
+    cmd->add_flag("--json", *as_json, "print JSON");
+    cmd->callback([=] {
+      auto w = data::Hdf5Windows::Open(*files, *opts);
+      data::Window win;
+      // random access (as a shuffled training epoch) and sequential access
+      std::vector<double> rnd_ms, seq_ms;
+      uint64_t x = 88172645463325252ull;
+      for (int pass = 0; pass < 2; ++pass)
+        for (int i = 0; i < *count; ++i) {
+          x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+          const int64_t index = pass == 0 ? int64_t(x % uint64_t(w->size())) : i % w->size();
+          const auto t0 = std::chrono::steady_clock::now();
+          w->Get(index, &win);
+          const double ms =
+              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                  .count();
+          (pass == 0 ? rnd_ms : seq_ms).push_back(ms);
+        }
+      auto pct = [](std::vector<double> v, double q) {
+        std::sort(v.begin(), v.end());
+        return v[std::min(v.size() - 1, size_t(q * double(v.size())))];
+      };
+      if (*as_json) {
+        std::printf(
+            "{\"windows\": %lld, \"image_size\": %d, \"random_median_ms\": %.4f, "
+            "\"random_p99_ms\": %.4f, \"sequential_median_ms\": %.4f, \"sequential_p99_ms\": "
+            "%.4f}\n",
+            static_cast<long long>(w->size()), w->shape().image_size, pct(rnd_ms, 0.5),
+            pct(rnd_ms, 0.99), pct(seq_ms, 0.5), pct(seq_ms, 0.99));
+      } else {
+        std::printf(
+            "%lld windows (%dx%d)\n  random:     median %.3f ms  p99 %.3f ms\n"
+            "  sequential: median %.3f ms  p99 %.3f ms\n",
+            static_cast<long long>(w->size()), w->shape().image_size, w->shape().image_size,
+            pct(rnd_ms, 0.5), pct(rnd_ms, 0.99), pct(seq_ms, 0.5), pct(seq_ms, 0.99));
+      }
+    });
+  }
+}
+
+}  // namespace g2p::apps

@@ -1,0 +1,412 @@
+#include "g2p/data/collect.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include "g2p/core/canvas.h"
+#include "g2p/core/config.h"
+#include "g2p/core/error.h"
+#include "g2p/core/fileio.h"
+#include "g2p/core/log.h"
+#include "g2p/core/progress.h"
+#include "g2p/core/rng.h"
+#include "g2p/expert/truth.h"
+
+namespace g2p::data {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr sim::Gesture kGestureOrder[] = {sim::Gesture::kLeft, sim::Gesture::kRight,
+                                          sim::Gesture::kCircle, sim::Gesture::kFollow,
+                                          sim::Gesture::kNone};
+
+int CountOf(const GestureCounts& c, sim::Gesture g) {
+  switch (g) {
+    case sim::Gesture::kLeft:
+      return c.left;
+    case sim::Gesture::kRight:
+      return c.right;
+    case sim::Gesture::kCircle:
+      return c.circle;
+    case sim::Gesture::kFollow:
+      return c.follow;
+    case sim::Gesture::kNone:
+      return c.none;
+  }
+  return 0;
+}
+
+nlohmann::ordered_json PoseJson(const Pose2& p) { return {p.x, p.y, p.theta}; }
+
+std::string ScenarioJson(const sim::Scenario& sc, const expert::OperatorDraw& op, uint64_t seed) {
+  nlohmann::ordered_json j;
+  j["gesture"] = sim::GestureName(sc.gesture);
+  j["distractor"] = sim::DistractorName(sc.distractor);
+  j["participant_id"] = sc.participant_id;
+  j["pool"] = sim::PoolName(sc.pool);
+  j["seed"] = seed;
+  j["start"] = PoseJson(sc.start);
+  j["goal"] = {sc.goal.x(), sc.goal.y()};
+  j["goal_radius"] = sc.goal_radius;
+  j["person"] = PoseJson(sc.person);
+  j["follow_end"] = {sc.follow_end.x(), sc.follow_end.y()};
+  j["follow_end_radius"] = sc.follow_end_radius;
+  j["operator"] = {{"reaction_delay_s", op.reaction_delay_s},
+                   {"speed_mps", op.speed_mps},
+                   {"clearance_m", op.clearance_m},
+                   {"circle_radius_m", op.circle_radius_m},
+                   {"circle_distance_m", op.circle_distance_m},
+                   {"follow_distance_m", op.follow_distance_m}};
+  return j.dump();
+}
+
+}  // namespace
+
+void GestureCounts::Validate() const {
+  Require(left >= 0 && right >= 0 && circle >= 0 && follow >= 0 && none >= 0,
+          "counts must be >= 0");
+  Require(total() > 0, "counts: at least one episode is needed");
+}
+
+void CollectOptions::Validate() const {
+  Require(participants >= 1, "participants must be >= 1, got {}", participants);
+  Require(valid_fraction >= 0 && valid_fraction < 1, "valid_fraction must be in [0, 1), got {}",
+          valid_fraction);
+  Require(max_attempts >= 1, "max_attempts must be >= 1");
+  Require(max_episode_s > 0, "max_episode_s must be > 0");
+  Require(min_duration_s >= 0 && max_duration_s > min_duration_s,
+          "need 0 <= min_duration_s < max_duration_s");
+  Require(deflate_level >= 0 && deflate_level <= 9, "deflate_level must be in [0, 9]");
+  Require(chunk_frames >= 1, "chunk_frames must be >= 1");
+}
+
+std::vector<PlannedEpisode> MakePlan(const CollectOptions& o) {
+  // gestures interleaved round by round, so any prefix or shard holds every gesture
+  std::vector<PlannedEpisode> plan;
+  int most = 0;
+  for (sim::Gesture g : kGestureOrder) most = std::max(most, CountOf(o.counts, g));
+  for (int r = 0; r < most; ++r)
+    for (sim::Gesture g : kGestureOrder)
+      if (r < CountOf(o.counts, g)) {
+        PlannedEpisode p;
+        p.index = int64_t(plan.size());
+        p.gesture = g;
+        p.participant = int(p.index % o.participants);
+        plan.push_back(p);
+      }
+  // the split: per gesture, a seeded shuffle puts round(fraction * n) trajectories in valid
+  for (sim::Gesture g : kGestureOrder) {
+    std::vector<int64_t> idx;
+    for (const auto& p : plan)
+      if (p.gesture == g) idx.push_back(p.index);
+    Rng rng = Rng::Stream(o.seed, "split", uint64_t(g));
+    rng.Shuffle(idx.begin(), idx.end());
+    const size_t n_valid = size_t(std::lround(o.valid_fraction * double(idx.size())));
+    for (size_t j = 0; j < n_valid && j < idx.size(); ++j) plan[size_t(idx[j])].split = "valid";
+  }
+  return plan;
+}
+
+AttemptResult RunAttempt(sim::World& world, const CollectConfig& config,
+                         const PlannedEpisode& planned, uint64_t seed) {
+  AttemptResult res;
+  const sim::Scenario sc = sim::MakeScenario(config.scenario, config.sim.room, planned.gesture,
+                                             planned.participant, sim::Pool::kTrain, seed);
+  const sim::Observation* obs = &world.Reset(sc, seed);
+  sim::StepInfo info = world.info();
+  expert::Teleoperator op(config.expert, sc, seed);
+  expert::TruthRecorder truth;
+  const double dt = config.sim.dt;
+  const int max_steps = int(std::ceil(config.collect.max_episode_s / dt));
+  truth.Reserve(size_t(max_steps + 2));
+
+  Episode& e = res.episode;
+  e.index = planned.index;
+  e.gesture = std::string(sim::GestureName(planned.gesture));
+  e.participant = fmt::format("train-{}", planned.participant);
+  e.split = planned.split;
+  e.seed = seed;
+  e.dt = dt;
+  e.image_size = obs->image_size;
+  e.grid_size = obs->occupancy.width();
+  Require(e.image_size > 0, "collect needs the head camera: set sim.camera.enabled: true");
+  Require(obs->occupancy.width() == obs->occupancy.height(), "collect needs square grids");
+
+  // one sample: the observation, the command sent after it, and the truth
+  auto record = [&](const sim::Observation& o, const Twist& cmd, const sim::StepInfo& in) {
+    e.rgb.insert(e.rgb.end(), o.rgb.begin(), o.rgb.end());
+    const auto cells = o.occupancy.data();
+    e.occupancy.insert(e.occupancy.end(), cells.begin(), cells.end());
+    e.pose.insert(e.pose.end(), {o.pose.x, o.pose.y, o.pose.theta});
+    e.goal.insert(e.goal.end(), {o.goal.x(), o.goal.y()});
+    e.actions.insert(e.actions.end(), {cmd.v, cmd.w});
+    e.person.insert(e.person.end(), {in.X_WH.x, in.X_WH.y, in.X_WH.theta});
+    truth.Add(in);
+  };
+
+  std::string failure;
+  for (int step = 0;; ++step) {
+    if (info.at_goal) {
+      record(*obs, Twist{}, info);
+      break;
+    }
+    if (step >= max_steps) {
+      failure = fmt::format("timeout: goal not reached in {:.0f} s", config.collect.max_episode_s);
+      break;
+    }
+    const Twist cmd = op.Act(*obs, info);
+    record(*obs, cmd, info);
+    obs = &world.Step(cmd, &info);
+    if (info.collision) {
+      record(*obs, Twist{}, info);
+      failure = info.collision_person ? "collision with the person" : "collision with the room";
+      break;
+    }
+  }
+  res.steps = int(e.length());
+
+  // the judge decides; the duration bounds and the simulator's collision flag also apply
+  res.verdict =
+      judge::Judge(truth.JudgeInputFor(sc, world.layout(), config.sim.robot), config.judge);
+  e.judge_passed = res.verdict.passed;
+  e.judge_score = res.verdict.score;
+  e.verdict_json = judge::ToJson(res.verdict).dump();
+  e.scenario_json = ScenarioJson(sc, op.draw(), seed);
+  const double dur = e.duration_s();
+  if (failure.empty() && truth.ever_collided()) failure = "collision";
+  if (failure.empty() && !res.verdict.passed) failure = "judge: " + res.verdict.reason;
+  if (failure.empty() &&
+      (dur < config.collect.min_duration_s || dur > config.collect.max_duration_s))
+    failure = fmt::format("duration {:.1f} s outside [{:.0f}, {:.0f}] s", dur,
+                          config.collect.min_duration_s, config.collect.max_duration_s);
+  res.kept = failure.empty();
+  res.reason = failure;
+  return res;
+}
+
+std::string CollectSummary::Text() const {
+  std::string s =
+      fmt::format("collected {} demos ({} train, {} valid) into {}\n", demos, train, valid, out);
+  s += fmt::format("  {:<8} {:>5} {:>8} {:>8} {:>15} {:>13}\n", "gesture", "demos", "retries",
+                   "samples", "duration (s)", "min clear (m)");
+  for (const auto& [g, gs] : per_gesture)
+    s += fmt::format("  {:<8} {:>5} {:>8} {:>8} {:>6.1f} - {:>5.1f} {:>13.2f}\n", g, gs.demos,
+                     gs.retries, gs.samples, gs.min_duration_s, gs.max_duration_s,
+                     gs.min_clearance_m);
+  s += fmt::format("  retries {} (this run:", retries);
+  if (retry_reasons.empty()) s += " none";
+  for (const auto& [r, n] : retry_reasons) s += fmt::format(" {} x {};", n, r);
+  s += fmt::format(")\n  resumed {} demos from an earlier run\n", resumed);
+  s += fmt::format("  kept demos failing their judge: {}, with collisions: {}\n",
+                   judge_failures_kept, collisions_kept);
+  s += fmt::format("  {} samples, {:.1f} MiB, {}\n", samples, double(bytes) / (1 << 20),
+                   FormatDuration(seconds));
+  return s;
+}
+
+nlohmann::ordered_json CollectSummary::Json() const {
+  nlohmann::ordered_json j;
+  j["out"] = out;
+  j["demos"] = demos;
+  j["train"] = train;
+  j["valid"] = valid;
+  j["retries"] = retries;
+  j["retry_reasons"] = retry_reasons;
+  j["resumed"] = resumed;
+  j["samples"] = samples;
+  j["bytes"] = bytes;
+  j["seconds"] = seconds;
+  j["judge_failures_kept"] = judge_failures_kept;
+  j["collisions_kept"] = collisions_kept;
+  for (const auto& [g, gs] : per_gesture)
+    j["per_gesture"][g] = {{"demos", gs.demos},
+                           {"retries", gs.retries},
+                           {"samples", gs.samples},
+                           {"min_duration_s", gs.min_duration_s},
+                           {"max_duration_s", gs.max_duration_s},
+                           {"mean_duration_s", gs.mean_duration_s},
+                           {"min_clearance_m", gs.min_clearance_m}};
+  return j;
+}
+
+CollectSummary Collect(const CollectConfig& config, const CollectRequest& request) {
+  const auto t0 = std::chrono::steady_clock::now();
+  config.collect.Validate();
+  config.collect.counts.Validate();
+  Require(!request.out.empty(), "collect: --out is required");
+  Require(request.num_shards >= 1 && request.shard >= 0 && request.shard < request.num_shards,
+          "collect: shard must be i/n with 0 <= i < n, got {}/{}", request.shard,
+          request.num_shards);
+  const std::string config_json =
+      request.config_json.empty() ? ToJson(config).dump() : request.config_json;
+
+  // the parts folder holds the finished demos of this collection until the merge
+  const std::string parts = request.out + ".parts";
+  const std::string marker = parts + "/collection.json";
+  nlohmann::ordered_json mark;
+  mark["config"] = config_json;
+  mark["shard"] = request.shard;
+  mark["num_shards"] = request.num_shards;
+  if (fs::exists(marker)) {
+    Require(request.resume,
+            "{} holds an interrupted collection: pass --resume to continue it, or delete it",
+            parts);
+    Require(ReadFile(marker) == mark.dump(),
+            "collect --resume: {} was collected with another config or shard; delete it or use "
+            "the same config",
+            parts);
+  } else {
+    MakeDirs(parts);
+    WriteFileAtomic(marker, mark.dump());
+  }
+
+  std::vector<PlannedEpisode> mine;
+  for (const auto& p : MakePlan(config.collect))
+    if (p.index % request.num_shards == request.shard) mine.push_back(p);
+  Require(!mine.empty(), "collect: shard {}/{} has no episodes", request.shard, request.num_shards);
+
+  CollectSummary sum;
+  sum.out = request.out;
+  sim::World world = sim::World::Create(config.sim);
+  Progress progress("collect", int64_t(mine.size()), "demos", request.progress ? 5.0 : 1e9);
+  int64_t done = 0;
+  for (const PlannedEpisode& p : mine) {
+    const std::string part = fmt::format("{}/demo_{}.h5", parts, p.index);
+    if (fs::exists(part)) {
+      ++sum.resumed;
+      progress.Update(++done, fmt::format("resumed {}", sum.resumed));
+      continue;
+    }
+    std::string last_reason;
+    bool kept = false;
+    for (int a = 0; a < config.collect.max_attempts && !kept; ++a) {
+      const uint64_t seed =
+          Rng::Stream(config.collect.seed, "episode", uint64_t(p.index) * 64 + uint64_t(a))
+              .NextU64();
+      AttemptResult r = RunAttempt(world, config, p, seed);
+      if (!r.kept) {
+        last_reason = r.reason;
+        const std::string key = r.reason.substr(0, r.reason.find_first_of(":(0123456789"));
+        ++sum.retry_reasons[fmt::format("{} {}", sim::GestureName(p.gesture), key)];
+        log::debug("episode {} attempt {} not kept: {}", p.index, a, r.reason);
+        if (!request.failed_dir.empty())
+          WriteDataset(fmt::format("{}/demo_{}_attempt_{}.h5", request.failed_dir, p.index, a),
+                       {r.episode}, config_json, {1, config.collect.chunk_frames, true});
+        continue;
+      }
+      r.episode.retries = a;
+      WriteDataset(part, {r.episode}, config_json,
+                   {config.collect.deflate_level, config.collect.chunk_frames, true});
+      kept = true;
+    }
+    if (!kept)
+      Fail("collect: episode {} ({}, participant {}) failed all {} attempts; last: {}", p.index,
+           sim::GestureName(p.gesture), p.participant, config.collect.max_attempts, last_reason);
+    progress.Update(++done, fmt::format("retries {}", [&] {
+      int n = 0;
+      for (const auto& [k, v] : sum.retry_reasons) n += v;
+      return n;
+    }()));
+  }
+  progress.Finish();
+
+  // merge the parts in episode order into the final file, then drop the parts
+  {
+    DatasetWriter w(request.out, {config.collect.deflate_level, config.collect.chunk_frames, true});
+    for (const PlannedEpisode& p : mine)
+      w.CopyDemosFrom(fmt::format("{}/demo_{}.h5", parts, p.index));
+    w.Finish(config_json);
+  }
+  WriteConfig(config, request.out + ".config.yaml");
+  fs::remove_all(parts);
+
+  // the summary, from the file itself
+  std::map<std::string, double> duration_sum;
+  for (const DemoInfo& d : ListDemos({request.out})) {
+    GestureSummary& gs = sum.per_gesture[d.gesture];
+    const Episode e = ReadEpisode(request.out, d.name, false);
+    const auto v = nlohmann::json::parse(e.verdict_json);
+    const double clear = v.at("min_person_clearance_m").get<double>();
+    if (gs.demos == 0) {
+      gs.min_duration_s = gs.max_duration_s = d.duration_s;
+      gs.min_clearance_m = clear;
+    }
+    gs.min_duration_s = std::min(gs.min_duration_s, d.duration_s);
+    gs.max_duration_s = std::max(gs.max_duration_s, d.duration_s);
+    gs.min_clearance_m = std::min(gs.min_clearance_m, clear);
+    duration_sum[d.gesture] += d.duration_s;
+    ++gs.demos;
+    gs.retries += d.retries;
+    gs.samples += d.length;
+    sum.retries += d.retries;
+    sum.samples += d.length;
+    ++sum.demos;
+    (d.split == "valid" ? sum.valid : sum.train)++;
+    sum.judge_failures_kept += d.judge_passed ? 0 : 1;
+    sum.collisions_kept += v.at("collisions").get<int>() > 0 ? 1 : 0;
+  }
+  for (auto& [g, gs] : sum.per_gesture) gs.mean_duration_s = duration_sum[g] / gs.demos;
+  sum.bytes = int64_t(fs::file_size(request.out));
+  sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return sum;
+}
+
+void PlotDemos(const std::vector<std::string>& files, const std::string& png_path) {
+  struct Track {
+    std::vector<Eigen::Vector2d> robot, person;
+    Eigen::Vector2d goal;
+  };
+  std::map<std::string, std::vector<Track>> by_gesture;
+  double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
+  for (const DemoInfo& d : ListDemos(files)) {
+    const Episode e = ReadEpisode(d.file, d.name, false);
+    Track t;
+    for (int64_t i = 0; i < e.length(); ++i) {
+      t.robot.emplace_back(e.pose[3 * i], e.pose[3 * i + 1]);
+      if (!e.person.empty()) t.person.emplace_back(e.person[3 * i], e.person[3 * i + 1]);
+    }
+    t.goal = {e.goal[0], e.goal[1]};
+    for (const auto& p : t.robot) {
+      x0 = std::min(x0, p.x()), x1 = std::max(x1, p.x());
+      y0 = std::min(y0, p.y()), y1 = std::max(y1, p.y());
+    }
+    by_gesture[d.gesture].push_back(std::move(t));
+  }
+  Require(!by_gesture.empty(), "plot: no demos in {} file(s)", files.size());
+  x0 -= 1.0, y0 -= 1.0, x1 += 1.0, y1 += 1.0;
+
+  std::vector<std::string> order;
+  for (sim::Gesture g : kGestureOrder)
+    if (by_gesture.count(std::string(sim::GestureName(g)))) order.emplace_back(sim::GestureName(g));
+  const int panel_w = 420, panel_h = int(420 * (y1 - y0) / (x1 - x0)) + 40;
+  Canvas canvas(panel_w * int(order.size()), panel_h);
+  canvas.Clear({1, 1, 1, 1});
+  for (size_t k = 0; k < order.size(); ++k) {
+    const auto& tracks = by_gesture[order[k]];
+    const double px = double(k) * panel_w;
+    canvas.SetView(x0, y0, x1, y1, px + 10, 30, panel_w - 20, panel_h - 40);
+    const Eigen::Vector2d a = canvas.ToPixel({x0, y1}), b = canvas.ToPixel({x1, y0});
+    canvas.RectOutline(a.x(), a.y(), b.x() - a.x(), b.y() - a.y(), {0.6, 0.6, 0.6, 1});
+    canvas.Text(px + 12, 20, fmt::format("{} (n = {})", order[k], tracks.size()), 15, {}, true);
+    for (size_t j = 0; j < tracks.size(); ++j) {
+      const Track& t = tracks[j];
+      if (order[k] == "follow" && !t.person.empty())
+        canvas.WorldPolyline(t.person, {0.4, 0.4, 0.4, 0.7}, 1.0, true);
+      Color c = Colormap(tracks.size() > 1 ? double(j) / double(tracks.size() - 1) : 0.5);
+      c.a = 0.85;
+      canvas.WorldPolyline(t.robot, c, 1.6);
+      canvas.WorldCircle(t.robot.front(), 0.12, {0.85, 0.1, 0.1, 1});
+      canvas.WorldCircle(t.goal, 0.12, {0.1, 0.2, 0.9, 1});
+      if (!t.person.empty()) canvas.WorldCircle(t.person.front(), 0.25, {0, 0, 0, 0.8});
+    }
+  }
+  canvas.SavePng(png_path);
+}
+
+}  // namespace g2p::data

@@ -1,0 +1,286 @@
+#include "g2p/expert/teleoperator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "g2p/core/rng.h"
+#include "g2p/expert/truth.h"
+
+namespace g2p::expert {
+
+namespace {
+
+void CheckRange(const std::array<double, 2>& r, const char* name, double lo_min) {
+  Require(std::isfinite(r[0]) && std::isfinite(r[1]) && r[0] <= r[1] && r[0] >= lo_min,
+          "{} must be [lo, hi] with {} <= lo <= hi, got [{}, {}]", name, lo_min, r[0], r[1]);
+}
+
+double Draw(Rng& rng, const std::array<double, 2>& r) { return rng.Uniform(r[0], r[1] + 1e-12); }
+
+// appends points from the last point of `path` to `p`, every `step` metres
+void LineTo(std::vector<Eigen::Vector2d>* path, const Eigen::Vector2d& p, double step) {
+  const Eigen::Vector2d a = path->back();
+  const int n = std::max(1, int(std::ceil((p - a).norm() / step)));
+  for (int i = 1; i <= n; ++i) path->push_back(a + (p - a) * (double(i) / n));
+}
+
+}  // namespace
+
+void ExpertConfig::Validate() const {
+  CheckRange(reaction_delay_s, "reaction_delay_s", 0.0);
+  CheckRange(speed_mps, "speed_mps", 0.05);
+  CheckRange(pass_clearance_m, "pass_clearance_m", 0.3);
+  CheckRange(circle_radius_m, "circle_radius_m", 0.3);
+  CheckRange(circle_distance_m, "circle_distance_m", 0.5);
+  CheckRange(follow_distance_m, "follow_distance_m", 0.5);
+  Require(follow_speed_mps > 0 && follow_wait_m > 0 && pass_length_m > 0 && lookahead_m > 0 &&
+              reference_step_m > 0,
+          "follow_speed_mps, follow_wait_m, pass_length_m, lookahead_m and reference_step_m "
+          "must be > 0");
+  Require(circle_speed_scale > 0, "circle_speed_scale must be > 0");
+  Require(follow_lag_s >= 0 && follow_min_lead_m >= 0 && follow_settle_s >= 0,
+          "follow_lag_s, follow_min_lead_m and follow_settle_s must be >= 0");
+  mpc.Validate();
+}
+
+OperatorDraw DrawOperator(const ExpertConfig& c, uint64_t seed) {
+  Rng rng = Rng::Stream(seed, "operator");
+  OperatorDraw d;
+  d.reaction_delay_s = Draw(rng, c.reaction_delay_s);
+  d.speed_mps = Draw(rng, c.speed_mps);
+  d.clearance_m = Draw(rng, c.pass_clearance_m);
+  d.circle_radius_m = Draw(rng, c.circle_radius_m);
+  d.circle_distance_m = Draw(rng, c.circle_distance_m);
+  d.follow_distance_m = Draw(rng, c.follow_distance_m);
+  return d;
+}
+
+std::string_view PhaseName(ExpertPhase p) {
+  switch (p) {
+    case ExpertPhase::kApproach:
+      return "approach";
+    case ExpertPhase::kReference:
+      return "reference";
+    case ExpertPhase::kFollowWait:
+      return "follow_wait";
+    case ExpertPhase::kFollowTrail:
+      return "follow_trail";
+    case ExpertPhase::kToGoal:
+      return "to_goal";
+  }
+  return "?";
+}
+
+Teleoperator::Teleoperator(const ExpertConfig& config, const sim::Scenario& scenario, uint64_t seed)
+    : config_(config), scenario_(scenario) {
+  config_.Validate();
+  draw_ = DrawOperator(config_, seed);
+  // the operator's cruise speed, and a faster limit for keeping up with a walking person
+  mpc::MpcConfig cruise = config_.mpc;
+  cruise.limits.v_max =
+      draw_.speed_mps *
+      (scenario.gesture == sim::Gesture::kCircle ? config_.circle_speed_scale : 1.0);
+  mpc_ = std::make_unique<mpc::MpcController>(cruise);
+  mpc::MpcConfig follow = config_.mpc;
+  follow.limits.v_max = config_.follow_speed_mps;
+  follow_mpc_ = std::make_unique<mpc::MpcController>(follow);
+  reference_.reserve(4096);
+  reference_s_.reserve(4096);
+  trail_.reserve(4096);
+  trail_s_.reserve(4096);
+  waypoint_W_ = scenario_.goal;
+}
+
+void Teleoperator::BuildReference(const Pose2& X_WR) {
+  const Pose2& X_WP = scenario_.person;
+  const Eigen::Vector2d q = X_WP.InverseTransformPoint(X_WR.translation());
+  const Eigen::Vector2d goal_P = X_WP.InverseTransformPoint(scenario_.goal);
+  const double step = config_.reference_step_m;
+  std::vector<Eigen::Vector2d> path_P = {q};
+  const double c = draw_.clearance_m;
+  // the pass at lateral offset y (in P), starting no closer than the robot already is
+  auto pass = [&](double y) {
+    const double L = std::max(0.3, std::min(config_.pass_length_m, path_P.back().x() - 0.3));
+    LineTo(&path_P, {L, y}, step);
+    LineTo(&path_P, {0.0, y}, step);
+    LineTo(&path_P, {-config_.pass_length_m, y}, step);
+    LineTo(&path_P, goal_P, step);
+  };
+  switch (scenario_.gesture) {
+    case sim::Gesture::kLeft:
+      pass(+c);
+      break;
+    case sim::Gesture::kRight:
+      pass(-c);
+      break;
+    case sim::Gesture::kCircle: {
+      // entry E ahead of the person (but ahead of the robot too), circle centre to the robot's left
+      const double r = draw_.circle_radius_m;
+      const double d = std::max(r + 0.8, std::min(draw_.circle_distance_m, q.x() - 0.6));
+      const Eigen::Vector2d E(d, 0.0), C(d, -r);
+      LineTo(&path_P, E, step);
+      const int n = int(std::ceil(2 * std::numbers::pi * r / step));
+      for (int i = 1; i <= n; ++i) {
+        const double a = std::numbers::pi / 2 + 2 * std::numbers::pi * double(i) / n;
+        path_P.push_back(C + r * Eigen::Vector2d(std::cos(a), std::sin(a)));
+      }
+      pass(+c);
+      break;
+    }
+    default:
+      LineTo(&path_P, goal_P, step);
+      break;
+  }
+  reference_.clear();
+  reference_s_.clear();
+  for (const auto& p : path_P) {
+    const Eigen::Vector2d w = X_WP.TransformPoint(p);
+    reference_s_.push_back(
+        reference_.empty() ? 0.0 : reference_s_.back() + (w - reference_.back()).norm());
+    reference_.push_back(w);
+  }
+  progress_s_ = 0.0;
+}
+
+Eigen::Vector2d Teleoperator::AlongReference(const Eigen::Vector2d& p_W) {
+  // progress: the nearest reference point within a short window ahead (the loop crosses itself,
+  // so the search never jumps back or far ahead)
+  const size_t n = reference_.size();
+  size_t i = size_t(std::lower_bound(reference_s_.begin(), reference_s_.end(), progress_s_) -
+                    reference_s_.begin());
+  size_t best = std::min(i, n - 1);
+  double best_d = (reference_[best] - p_W).norm();
+  for (size_t j = best; j < n && reference_s_[j] <= progress_s_ + 2.0; ++j) {
+    const double d = (reference_[j] - p_W).norm();
+    if (d < best_d) best_d = d, best = j;
+  }
+  progress_s_ = std::max(progress_s_, reference_s_[best]);
+  // the waypoint: look-ahead point along the reference
+  const double s = progress_s_ + config_.lookahead_m;
+  if (s >= reference_s_.back()) return reference_.back();
+  const size_t k =
+      size_t(std::lower_bound(reference_s_.begin(), reference_s_.end(), s) - reference_s_.begin());
+  return reference_[k];
+}
+
+Eigen::Vector2d Teleoperator::FollowWaypoint(const sim::StepInfo& info) {
+  // the person's trail, one point every few centimetres
+  const Eigen::Vector2d p = info.X_WH.translation();
+  if (trail_.empty() || (p - trail_.back()).norm() >= config_.reference_step_m) {
+    trail_s_.push_back(trail_.empty() ? 0.0 : trail_s_.back() + (p - trail_.back()).norm());
+    trail_.push_back(p);
+  }
+  // the trail point `follow_distance` behind the person, led by the person's speed times the
+  // MPC's lag so that the robot itself ends up about `follow_distance` behind while they walk
+  const double speed = info.person_velocity_W.norm();
+  const double behind =
+      std::max(config_.follow_min_lead_m, draw_.follow_distance_m - speed * config_.follow_lag_s);
+  const double s = std::max(0.0, trail_s_.back() - behind);
+  const size_t k = size_t(std::lower_bound(trail_s_.begin(), trail_s_.end(), s) - trail_s_.begin());
+  return trail_[std::min(k, trail_.size() - 1)];
+}
+
+Twist Teleoperator::Act(const sim::Observation& obs, const sim::StepInfo& info) {
+  const double t = obs.t;
+  const bool reacted =
+      info.gesture_onset_t >= 0.0 && t >= info.gesture_onset_t + draw_.reaction_delay_s;
+  mpc::MpcController* controller = mpc_.get();
+  // phase changes
+  if (phase_ == ExpertPhase::kApproach && reacted) {
+    if (scenario_.gesture == sim::Gesture::kFollow) {
+      phase_ = ExpertPhase::kFollowWait;
+    } else if (scenario_.gesture != sim::Gesture::kNone) {
+      BuildReference(obs.pose);
+      phase_ = ExpertPhase::kReference;
+    }
+  }
+  if (phase_ == ExpertPhase::kFollowWait && info.phase == sim::GesturePhase::kWalking)
+    phase_ = ExpertPhase::kFollowTrail;
+  if (phase_ == ExpertPhase::kFollowTrail && info.phase == sim::GesturePhase::kWalking)
+    walked_ = true;
+  // after the walk the robot closes up to the person (the end region), then heads for the goal
+  if (phase_ == ExpertPhase::kFollowTrail && walked_ && info.phase != sim::GesturePhase::kWalking) {
+    if (walk_end_t_ < 0) walk_end_t_ = t;
+    const double d = (obs.pose.translation() - info.X_WH.translation()).norm();
+    if (d <= draw_.follow_distance_m + 0.2 || t > walk_end_t_ + config_.follow_settle_s)
+      phase_ = ExpertPhase::kToGoal;
+  }
+
+  // the waypoint of the phase
+  switch (phase_) {
+    case ExpertPhase::kApproach:
+    case ExpertPhase::kToGoal:
+      waypoint_W_ = scenario_.goal;
+      break;
+    case ExpertPhase::kReference:
+      waypoint_W_ = AlongReference(obs.pose.translation());
+      break;
+    case ExpertPhase::kFollowWait: {
+      // stop in front of the person while they hold the T
+      const Pose2& X_WH = info.X_WH;
+      waypoint_W_ = X_WH.TransformPoint({config_.follow_wait_m, 0.0});
+      controller = follow_mpc_.get();
+      break;
+    }
+    case ExpertPhase::kFollowTrail:
+      waypoint_W_ = FollowWaypoint(info);
+      controller = follow_mpc_.get();
+      break;
+  }
+
+  // track it with the MPC in the robot frame of this step's egocentric grid
+  field_.Update(obs.occupancy);
+  const Eigen::Vector2d wp_R = obs.pose.InverseTransformPoint(waypoint_W_);
+  last_ = &controller->Solve(Pose2(), obs.velocity, wp_R, field_);
+  return last_->command;
+}
+
+// ---- truth ------------------------------------------------------------------------------------
+
+judge::Gesture ToJudge(sim::Gesture g) { return judge::ParseGesture(sim::GestureName(g)); }
+
+void TruthRecorder::Clear() {
+  t_.clear();
+  robot_.clear();
+  person_.clear();
+  ever_collided_ = false;
+  onset_ = -1.0;
+}
+
+void TruthRecorder::Reserve(size_t steps) {
+  t_.reserve(steps);
+  robot_.reserve(steps);
+  person_.reserve(steps);
+}
+
+void TruthRecorder::Add(const sim::StepInfo& info) {
+  t_.push_back(info.t);
+  robot_.push_back(info.X_WR);
+  person_.push_back(info.X_WH);
+  ever_collided_ = ever_collided_ || info.ever_collided || info.collision;
+  if (info.gesture_onset_t >= 0) onset_ = info.gesture_onset_t;
+}
+
+judge::JudgeInput TruthRecorder::JudgeInputFor(const sim::Scenario& scenario,
+                                               const sim::SceneLayout& layout,
+                                               const sim::RobotConfig& robot,
+                                               double person_radius_m) const {
+  judge::JudgeInput in;
+  in.gesture = ToJudge(scenario.gesture);
+  in.robot.t = t_;
+  in.robot.X_WR = robot_;
+  in.person.t = t_;
+  in.person.X_WH = person_;
+  in.start = scenario.start;
+  in.goal = scenario.goal;
+  in.gesture_start_s = std::max(0.0, onset_);
+  in.robot_radius_m = 0.5 * std::hypot(robot.length, robot.width);
+  in.person_radius_m = person_radius_m;
+  in.room = judge::Box{layout.x_min, layout.y_min, layout.x_max, layout.y_max};
+  for (const auto& o : layout.obstacles)
+    if (o.kind == sim::StaticObstacle::Kind::kCircle) in.obstacles.push_back({o.centre, o.radius});
+  return in;
+}
+
+}  // namespace g2p::expert
