@@ -1,0 +1,280 @@
+#pragma once
+/// Configuration of the simulated study room (`sim:` section of a run config).
+///
+/// Frames follow REP-103 (x forward, y left, z up, SI units). The room is centred on the world
+/// origin: its floor spans x in [-width/2, width/2] and y in [-depth/2, depth/2]. Every struct has
+/// in-class defaults and a Visit list (see g2p/core/config.h); Validate() throws g2p::Error with a
+/// message naming the field.
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "g2p/core/error.h"
+
+namespace g2p::sim {
+
+/// A round pillar standing on the floor (world frame, metres).
+struct PillarConfig {
+  double x = 0.0, y = 0.0;
+  double radius = 0.25;
+  double height = 3.0;
+  template <class V>
+  void Visit(V& v) {
+    v("x", x, "centre x in the world frame, m");
+    v("y", y, "centre y in the world frame, m");
+    v("radius", radius, "m, > 0");
+    v("height", height, "m, > 0");
+  }
+  void Validate() const {
+    Require(radius > 0 && height > 0, "pillar radius and height must be > 0 (got {}, {})", radius,
+            height);
+  }
+  bool operator==(const PillarConfig&) const = default;
+};
+
+/// A table: a box-shaped top on four legs (the LiDAR sees the legs, the camera the whole table).
+struct TableConfig {
+  double x = 0.0, y = 0.0, yaw_deg = 0.0;
+  double length = 1.2, width = 0.7, height = 0.75;
+  template <class V>
+  void Visit(V& v) {
+    v("x", x, "centre x in the world frame, m");
+    v("y", y, "centre y in the world frame, m");
+    v("yaw_deg", yaw_deg, "rotation about z, degrees");
+    v("length", length, "size along the table's x, m, > 0");
+    v("width", width, "size along the table's y, m, > 0");
+    v("height", height, "top height, m, > 0");
+  }
+  void Validate() const {
+    Require(length > 0 && width > 0 && height > 0,
+            "table length, width and height must be > 0 (got {}, {}, {})", length, width, height);
+  }
+  bool operator==(const TableConfig&) const = default;
+};
+
+/// The room: an open atrium with four walls, or walls extruded from a map_server map.
+struct RoomConfig {
+  double width = 12.0;           // m along world x (the robot crosses along x)
+  double depth = 9.0;            // m along world y
+  double wall_height = 3.0;      // m; tall enough that the camera rarely sees over it
+  double wall_thickness = 0.2;   // m, walls stand outside the floor rectangle
+  double floor_tile = 1.0;       // m, size of one checker tile of the floor texture
+  std::array<double, 3> floor_rgb1 = {0.62, 0.60, 0.56};
+  std::array<double, 3> floor_rgb2 = {0.52, 0.50, 0.47};
+  std::array<double, 3> wall_rgb = {0.85, 0.84, 0.80};
+  std::vector<PillarConfig> pillars;
+  std::vector<TableConfig> tables;
+  std::string map_yaml;          // when set: walls from this map_server YAML (occupied cells)
+  int map_occupied_threshold = 65;  // cells >= this become wall blocks
+
+  template <class V>
+  void Visit(V& v) {
+    v("width", width, "room size along world x, m (> 0)");
+    v("depth", depth, "room size along world y, m (> 0)");
+    v("wall_height", wall_height, "m (> 0)");
+    v("wall_thickness", wall_thickness, "m (> 0)");
+    v("floor_tile", floor_tile, "checker tile size, m (> 0)");
+    v("floor_rgb1", floor_rgb1, "floor checker colour 1, [0,1]^3");
+    v("floor_rgb2", floor_rgb2, "floor checker colour 2, [0,1]^3");
+    v("wall_rgb", wall_rgb, "wall colour, [0,1]^3");
+    v("pillars", pillars, "list of {x, y, radius, height}");
+    v("tables", tables, "list of {x, y, yaw_deg, length, width, height}");
+    v("map_yaml", map_yaml, "map_server YAML; when set its occupied cells become the walls");
+    v("map_occupied_threshold", map_occupied_threshold, "occupancy (0-100) that counts as wall");
+  }
+  void Validate() const;
+  bool operator==(const RoomConfig&) const = default;
+};
+
+/// The robot: a rectangular base driven kinematically by (v, w).
+struct RobotConfig {
+  double length = 0.6;            // m along robot x
+  double width = 0.5;             // m along robot y
+  double base_height = 0.35;      // m, the box the LiDAR must not see
+  double v_max = 1.0;             // m/s forward limit
+  double v_min = -0.3;            // m/s (negative: reversing allowed)
+  double w_max = 1.5;             // rad/s
+  double a_max = 1.0;             // m/s^2 linear acceleration limit
+  double alpha_max = 3.0;         // rad/s^2 angular acceleration limit
+  double noise_v_std = 0.0;       // m/s, Gaussian actuation noise on the achieved v
+  double noise_w_std = 0.0;       // rad/s, Gaussian actuation noise on the achieved w
+  double moving_threshold = 0.05; // m/s: the robot "has started moving" above this speed
+  std::array<double, 3> rgb = {0.20, 0.22, 0.25};
+
+  template <class V>
+  void Visit(V& v) {
+    v("length", length, "base length along robot x, m (> 0)");
+    v("width", width, "base width along robot y, m (> 0)");
+    v("base_height", base_height, "base height, m (> 0)");
+    v("v_max", v_max, "max forward speed, m/s");
+    v("v_min", v_min, "min (reverse) speed, m/s, <= 0");
+    v("w_max", w_max, "max yaw rate, rad/s");
+    v("a_max", a_max, "linear acceleration limit, m/s^2");
+    v("alpha_max", alpha_max, "angular acceleration limit, rad/s^2");
+    v("noise_v_std", noise_v_std, "actuation noise on v, m/s");
+    v("noise_w_std", noise_w_std, "actuation noise on w, rad/s");
+    v("moving_threshold", moving_threshold, "speed at which the robot counts as moving, m/s");
+    v("rgb", rgb, "base colour");
+  }
+  void Validate() const;
+};
+
+/// The head camera: square images rendered offscreen (EGL), row 0 = top.
+struct CameraConfig {
+  bool enabled = true;           // false: no rendering (rgb stays empty), e.g. for fast experts
+  int resolution = 64;           // pixels per side (paper: 256; CPU default 64)
+  double height = 1.3;           // m above the floor
+  double forward = 0.15;         // m ahead of the robot centre
+  double fovy_deg = 50.0;        // vertical (= horizontal) field of view
+  double tilt_deg = -6.0;        // pitch, negative looks down
+  template <class V>
+  void Visit(V& v) {
+    v("enabled", enabled, "render the head camera");
+    v("resolution", resolution, "image side in pixels (8..1024)");
+    v("height", height, "camera height above the floor, m");
+    v("forward", forward, "camera offset ahead of the robot centre, m");
+    v("fovy_deg", fovy_deg, "field of view, degrees (1..170)");
+    v("tilt_deg", tilt_deg, "pitch, degrees, negative looks down");
+  }
+  void Validate() const;
+};
+
+/// The 2D LiDAR: `beams` rays by mj_ray in each scan plane, robot geoms excluded.
+struct LidarConfig {
+  bool enabled = true;
+  int beams = 360;               // evenly spaced over 360 degrees, beam 0 along robot +x
+  double range_max = 10.0;       // m; beams without a hit end here (free space only)
+  double range_min = 0.05;       // m
+  std::vector<double> heights = {0.45, 1.05};  // m, scan planes (legs and torso), projected to 2D
+  double forward = 0.0;          // m ahead of the robot centre
+  double noise_std = 0.01;       // m, Gaussian range noise
+  double dropout = 0.0;          // probability that a beam returns nothing
+  template <class V>
+  void Visit(V& v) {
+    v("enabled", enabled, "cast the LiDAR rays");
+    v("beams", beams, "beams per scan plane (> 0)");
+    v("range_max", range_max, "max range, m (> range_min)");
+    v("range_min", range_min, "min range, m (>= 0)");
+    v("heights", heights, "scan plane heights above the floor, m (non-empty)");
+    v("forward", forward, "sensor offset ahead of the robot centre, m");
+    v("noise_std", noise_std, "Gaussian range noise, m");
+    v("dropout", dropout, "probability of a beam without return");
+  }
+  void Validate() const;
+};
+
+/// The egocentric occupancy grid built from the scan each step.
+struct OccupancyConfig {
+  int size = 256;                // cells per side
+  double resolution = 0.05;      // m per cell
+  template <class V>
+  void Visit(V& v) {
+    v("size", size, "cells per side (> 0, even)");
+    v("resolution", resolution, "m per cell (> 0)");
+  }
+  void Validate() const;
+};
+
+/// Renderer quality: shadows and multisampling cost ~10x on the CPU renderer (off by default).
+struct RenderConfig {
+  bool shadows = false;
+  int multisamples = 0;          // offscreen multisampling (0 = off)
+  double headlight = 0.45;       // headlight diffuse intensity
+  int numslices = 12;            // tessellation of round geoms; vertex work dominates at 64x64
+  int numstacks = 6;
+  bool skybox = true;            // gradient sky above the walls (else black)
+  template <class V>
+  void Visit(V& v) {
+    v("shadows", shadows, "cast shadows (slow)");
+    v("numslices", numslices, "slices of round geoms (MuJoCo quality.numslices, 4..64)");
+    v("numstacks", numstacks, "stacks of round geoms (MuJoCo quality.numstacks, 2..64)");
+    v("skybox", skybox, "draw a gradient sky");
+    v("multisamples", multisamples, "offscreen multisamples, 0 = off (slow when > 0)");
+    v("headlight", headlight, "headlight diffuse intensity [0,1]");
+  }
+  void Validate() const {
+    Require(multisamples >= 0 && multisamples <= 16, "multisamples must be in [0, 16], got {}",
+            multisamples);
+    Require(numslices >= 4 && numslices <= 64 && numstacks >= 2 && numstacks <= 64,
+            "numslices must be in [4, 64] and numstacks in [2, 64] (got {}, {})", numslices,
+            numstacks);
+  }
+};
+
+/// Options for the person that are not participant style.
+struct PersonConfig {
+  double idle_amplitude = 1.0;   // scale of idle sway and arm motion (0 = statue)
+  double turn_rate_deg = 150.0;  // deg/s of the follow turn at speed 1
+  template <class V>
+  void Visit(V& v) {
+    v("idle_amplitude", idle_amplitude, "scale of idle standing motion (>= 0)");
+    v("turn_rate_deg", turn_rate_deg, "turn rate of the follow turn, deg/s (> 0)");
+  }
+  void Validate() const {
+    Require(idle_amplitude >= 0, "idle_amplitude must be >= 0, got {}", idle_amplitude);
+    Require(turn_rate_deg > 0, "turn_rate_deg must be > 0, got {}", turn_rate_deg);
+  }
+};
+
+/// Everything World::Create needs. The room here is the default; a Scenario may carry another.
+struct SimConfig {
+  double dt = 0.1;               // s, control period (10 Hz)
+  RoomConfig room;
+  RobotConfig robot;
+  CameraConfig camera;
+  LidarConfig lidar;
+  OccupancyConfig occupancy;
+  RenderConfig render;
+  PersonConfig person;
+  template <class V>
+  void Visit(V& v) {
+    v("dt", dt, "control period, s (> 0)");
+    v("room", room);
+    v("robot", robot);
+    v("camera", camera);
+    v("lidar", lidar);
+    v("occupancy", occupancy);
+    v("render", render);
+    v("person", person);
+  }
+  void Validate() const {
+    Require(dt > 0 && dt <= 1.0, "dt must be in (0, 1] s, got {}", dt);
+  }
+};
+
+/// Randomization of scenarios (MakeScenario). Ranges are [lo, hi] drawn uniformly.
+struct ScenarioConfig {
+  std::array<double, 2> person_x = {-0.3, 0.3};         // m, person position around the centre
+  std::array<double, 2> person_y = {-0.3, 0.3};
+  std::array<double, 2> start_distance = {4.6, 5.2};    // m from the person, along -x
+  std::array<double, 2> start_lateral = {-0.4, 0.4};    // m, along y
+  std::array<double, 2> goal_distance = {4.6, 5.2};     // m from the person, along +x
+  std::array<double, 2> goal_lateral = {-0.4, 0.4};
+  double start_heading_jitter_deg = 8.0;                 // robot heading around "toward goal"
+  double person_facing_jitter_deg = 8.0;                 // person yaw around "facing the start"
+  double distractor_probability = 0.5;                   // for gesture none: touch face / cross arms
+  double goal_radius = 0.5;                              // m, goal region
+  double follow_end_fraction = 0.75;                     // end region along person -> goal
+  double follow_end_lateral = 1.2;                       // m, end region offset to the arc's side
+  double follow_end_radius = 0.8;                        // m
+  template <class V>
+  void Visit(V& v) {
+    v("person_x", person_x, "[lo, hi] person x, m");
+    v("person_y", person_y, "[lo, hi] person y, m");
+    v("start_distance", start_distance, "[lo, hi] start distance behind the person (-x), m");
+    v("start_lateral", start_lateral, "[lo, hi] start y offset, m");
+    v("goal_distance", goal_distance, "[lo, hi] goal distance beyond the person (+x), m");
+    v("goal_lateral", goal_lateral, "[lo, hi] goal y offset, m");
+    v("start_heading_jitter_deg", start_heading_jitter_deg, "robot start heading jitter, deg");
+    v("person_facing_jitter_deg", person_facing_jitter_deg, "person yaw jitter, deg");
+    v("distractor_probability", distractor_probability, "gesture none: chance of a distractor");
+    v("goal_radius", goal_radius, "goal region radius, m");
+    v("follow_end_fraction", follow_end_fraction, "follow: end region along person->goal (0..1)");
+    v("follow_end_lateral", follow_end_lateral, "follow: end region lateral offset, m");
+    v("follow_end_radius", follow_end_radius, "follow: end region radius, m");
+  }
+  void Validate() const;
+};
+
+}  // namespace g2p::sim

@@ -1,0 +1,86 @@
+// `gesture2path sim` (demo run with pictures) and `gesture2path bench sim`.
+
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "commands.h"
+#include "g2p/core/config.h"
+#include "g2p/sim/benchmark.h"
+#include "g2p/sim/figures.h"
+
+namespace g2p::apps {
+
+namespace {
+
+// the file layout of configs/sim.yaml: a `sim:` section and a `scenario:` section
+struct SimFileConfig {
+  sim::SimConfig sim;
+  sim::ScenarioConfig scenario;
+  template <class V>
+  void Visit(V& v) {
+    v("sim", sim, "the simulated study room");
+    v("scenario", scenario, "scenario randomization");
+  }
+};
+
+}  // namespace
+
+void AddSimCommands(CLI::App& app, CLI::App& bench) {
+  {
+    auto cmd = app.add_subcommand(
+        "sim", "drive through the simulated room and write camera frames, occupancy grids, a "
+               "gesture contact sheet and a top-down picture");
+    auto args = std::make_shared<ConfigArgs>();
+    auto gesture = std::make_shared<std::string>("left");
+    auto pool = std::make_shared<std::string>("train");
+    auto opts = std::make_shared<sim::DemoOptions>();
+    AddConfigOptions(cmd, args.get());
+    cmd->add_option("--scenario,--gesture", *gesture, "none|circle|follow|left|right")
+        ->capture_default_str();
+    cmd->add_option("--participant", opts->participant, "participant id")->capture_default_str();
+    cmd->add_option("--pool", *pool, "participant pool: train|eval")->capture_default_str();
+    cmd->add_option("--out", opts->out_dir, "output folder")->required();
+    cmd->add_option("--steps", opts->steps, "steps to run (0: until the goal, at most 400)")
+        ->capture_default_str();
+    cmd->add_option("--seed", opts->seed, "episode seed")->capture_default_str();
+    cmd->add_option("--speed", opts->speed, "constant forward command, m/s")
+        ->capture_default_str();
+    cmd->callback([=] {
+      const SimFileConfig cfg = LoadConfig<SimFileConfig>(args->config, args->overrides);
+      opts->gesture = sim::ParseGesture(*gesture);
+      opts->pool = sim::ParsePool(*pool);
+      const sim::DemoResult r = sim::RunSimDemo(cfg.sim, cfg.scenario, *opts);
+      std::printf("steps %d  collided %s  reached_goal %s\n  %s\n  %s\n  %s\n", r.steps,
+                  r.collided ? "yes" : "no", r.reached_goal ? "yes" : "no",
+                  r.frames_dir.c_str(), r.contact_sheet.c_str(), r.top_down.c_str());
+    });
+  }
+  {
+    auto cmd = bench.add_subcommand("sim", "time World::Step (render, LiDAR, occupancy, person)");
+    auto args = std::make_shared<ConfigArgs>();
+    auto opts = std::make_shared<sim::SimBenchOptions>();
+    auto json = std::make_shared<bool>(false);
+    AddConfigOptions(cmd, args.get());
+    cmd->add_option("--resolutions", opts->resolutions, "camera resolutions to time")
+        ->capture_default_str();
+    cmd->add_option("--steps", opts->steps, "timed steps per resolution")->capture_default_str();
+    cmd->add_flag("--json", *json, "print JSON");
+    cmd->callback([=] {
+      const SimFileConfig cfg = LoadConfig<SimFileConfig>(args->config, args->overrides);
+      const auto rows = sim::BenchSim(cfg.sim, *opts);
+      if (*json) {
+        std::printf("%s\n", sim::ToJson(rows).dump(2).c_str());
+        return;
+      }
+      for (const auto& r : rows)
+        std::printf("%4dx%-4d step p50 %.3f ms p99 %.3f | render p50 %.3f p99 %.3f | lidar p50 "
+                    "%.3f p99 %.3f | occupancy p50 %.3f | person p50 %.3f ms\n",
+                    r.resolution, r.resolution, r.step_ms_p50, r.step_ms_p99, r.render_ms_p50,
+                    r.render_ms_p99, r.lidar_ms_p50, r.lidar_ms_p99, r.occupancy_ms_p50,
+                    r.person_ms_p50);
+    });
+  }
+}
+
+}  // namespace g2p::apps

@@ -1,0 +1,89 @@
+#include "g2p/sim/config.h"
+
+#include <cmath>
+
+namespace g2p::sim {
+
+namespace {
+void RequireRgb(const std::array<double, 3>& c, const char* name) {
+  for (double v : c)
+    Require(std::isfinite(v) && v >= 0 && v <= 1, "{} components must be in [0, 1]", name);
+}
+void RequireRange(const std::array<double, 2>& r, const char* name) {
+  Require(std::isfinite(r[0]) && std::isfinite(r[1]) && r[0] <= r[1],
+          "{} must be [lo, hi] with lo <= hi, got [{}, {}]", name, r[0], r[1]);
+}
+}  // namespace
+
+void RoomConfig::Validate() const {
+  Require(width > 0 && depth > 0, "room width and depth must be > 0 m (got {}, {})", width, depth);
+  Require(wall_height > 0, "room wall_height must be > 0 m, got {}", wall_height);
+  Require(wall_thickness > 0, "room wall_thickness must be > 0 m, got {}", wall_thickness);
+  Require(floor_tile > 0, "room floor_tile must be > 0 m, got {}", floor_tile);
+  RequireRgb(floor_rgb1, "room floor_rgb1");
+  RequireRgb(floor_rgb2, "room floor_rgb2");
+  RequireRgb(wall_rgb, "room wall_rgb");
+  Require(map_occupied_threshold >= 1 && map_occupied_threshold <= 100,
+          "room map_occupied_threshold must be in [1, 100], got {}", map_occupied_threshold);
+  for (const PillarConfig& p : pillars) p.Validate();
+  for (const TableConfig& t : tables) t.Validate();
+}
+
+void RobotConfig::Validate() const {
+  Require(length > 0 && width > 0 && base_height > 0,
+          "robot length, width and base_height must be > 0 m (got {}, {}, {})", length, width,
+          base_height);
+  Require(v_max > 0 && v_min <= 0, "robot needs v_max > 0 and v_min <= 0 (got {}, {})", v_max,
+          v_min);
+  Require(w_max > 0, "robot w_max must be > 0 rad/s, got {}", w_max);
+  Require(a_max > 0 && alpha_max > 0, "robot a_max and alpha_max must be > 0 (got {}, {})", a_max,
+          alpha_max);
+  Require(noise_v_std >= 0 && noise_w_std >= 0, "robot noise std must be >= 0");
+  Require(moving_threshold > 0, "robot moving_threshold must be > 0, got {}", moving_threshold);
+  RequireRgb(rgb, "robot rgb");
+}
+
+void CameraConfig::Validate() const {
+  Require(resolution >= 8 && resolution <= 1024, "camera resolution must be in [8, 1024], got {}",
+          resolution);
+  Require(height > 0 && height < 3, "camera height must be in (0, 3) m, got {}", height);
+  Require(fovy_deg > 1 && fovy_deg < 170, "camera fovy_deg must be in (1, 170), got {}", fovy_deg);
+  Require(std::abs(tilt_deg) < 80, "camera tilt_deg must be in (-80, 80), got {}", tilt_deg);
+}
+
+void LidarConfig::Validate() const {
+  Require(beams > 0 && beams <= 100000, "lidar beams must be in [1, 100000], got {}", beams);
+  Require(range_min >= 0 && range_max > range_min,
+          "lidar needs 0 <= range_min < range_max (got {}, {})", range_min, range_max);
+  Require(!heights.empty(), "lidar heights must list at least one scan plane");
+  for (double h : heights)
+    Require(h > 0 && h < 3, "lidar heights must be in (0, 3) m, got {}", h);
+  Require(noise_std >= 0, "lidar noise_std must be >= 0, got {}", noise_std);
+  Require(dropout >= 0 && dropout <= 1, "lidar dropout must be in [0, 1], got {}", dropout);
+}
+
+void OccupancyConfig::Validate() const {
+  Require(size > 0 && size <= 4096 && size % 2 == 0,
+          "occupancy size must be even and in [2, 4096], got {}", size);
+  Require(resolution > 0 && std::isfinite(resolution), "occupancy resolution must be > 0, got {}",
+          resolution);
+}
+
+void ScenarioConfig::Validate() const {
+  RequireRange(person_x, "person_x");
+  RequireRange(person_y, "person_y");
+  RequireRange(start_distance, "start_distance");
+  RequireRange(start_lateral, "start_lateral");
+  RequireRange(goal_distance, "goal_distance");
+  RequireRange(goal_lateral, "goal_lateral");
+  Require(start_distance[0] > 0 && goal_distance[0] > 0,
+          "start_distance and goal_distance must be > 0 m");
+  Require(distractor_probability >= 0 && distractor_probability <= 1,
+          "distractor_probability must be in [0, 1], got {}", distractor_probability);
+  Require(goal_radius > 0, "goal_radius must be > 0 m, got {}", goal_radius);
+  Require(follow_end_fraction > 0 && follow_end_fraction <= 1.5,
+          "follow_end_fraction must be in (0, 1.5], got {}", follow_end_fraction);
+  Require(follow_end_radius > 0, "follow_end_radius must be > 0 m, got {}", follow_end_radius);
+}
+
+}  // namespace g2p::sim

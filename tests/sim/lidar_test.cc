@@ -1,0 +1,85 @@
+#include "g2p/sim/lidar.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+namespace g2p::sim {
+namespace {
+
+TEST(EgocentricGrid, LayoutPutsRobotForwardUpAndLeftLeft) {
+  const grid::OccupancyGrid g = MakeEgocentricGrid(OccupancyConfig{});
+  ASSERT_EQ(g.width(), 256);
+  ASSERT_EQ(g.height(), 256);
+  int cx, cy;
+  // robot x grows with cy, robot y (left) shrinks cx
+  ASSERT_TRUE(RobotPointToCell(g, {2.0, 0.01}, &cx, &cy));
+  EXPECT_EQ(cx, 127);
+  EXPECT_EQ(cy, 128 + 40);
+  ASSERT_TRUE(RobotPointToCell(g, {0.01, 1.0}, &cx, &cy));
+  EXPECT_EQ(cx, 128 - 20 - 1);
+  EXPECT_EQ(cy, 128);
+  // the grid's own geometry agrees (origin in the robot frame)
+  const Eigen::Vector2d c = g.CellCenter(cx, cy);
+  EXPECT_NEAR(c.x(), 0.025, 1e-9);
+  EXPECT_NEAR(c.y(), 1.025, 1e-9);
+  int gx, gy;
+  ASSERT_TRUE(g.WorldToCell({0.01, 1.0}, &gx, &gy));
+  EXPECT_EQ(gx, cx);
+  EXPECT_EQ(gy, cy);
+  EXPECT_FALSE(RobotPointToCell(g, {7.0, 0.0}, &cx, &cy));
+}
+
+TEST(ScanToOccupancy, FreeAlongBeamsOccupiedAtReturnsUnknownElsewhere) {
+  grid::OccupancyGrid g = MakeEgocentricGrid(OccupancyConfig{});
+  const int beams = 8;
+  // plane 0: a return 2 m ahead, one 1 m to the left, the rest no return
+  std::vector<double> r(2 * beams, -1.0);
+  r[0] = 2.0;
+  r[2] = 1.0;
+  // plane 1 sees something closer ahead (legs in front of a body, say)
+  r[beams + 0] = 1.5;
+  r[beams + 2] = 1.0;
+  r[beams + 4] = 3.0;  // behind; plane 0 has no return there, so free runs to range_max
+  ScanToOccupancy(r, 2, beams, 5.0, 0.0, &g);
+  int cx, cy;
+  ASSERT_TRUE(RobotPointToCell(g, {2.0, 0.0}, &cx, &cy));
+  EXPECT_EQ(g.at(cx, cy), grid::OccupancyGrid::kOccupied);
+  ASSERT_TRUE(RobotPointToCell(g, {1.5, 0.0}, &cx, &cy));
+  EXPECT_EQ(g.at(cx, cy), grid::OccupancyGrid::kOccupied);
+  ASSERT_TRUE(RobotPointToCell(g, {1.0, 0.0}, &cx, &cy));
+  EXPECT_EQ(g.at(cx, cy), grid::OccupancyGrid::kFree);
+  ASSERT_TRUE(RobotPointToCell(g, {2.5, 0.0}, &cx, &cy));
+  EXPECT_EQ(g.at(cx, cy), grid::OccupancyGrid::kUnknown);  // beyond the farthest return
+  ASSERT_TRUE(RobotPointToCell(g, {0.0, 1.0}, &cx, &cy));
+  EXPECT_EQ(g.at(cx, cy), grid::OccupancyGrid::kOccupied);
+  ASSERT_TRUE(RobotPointToCell(g, {0.0, 0.5}, &cx, &cy));
+  EXPECT_EQ(g.at(cx, cy), grid::OccupancyGrid::kFree);
+  ASSERT_TRUE(RobotPointToCell(g, {-3.0, 0.0}, &cx, &cy));
+  EXPECT_NE(g.at(cx, cy), grid::OccupancyGrid::kOccupied);  // plane 0 missed: no obstacle
+  ASSERT_TRUE(RobotPointToCell(g, {-4.5, 0.0}, &cx, &cy));
+  EXPECT_EQ(g.at(cx, cy), grid::OccupancyGrid::kFree);
+  ASSERT_TRUE(RobotPointToCell(g, {1.0, 1.0}, &cx, &cy));
+  EXPECT_EQ(g.at(cx, cy), grid::OccupancyGrid::kUnknown);  // between beams
+  const auto counts = g.Count();
+  EXPECT_EQ(counts.occupied, 2 + 1);
+  EXPECT_GT(counts.unknown, counts.free);
+}
+
+TEST(OccupancyImage, HeadingIsUp) {
+  grid::OccupancyGrid g = MakeEgocentricGrid(OccupancyConfig{});
+  std::vector<double> r(4, -1.0);
+  r[0] = 2.0;  // ahead
+  ScanToOccupancy(r, 1, 4, 3.0, 0.0, &g);
+  const Image img = OccupancyImage(g);
+  // the return ahead shows as a black pixel above the centre, in the centre column
+  bool found = false;
+  for (int y = 0; y < 128; ++y)
+    for (int x = 125; x < 131; ++x)
+      if (img.at(x, y)[0] == 0) found = y > 80 && y < 100;
+  EXPECT_TRUE(found);
+}
+
+}  // namespace
+}  // namespace g2p::sim

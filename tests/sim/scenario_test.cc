@@ -1,0 +1,103 @@
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "g2p/core/config.h"
+#include "g2p/core/error.h"
+#include "g2p/sim/world.h"
+
+namespace g2p::sim {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "<no error>";
+}
+
+TEST(MakeScenario, StartAndGoalOnOppositeSidesPersonFacingStart) {
+  const RoomConfig room;
+  for (uint64_t seed = 0; seed < 20; ++seed) {
+    const Scenario sc = MakeScenario(ScenarioConfig{}, room, Gesture::kLeft, 1, Pool::kTrain, seed);
+    EXPECT_LT(sc.start.x, sc.person.x - 4.0);
+    EXPECT_GT(sc.goal.x(), sc.person.x + 4.0);
+    const Eigen::Vector2d to_start = sc.start.translation() - sc.person.translation();
+    const Eigen::Vector2d facing = sc.person.RotateVector({1, 0});
+    EXPECT_GT(facing.dot(to_start.normalized()), std::cos(10.0 * M_PI / 180));
+    EXPECT_NO_THROW(ValidateScenario(sc, RobotConfig{}, MakeLayout(room)));
+  }
+  const Scenario a = MakeScenario(ScenarioConfig{}, room, Gesture::kNone, 2, Pool::kEval, 9);
+  const Scenario b = MakeScenario(ScenarioConfig{}, room, Gesture::kNone, 2, Pool::kEval, 9);
+  EXPECT_EQ(a.start.x, b.start.x);
+  EXPECT_EQ(a.distractor, b.distractor);
+  EXPECT_EQ(a.style.height, DrawParticipant(2, Pool::kEval).height);
+}
+
+TEST(MakeScenario, NoneGetsDistractorsAndGesturesDoNot) {
+  int distractors = 0;
+  for (uint64_t seed = 0; seed < 40; ++seed) {
+    distractors += MakeScenario(ScenarioConfig{}, RoomConfig{}, Gesture::kNone, 0, Pool::kTrain,
+                                seed).distractor != Distractor::kNone;
+    EXPECT_EQ(MakeScenario(ScenarioConfig{}, RoomConfig{}, Gesture::kRight, 0, Pool::kTrain, seed)
+                  .distractor,
+              Distractor::kNone);
+  }
+  EXPECT_GT(distractors, 8);
+  EXPECT_LT(distractors, 32);
+}
+
+TEST(Validation, BadValuesGiveClearErrors) {
+  EXPECT_THAT(ErrorOf([] { ParseConfigString<SimConfig>("room: {width: -3}\n", "sim.yaml"); }),
+              AllOf(HasSubstr("sim.yaml"), HasSubstr("room"), HasSubstr("width")));
+  EXPECT_THAT(ErrorOf([] { ParseConfigString<SimConfig>("camera: {fov: 30}\n", "sim.yaml"); }),
+              HasSubstr("camera.fov"));
+  EXPECT_THAT(ErrorOf([] { ParseConfigString<SimConfig>("robot: {length: 0}\n"); }),
+              HasSubstr("robot"));
+  EXPECT_THAT(ErrorOf([] { ParseConfigString<SimConfig>("lidar: {heights: []}\n"); }),
+              HasSubstr("heights"));
+  EXPECT_THAT(ErrorOf([] { ParseConfigString<ScenarioConfig>("start_distance: [5, 4]\n"); }),
+              HasSubstr("start_distance"));
+  EXPECT_THAT(ErrorOf([] {
+                RoomConfig r;
+                r.pillars.push_back({1, 1, -0.2, 2});
+                MakeLayout(r);
+              }),
+              HasSubstr("pillar radius"));
+}
+
+TEST(Validation, GoalInsideAWallOrStartOverlappingIsRejected) {
+  const RoomConfig room;
+  const SceneLayout layout = MakeLayout(room);
+  Scenario sc = MakeScenario(ScenarioConfig{}, room, Gesture::kLeft, 0, Pool::kTrain, 1);
+  Scenario bad = sc;
+  bad.goal = {6.1, 0.0};  // the east wall spans x in [6.0, 6.2]
+  EXPECT_THAT(ErrorOf([&] { ValidateScenario(bad, RobotConfig{}, layout); }),
+              AllOf(HasSubstr("scenario.goal"), HasSubstr("wall_east")));
+  bad = sc;
+  bad.start = Pose2(-5.9, 0, 0);
+  EXPECT_THAT(ErrorOf([&] { ValidateScenario(bad, RobotConfig{}, layout); }),
+              AllOf(HasSubstr("scenario.start"), HasSubstr("wall_west")));
+  bad = sc;
+  bad.goal = {40.0, 0.0};
+  EXPECT_THAT(ErrorOf([&] { ValidateScenario(bad, RobotConfig{}, layout); }),
+              HasSubstr("outside the room"));
+  RoomConfig pillared;
+  pillared.pillars.push_back({2.0, 0.0, 0.4, 3.0});
+  bad = sc;
+  bad.goal = {2.1, 0.0};
+  EXPECT_THAT(ErrorOf([&] { ValidateScenario(bad, RobotConfig{}, MakeLayout(pillared)); }),
+              HasSubstr("pillar_0"));
+  bad = sc;
+  bad.style.duration = -1;
+  EXPECT_THAT(ErrorOf([&] { ValidateScenario(bad, RobotConfig{}, layout); }),
+              HasSubstr("duration"));
+}
+
+}  // namespace
+}  // namespace g2p::sim
