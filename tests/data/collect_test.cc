@@ -1,0 +1,227 @@
+#include "g2p/data/collect.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include "g2p/core/config.h"
+#include "g2p/core/error.h"
+#include "g2p/core/fileio.h"
+#include "g2p/data/dataset.h"
+
+namespace g2p::data {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string TempDir(const std::string& name) {
+  const fs::path dir = fs::path(G2P_BINARY_DIR) / "test_tmp" / "collect" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+// configs/demo.yaml with tiny images and few demos, so a collection takes a few seconds
+CollectConfig SmallConfig() {
+  CollectConfig c = LoadConfig<CollectConfig>(std::string(G2P_SOURCE_DIR) + "/configs/demo.yaml");
+  c.sim.camera.resolution = 16;
+  c.sim.occupancy.size = 32;
+  c.sim.occupancy.resolution = 0.4;
+  c.collect.counts = {2, 1, 1, 1, 0};
+  return c;
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "<no error>";
+}
+
+TEST(CollectPlanTest, CountsInterleavingAndStratifiedSplit) {
+  CollectOptions o;
+  o.counts = {20, 20, 10, 10, 0};
+  const auto plan = MakePlan(o);
+  ASSERT_EQ(plan.size(), 60u);
+  // round robin: the first four are one of each gesture
+  EXPECT_EQ(plan[0].gesture, sim::Gesture::kLeft);
+  EXPECT_EQ(plan[1].gesture, sim::Gesture::kRight);
+  EXPECT_EQ(plan[2].gesture, sim::Gesture::kCircle);
+  EXPECT_EQ(plan[3].gesture, sim::Gesture::kFollow);
+  std::map<sim::Gesture, int> count, valid;
+  for (const auto& p : plan) {
+    ++count[p.gesture];
+    valid[p.gesture] += p.split == "valid";
+    EXPECT_EQ(p.participant, p.index % o.participants);
+  }
+  EXPECT_EQ(count[sim::Gesture::kLeft], 20);
+  EXPECT_EQ(valid[sim::Gesture::kLeft], 2);
+  EXPECT_EQ(valid[sim::Gesture::kCircle], 1);
+  // the split is seeded: same seed same split, another seed another split
+  EXPECT_EQ(MakePlan(o)[5].split, plan[5].split);
+  o.seed = 99;
+  const auto other = MakePlan(o);
+  int differ = 0;
+  for (size_t i = 0; i < plan.size(); ++i) differ += other[i].split != plan[i].split;
+  EXPECT_GT(differ, 0);
+}
+
+TEST(CollectPlanTest, PaperConfigReproducesThePaperCounts) {
+  const auto c = LoadConfig<CollectConfig>(std::string(G2P_SOURCE_DIR) + "/configs/paper.yaml");
+  EXPECT_EQ(c.collect.counts.follow, 40);
+  EXPECT_EQ(c.collect.counts.circle, 30);
+  EXPECT_EQ(c.collect.counts.left + c.collect.counts.right, 207);
+  EXPECT_EQ(c.collect.counts.total(), 277);
+  EXPECT_EQ(c.sim.camera.resolution, 256);
+  EXPECT_EQ(c.sim.occupancy.size, 256);
+  const auto plan = MakePlan(c.collect);
+  int valid = 0;
+  for (const auto& p : plan) valid += p.split == "valid";
+  EXPECT_NEAR(valid, 28, 1);  // 10% of 277
+}
+
+class CollectTest : public ::testing::Test {
+ protected:
+  // the reference collection, collected once for the suite
+  static void SetUpTestSuite() {
+    dir_ = new std::string(TempDir("reference"));
+    CollectRequest r;
+    r.out = *dir_ + "/a.h5";
+    r.progress = false;
+    summary_ = new CollectSummary(Collect(SmallConfig(), r));
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    delete summary_;
+  }
+  static std::string* dir_;
+  static CollectSummary* summary_;
+};
+std::string* CollectTest::dir_ = nullptr;
+CollectSummary* CollectTest::summary_ = nullptr;
+
+TEST_F(CollectTest, EveryKeptDemoPassesItsJudgeWithoutCollision) {
+  const CollectSummary& s = *summary_;
+  EXPECT_EQ(s.demos, 5);
+  EXPECT_EQ(s.per_gesture.at("left").demos, 2);
+  EXPECT_EQ(s.per_gesture.at("follow").demos, 1);
+  EXPECT_EQ(s.judge_failures_kept, 0);
+  EXPECT_EQ(s.collisions_kept, 0);
+  EXPECT_GT(s.bytes, 0);
+  EXPECT_FALSE(fs::exists(*dir_ + "/a.h5.parts"));
+  EXPECT_TRUE(fs::exists(*dir_ + "/a.h5.config.yaml"));
+  for (const DemoInfo& d : ListDemos({*dir_ + "/a.h5"})) {
+    EXPECT_TRUE(d.judge_passed) << d.name;
+    EXPECT_GE(d.duration_s, 20.0) << d.name;
+    EXPECT_LE(d.duration_s, 40.0) << d.name;
+    EXPECT_EQ(d.image_size, 16);
+    EXPECT_EQ(d.grid_size, 32);
+    const Episode e = ReadEpisode(*dir_ + "/a.h5", d.name, false);
+    const auto v = nlohmann::json::parse(e.verdict_json);
+    EXPECT_EQ(v["collisions"], 0);
+    EXPECT_EQ(v["gesture"], d.gesture);
+  }
+  const std::string text = s.Text();
+  EXPECT_NE(text.find("collected 5 demos"), std::string::npos) << text;
+  EXPECT_NE(text.find("MiB"), std::string::npos) << text;
+  // the stored config is the resolved one
+  const auto config = nlohmann::json::parse(ReadConfigJson(*dir_ + "/a.h5"));
+  EXPECT_EQ(config["sim"]["camera"]["resolution"], 16);
+}
+
+TEST_F(CollectTest, SameSeedGivesAByteIdenticalDataset) {
+  CollectRequest r;
+  r.out = TempDir("again") + "/b.h5";
+  r.progress = false;
+  Collect(SmallConfig(), r);
+  EXPECT_EQ(ReadFile(r.out), ReadFile(*dir_ + "/a.h5"));
+}
+
+TEST_F(CollectTest, InterruptedCollectionResumesToTheSameDataset) {
+  const std::string dir = TempDir("resume");
+  const std::string out = dir + "/c.h5";
+  const std::string cfg = dir + "/small.yaml";
+  WriteConfig(SmallConfig(), cfg);
+  const char* cli = std::getenv("G2P_CLI");
+  ASSERT_NE(cli, nullptr);
+  // start the CLI, kill it hard once two demos are done
+  const std::string script = fmt::format(
+      "{} collect --config {} --out {} >/dev/null 2>&1 & pid=$!; "
+      "for i in $(seq 600); do n=$(ls {}.parts 2>/dev/null | grep -c '^demo_.*h5$'); "
+      "[ \"$n\" -ge 2 ] && break; sleep 0.05; done; kill -9 $pid; wait $pid 2>/dev/null; true",
+      cli, cfg, out, out);
+  ASSERT_EQ(std::system(script.c_str()), 0);
+  ASSERT_FALSE(fs::exists(out)) << "the collection finished before it was interrupted";
+  ASSERT_TRUE(fs::exists(out + ".parts"));
+  // without --resume the leftover is an error, with it the collection completes
+  const CollectConfig c = LoadConfig<CollectConfig>(cfg);
+  CollectRequest r;
+  r.out = out;
+  r.progress = false;
+  EXPECT_NE(ErrorOf([&] { Collect(c, r); }).find("pass --resume"), std::string::npos);
+  r.resume = true;
+  CollectConfig changed = c;
+  changed.collect.seed = 2;
+  EXPECT_NE(ErrorOf([&] { Collect(changed, r); }).find("another config"), std::string::npos);
+  const CollectSummary s = Collect(c, r);
+  EXPECT_GE(s.resumed, 2);
+  EXPECT_EQ(s.demos, 5);
+  EXPECT_EQ(ReadFile(out), ReadFile(*dir_ + "/a.h5"));
+}
+
+TEST_F(CollectTest, ShardsTogetherHoldTheWholeCollection) {
+  const std::string dir = TempDir("shards");
+  std::vector<std::string> files;
+  for (int s = 0; s < 2; ++s) {
+    CollectRequest r;
+    r.out = fmt::format("{}/shard{}.h5", dir, s);
+    r.shard = s;
+    r.num_shards = 2;
+    r.progress = false;
+    Collect(SmallConfig(), r);
+    files.push_back(r.out);
+  }
+  std::set<std::string> sharded, whole;
+  for (const DemoInfo& d : ListDemos(files)) sharded.insert(d.name + "/" + d.split);
+  for (const DemoInfo& d : ListDemos({*dir_ + "/a.h5"})) whole.insert(d.name + "/" + d.split);
+  EXPECT_EQ(sharded, whole);
+  // and the same demo has the same content
+  EXPECT_EQ(ReadEpisode(files[1], "demo_1").rgb, ReadEpisode(*dir_ + "/a.h5", "demo_1").rgb);
+  // the reader takes the shard files as one list
+  WindowOptions o;
+  o.split = "all";
+  EXPECT_EQ(Hdf5Windows::Open(files, o)->size(), summary_->samples);
+}
+
+TEST_F(CollectTest, FigureOfAllDemos) {
+  const std::string png = *dir_ + "/demos.png";
+  PlotDemos({*dir_ + "/a.h5"}, png);
+  const std::string bytes = ReadFile(png);
+  ASSERT_GT(bytes.size(), 1000u);
+  EXPECT_EQ(bytes.substr(1, 3), "PNG");
+}
+
+TEST(CollectErrorsTest, BadRequests) {
+  CollectRequest r;
+  r.out = TempDir("errors") + "/x.h5";
+  r.shard = 2;
+  r.num_shards = 2;
+  EXPECT_NE(ErrorOf([&] { Collect(SmallConfig(), r); }).find("shard must be i/n"),
+            std::string::npos);
+  CollectConfig c = SmallConfig();
+  c.collect.counts = {0, 0, 0, 0, 0};
+  r.shard = 0;
+  EXPECT_NE(ErrorOf([&] { Collect(c, r); }).find("at least one episode"), std::string::npos);
+  EXPECT_NE(ErrorOf([] {
+              ParseConfigString<CollectConfig>("collect:\n  countz: {left: 1}\n", "x.yaml");
+            }).find("collect.countz"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace g2p::data
