@@ -1,4 +1,4 @@
 find_package(Boost 1.74 REQUIRED)
 g2p_module(NAME eval
-  SOURCES stats.cc figures.cc metrics.cc
-  DEPS g2p::core g2p::judge Boost::headers)
+  SOURCES stats.cc figures.cc metrics.cc study.cc report.cc
+  DEPS g2p::core g2p::judge g2p::policy g2p::data g2p::model Boost::headers)

@@ -10,9 +10,6 @@
 #include "g2p/sim/figures.h"
 
 namespace g2p::policy {
-namespace {
-
-// floor, 1 m grid and static obstacles of the room
 void DrawRoom(Canvas* c, const sim::SceneLayout& L) {
   c->WorldPolygon({{L.x_min, L.y_min}, {L.x_max, L.y_min}, {L.x_max, L.y_max}, {L.x_min, L.y_max}},
                   Color::Rgb(236, 233, 226));
@@ -31,8 +28,6 @@ void DrawRoom(Canvas* c, const sim::SceneLayout& L) {
                     Color::Rgb(90, 90, 90));
   }
 }
-
-}  // namespace
 
 EpisodeLog RunEpisode(sim::World& world, Policy& policy, const sim::Scenario& scenario,
                       uint64_t seed, const EpisodeOptions& options) {

@@ -1,0 +1,99 @@
+#pragma once
+/// The whole run config of the project: one YAML file (configs/demo.yaml, configs/paper.yaml)
+/// feeds every stage — `collect`, `train`, `run` and `study` — so the stages agree on the room,
+/// the sensors, the network and the controller. Each stage reads the sections it needs; the file
+/// is parsed strictly as a whole (an unknown key anywhere is an error naming file and line).
+
+#include "g2p/data/collect.h"
+#include "g2p/eval/metrics.h"
+#include "g2p/model/config.h"
+#include "g2p/policy/gesture2path_policy.h"
+
+namespace g2p::eval {
+
+/// Trials per gesture for one policy family (the paper: Gesture2Path 10 each; MPC 10 for circle
+/// and follow, 5 each for left and right).
+struct TrialCounts {
+  int circle = 10, follow = 10, left = 10, right = 10;
+  template <class V>
+  void Visit(V& v) {
+    v("circle", circle, "trials of the circle gesture");
+    v("follow", follow, "trials of the follow gesture");
+    v("left", left, "trials of the left gesture");
+    v("right", right, "trials of the right gesture");
+  }
+  void Validate() const {
+    Require(circle >= 0 && follow >= 0 && left >= 0 && right >= 0, "trial counts must be >= 0");
+  }
+  int For(sim::Gesture g) const;
+};
+
+/// The `policy:` section: how the policies run in the closed loop.
+struct PolicySection {
+  policy::Gesture2PathConfig g2p;
+  mpc::MpcConfig mpc;            // the controller of the baseline and of Gesture2Path
+  double max_episode_s = 75.0;   // an episode that has not finished by then times out
+  int net_threads = 1;           // torch threads of the network at inference
+  template <class V>
+  void Visit(V& v) {
+    v("g2p", g2p, "Gesture2Path planning loop");
+    v("mpc", mpc, "the iLQR MPC of the baseline and of Gesture2Path");
+    v("max_episode_s", max_episode_s, "episode time limit, s");
+    v("net_threads", net_threads, "torch intra-op threads at inference");
+  }
+};
+
+/// The `study:` section (paper section IV-C).
+struct StudySection {
+  uint64_t seed = 7;         // trial seeds derive from this: the same for every policy (paired)
+  int participants = 12;     // evaluation participants, never seen in training (Pool::kEval)
+  TrialCounts g2p_trials;    // per Gesture2Path policy
+  TrialCounts mpc_trials = {10, 10, 5, 5};
+  TrialCounts expert_trials = {10, 10, 10, 10};
+  bool multi = true;         // also evaluate the single multi-gesture policy (runs/all)
+  int workers = 2;           // processes running trials in parallel
+  int strip_frames = 6;      // camera frames in the example strips (Fig. 10)
+  template <class V>
+  void Visit(V& v) {
+    v("seed", seed, "seed of the trial scenarios (shared by all policies)");
+    v("participants", participants, "evaluation participants (held out from training)");
+    v("g2p_trials", g2p_trials, "trials per gesture of each Gesture2Path policy");
+    v("mpc_trials", mpc_trials, "trials per gesture of the MPC baseline");
+    v("expert_trials", expert_trials, "trials per gesture of the expert oracle");
+    v("multi", multi, "also evaluate the multi-gesture policy (models/all)");
+    v("workers", workers, "parallel worker processes");
+    v("strip_frames", strip_frames, "frames in the example camera strips");
+  }
+  void Validate() const {
+    Require(participants >= 2, "participants must be >= 2 (paired tests), got {}", participants);
+    Require(workers >= 1 && workers <= 64, "workers must be in 1..64, got {}", workers);
+  }
+};
+
+struct ProjectConfig {
+  sim::SimConfig sim;
+  sim::ScenarioConfig scenario;
+  expert::ExpertConfig expert;
+  judge::JudgeConfig judge;
+  data::CollectOptions collect;
+  model::TrainConfig train;
+  PolicySection policy;
+  StudySection study;
+  MetricsConfig metrics;
+  template <class V>
+  void Visit(V& v) {
+    v("sim", sim, "the simulated room, robot and sensors");
+    v("scenario", scenario, "scenario randomization");
+    v("expert", expert, "the scripted teleoperator");
+    v("judge", judge, "thresholds of the gesture judges");
+    v("collect", collect, "what to collect");
+    v("train", train, "network and training");
+    v("policy", policy, "policies in the closed loop");
+    v("study", study, "the paired evaluation");
+    v("metrics", metrics, "metric thresholds");
+  }
+  /// The `collect` stage's view.
+  data::CollectConfig Collect() const { return {sim, scenario, expert, judge, collect}; }
+};
+
+}  // namespace g2p::eval

@@ -1,0 +1,80 @@
+#pragma once
+/// The study (paper sections IV-C and V) in simulation: evaluation participants x gestures x
+/// policies x trials, paired by seed, measured by EpisodeMetrics, tested with paired t-tests and
+/// repeated-measures ANOVA, and written up as a report.
+///
+///   gesture2path study --config configs/demo.yaml --models runs/ --out report/
+///
+/// Policies: "mpc" (the baseline), "g2p" (the paper's three Gesture2Path policies: models
+/// left_right/ for left and right, circle/ and follow/), "g2p_all" (one multi-gesture policy,
+/// models all/, the paper's future work) and "expert" (the scripted teleoperator, the upper
+/// bound). Trial t of participant p and gesture g uses the same scenario seed
+/// Rng::Stream(study.seed, "trial", (p * 8 + g) * 1000 + t) for every policy, so comparisons
+/// are paired; the order of the policy blocks is shuffled per participant (recorded, as in the
+/// paper's counterbalancing; in simulation it cannot matter).
+///
+/// Outputs in `out/`: trials/shard_<i>.jsonl (one line per finished trial; a rerun skips the
+/// finished ones, so an interrupted study resumes), summary.json, README.md, index.html,
+/// figures/*.png. Missing or censored values: a trial that never commits (legibility), never
+/// departs (latency) or never reaches the goal (duration) counts as the episode time limit in the
+/// participant means used by the tests, and the report says how many were censored.
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "g2p/eval/project_config.h"
+
+namespace g2p::eval {
+
+struct TrialSpec {
+  int index = 0;             // position in the full trial list
+  std::string policy;        // mpc | g2p | g2p_all | expert
+  std::string model;         // model folder under --models ("" for mpc and expert)
+  sim::Gesture gesture = sim::Gesture::kLeft;
+  int participant = 0;       // evaluation pool id
+  int trial = 0;
+  int order = 0;             // position of the policy block in the participant's session
+  uint64_t seed = 0;         // scenario seed (same for all policies: paired)
+};
+
+/// Every trial of the study, in a fixed order. `policies` lists the families to run.
+std::vector<TrialSpec> MakeTrials(const StudySection& study, const std::vector<std::string>& policies);
+
+/// The model folder a Gesture2Path family uses for a gesture ("left_right", "circle", "follow",
+/// "all").
+std::string ModelFor(const std::string& policy, sim::Gesture gesture);
+
+struct StudyRequest {
+  std::string models_dir;               // holds <model>/best.pt
+  std::string out_dir;
+  std::vector<std::string> policies = {"mpc", "g2p", "g2p_all", "expert"};
+  int shard = 0, num_shards = 1;        // run only trials with index % n == shard (0/1: all,
+                                        // forked over study.workers processes)
+  bool report = true;                   // write the report after the trials
+  bool progress = true;
+  std::string config_yaml;              // the resolved config, written to out/config.yaml
+};
+
+struct StudyOutcome {
+  int trials = 0, run_now = 0, resumed = 0;
+  double seconds = 0;
+  nlohmann::ordered_json summary;  // summary.json (when the report was written)
+  std::string headline;            // the headline table (Markdown)
+};
+
+/// Runs (or resumes) the study and writes the report. Throws g2p::Error on bad input (a missing
+/// model, a checkpoint whose image size differs from sim.camera.resolution, ...).
+StudyOutcome RunStudy(const ProjectConfig& config, const StudyRequest& request);
+
+/// Every finished trial under out_dir/trials/*.jsonl, by trial index (a torn last line of a killed
+/// run is skipped with a warning).
+std::map<int, nlohmann::json> ReadTrialResults(const std::string& out_dir);
+
+/// Reads every trials/*.jsonl under out_dir and writes summary.json, README.md, index.html and
+/// the figures. Returns the summary.
+StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& request);
+
+}  // namespace g2p::eval

@@ -1,0 +1,60 @@
+// `gesture2path study`: the paired evaluation and its report.
+
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "commands.h"
+#include "g2p/core/config.h"
+#include "g2p/eval/study.h"
+
+namespace g2p::apps {
+
+void AddEvalCommands(CLI::App& app, CLI::App& bench) {
+  auto cmd = app.add_subcommand(
+      "study", "run the paired study (held-out participants x gestures x policies x trials) and "
+               "write the report (index.html, README.md, summary.json, figures)");
+  auto cargs = std::make_shared<ConfigArgs>();
+  auto req = std::make_shared<eval::StudyRequest>();
+  auto shard = std::make_shared<std::string>("0/1");
+  auto policies = std::make_shared<std::string>("mpc,g2p,g2p_all,expert");
+  auto report_only = std::make_shared<bool>(false);
+  AddConfigOptions(cmd, cargs.get(), "configs/demo.yaml");
+  cmd->add_option("--models", req->models_dir, "folder of trained policies: left_right/, circle/, "
+                  "follow/, all/ each with best.pt")->required();
+  cmd->add_option("--out", req->out_dir, "report folder")->required();
+  cmd->add_option("--policies", *policies, "comma list of mpc, g2p, g2p_all, expert")
+      ->capture_default_str();
+  cmd->add_option("--shard", *shard, "run trials i, i+n, ... only (i/n), no report")
+      ->capture_default_str();
+  cmd->add_flag("--report-only", *report_only, "only rewrite the report from finished trials");
+  cmd->callback([=] {
+    auto cfg = LoadConfig<eval::ProjectConfig>(cargs->config, cargs->overrides);
+    req->policies.clear();
+    std::stringstream ss(*policies);
+    for (std::string p; std::getline(ss, p, ',');)
+      if (!p.empty()) req->policies.push_back(p);
+    if (!cfg.study.multi)
+      std::erase(req->policies, std::string("g2p_all"));
+    const auto slash = shard->find('/');
+    Require(slash != std::string::npos, "--shard expects i/n, got '{}'", *shard);
+    req->shard = std::stoi(shard->substr(0, slash));
+    req->num_shards = std::stoi(shard->substr(slash + 1));
+    req->report = req->num_shards == 1;
+    req->config_yaml = ToYaml(cfg);
+    const eval::StudyOutcome o =
+        *report_only ? eval::WriteReport(cfg, *req) : eval::RunStudy(cfg, *req);
+    if (!*report_only)
+      std::printf("study: %d trials (%d run now, %d resumed) in %.0f s\n", o.trials, o.run_now,
+                  o.resumed, o.seconds);
+    if (req->report) {
+      std::printf("\n%s\n", o.headline.c_str());
+      std::printf("report: %s/index.html (also README.md, summary.json, figures/)\n",
+                  req->out_dir.c_str());
+    }
+  });
+  (void)bench;
+}
+
+}  // namespace g2p::apps

@@ -1,0 +1,112 @@
+// `gesture2path run`: one closed-loop episode of a policy, with its log, verdict and pictures.
+
+#include <fmt/ranges.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "commands.h"
+#include "g2p/core/config.h"
+#include "g2p/core/fileio.h"
+#include "g2p/eval/metrics.h"
+#include "g2p/eval/project_config.h"
+#include "g2p/policy/episode.h"
+#include "g2p/policy/expert_policy.h"
+#include "g2p/policy/gesture2path_policy.h"
+#include "g2p/policy/mpc_policy.h"
+
+namespace g2p::apps {
+namespace {
+namespace fs = std::filesystem;
+
+struct RunArgs {
+  std::string policy = "mpc";
+  std::string model;
+  std::string scenario = "left";
+  std::string pool = "eval";
+  int participant = 0;
+  uint64_t seed = 1;
+  std::string out;
+};
+
+void RunOne(const ConfigArgs& cargs, const RunArgs& a) {
+  const auto cfg = LoadConfig<eval::ProjectConfig>(cargs.config, cargs.overrides);
+  std::unique_ptr<policy::Policy> pol;
+  if (a.policy == "mpc") {
+    pol = std::make_unique<policy::MpcPolicy>(cfg.policy.mpc);
+  } else if (a.policy == "expert") {
+    pol = std::make_unique<policy::ExpertPolicy>(cfg.expert);
+  } else if (a.policy == "g2p") {
+    Require(!a.model.empty(), "run --policy g2p needs --model CHECKPOINT.pt");
+    pol = std::make_unique<policy::Gesture2PathPolicy>(
+        policy::LoadDeltaPredictor(a.model, cfg.policy.net_threads), cfg.policy.g2p,
+        cfg.policy.mpc);
+  } else {
+    Fail("--policy must be mpc, g2p or expert, got '{}'", a.policy);
+  }
+  const sim::Gesture gesture = sim::ParseGesture(a.scenario);
+  const sim::Pool pool = sim::ParsePool(a.pool);
+  sim::World world = sim::World::Create(cfg.sim);
+  const sim::Scenario scenario =
+      sim::MakeScenario(cfg.scenario, cfg.sim.room, gesture, a.participant, pool, a.seed);
+  policy::EpisodeOptions options;
+  options.max_time_s = cfg.policy.max_episode_s;
+  options.frame_stride = 1;
+  const policy::EpisodeLog log = policy::RunEpisode(world, *pol, scenario, a.seed, options);
+  const judge::JudgeInput in = policy::JudgeInputOf(log, world);
+  const judge::Verdict verdict = judge::Judge(in, cfg.judge);
+  std::vector<double> speeds;
+  for (const auto& s : log.steps) speeds.push_back(s.velocity.v);
+  speeds.resize(in.robot.t.size(), speeds.empty() ? 0.0 : speeds.back());
+  const eval::EpisodeMetrics metrics =
+      eval::ComputeMetrics(in, verdict, speeds, cfg.metrics, cfg.judge);
+
+  // outputs: log, verdict + metrics, top-down picture, camera strip, the resolved config
+  const fs::path out(a.out);
+  MakeDirs(out.string());
+  WriteConfig(cfg, (out / "config.yaml").string());
+  WriteFileAtomic((out / "episode.json").string(), policy::ToJson(log).dump(1) + "\n");
+  nlohmann::ordered_json v;
+  v["verdict"] = judge::ToJson(verdict);
+  v["metrics"] = eval::ToJson(metrics);
+  WriteFileAtomic((out / "verdict.json").string(), v.dump(2) + "\n");
+  const std::string title = fmt::format("{} / {} / participant {} / seed {}: {}", a.policy,
+                                        a.scenario, a.participant, a.seed,
+                                        verdict.passed ? "passed" : verdict.reason);
+  policy::WriteEpisodePng((out / "top_down.png").string(), log, world.layout(), title);
+  const Image strip = policy::CameraStrip(log, 8, 3);
+  if (strip.width > 0) WritePng((out / "camera_strip.png").string(), strip);
+  std::printf("%s %s: %s (score %.2f), goal %s, collisions %d, min clearance %.2f m, "
+              "duration %.1f s\n",
+              a.policy.c_str(), a.scenario.c_str(), verdict.answered ? "answered" : "not answered",
+              verdict.score, verdict.goal_reached ? "reached" : "not reached", verdict.collisions,
+              verdict.min_person_clearance_m, log.steps.back().t);
+  if (!log.fallback_reasons.empty())
+    std::printf("  fallbacks: %s\n", fmt::format("{}", fmt::join(log.fallback_reasons, ", ")).c_str());
+  std::printf("wrote %s/{episode.json, verdict.json, top_down.png, camera_strip.png, config.yaml}\n",
+              a.out.c_str());
+}
+
+}  // namespace
+
+void AddPolicyCommands(CLI::App& app, CLI::App& bench) {
+  auto cmd = app.add_subcommand("run", "run one closed-loop episode of a policy and judge it");
+  auto cargs = std::make_shared<ConfigArgs>();
+  auto a = std::make_shared<RunArgs>();
+  AddConfigOptions(cmd, cargs.get(), "configs/demo.yaml");
+  cmd->add_option("--policy", a->policy, "mpc | g2p | expert")->capture_default_str();
+  cmd->add_option("--model", a->model, "Gesture2Path checkpoint (best.pt) for --policy g2p");
+  cmd->add_option("--scenario,--gesture", a->scenario, "none | circle | follow | left | right")
+      ->capture_default_str();
+  cmd->add_option("--participant", a->participant, "participant id")->capture_default_str();
+  cmd->add_option("--pool", a->pool, "participant pool: eval (held out) | train")
+      ->capture_default_str();
+  cmd->add_option("--seed", a->seed, "scenario seed")->capture_default_str();
+  cmd->add_option("--out", a->out, "output folder")->required();
+  cmd->callback([=] { RunOne(*cargs, *a); });
+  (void)bench;
+}
+
+}  // namespace g2p::apps

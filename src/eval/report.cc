@@ -1,0 +1,460 @@
+// The study report: summary.json, README.md, index.html and the figures (paper Fig. 7-10,
+// Table I) from the finished trials.
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "g2p/core/error.h"
+#include "g2p/core/fileio.h"
+#include "g2p/eval/figures.h"
+#include "g2p/eval/stats.h"
+#include "g2p/eval/study.h"
+#include "g2p/policy/episode.h"
+
+namespace g2p::eval {
+namespace fs = std::filesystem;
+namespace {
+
+const std::vector<std::string> kGestureNames = {"circle", "follow", "left", "right"};
+const std::vector<std::string> kFamilyOrder = {"mpc", "g2p", "g2p_all", "expert"};
+// metrics where "never" is censored at the episode time limit in participant means
+const std::set<std::string> kCensored = {"legibility_s", "response_latency_s", "duration_s"};
+
+std::string FamilyLabel(const std::string& f) {
+  if (f == "mpc") return "MPC";
+  if (f == "g2p") return "Gesture2Path";
+  if (f == "g2p_all") return "G2P multi";
+  if (f == "expert") return "Expert";
+  return f;
+}
+
+double Value(const nlohmann::json& trial, const std::string& metric) {
+  const auto& v = trial.at("metrics").at(metric);
+  return v.is_null() ? std::nan("") : v.get<double>();
+}
+
+// A table rendered both as Markdown and as HTML.
+struct Table {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  std::string Markdown() const {
+    std::string s = "|";
+    for (const auto& h : header) s += " " + h + " |";
+    s += "\n|";
+    for (size_t i = 0; i < header.size(); ++i) s += i == 0 ? "---|" : "---:|";
+    s += "\n";
+    for (const auto& r : rows) {
+      s += "|";
+      for (const auto& c : r) s += " " + c + " |";
+      s += "\n";
+    }
+    return s;
+  }
+  std::string Html() const {
+    std::string s = "<table><tr>";
+    for (const auto& h : header) s += "<th>" + h + "</th>";
+    s += "</tr>\n";
+    for (const auto& r : rows) {
+      s += "<tr>";
+      for (const auto& c : r) s += "<td>" + c + "</td>";
+      s += "</tr>\n";
+    }
+    return s + "</table>\n";
+  }
+};
+
+std::string Num(double v, int digits = 2) {
+  return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : "–";
+}
+std::string PValue(double p) {
+  if (!std::isfinite(p)) return "–";
+  if (p < 0.001) return "<.001";
+  return fmt::format("{:.3f}", p);
+}
+std::string MeanSe(const Summary& s, int digits = 2) {
+  if (s.n == 0) return "–";
+  return fmt::format("{} ± {}", Num(s.mean, digits), Num(s.se, digits));
+}
+
+struct Data {
+  // family -> gesture -> trials
+  std::map<std::string, std::map<std::string, std::vector<const nlohmann::json*>>> trials;
+  std::vector<std::string> families;
+};
+
+// participant -> mean of a metric over that participant's trials (censored values at `limit`)
+std::map<int, double> ParticipantMeans(const std::vector<const nlohmann::json*>& trials,
+                                       const std::string& metric, double limit) {
+  std::map<int, std::pair<double, int>> acc;
+  for (const auto* t : trials) {
+    double v = Value(*t, metric);
+    if (!std::isfinite(v)) {
+      if (!kCensored.count(metric)) continue;
+      v = limit;
+    }
+    auto& a = acc[t->at("participant").get<int>()];
+    a.first += v;
+    a.second += 1;
+  }
+  std::map<int, double> out;
+  for (const auto& [p, a] : acc) out[p] = a.first / a.second;
+  return out;
+}
+
+std::optional<TTestResult> PairedVsMpc(const Data& d, const std::string& family,
+                                       const std::string& gesture, const std::string& metric,
+                                       double limit) {
+  auto fi = d.trials.find(family), mi = d.trials.find("mpc");
+  if (fi == d.trials.end() || mi == d.trials.end()) return std::nullopt;
+  auto fg = fi->second.find(gesture), mg = mi->second.find(gesture);
+  if (fg == fi->second.end() || mg == mi->second.end()) return std::nullopt;
+  const auto a = ParticipantMeans(fg->second, metric, limit);
+  const auto b = ParticipantMeans(mg->second, metric, limit);
+  std::vector<double> x, y;
+  for (const auto& [p, v] : a)
+    if (b.count(p)) x.push_back(v), y.push_back(b.at(p));
+  if (x.size() < 2) return std::nullopt;
+  return PairedTTest(x, y);
+}
+
+// Fig. 9: one panel per gesture (columns) and policy (rows), every trial's path coloured by
+// its verdict (green answered, red not)
+void TrajectoryFigure(const Data& d, const sim::SceneLayout& layout, const std::string& path) {
+  const int pw = 330, ph = 260, cols = static_cast<int>(kGestureNames.size());
+  const int rows = static_cast<int>(d.families.size());
+  Canvas c(cols * pw, rows * ph + 30);
+  c.Text(10, 20, "Robot paths per gesture and policy (green: answered, red: not answered; "
+         "black: person, dashed: person's walk; red dot start, blue dot goal)", 13);
+  for (int r = 0; r < rows; ++r)
+    for (int col = 0; col < cols; ++col) {
+      const double x0 = col * pw, y0 = 30 + r * ph;
+      c.SetView(layout.x_min, layout.y_min, layout.x_max, layout.y_max, x0 + 6, y0 + 22, pw - 12,
+                ph - 28);
+      policy::DrawRoom(&c, layout);
+      const auto& fam = d.families[r];
+      const auto it = d.trials.at(fam).find(kGestureNames[col]);
+      int n = 0, ok = 0;
+      if (it != d.trials.at(fam).end()) {
+        for (const auto* t : it->second) {
+          auto pts = [](const nlohmann::json& flat) {
+            std::vector<Eigen::Vector2d> v;
+            for (size_t i = 0; i + 1 < flat.size(); i += 2) v.push_back({flat[i].get<double>(), flat[i + 1].get<double>()});
+            return v;
+          };
+          if (kGestureNames[col] == "follow")
+            c.WorldPolyline(pts(t->at("person_path")), Color::Rgb(60, 60, 60, 0.5), 1.0, true);
+          const bool answered = t->at("verdict").at("answered").get<bool>();
+          c.WorldPolyline(pts(t->at("path")),
+                          answered ? Color::Rgb(30, 150, 60, 0.7) : Color::Rgb(210, 40, 40, 0.7), 1.4);
+          ++n;
+          ok += answered ? 1 : 0;
+        }
+        const auto* first = it->second.front();
+        const auto& person = first->at("person");
+        c.WorldCircle({person[0].get<double>(), person[1].get<double>()}, 0.25, Color::Rgb(0, 0, 0));
+        const auto& s = first->at("start");
+        c.WorldCircle({s[0].get<double>(), s[1].get<double>()}, 0.2, Color::Rgb(220, 40, 40));
+        const auto& g = first->at("goal");
+        c.WorldCircle({g[0].get<double>(), g[1].get<double>()}, 0.2, Color::Rgb(40, 80, 230));
+      }
+      c.Text(x0 + 8, y0 + 16, fmt::format("{} / {}: {}/{} answered", FamilyLabel(fam),
+                                           kGestureNames[col], ok, n), 12, {}, true);
+    }
+  c.SavePng(path);
+}
+
+}  // namespace
+
+StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& request) {
+  const auto results = ReadTrialResults(request.out_dir);
+  Require(!results.empty(), "study: no finished trials under '{}/trials'", request.out_dir);
+  const double limit = config.policy.max_episode_s;
+  Data d;
+  for (const auto& [index, t] : results)
+    d.trials[t.at("policy").get<std::string>()][t.at("gesture").get<std::string>()].push_back(&t);
+  for (const auto& f : kFamilyOrder)
+    if (d.trials.count(f)) d.families.push_back(f);
+  const fs::path out(request.out_dir), fig = out / "figures";
+  MakeDirs(fig.string());
+
+  // per policy and gesture: the summary statistics of every metric
+  nlohmann::ordered_json summary;
+  summary["trials"] = results.size();
+  summary["participants"] = config.study.participants;
+  summary["episode_limit_s"] = limit;
+  auto& pol = summary["policies"];
+  for (const auto& f : d.families)
+    for (const auto& g : kGestureNames) {
+      const auto it = d.trials.at(f).find(g);
+      if (it == d.trials.at(f).end()) continue;
+      const auto& ts = it->second;
+      nlohmann::ordered_json j;
+      int collisions = 0, censored_duration = 0;
+      for (const auto* t : ts) {
+        collisions += static_cast<int>(Value(*t, "collisions"));
+        censored_duration += std::isfinite(Value(*t, "duration_s")) ? 0 : 1;
+      }
+      auto col = [&](const std::string& m) {
+        std::vector<double> v;
+        for (const auto* t : ts) v.push_back(Value(*t, m));
+        return Summarize(v);
+      };
+      j["trials"] = ts.size();
+      j["correct_rate"] = col("correct").mean;
+      j["success_rate"] = col("success").mean;
+      j["collisions"] = collisions;
+      j["min_clearance_m_mean"] = col("min_clearance_m").mean;
+      j["duration_s_mean"] = col("duration_s").mean;
+      j["goal_not_reached"] = censored_duration;
+      auto& ms = j["metrics"];
+      for (const auto& m : MetricNames()) {
+        const Summary s = col(m);
+        ms[m] = {{"mean", std::isfinite(s.mean) ? nlohmann::ordered_json(s.mean) : nullptr},
+                 {"se", s.se},
+                 {"n", s.n}};
+      }
+      pol[f][g] = j;
+    }
+  // paired tests against the baseline, per gesture and metric (pairs = participants)
+  auto& tests = summary["paired_tests"];
+  for (const auto& g : kGestureNames)
+    for (const auto& f : d.families) {
+      if (f == "mpc") continue;
+      for (const auto& m : MetricNames()) {
+        if (m == "collisions") continue;
+        const auto r = PairedVsMpc(d, f, g, m, limit);
+        if (!r) continue;
+        tests[g][f + "_vs_mpc"][m] = {{"n", r->n}, {"mean_diff", r->mean_diff}, {"t", std::isfinite(r->t) ? nlohmann::ordered_json(r->t) : nullptr},
+                                       {"df", r->df}, {"p", r->p}};
+      }
+    }
+  // repeated-measures ANOVA per metric: policy (MPC, Gesture2Path) x gesture, within participants
+  auto& anova = summary["anova"];
+  if (d.trials.count("mpc") && d.trials.count("g2p")) {
+    for (const auto& m : MetricNames()) {
+      if (m == "collisions") continue;
+      std::vector<std::vector<std::vector<double>>> y;
+      for (int p = 0; p < config.study.participants; ++p) {
+        std::vector<std::vector<double>> cells(2, std::vector<double>(kGestureNames.size()));
+        bool complete = true;
+        for (int a = 0; a < 2 && complete; ++a)
+          for (size_t b = 0; b < kGestureNames.size() && complete; ++b) {
+            const auto& byg = d.trials.at(a == 0 ? "mpc" : "g2p");
+            const auto it = byg.find(kGestureNames[b]);
+            if (it == byg.end()) { complete = false; break; }
+            const auto means = ParticipantMeans(it->second, m, limit);
+            if (!means.count(p)) { complete = false; break; }
+            cells[a][b] = means.at(p);
+          }
+        if (complete) y.push_back(cells);
+      }
+      if (y.size() < 2) continue;
+      try {
+        for (const auto& e : RepeatedMeasuresAnova2(y, "policy", "gesture"))
+          anova[m].push_back({{"effect", e.name}, {"F", std::isfinite(e.f) ? nlohmann::ordered_json(e.f) : nullptr},
+                              {"df_num", e.df_num}, {"df_den", e.df_den}, {"p", e.p}});
+      } catch (const Error&) {
+      }
+    }
+  }
+
+  // figures: paths (Fig. 9), bars with standard errors (Fig. 7/8), camera strips (Fig. 10),
+  // training curves
+  const sim::SceneLayout layout = sim::MakeLayout(config.sim.room);
+  TrajectoryFigure(d, layout, (fig / "trajectories.png").string());
+  struct Bar {
+    std::string metric, title, unit;
+    double scale = 1;
+  };
+  const std::vector<Bar> bars = {
+      {"correct", "Correct: answered the gesture", "rate", 1},
+      {"duration_s", "Duration to goal (Table I)", "s", 1},
+      {"min_clearance_m", "Safe: minimum clearance to the person", "m", 1},
+      {"time_within_12_s", "Safe: time within 1.2 m of the person", "s", 1},
+      {"legibility_s", "Clarity: time to commit to the answer", "s after onset", 1},
+      {"response_latency_s", "Trust: response latency", "s after onset", 1},
+      {"path_length_m", "Path length", "m", 1},
+      {"jerk_rms", "Jerk (RMS)", "m/s^3", 1}};
+  std::vector<std::string> figures = {"trajectories.png"};
+  for (const auto& b : bars) {
+    BarChartSpec spec;
+    spec.title = b.title;
+    spec.y_label = b.unit;
+    for (const auto& f : d.families) {
+      spec.series.push_back(FamilyLabel(f));
+      spec.colors.push_back(PolicyColor(f));
+    }
+    if (b.metric == "correct") spec.y_max = 1.05;
+    std::vector<BarGroup> groups;
+    for (const auto& g : kGestureNames) {
+      BarGroup bg{g, {}, {}};
+      for (const auto& f : d.families) {
+        const auto& j = pol[f].contains(g) ? pol[f][g]["metrics"][b.metric] : nlohmann::ordered_json();
+        bg.mean.push_back(j.is_object() && !j["mean"].is_null() ? j["mean"].get<double>() : std::nan(""));
+        bg.se.push_back(j.is_object() ? j["se"].get<double>() : std::nan(""));
+      }
+      groups.push_back(bg);
+    }
+    const std::string name = "bars_" + b.metric + ".png";
+    WriteBarChart((fig / name).string(), spec, groups);
+    figures.push_back(name);
+  }
+  std::vector<std::string> curves;
+  if (!request.models_dir.empty() && fs::exists(request.models_dir))
+    for (const auto& e : fs::directory_iterator(request.models_dir)) {
+      const fs::path curve = e.path() / "curve.png";
+      if (!fs::exists(curve)) continue;
+      const std::string name = "curve_" + e.path().filename().string() + ".png";
+      fs::copy_file(curve, fig / name, fs::copy_options::overwrite_existing);
+      curves.push_back(name);
+    }
+  std::sort(curves.begin(), curves.end());
+
+  // tables
+  Table headline{{"gesture"}, {}};
+  for (const auto& f : d.families) headline.header.push_back(FamilyLabel(f) + " correct");
+  headline.header.push_back("G2P vs MPC correct p");
+  for (const auto& g : kGestureNames) {
+    std::vector<std::string> row = {g};
+    for (const auto& f : d.families)
+      row.push_back(pol[f].contains(g) ? fmt::format("{:.0f}% ({})", 100 * pol[f][g]["correct_rate"].get<double>(),
+                                                     pol[f][g]["trials"].get<int>())
+                                       : "–");
+    const auto& t = tests[g]["g2p_vs_mpc"]["correct"];
+    row.push_back(t.is_object() ? PValue(t["p"].get<double>()) : "–");
+    headline.rows.push_back(row);
+  }
+  Table table1{{"gesture", "Gesture2Path, MPC", "avg duration (s)", "p-value (duration)", "p-value (correct)"}, {}};
+  for (const auto& g : kGestureNames) {
+    auto dur = [&](const std::string& f) {
+      return pol[f].contains(g) ? Num(pol[f][g]["metrics"]["duration_s"]["mean"].is_null() ? std::nan("") : pol[f][g]["metrics"]["duration_s"]["mean"].get<double>(), 0) : "–";
+    };
+    const auto& td = tests[g]["g2p_vs_mpc"]["duration_s"];
+    const auto& tc = tests[g]["g2p_vs_mpc"]["correct"];
+    table1.rows.push_back({g, "Gesture2Path, MPC", dur("g2p") + ", " + dur("mpc"),
+                           td.is_object() ? PValue(td["p"].get<double>()) : "–",
+                           tc.is_object() ? PValue(tc["p"].get<double>()) : "–"});
+  }
+  std::vector<std::pair<std::string, Table>> metric_tables;
+  for (const auto& m : MetricNames()) {
+    Table t{{"gesture"}, {}};
+    for (const auto& f : d.families) t.header.push_back(FamilyLabel(f));
+    t.header.push_back("p (G2P vs MPC)");
+    for (const auto& g : kGestureNames) {
+      std::vector<std::string> row = {g};
+      for (const auto& f : d.families) {
+        const auto& j = pol[f].contains(g) ? pol[f][g]["metrics"][m] : nlohmann::ordered_json();
+        Summary s;
+        if (j.is_object() && !j["mean"].is_null()) s = {j["n"].get<int>(), j["mean"].get<double>(), 0, j["se"].get<double>()};
+        row.push_back(MeanSe(s));
+      }
+      const auto& tt = tests[g]["g2p_vs_mpc"][m];
+      row.push_back(tt.is_object() ? PValue(tt["p"].get<double>()) : "–");
+      t.rows.push_back(row);
+    }
+    metric_tables.push_back({m, t});
+  }
+  Table anova_table{{"metric", "effect", "F", "df", "p"}, {}};
+  for (const auto& [m, effects] : anova.items())
+    for (const auto& e : effects)
+      anova_table.rows.push_back({m, e["effect"].get<std::string>(),
+                                  e["F"].is_null() ? "inf" : Num(e["F"].get<double>(), 3),
+                                  fmt::format("{:g}, {:g}", e["df_num"].get<double>(), e["df_den"].get<double>()),
+                                  PValue(e["p"].get<double>())});
+  // shortfalls against the demo's bar: G2P >= 90% correct with no collisions, expert 100%
+  std::vector<std::string> notes;
+  for (const auto& g : kGestureNames) {
+    for (const std::string f : {"g2p", "g2p_all"}) {
+      if (!pol.contains(f) || !pol[f].contains(g)) continue;
+      const double rate = pol[f][g]["correct_rate"].get<double>();
+      const int col = pol[f][g]["collisions"].get<int>();
+      if (rate < 0.9 || col > 0)
+        notes.push_back(fmt::format("{} on {} falls short: {:.0f}% correct, {} collisions (target "
+                                    ">= 90%, 0).", FamilyLabel(f), g, 100 * rate, col));
+    }
+    if (pol.contains("expert") && pol["expert"].contains(g) &&
+        pol["expert"][g]["correct_rate"].get<double>() < 1.0)
+      notes.push_back(fmt::format("The expert answers {} in {:.0f}% of trials, not 100%.", g,
+                                  100 * pol["expert"][g]["correct_rate"].get<double>()));
+  }
+  summary["shortfalls"] = notes;
+
+  // README.md and index.html
+  const std::string definitions =
+      "Correct = the judge's verdict (left/right: passed on the side of the outstretched arm; "
+      "circle: a counter-clockwise loop, then a pass on the person's left; follow: stayed behind "
+      "the walking person within the band and reached the end region). Safe = minimum clearance "
+      "(robot disc to person disc), seconds within 0.45 m / 1.2 m, collisions. Clarity = "
+      "legibility (seconds from gesture onset until the robot committed to the right answer and "
+      "stayed committed) and path irregularity. Trust = response latency (seconds from onset to "
+      "the first departure of more than 0.5 m from the straight start-goal line). Duration = time "
+      "to reach the goal. Paired t-tests compare each participant's mean over their trials "
+      "(pairs = participants); 'never' (no commitment, no departure, goal not reached) counts as "
+      "the episode limit in those means. The ANOVA is two-way repeated measures (policy x "
+      "gesture) per metric.";
+  std::string md = "# Gesture2Path study report (simulation)\n\n";
+  md += fmt::format("{} trials, {} held-out participants. Policies: {}.\n\n", results.size(),
+                    config.study.participants, [&] {
+                      std::string s;
+                      for (const auto& f : d.families) s += (s.empty() ? "" : ", ") + FamilyLabel(f);
+                      return s;
+                    }());
+  md += "## Headline: correctness per gesture\n\n" + headline.Markdown() + "\n";
+  md += "## Table I: durations and paired t-tests (Gesture2Path vs MPC)\n\n" + table1.Markdown() + "\n";
+  if (!notes.empty()) {
+    md += "## Shortfalls\n\n";
+    for (const auto& n : notes) md += "- " + n + "\n";
+    md += "\n";
+  }
+  md += "## Metrics (mean ± standard error over trials)\n\n" + definitions + "\n\n";
+  for (const auto& [m, t] : metric_tables) md += "### " + m + "\n\n" + t.Markdown() + "\n";
+  md += "## Repeated-measures ANOVA\n\n" + anova_table.Markdown() + "\n";
+  md += "## Figures\n\n";
+  for (const auto& f : figures) md += fmt::format("![{}](figures/{})\n\n", f, f);
+  for (const auto& g : kGestureNames)
+    for (const auto& f : d.families) {
+      const std::string strip = fmt::format("strip_{}_{}.png", f, g);
+      if (fs::exists(fig / strip)) md += fmt::format("Camera strip, {} / {}:\n\n![{}](figures/{})\n\n", FamilyLabel(f), g, strip, strip);
+    }
+  for (const auto& c : curves) md += fmt::format("Training curve:\n\n![{}](figures/{})\n\n", c, c);
+
+  std::string html = "<!doctype html><html><head><meta charset=\"utf-8\"><title>Gesture2Path study</title>"
+                     "<style>body{font-family:sans-serif;max-width:1300px;margin:auto}table{border-collapse:collapse;margin:8px 0}"
+                     "td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}img{max-width:100%}</style></head><body>\n";
+  html += "<h1>Gesture2Path study report (simulation)</h1>\n";
+  html += fmt::format("<p>{} trials, {} held-out participants.</p>\n", results.size(), config.study.participants);
+  html += "<h2>Headline: correctness per gesture</h2>\n" + headline.Html();
+  html += "<h2>Table I: durations and paired t-tests</h2>\n" + table1.Html();
+  if (!notes.empty()) {
+    html += "<h2>Shortfalls</h2><ul>";
+    for (const auto& n : notes) html += "<li>" + n + "</li>";
+    html += "</ul>\n";
+  }
+  html += "<h2>Metrics (mean ± SE)</h2><p>" + definitions + "</p>\n";
+  for (const auto& [m, t] : metric_tables) html += "<h3>" + m + "</h3>\n" + t.Html();
+  html += "<h2>Repeated-measures ANOVA</h2>\n" + anova_table.Html();
+  html += "<h2>Figures</h2>\n";
+  for (const auto& f : figures) html += fmt::format("<p><img src=\"figures/{}\"></p>\n", f);
+  for (const auto& g : kGestureNames)
+    for (const auto& f : d.families) {
+      const std::string strip = fmt::format("strip_{}_{}.png", f, g);
+      if (fs::exists(fig / strip)) html += fmt::format("<p>{} / {}<br><img src=\"figures/{}\"></p>\n", FamilyLabel(f), g, strip);
+    }
+  for (const auto& c : curves) html += fmt::format("<p><img src=\"figures/{}\"></p>\n", c);
+  html += "</body></html>\n";
+
+  WriteFileAtomic((out / "summary.json").string(), summary.dump(2) + "\n");
+  WriteFileAtomic((out / "README.md").string(), md);
+  WriteFileAtomic((out / "index.html").string(), html);
+  StudyOutcome outcome;
+  outcome.summary = summary;
+  outcome.headline = headline.Markdown() + "\n" + table1.Markdown();
+  return outcome;
+}
+
+}  // namespace g2p::eval

@@ -1,0 +1,333 @@
+#include "g2p/eval/study.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "g2p/core/error.h"
+#include "g2p/core/fileio.h"
+#include "g2p/core/log.h"
+#include "g2p/core/progress.h"
+#include "g2p/core/rng.h"
+#include "g2p/policy/episode.h"
+#include "g2p/policy/expert_policy.h"
+#include "g2p/policy/mpc_policy.h"
+
+namespace g2p::eval {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr sim::Gesture kGestures[] = {sim::Gesture::kCircle, sim::Gesture::kFollow,
+                                      sim::Gesture::kLeft, sim::Gesture::kRight};
+
+const TrialCounts& CountsFor(const StudySection& s, const std::string& policy) {
+  if (policy == "mpc") return s.mpc_trials;
+  if (policy == "expert") return s.expert_trials;
+  return s.g2p_trials;
+}
+
+std::string ShardFile(const std::string& out_dir, int shard) {
+  return (fs::path(out_dir) / "trials" / fmt::format("shard_{}.jsonl", shard)).string();
+}
+
+}  // namespace
+
+std::map<int, nlohmann::json> ReadTrialResults(const std::string& out_dir) {
+  std::map<int, nlohmann::json> done;
+  const fs::path dir = fs::path(out_dir) / "trials";
+  if (!fs::exists(dir)) return done;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.path().extension() != ".jsonl") continue;
+    std::ifstream in(entry.path());
+    std::string line;
+    while (std::getline(in, line)) {
+      if (line.empty()) continue;
+      try {
+        auto j = nlohmann::json::parse(line);
+        done[j.at("index").get<int>()] = std::move(j);
+      } catch (const std::exception&) {
+        log::warn("{}: skipping a torn line (an interrupted run)", entry.path().string());
+      }
+    }
+  }
+  return done;
+}
+
+namespace {
+
+std::map<int, nlohmann::json> ReadFinished(const std::string& out_dir) {
+  return ReadTrialResults(out_dir);
+}
+
+int CountLines(const std::string& path) {
+  std::ifstream in(path);
+  return static_cast<int>(std::count(std::istreambuf_iterator<char>(in), {}, '\n'));
+}
+
+std::vector<double> Flatten(const std::vector<Eigen::Vector2d>& pts, int stride) {
+  std::vector<double> out;
+  for (size_t i = 0; i < pts.size(); i += stride) out.insert(out.end(), {pts[i].x(), pts[i].y()});
+  if (!pts.empty() && (pts.size() - 1) % stride != 0)
+    out.insert(out.end(), {pts.back().x(), pts.back().y()});
+  return out;
+}
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
+}
+
+// the policies of one worker, built on first use
+class PolicyCache {
+ public:
+  PolicyCache(const ProjectConfig& config, std::string models_dir)
+      : config_(config), models_dir_(std::move(models_dir)) {}
+  policy::Policy& Get(const TrialSpec& spec) {
+    const std::string key = spec.policy + "/" + spec.model;
+    auto it = policies_.find(key);
+    if (it != policies_.end()) return *it->second;
+    std::unique_ptr<policy::Policy> p;
+    if (spec.policy == "mpc") {
+      p = std::make_unique<policy::MpcPolicy>(config_.policy.mpc);
+    } else if (spec.policy == "expert") {
+      p = std::make_unique<policy::ExpertPolicy>(config_.expert);
+    } else {
+      const std::string path = (fs::path(models_dir_) / spec.model / "best.pt").string();
+      Require(fs::exists(path), "study: policy '{}' needs the checkpoint '{}' (train it with "
+              "`gesture2path train --gestures ... --out {}`)", spec.policy, path,
+              (fs::path(models_dir_) / spec.model).string());
+      p = std::make_unique<policy::Gesture2PathPolicy>(
+          policy::LoadDeltaPredictor(path, config_.policy.net_threads), config_.policy.g2p,
+          config_.policy.mpc, spec.policy);
+    }
+    return *(policies_[key] = std::move(p));
+  }
+
+ private:
+  const ProjectConfig& config_;
+  std::string models_dir_;
+  std::map<std::string, std::unique_ptr<policy::Policy>> policies_;
+};
+
+nlohmann::ordered_json RunTrial(sim::World& world, policy::Policy& pol, const ProjectConfig& config,
+                                const TrialSpec& spec, const std::string& out_dir) {
+  const sim::Scenario scenario = sim::MakeScenario(config.scenario, config.sim.room, spec.gesture,
+                                                   spec.participant, sim::Pool::kEval, spec.seed);
+  // the first trial of participant 0 is the example of its (policy, gesture): keep its frames
+  const bool example = spec.participant == 0 && spec.trial == 0;
+  policy::EpisodeOptions options;
+  options.max_time_s = config.policy.max_episode_s;
+  options.frame_stride = example ? 1 : 0;
+  const policy::EpisodeLog log = policy::RunEpisode(world, pol, scenario, spec.seed, options);
+  const judge::JudgeInput in = policy::JudgeInputOf(log, world);
+  const judge::Verdict verdict = judge::Judge(in, config.judge);
+  std::vector<double> speeds;
+  for (const auto& s : log.steps) speeds.push_back(s.velocity.v);
+  speeds.resize(in.robot.t.size(), speeds.empty() ? 0.0 : speeds.back());
+  const EpisodeMetrics m = ComputeMetrics(in, verdict, speeds, config.metrics, config.judge);
+
+  const std::string name = fmt::format("{}_{}", spec.policy, sim::GestureName(spec.gesture));
+  if (example) {
+    const fs::path fig = fs::path(out_dir) / "figures";
+    policy::WriteEpisodePng((fig / ("episode_" + name + ".png")).string(), log, world.layout(),
+                            fmt::format("{} / {}: {}", spec.policy, sim::GestureName(spec.gesture),
+                                        verdict.answered ? "answered" : "not answered"));
+    const Image strip = policy::CameraStrip(log, config.study.strip_frames, 3);
+    if (strip.width > 0) WritePng((fig / ("strip_" + name + ".png")).string(), strip);
+  }
+  std::vector<Eigen::Vector2d> path, person;
+  std::vector<double> net_ms, cycle_ms;
+  for (const auto& s : log.steps) {
+    path.push_back(s.X_WR.translation());
+    if (s.predicted) net_ms.push_back(s.net_ms);
+    cycle_ms.push_back(s.cycle_ms);
+  }
+  for (const Pose2& p : log.truth.person()) person.push_back(p.translation());
+  nlohmann::ordered_json j;
+  j["index"] = spec.index;
+  j["policy"] = spec.policy;
+  j["model"] = spec.model;
+  j["gesture"] = std::string(sim::GestureName(spec.gesture));
+  j["participant"] = spec.participant;
+  j["trial"] = spec.trial;
+  j["order"] = spec.order;
+  j["seed"] = spec.seed;
+  j["metrics"] = ToJson(m);
+  j["verdict"] = judge::ToJson(verdict);
+  j["onset_s"] = in.gesture_start_s;
+  j["timed_out"] = log.timed_out;
+  j["fallback_reasons"] = log.fallback_reasons;
+  j["net_ms_p50"] = Percentile(net_ms, 0.5);
+  j["cycle_ms_p99"] = Percentile(cycle_ms, 0.99);
+  j["start"] = {scenario.start.x, scenario.start.y, scenario.start.theta};
+  j["goal"] = {scenario.goal.x(), scenario.goal.y()};
+  j["person"] = {scenario.person.x, scenario.person.y, scenario.person.theta};
+  j["path"] = Flatten(path, 3);
+  j["person_path"] = Flatten(person, 5);
+  return j;
+}
+
+void RunShard(const ProjectConfig& config, const StudyRequest& request,
+              const std::vector<TrialSpec>& trials, int shard, int num_shards, bool progress) {
+  const auto done = ReadFinished(request.out_dir);
+  std::vector<const TrialSpec*> todo;
+  for (const auto& t : trials)
+    if (t.index % num_shards == shard && !done.count(t.index)) todo.push_back(&t);
+  if (todo.empty()) return;
+  sim::World world = sim::World::Create(config.sim);
+  PolicyCache cache(config, request.models_dir);
+  const std::string file = ShardFile(request.out_dir, shard);
+  MakeDirs(fs::path(file).parent_path().string());
+  std::ofstream out(file, std::ios::app);
+  Require(bool(out), "study: cannot append to '{}'", file);
+  std::unique_ptr<Progress> bar;
+  if (progress) bar = std::make_unique<Progress>("study", static_cast<int64_t>(todo.size()), "trials");
+  for (const TrialSpec* t : todo) {
+    const auto j = RunTrial(world, cache.Get(*t), config, *t, request.out_dir);
+    // one line per trial, flushed: a killed run loses at most the trial in flight
+    out << j.dump() << "\n";
+    out.flush();
+    if (bar) bar->Increment(fmt::format("{} {}", t->policy, sim::GestureName(t->gesture)));
+  }
+}
+
+}  // namespace
+
+int TrialCounts::For(sim::Gesture g) const {
+  switch (g) {
+    case sim::Gesture::kCircle: return circle;
+    case sim::Gesture::kFollow: return follow;
+    case sim::Gesture::kLeft: return left;
+    case sim::Gesture::kRight: return right;
+    default: return 0;
+  }
+}
+
+std::string ModelFor(const std::string& policy, sim::Gesture gesture) {
+  if (policy == "g2p_all") return "all";
+  if (policy != "g2p") return "";
+  if (gesture == sim::Gesture::kLeft || gesture == sim::Gesture::kRight) return "left_right";
+  return std::string(sim::GestureName(gesture));
+}
+
+std::vector<TrialSpec> MakeTrials(const StudySection& study, const std::vector<std::string>& policies) {
+  for (const auto& p : policies)
+    Require(p == "mpc" || p == "g2p" || p == "g2p_all" || p == "expert",
+            "study: unknown policy '{}' (expected mpc, g2p, g2p_all, expert)", p);
+  std::vector<TrialSpec> out;
+  for (int participant = 0; participant < study.participants; ++participant) {
+    // counterbalancing: each participant meets the policy blocks in their own order
+    std::vector<std::string> order = policies;
+    Rng rng = Rng::Stream(study.seed, "order", participant);
+    rng.Shuffle(order.begin(), order.end());
+    for (size_t block = 0; block < order.size(); ++block) {
+      for (sim::Gesture g : kGestures) {
+        const int n = CountsFor(study, order[block]).For(g);
+        for (int trial = 0; trial < n; ++trial) {
+          TrialSpec t;
+          t.index = static_cast<int>(out.size());
+          t.policy = order[block];
+          t.model = ModelFor(t.policy, g);
+          t.gesture = g;
+          t.participant = participant;
+          t.trial = trial;
+          t.order = static_cast<int>(block);
+          t.seed = Rng::Stream(study.seed, "trial",
+                               uint64_t(participant * 8 + static_cast<int>(g)) * 1000 + trial)
+                       .NextU64();
+          out.push_back(t);
+        }
+      }
+    }
+  }
+  return out;
+}
+
+StudyOutcome RunStudy(const ProjectConfig& config, const StudyRequest& request) {
+  Require(!request.out_dir.empty(), "study: --out is required");
+  Require(request.num_shards >= 1 && request.shard >= 0 && request.shard < request.num_shards,
+          "study: bad shard {}/{}", request.shard, request.num_shards);
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<TrialSpec> trials = MakeTrials(config.study, request.policies);
+  // the checkpoints must exist before anything runs
+  std::set<std::string> models;
+  for (const auto& t : trials)
+    if (!t.model.empty()) models.insert(t.model);
+  for (const auto& m : models) {
+    const std::string path = (fs::path(request.models_dir) / m / "best.pt").string();
+    Require(fs::exists(path), "study: missing checkpoint '{}' for the '{}' policy", path, m);
+  }
+  MakeDirs((fs::path(request.out_dir) / "figures").string());
+  MakeDirs((fs::path(request.out_dir) / "trials").string());
+  if (!request.config_yaml.empty())
+    WriteFileAtomic((fs::path(request.out_dir) / "config.yaml").string(), request.config_yaml);
+  const int resumed = static_cast<int>(ReadFinished(request.out_dir).size());
+
+  const int workers = request.num_shards > 1 ? 1 : config.study.workers;
+  if (workers <= 1) {
+    RunShard(config, request, trials, request.shard, request.num_shards, request.progress);
+  } else {
+    // fork the workers before any renderer or network exists in this process
+    std::vector<pid_t> children;
+    for (int w = 0; w < workers; ++w) {
+      const pid_t pid = ::fork();
+      Require(pid >= 0, "study: fork failed");
+      if (pid == 0) {
+        int code = 0;
+        try {
+          RunShard(config, request, trials, w, workers, false);
+        } catch (const std::exception& e) {
+          std::fprintf(stderr, "gesture2path: study worker %d: %s\n", w, e.what());
+          code = 1;
+        }
+        std::fflush(stderr);
+        ::_exit(code);
+      }
+      children.push_back(pid);
+    }
+    // one progress bar for all workers: count the finished lines
+    Progress bar("study", static_cast<int64_t>(trials.size()), "trials");
+    std::vector<bool> running(workers, true);
+    int failed = 0, alive = workers;
+    while (alive > 0) {
+      for (int w = 0; w < workers; ++w) {
+        if (!running[w]) continue;
+        int status = 0;
+        if (::waitpid(children[w], &status, WNOHANG) == children[w]) {
+          running[w] = false;
+          --alive;
+          if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) ++failed;
+        }
+      }
+      int finished = 0;
+      for (int w = 0; w < workers; ++w) finished += CountLines(ShardFile(request.out_dir, w));
+      bar.Update(finished);
+      if (alive > 0) std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    }
+    bar.Finish();
+    Require(failed == 0, "study: {} of {} workers failed (see their messages above); rerun the "
+            "same command to resume", failed, workers);
+  }
+  StudyOutcome outcome;
+  if (request.report) outcome = WriteReport(config, request);
+  outcome.trials = static_cast<int>(trials.size());
+  outcome.resumed = resumed;
+  outcome.run_now = static_cast<int>(ReadFinished(request.out_dir).size()) - resumed;
+  outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return outcome;
+}
+
+}  // namespace g2p::eval
