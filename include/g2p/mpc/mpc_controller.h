@@ -1,0 +1,169 @@
+#pragma once
+/// The receding-horizon controller: at every 10 Hz cycle it solves the iLQR problem from the
+/// robot's pose towards a goal point over a distance field, sends the first control, and keeps the
+/// plan to warm-start the next cycle (shifted by one step).
+///
+/// Frames: the pose X_PR (robot R in frame P) and the goal p_PG are given in P, the parent frame
+/// of the distance field's grid: `map` for a map_server map, or the robot's own frame at the time
+/// the grid was taken for an egocentric LiDAR grid (then X_PR is the identity, or the robot's
+/// motion since). The returned Twist is in the robot frame (v forward, w counter-clockwise).
+///
+/// Usage:
+///   mpc::MpcController mpc(config);            // allocates the workspace once
+///   const mpc::MpcResult& r = mpc.Solve(X_PR, measured_twist, p_PG, field);
+///   robot.Send(r.command);                     // always finite, always inside the limits
+
+#include <Eigen/Core>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "g2p/core/pose2.h"
+#include "g2p/mpc/costs.h"
+#include "g2p/mpc/ilqr.h"
+#include "g2p/mpc/model.h"
+
+namespace g2p::grid {
+class DistanceField;
+}
+
+namespace g2p::mpc {
+
+/// Extra solves from swerving initial guesses, run in a cycle whose warm-started plan touches the
+/// collision term. iLQR is a local method: on a symmetric scene (an obstacle dead ahead) the
+/// straight plan is a saddle it cannot leave, and the shifted warm start keeps feeding it back.
+/// The candidates start from "turn left" and "turn right" guesses; the lowest-cost plan wins
+/// (the warm one unless a candidate is better by `hysteresis`, so the robot does not flip sides).
+/// They run on the first such cycle and then every `period` cycles while the plan stays near an
+/// obstacle (once the robot has picked a side the warm start keeps it, so this is rarely needed).
+struct CandidatesConfig {
+  bool enabled = true;
+  double turn_fraction = 0.5;  // candidate yaw rate, as a fraction of w_max
+  int turn_steps = 10;         // steps of turning in the candidate guess, then straight
+  double hysteresis = 0.01;    // a candidate must be this much (relative) cheaper to win
+  int period = 10;             // cycles between candidate runs while near obstacles (1 s)
+
+  template <class V>
+  void Visit(V& v) {
+    v("enabled", enabled, "solve from swerving guesses when near obstacles");
+    v("turn_fraction", turn_fraction, "candidate yaw rate as a fraction of w_max");
+    v("turn_steps", turn_steps, "steps of turning in a candidate guess");
+    v("hysteresis", hysteresis, "relative cost advantage a candidate needs to win");
+    v("period", period, "cycles between candidate runs while near obstacles");
+  }
+  void Validate() const {
+    Require(turn_fraction > 0 && turn_fraction < 1, "turn_fraction must be in (0, 1)");
+    Require(turn_steps >= 1 && hysteresis >= 0 && period >= 1,
+            "need turn_steps >= 1, hysteresis >= 0, period >= 1");
+  }
+};
+
+/// The `mpc:` config section (configs/mpc.yaml is an example).
+struct MpcConfig {
+  int horizon = 30;   // steps (3 s at dt = 0.1)
+  double dt = 0.1;    // s, the 10 Hz control period
+  LimitsConfig limits;
+  FootprintConfig footprint;
+  CostsConfig costs;
+  IlqrOptions solver;
+  CandidatesConfig candidates;
+
+  template <class V>
+  void Visit(V& v) {
+    v("horizon", horizon, "planning steps");
+    v("dt", dt, "s, step length (the control period)");
+    v("limits", limits, "velocity and acceleration limits");
+    v("footprint", footprint, "robot base covered by circles");
+    v("costs", costs, "cost terms");
+    v("solver", solver, "iLQR options");
+    v("candidates", candidates, "swerving restarts near obstacles");
+  }
+  void Validate() const {
+    Require(horizon >= 2 && horizon <= 1000, "horizon must be in 2..1000, got {}", horizon);
+    Require(dt > 0 && dt <= 1.0, "dt must be in (0, 1] s, got {}", dt);
+  }
+};
+
+enum class MpcStatus {
+  kOk,            // solver converged; command is the plan's first control
+  kNotConverged,  // iteration limit or line search stop; the command is still the plan's first
+  kInvalidInput,  // non-finite pose, velocity or goal; command is a stop
+  kSolveFailed,   // non-finite cost or failed backward pass; command is a stop, warm start reset
+};
+std::string_view ToString(MpcStatus status);
+
+/// One cycle's outcome. The spans point into the controller and stay valid until the next Solve.
+struct MpcResult {
+  Twist command;                         // robot frame, inside the limits, never NaN
+  MpcStatus status = MpcStatus::kInvalidInput;
+  IlqrResult solver;                     // the chosen plan's termination, iterations, cost
+  double solve_ms = 0.0;                 // the whole cycle (all solves), ms
+  int solves = 0;                        // 1, or 3 when the candidates ran
+  bool candidate_won = false;            // a swerving candidate replaced the warm plan
+  std::span<const State> planned_states;    // x_0..x_T in frame P
+  std::span<const Control> planned_controls; // u_0..u_{T-1}
+  TermCosts term_costs{};                // each term's part of the plan's cost (kCostTermNames)
+  double min_clearance = 0.0;            // m, smallest footprint clearance along the plan
+};
+
+class MpcController {
+ public:
+  /// Throws g2p::Error on an invalid config (it re-runs each block's Validate()).
+  explicit MpcController(const MpcConfig& config);
+
+  /// One control cycle. `velocity` is the twist the robot has now (used as the first reference
+  /// of the smoothness term and, with accel_enabled, to bound the first command); `p_PG` any goal
+  /// point (final goal or waypoint). Allocates nothing. Never throws for runtime trouble: see
+  /// MpcResult::status.
+  const MpcResult& Solve(const Pose2& X_PR, const Twist& velocity, const Eigen::Vector2d& p_PG,
+                         const grid::DistanceField& field);
+
+  /// Forgets the previous plan: the next Solve starts cold (u = 0, clamped into the boxes).
+  void Reset();
+
+  const MpcConfig& config() const { return config_; }
+  const UnicycleModel& model() const { return model_; }
+  const CostSum& cost() const { return cost_; }
+  /// The last problem (for the IPOPT reference and for tests); valid after a Solve.
+  const Problem& last_problem() const { return problem_; }
+  /// The warm start the last Solve began from (physical controls, T).
+  std::span<const Control> last_initial_guess() const { return initial_guess_; }
+
+ private:
+  void ResultStop(MpcStatus status);
+
+  MpcConfig config_;
+  UnicycleModel model_;
+  CostSum cost_;
+  IlqrSolver solver_;
+  Problem problem_;
+  Trajectory plan_, candidate_;
+  bool has_plan_ = false;
+  int cycles_since_candidates_ = 0;
+  std::vector<Control> lower_, upper_, u_ref_, initial_guess_;
+  MpcResult result_;
+};
+
+/// Closed-loop simulation with the kinematic model (the robot executes each command exactly).
+struct ClosedLoopOptions {
+  int max_steps = 600;          // 60 s at 10 Hz
+  double goal_tolerance = 0.1;  // m, stop when the position is this close to the goal
+};
+
+struct ClosedLoopResult {
+  std::vector<Pose2> poses;     // including the start
+  std::vector<Twist> commands;  // one per step
+  std::vector<MpcStatus> statuses;
+  bool reached = false;
+  double final_distance = 0.0;  // m, to the goal at the end
+  double min_clearance = 0.0;   // m, smallest footprint clearance met (distance field)
+  double solve_ms_max = 0.0;
+};
+
+/// Runs the controller from `start` towards `p_PG` until within tolerance or max_steps.
+/// Calls controller.Reset() first.
+ClosedLoopResult RunClosedLoop(MpcController& controller, const Pose2& start,
+                               const Eigen::Vector2d& p_PG, const grid::DistanceField& field,
+                               const ClosedLoopOptions& options = {});
+
+}  // namespace g2p::mpc

@@ -1,0 +1,95 @@
+// Closed loop with the kinematic model: the robot reaches the goal, keeps the margin and sends
+// only commands inside the limits, on the person scene and on a map_server map file.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "g2p/grid/distance_field.h"
+#include "g2p/grid/map_io.h"
+#include "g2p/mpc/mpc_controller.h"
+#include "g2p/mpc/reference/scenes.h"
+
+namespace g2p::mpc {
+namespace {
+
+void ExpectCommandsInLimits(const ClosedLoopResult& r, const LimitsConfig& lim) {
+  for (const Twist& c : r.commands) {
+    ASSERT_TRUE(c.IsFinite());
+    EXPECT_GE(c.v, lim.v_min);
+    EXPECT_LE(c.v, lim.v_max);
+    EXPECT_LE(std::abs(c.w), lim.w_max);
+  }
+  for (const MpcStatus s : r.statuses)
+    EXPECT_TRUE(s == MpcStatus::kOk || s == MpcStatus::kNotConverged) << ToString(s);
+}
+
+TEST(ClosedLoopTest, PassesAPersonOnTheStraightLine) {
+  const reference::Scene scene = reference::MakePersonScene(0.05);
+  ASSERT_NEAR((scene.goal - scene.start.translation()).norm(), 8.0, 1e-12);
+  const grid::DistanceField field(scene.grid);
+  const MpcConfig config;
+  MpcController mpc(config);
+  const ClosedLoopResult r = RunClosedLoop(mpc, scene.start, scene.goal, field);
+  EXPECT_TRUE(r.reached);
+  EXPECT_LE(r.final_distance, 0.2);
+  ExpectCommandsInLimits(r, config.limits);
+  // clearance against the exact geometry (walls and the 0.3 m person), every pose
+  const Footprint fp = Footprint::FromConfig(config.footprint);
+  double min_clearance = std::numeric_limits<double>::infinity();
+  double max_lateral = 0.0;
+  for (const Pose2& p : r.poses) {
+    min_clearance = std::min(min_clearance, scene.FootprintClearance(fp, State(p.x, p.y, p.theta)));
+    max_lateral = std::max(max_lateral, std::abs(p.y - 4.0));
+  }
+  EXPECT_GE(min_clearance, config.costs.collision.margin);
+  // it went around the person (0.3 m + 0.27 m footprint + 0.1 m margin) rather than through
+  EXPECT_GT(max_lateral, 0.3 + fp.radius + config.costs.collision.margin);
+  std::printf("person scene: %zu steps, final distance %.3f m, min clearance %.3f m\n",
+              r.commands.size(), r.final_distance, min_clearance);
+}
+
+// exact distance from p to the nearest occupied cell (as a square), m
+double OccupiedDistance(const grid::OccupancyGrid& g, const Eigen::Vector2d& p) {
+  double best = std::numeric_limits<double>::infinity();
+  const double h = 0.5 * g.resolution();
+  for (int cy = 0; cy < g.height(); ++cy)
+    for (int cx = 0; cx < g.width(); ++cx) {
+      if (g.at(cx, cy) < 65) continue;
+      const Eigen::Vector2d q = (p - g.CellCenter(cx, cy)).cwiseAbs() - Eigen::Vector2d(h, h);
+      best = std::min(best, q.cwiseMax(0.0).norm());
+    }
+  return best;
+}
+
+TEST(ClosedLoopTest, DrivesAcrossAMapServerMap) {
+  // tests/mpc/data/room.yaml: a 10 x 8 m room (walls 0.1 m), a 0.3 m person at (5, 4.1), a
+  // 1.2 x 0.8 m box at (3, 2), a 2 x 0.6 m shelf at (7, 6.5); written with grid::SaveMap
+  const grid::OccupancyGrid map =
+      grid::LoadMap(std::string(G2P_SOURCE_DIR) + "/tests/mpc/data/room.yaml");
+  ASSERT_EQ(map.width(), 204);
+  const grid::DistanceField field(map);
+  const MpcConfig config;
+  MpcController mpc(config);
+  const Pose2 start(1.0, 4.0, 0.0);
+  const Eigen::Vector2d goal(9.0, 4.0);
+  const ClosedLoopResult r = RunClosedLoop(mpc, start, goal, field);
+  EXPECT_TRUE(r.reached);
+  EXPECT_LE(r.final_distance, 0.2);
+  ExpectCommandsInLimits(r, config.limits);
+  const Footprint fp = Footprint::FromConfig(config.footprint);
+  double min_clearance = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < r.poses.size(); i += 1) {
+    const Pose2 X(r.poses[i].x, r.poses[i].y, r.poses[i].theta);
+    for (int c = 0; c < fp.count; ++c)
+      min_clearance =
+          std::min(min_clearance, OccupiedDistance(map, X.TransformPoint(fp.centers[c])) - fp.radius);
+  }
+  EXPECT_GE(min_clearance, config.costs.collision.margin);
+  std::printf("map scene: %zu steps, final distance %.3f m, min clearance %.3f m\n",
+              r.commands.size(), r.final_distance, min_clearance);
+}
+
+}  // namespace
+}  // namespace g2p::mpc
