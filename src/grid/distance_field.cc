@@ -17,12 +17,41 @@ constexpr double kFar = 1e20;
 // g[k] = f[v] + v^2, starting at the intersection zn[k] / zd[k] (zd > 0) with the site below it.
 // Intersections stay fractions so that the loop has no division; every quantity is an integer
 // well below 2^53, so the comparisons are exact.
-void SquaredEdt1d(double* f, int n, int* v, double* g, double* zn, double* zd) {
+void SquaredEdt1d(double* f, int n, bool left_bound, bool right_bound, int* v, double* g,
+                  double* zn, double* zd) {
+  // short lines with a site at each end: brute force has no data-dependent branch, which beats
+  // the envelope's unpredictable pops on cluttered maps
+  constexpr int kShort = 16;
+  if (n <= kShort && left_bound && right_bound) {
+    double out[kShort];
+    for (int q = 0; q < n; ++q) {
+      double best = f[0] + double(q) * q;
+      for (int p = 1; p < n; ++p) best = std::min(best, double(q - p) * (q - p) + f[p]);
+      out[q] = best;
+    }
+    std::copy(out, out + n, f);
+    return;
+  }
+  // a site p between bounds l and r (sites with f = 0 at the ends of the line) can only be
+  // strictly lowest somewhere if f[p] < max_q min((q - l)^2, (r - q)^2) - (q - p)^2, which is
+  // (p - l)(r - p) (at the midpoint q); with one bound the other end of the line is the
+  // farthest q. Other sites never change the minimum, so they are skipped.
+  const double l = 0.0, r = n - 1.0;
   int top = -1;
   // lower envelope: add parabolas left to right, popping those the new one hides
   for (int q = 0; q < n; ++q) {
-    if (f[q] >= kFar) continue;
-    const double gq = f[q] + double(q) * q;
+    const double fq = f[q];
+    if (fq >= kFar) continue;
+    if (fq > 0.0) {
+      if (left_bound && right_bound) {
+        if (fq >= (q - l) * (r - q)) continue;
+      } else if (left_bound) {
+        if (fq >= (q - l) * (2.0 * r - q - l)) continue;
+      } else if (right_bound) {
+        if (fq >= (r - q) * (r + q - 2.0 * l)) continue;
+      }
+    }
+    const double gq = fq + double(q) * q;
     if (top < 0) {
       top = 0;
       v[0] = q;
@@ -142,8 +171,8 @@ void DistanceField::Update(const OccupancyGrid& grid) {
       int b = a + 1;
       while (b < w && (in[b] == 0.0) == run_free) ++b;
       const int lo = std::max(a - 1, 0), hi = std::min(b + 1, w);
-      SquaredEdt1d((run_free ? out : in) + lo, hi - lo, v_.data(), f_.data(), d_.data(),
-                   z_.data());
+      SquaredEdt1d((run_free ? out : in) + lo, hi - lo, a > 0, b < w, v_.data(), f_.data(),
+                   d_.data(), z_.data());
       a = b;
     }
     // signed value in metres: a free cell has inside = 0 and an occupied one outside = 0
