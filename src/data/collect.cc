@@ -361,6 +361,7 @@ void PlotDemos(const std::vector<std::string>& files, const std::string& png_pat
   struct Track {
     std::vector<Eigen::Vector2d> robot, person;
     Eigen::Vector2d goal;
+    double person_yaw = 0.0;
   };
   std::map<std::string, std::vector<Track>> by_gesture;
   double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
@@ -372,6 +373,7 @@ void PlotDemos(const std::vector<std::string>& files, const std::string& png_pat
       if (!e.person.empty()) t.person.emplace_back(e.person[3 * i], e.person[3 * i + 1]);
     }
     t.goal = {e.goal[0], e.goal[1]};
+    if (!e.person.empty()) t.person_yaw = e.person[2];
     for (const auto& p : t.robot) {
       x0 = std::min(x0, p.x()), x1 = std::max(x1, p.x());
       y0 = std::min(y0, p.y()), y1 = std::max(y1, p.y());
@@ -384,13 +386,13 @@ void PlotDemos(const std::vector<std::string>& files, const std::string& png_pat
   std::vector<std::string> order;
   for (sim::Gesture g : kGestureOrder)
     if (by_gesture.count(std::string(sim::GestureName(g)))) order.emplace_back(sim::GestureName(g));
-  const int panel_w = 420, panel_h = int(420 * (y1 - y0) / (x1 - x0)) + 40;
+  const int panel_w = 420, panel_h = int(420 * (y1 - y0) / (x1 - x0)) + 60;
   Canvas canvas(panel_w * int(order.size()), panel_h);
   canvas.Clear({1, 1, 1, 1});
   for (size_t k = 0; k < order.size(); ++k) {
     const auto& tracks = by_gesture[order[k]];
     const double px = double(k) * panel_w;
-    canvas.SetView(x0, y0, x1, y1, px + 10, 30, panel_w - 20, panel_h - 40);
+    canvas.SetView(x0, y0, x1, y1, px + 10, 30, panel_w - 20, panel_h - 60);
     const Eigen::Vector2d a = canvas.ToPixel({x0, y1}), b = canvas.ToPixel({x1, y0});
     canvas.RectOutline(a.x(), a.y(), b.x() - a.x(), b.y() - a.y(), {0.6, 0.6, 0.6, 1});
     canvas.Text(px + 12, 20, fmt::format("{} (n = {})", order[k], tracks.size()), 15, {}, true);
@@ -403,8 +405,16 @@ void PlotDemos(const std::vector<std::string>& files, const std::string& png_pat
       canvas.WorldPolyline(t.robot, c, 1.6);
       canvas.WorldCircle(t.robot.front(), 0.12, {0.85, 0.1, 0.1, 1});
       canvas.WorldCircle(t.goal, 0.12, {0.1, 0.2, 0.9, 1});
-      if (!t.person.empty()) canvas.WorldCircle(t.person.front(), 0.25, {0, 0, 0, 0.8});
+      if (!t.person.empty()) {
+        // the person and the way they face at t = 0 (their left is to the left of the arrow)
+        const Eigen::Vector2d f(std::cos(t.person_yaw), std::sin(t.person_yaw));
+        canvas.WorldCircle(t.person.front(), 0.25, {0, 0, 0, 0.8});
+        canvas.WorldArrow(t.person.front(), t.person.front() + 0.7 * f, {0, 0, 0, 1}, 1.5);
+      }
     }
+    canvas.Text(px + 12, panel_h - 12,
+                "red start, blue goal, black person + facing; dashed: person's walk", 11,
+                {0.3, 0.3, 0.3, 1});
   }
   canvas.SavePng(png_path);
 }

@@ -38,7 +38,8 @@ void ExpertConfig::Validate() const {
               reference_step_m > 0,
           "follow_speed_mps, follow_wait_m, pass_length_m, lookahead_m and reference_step_m "
           "must be > 0");
-  Require(circle_speed_scale > 0, "circle_speed_scale must be > 0");
+  Require(circle_speed_scale > 0 && follow_cruise_scale > 0,
+          "circle_speed_scale and follow_cruise_scale must be > 0");
   Require(follow_lag_s >= 0 && follow_min_lead_m >= 0 && follow_settle_s >= 0,
           "follow_lag_s, follow_min_lead_m and follow_settle_s must be >= 0");
   mpc.Validate();
@@ -78,9 +79,10 @@ Teleoperator::Teleoperator(const ExpertConfig& config, const sim::Scenario& scen
   draw_ = DrawOperator(config_, seed);
   // the operator's cruise speed, and a faster limit for keeping up with a walking person
   mpc::MpcConfig cruise = config_.mpc;
-  cruise.limits.v_max =
-      draw_.speed_mps *
-      (scenario.gesture == sim::Gesture::kCircle ? config_.circle_speed_scale : 1.0);
+  const double scale = scenario.gesture == sim::Gesture::kCircle   ? config_.circle_speed_scale
+                       : scenario.gesture == sim::Gesture::kFollow ? config_.follow_cruise_scale
+                                                                   : 1.0;
+  cruise.limits.v_max = draw_.speed_mps * scale;
   mpc_ = std::make_unique<mpc::MpcController>(cruise);
   mpc::MpcConfig follow = config_.mpc;
   follow.limits.v_max = config_.follow_speed_mps;

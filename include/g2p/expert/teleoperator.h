@@ -38,7 +38,9 @@ namespace g2p::expert {
 struct ExpertConfig {
   std::array<double, 2> reaction_delay_s = {0.3, 0.8};  // operator reaction after the onset
   std::array<double, 2> speed_mps = {0.3, 0.4};         // cruise speed limit given to the MPC
-  double circle_speed_scale = 1.5;  // the operator drives the longer circle a little faster
+  double circle_speed_scale = 1.5;    // the operator drives the longer circle a little faster
+  double follow_cruise_scale = 0.75;  // ... and the approach and the way to the goal after a
+                                      // follow more slowly (the person sets the pace in between)
   std::array<double, 2> pass_clearance_m = {1.0, 1.5};   // left/right: lateral centre distance
   std::array<double, 2> circle_radius_m = {0.9, 1.1};    // circle radius
   std::array<double, 2> circle_distance_m = {2.0, 2.4};  // circle entry ahead of the person
@@ -58,6 +60,7 @@ struct ExpertConfig {
     v("reaction_delay_s", reaction_delay_s, "[lo, hi] operator reaction after the onset, s");
     v("speed_mps", speed_mps, "[lo, hi] cruise speed limit, m/s");
     v("circle_speed_scale", circle_speed_scale, "speed factor for the circle gesture");
+    v("follow_cruise_scale", follow_cruise_scale, "cruise speed factor for the follow gesture");
     v("pass_clearance_m", pass_clearance_m, "[lo, hi] left/right lateral centre distance, m");
     v("circle_radius_m", circle_radius_m, "[lo, hi] circle radius, m");
     v("circle_distance_m", circle_distance_m, "[lo, hi] circle entry ahead of the person, m");
