@@ -266,9 +266,18 @@ CollectSummary Collect(const CollectConfig& config, const CollectRequest& reques
     WriteFileAtomic(marker, mark.dump());
   }
 
+  // shards take every n-th episode of a seeded permutation of the plan, so that each shard
+  // holds a mix of all gestures (the plan itself is periodic in the gestures)
+  const std::vector<PlannedEpisode> plan = MakePlan(config.collect);
+  std::vector<int64_t> perm(plan.size());
+  for (size_t j = 0; j < perm.size(); ++j) perm[j] = int64_t(j);
+  Rng::Stream(config.collect.seed, "shard").Shuffle(perm.begin(), perm.end());
+  std::vector<bool> is_mine(plan.size(), false);
+  for (size_t j = 0; j < perm.size(); ++j)
+    is_mine[size_t(perm[j])] = int(j % size_t(request.num_shards)) == request.shard;
   std::vector<PlannedEpisode> mine;
-  for (const auto& p : MakePlan(config.collect))
-    if (p.index % request.num_shards == request.shard) mine.push_back(p);
+  for (const auto& p : plan)
+    if (is_mine[size_t(p.index)]) mine.push_back(p);
   Require(!mine.empty(), "collect: shard {}/{} has no episodes", request.shard, request.num_shards);
 
   CollectSummary sum;

@@ -190,8 +190,12 @@ TEST_F(CollectTest, ShardsTogetherHoldTheWholeCollection) {
   for (const DemoInfo& d : ListDemos(files)) sharded.insert(d.name + "/" + d.split);
   for (const DemoInfo& d : ListDemos({*dir_ + "/a.h5"})) whole.insert(d.name + "/" + d.split);
   EXPECT_EQ(sharded, whole);
-  // and the same demo has the same content
-  EXPECT_EQ(ReadEpisode(files[1], "demo_1").rgb, ReadEpisode(*dir_ + "/a.h5", "demo_1").rgb);
+  // each shard holds some demos, and a demo has the same content as in the whole collection
+  for (const std::string& f : files) {
+    const auto demos = ListDemos({f});
+    ASSERT_FALSE(demos.empty()) << f;
+    EXPECT_EQ(ReadEpisode(f, demos[0].name).rgb, ReadEpisode(*dir_ + "/a.h5", demos[0].name).rgb);
+  }
   // the reader takes the shard files as one list
   WindowOptions o;
   o.split = "all";

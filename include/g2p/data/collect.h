@@ -15,7 +15,9 @@
 /// `<out>.parts/demo_<i>.h5` (temporary name, then rename); at the end the parts are copied into
 /// `<out>` (again under a temporary name) and the parts folder is removed. With --resume an
 /// interrupted collection skips the episodes whose part exists (its config must be the same).
-/// --shard s/n collects the episodes with i % n == s; the reader takes the shard files as a list.
+/// --shard s/n collects every n-th episode (from s) of a seeded permutation of the plan
+/// (Rng::Stream(collect.seed, "shard")), so each shard holds a mix of all gestures; the shards
+/// together hold the whole plan, and the reader takes the shard files as a list.
 
 #include <array>
 #include <cstdint>
