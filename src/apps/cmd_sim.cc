@@ -75,10 +75,10 @@ void AddSimCommands(CLI::App& app, CLI::App& bench) {
       }
       for (const auto& r : rows)
         std::printf("%4dx%-4d step p50 %.3f ms p99 %.3f | render p50 %.3f p99 %.3f | lidar p50 "
-                    "%.3f p99 %.3f | occupancy p50 %.3f | person p50 %.3f ms\n",
+                    "%.3f p99 %.3f | occupancy p50 %.3f | person p50 %.3f ms | cpu p50 %.3f ms | load %.1f\n",
                     r.resolution, r.resolution, r.step_ms_p50, r.step_ms_p99, r.render_ms_p50,
                     r.render_ms_p99, r.lidar_ms_p50, r.lidar_ms_p99, r.occupancy_ms_p50,
-                    r.person_ms_p50);
+                    r.person_ms_p50, r.step_cpu_ms_p50, r.load_average);
     });
   }
 }

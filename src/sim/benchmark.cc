@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 
 #include "g2p/core/error.h"
 #include "g2p/sim/world.h"
@@ -32,7 +33,7 @@ std::vector<SimBenchRow> BenchSim(const SimConfig& base, const SimBenchOptions& 
     row.steps = o.steps;
     row.reset_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
                        .count();
-    std::vector<double> step, render, lidar, occ, person;
+    std::vector<double> step, render, lidar, occ, person, cpu;
     for (int i = 0; i < o.warmup + o.steps; ++i) {
       // slow enough that the robot stays in the room for the whole run
       world.Step({0.2, i % 40 < 20 ? 0.3 : -0.3});
@@ -43,6 +44,7 @@ std::vector<SimBenchRow> BenchSim(const SimConfig& base, const SimBenchOptions& 
       lidar.push_back(t.lidar_ms);
       occ.push_back(t.occupancy_ms);
       person.push_back(t.person_ms);
+      cpu.push_back(t.cpu_ms);
     }
     row.step_ms_p50 = Percentile(step, 0.5);
     row.step_ms_p99 = Percentile(step, 0.99);
@@ -53,6 +55,10 @@ std::vector<SimBenchRow> BenchSim(const SimConfig& base, const SimBenchOptions& 
     row.occupancy_ms_p50 = Percentile(occ, 0.5);
     row.occupancy_ms_p99 = Percentile(occ, 0.99);
     row.person_ms_p50 = Percentile(person, 0.5);
+    row.step_cpu_ms_p50 = Percentile(cpu, 0.5);
+    row.step_cpu_ms_p99 = Percentile(cpu, 0.99);
+    double load[1] = {0};
+    if (getloadavg(load, 1) == 1) row.load_average = load[0];
     rows.push_back(row);
   }
   return rows;
@@ -72,6 +78,9 @@ nlohmann::ordered_json ToJson(const std::vector<SimBenchRow>& rows) {
                    {"occupancy_ms_p50", r.occupancy_ms_p50},
                    {"occupancy_ms_p99", r.occupancy_ms_p99},
                    {"person_ms_p50", r.person_ms_p50},
+                   {"step_cpu_ms_p50", r.step_cpu_ms_p50},
+                   {"step_cpu_ms_p99", r.step_cpu_ms_p99},
+                   {"load_average", r.load_average},
                    {"reset_ms", r.reset_ms}});
   }
   return out;

@@ -471,8 +471,9 @@ void PersonAnimator::Evaluate(double t, PersonPose* pose, GesturePhase* phase) c
   const double tremor = 0.02 * std::sin(2 * kPi * 1.3 * tg + idle_phase_[0]);
   switch (gesture_) {
     case Gesture::kCircle:
-      // right hand straight up to the ceiling
-      blend_arm(p.arms[1], kPi - 0.6 * (1.05 - amp) + tremor, -0.10, 0.0, 0.08);
+      // right hand straight up to the ceiling, raised through the front (not the side, where
+      // it would pass through the "right" pose)
+      blend_arm(p.arms[1], 0.10, kPi - 0.6 * (1.05 - amp) + tremor, 0.0, 0.08);
       break;
     case Gesture::kLeft:
     case Gesture::kRight: {

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <ctime>
 #include <mutex>
 #include <numbers>
 
@@ -166,6 +167,12 @@ struct World::Impl {
     cam.fixedcamid = mj_name2id(m, mjOBJ_CAMERA, "head_camera");
     mjv_defaultScene(&scn);
     mjv_makeScene(m, &scn, 1000 + m->ngeom);
+    // only what the image needs: no shadows, reflections or horizon haze
+    scn.flags[mjRND_SHADOW] = cfg.render.shadows;
+    scn.flags[mjRND_REFLECTION] = 0;
+    scn.flags[mjRND_HAZE] = 0;
+    scn.flags[mjRND_SKYBOX] = cfg.render.skybox;
+    scn.flags[mjRND_CULL_FACE] = 1;
     mjr_defaultContext(&con);
     mjr_makeContext(m, &con, mjFONTSCALE_100);
     mjr_setBuffer(mjFB_OFFSCREEN, &con);
@@ -447,14 +454,6 @@ const Observation& World::Reset(const Scenario& sc, uint64_t seed) {
   w.Sense();
   w.FillInfo();
   w.timings.total_ms = Ms(t0, Clock::now());
-  if (getenv("G2P_SIM_DEBUG"))
-    for (const PersonGeom& pg : w.person_geoms)
-      fmt::print("{} pos {:.3f} {:.3f} {:.3f} size {:.3f} {:.3f} {:.3f} xpos {:.3f} {:.3f} {:.3f}\n",
-                 mj_id2name(w.m, mjOBJ_GEOM, pg.id), w.m->geom_pos[3 * pg.id],
-                 w.m->geom_pos[3 * pg.id + 1], w.m->geom_pos[3 * pg.id + 2],
-                 w.m->geom_size[3 * pg.id], w.m->geom_size[3 * pg.id + 1],
-                 w.m->geom_size[3 * pg.id + 2], w.d->geom_xpos[3 * pg.id],
-                 w.d->geom_xpos[3 * pg.id + 1], w.d->geom_xpos[3 * pg.id + 2]);
   return w.obs;
 }
 
@@ -462,6 +461,8 @@ const Observation& World::Step(const Twist& command, StepInfo* info) {
   Impl& w = *impl_;
   Require(w.has_episode, "World::Step called before Reset");
   const auto t0 = Clock::now();
+  timespec cpu0;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu0);
   const RobotConfig& rb = w.cfg.robot;
   const double dt = w.cfg.dt;
   // command: a non-finite one is a stop; then speed and acceleration limits
@@ -506,6 +507,9 @@ const Observation& World::Step(const Twist& command, StepInfo* info) {
   w.timings.person_ms = Ms(t1, t2);
   w.timings.info_ms = Ms(t3, t4);
   w.timings.total_ms = Ms(t0, t4);
+  timespec cpu1;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu1);
+  w.timings.cpu_ms = (cpu1.tv_sec - cpu0.tv_sec) * 1e3 + (cpu1.tv_nsec - cpu0.tv_nsec) * 1e-6;
   if (info) *info = w.info;
   return w.obs;
 }

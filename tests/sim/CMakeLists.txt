@@ -1,9 +1,11 @@
+# LABELS is given explicitly: with an empty label list g2p_test's PROPERTIES would swallow the
+# ENVIRONMENT entry that carries G2P_CLI.
 g2p_test(NAME sim_test
   SOURCES person_test.cc lidar_test.cc scenario_test.cc world_test.cc
-  DEPS g2p::sim)
+  DEPS g2p::sim LABELS sim)
 # counts global operator new, so it lives in its own executable
-g2p_test(NAME sim_alloc_test SOURCES alloc_test.cc DEPS g2p::sim)
+g2p_test(NAME sim_alloc_test SOURCES alloc_test.cc DEPS g2p::sim LABELS sim)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.cc)
-  g2p_test(NAME sim_cli_test SOURCES cli_test.cc DEPS g2p::sim)
+  g2p_test(NAME sim_cli_test SOURCES cli_test.cc DEPS g2p::sim LABELS sim)
   add_dependencies(sim_cli_test gesture2path)
 endif()

@@ -17,7 +17,7 @@ TEST(EgocentricGrid, LayoutPutsRobotForwardUpAndLeftLeft) {
   ASSERT_TRUE(RobotPointToCell(g, {2.0, 0.01}, &cx, &cy));
   EXPECT_EQ(cx, 127);
   EXPECT_EQ(cy, 128 + 40);
-  ASSERT_TRUE(RobotPointToCell(g, {0.01, 1.0}, &cx, &cy));
+  ASSERT_TRUE(RobotPointToCell(g, {0.01, 1.01}, &cx, &cy));
   EXPECT_EQ(cx, 128 - 20 - 1);
   EXPECT_EQ(cy, 128);
   // the grid's own geometry agrees (origin in the robot frame)
@@ -25,7 +25,7 @@ TEST(EgocentricGrid, LayoutPutsRobotForwardUpAndLeftLeft) {
   EXPECT_NEAR(c.x(), 0.025, 1e-9);
   EXPECT_NEAR(c.y(), 1.025, 1e-9);
   int gx, gy;
-  ASSERT_TRUE(g.WorldToCell({0.01, 1.0}, &gx, &gy));
+  ASSERT_TRUE(g.WorldToCell({0.01, 1.01}, &gx, &gy));
   EXPECT_EQ(gx, cx);
   EXPECT_EQ(gy, cy);
   EXPECT_FALSE(RobotPointToCell(g, {7.0, 0.0}, &cx, &cy));
@@ -56,14 +56,18 @@ TEST(ScanToOccupancy, FreeAlongBeamsOccupiedAtReturnsUnknownElsewhere) {
   EXPECT_EQ(g.at(cx, cy), grid::OccupancyGrid::kOccupied);
   ASSERT_TRUE(RobotPointToCell(g, {0.0, 0.5}, &cx, &cy));
   EXPECT_EQ(g.at(cx, cy), grid::OccupancyGrid::kFree);
+  // behind: plane 1 returns at 3 m; plane 0 sees nothing, so beyond it is free to range_max
   ASSERT_TRUE(RobotPointToCell(g, {-3.0, 0.0}, &cx, &cy));
-  EXPECT_NE(g.at(cx, cy), grid::OccupancyGrid::kOccupied);  // plane 0 missed: no obstacle
-  ASSERT_TRUE(RobotPointToCell(g, {-4.5, 0.0}, &cx, &cy));
+  EXPECT_EQ(g.at(cx, cy), grid::OccupancyGrid::kOccupied);
+  // (the robot sits on a cell corner: the beam behind runs just left of y = 0)
+  ASSERT_TRUE(RobotPointToCell(g, {-4.5, 0.03}, &cx, &cy));
   EXPECT_EQ(g.at(cx, cy), grid::OccupancyGrid::kFree);
-  ASSERT_TRUE(RobotPointToCell(g, {1.0, 1.0}, &cx, &cy));
+  ASSERT_TRUE(RobotPointToCell(g, {-5.5, 0.0}, &cx, &cy));
+  EXPECT_EQ(g.at(cx, cy), grid::OccupancyGrid::kUnknown);  // past range_max
+  ASSERT_TRUE(RobotPointToCell(g, {1.0, 0.4}, &cx, &cy));
   EXPECT_EQ(g.at(cx, cy), grid::OccupancyGrid::kUnknown);  // between beams
   const auto counts = g.Count();
-  EXPECT_EQ(counts.occupied, 2 + 1);
+  EXPECT_EQ(counts.occupied, 4);  // 2 m and 1.5 m ahead, 1 m left (both planes), 3 m behind
   EXPECT_GT(counts.unknown, counts.free);
 }
 

@@ -5,6 +5,7 @@
 #include <mujoco/mujoco.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "g2p/core/error.h"
@@ -109,25 +110,35 @@ TEST(World, CameraSeesLeftAndRightOnTheCorrectSideOfThePerson) {
   const Eigen::Vector2d pelvis =
       Project(cfg, Eigen::Vector3d(info0.X_WR.InverseTransformPoint({0, 0}).x(), 0, 1.0));
   auto diff_stats = [&](const std::vector<uint8_t>& a, const std::vector<uint8_t>& b) {
-    int n = 0;
+    int n = 0, n_image_right = 0, n_image_left = 0;
     double col = 0, row = 0;
     for (int y = 0; y < 64; ++y)
       for (int x = 0; x < 64; ++x) {
         const size_t i = (size_t(y) * 64 + x) * 3;
         const int d = std::abs(a[i] - b[i]) + std::abs(a[i + 1] - b[i + 1]) +
                       std::abs(a[i + 2] - b[i + 2]);
-        if (d > 60) ++n, col += x, row += y;
+        if (d > 60) {
+          ++n, col += x, row += y;
+          n_image_right += x > pelvis.x() + 4;
+          n_image_left += x < pelvis.x() - 4;
+        }
       }
-    return std::make_tuple(n, n ? col / n : 0.0, n ? row / n : 0.0);
+    std::printf("diff: %d px, mean col %.1f row %.1f, right of body %d, left of body %d "
+                "(pelvis col %.1f)\n", n, n ? col / n : 0.0, n ? row / n : 0.0, n_image_right,
+                n_image_left, pelvis.x());
+    return std::make_tuple(n, n_image_right, n_image_left, n ? row / n : 0.0, n ? col / n : 0.0);
   };
-  const auto [nl, col_l, row_l] = diff_stats(left, idle);
-  const auto [nr, col_r, row_r] = diff_stats(right, idle);
-  const auto [nlr, col_lr, row_lr] = diff_stats(left, right);
+  const auto [nl, right_l, left_l, row_l, col_l] = diff_stats(left, idle);
+  const auto [nr, right_r, left_r, row_r, col_r] = diff_stats(right, idle);
+  const auto [nlr, right_lr, left_lr, row_lr, col_lr] = diff_stats(left, right);
   EXPECT_GT(nl, 8);
   EXPECT_GT(nr, 8);
   EXPECT_GT(nlr, 16);
-  EXPECT_GT(col_l, pelvis.x() + 2.0);  // the left arm: image right of the body
-  EXPECT_LT(col_r, pelvis.x() - 2.0);  // the right arm: image left
+  // the left arm shows on the image's right of the body, the right arm on its left
+  EXPECT_GT(right_l, 2 * left_l + 4);
+  EXPECT_GT(left_r, 2 * right_r + 4);
+  EXPECT_GT(right_l, right_r + 8);
+  EXPECT_GT(left_r, left_l + 8);
   // the changes are in the person's region: around the body, above the knees
   for (double row : {row_l, row_r}) {
     EXPECT_GT(row, 10.0);

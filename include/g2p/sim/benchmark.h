@@ -22,6 +22,8 @@ struct SimBenchRow {
   double lidar_ms_p50 = 0, lidar_ms_p99 = 0;     // mj_ray casts
   double occupancy_ms_p50 = 0, occupancy_ms_p99 = 0;
   double person_ms_p50 = 0;
+  double step_cpu_ms_p50 = 0, step_cpu_ms_p99 = 0;  // process CPU time per Step (all threads)
+  double load_average = 0;                          // 1-minute load average during the run
   double reset_ms = 0;
 };
 

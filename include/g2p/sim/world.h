@@ -110,10 +110,11 @@ Scenario MakeScenario(const ScenarioConfig& config, const RoomConfig& room, Gest
 void ValidateScenario(const Scenario& scenario, const RobotConfig& robot,
                       const SceneLayout& layout);
 
-/// Per-stage wall time of the last Step (ms).
+/// Per-stage wall time of the last Step (ms), and the process CPU time the Step used (all
+/// threads, including the software rasterizer's), which is less sensitive to a busy machine.
 struct StepTimings {
   double total_ms = 0, person_ms = 0, kinematics_ms = 0, lidar_ms = 0, occupancy_ms = 0,
-         render_ms = 0, info_ms = 0;
+         render_ms = 0, info_ms = 0, cpu_ms = 0;
 };
 
 class World {
