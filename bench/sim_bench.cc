@@ -12,8 +12,9 @@ using namespace g2p::sim;
 
 void BM_WorldStep(benchmark::State& state) {
   SimConfig cfg;
-  cfg.camera.resolution = static_cast<int>(state.range(0));
+  // 0: camera off (LiDAR, occupancy, person and robot only)
   cfg.camera.enabled = state.range(0) > 0;
+  if (cfg.camera.enabled) cfg.camera.resolution = static_cast<int>(state.range(0));
   World w = World::Create(cfg);
   const Scenario sc = MakeScenario(ScenarioConfig{}, cfg.room, Gesture::kLeft, 0, Pool::kTrain, 7);
   w.Reset(sc, 7);
