@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "commands.h"
@@ -96,7 +97,9 @@ void AddDataCommands(CLI::App& app, CLI::App& bench) {
     auto opts = std::make_shared<data::WindowOptions>();
     auto count = std::make_shared<int>(500);
     auto as_json = std::make_shared<bool>(false);
+    auto threads = std::make_shared<int>(2);
     cmd->add_option("files", *files, "dataset files")->required();
+    cmd->add_option("--threads", *threads, "threads for the throughput run")->capture_default_str();
     cmd->add_option("--split", opts->split, "train|valid|all")->capture_default_str();
     cmd->add_option("--count", *count, "windows to read")->capture_default_str();
     cmd->add_flag("--json", *as_json, "print JSON");
@@ -117,6 +120,24 @@ void AddDataCommands(CLI::App& app, CLI::App& bench) {
                   .count();
           (pass == 0 ? rnd_ms : seq_ms).push_back(ms);
         }
+      // throughput: `threads` readers, each with its own window, random order
+      const auto t_par = std::chrono::steady_clock::now();
+      {
+        std::vector<std::thread> pool;
+        for (int th = 0; th < *threads; ++th)
+          pool.emplace_back([&, th] {
+            data::Window local;
+            uint64_t y = 0x9E3779B97F4A7C15ull * uint64_t(th + 1);
+            for (int i = 0; i < *count / *threads; ++i) {
+              y ^= y << 13, y ^= y >> 7, y ^= y << 17;
+              w->Get(int64_t(y % uint64_t(w->size())), &local);
+            }
+          });
+        for (auto& t : pool) t.join();
+      }
+      const double par_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t_par).count();
+      const double par_rate = double((*count / *threads) * *threads) / par_s;
       auto pct = [](std::vector<double> v, double q) {
         std::sort(v.begin(), v.end());
         return v[std::min(v.size() - 1, size_t(q * double(v.size())))];
@@ -125,15 +146,16 @@ void AddDataCommands(CLI::App& app, CLI::App& bench) {
         std::printf(
             "{\"windows\": %lld, \"image_size\": %d, \"random_median_ms\": %.4f, "
             "\"random_p99_ms\": %.4f, \"sequential_median_ms\": %.4f, \"sequential_p99_ms\": "
-            "%.4f}\n",
+            "%.4f, \"threads\": %d, \"random_windows_per_s\": %.1f}\n",
             static_cast<long long>(w->size()), w->shape().image_size, pct(rnd_ms, 0.5),
-            pct(rnd_ms, 0.99), pct(seq_ms, 0.5), pct(seq_ms, 0.99));
+            pct(rnd_ms, 0.99), pct(seq_ms, 0.5), pct(seq_ms, 0.99), *threads, par_rate);
       } else {
         std::printf(
             "%lld windows (%dx%d)\n  random:     median %.3f ms  p99 %.3f ms\n"
-            "  sequential: median %.3f ms  p99 %.3f ms\n",
+            "  sequential: median %.3f ms  p99 %.3f ms\n  %d threads, random: %.1f windows/s\n",
             static_cast<long long>(w->size()), w->shape().image_size, w->shape().image_size,
-            pct(rnd_ms, 0.5), pct(rnd_ms, 0.99), pct(seq_ms, 0.5), pct(seq_ms, 0.99));
+            pct(rnd_ms, 0.5), pct(rnd_ms, 0.99), pct(seq_ms, 0.5), pct(seq_ms, 0.99), *threads,
+            par_rate);
       }
     });
   }

@@ -1,6 +1,10 @@
 #include <fmt/format.h>
+#include <zlib.h>
 
 #include <algorithm>
+#include <array>
+#include <atomic>
+#include <cstring>
 #include <filesystem>
 #include <list>
 #include <map>
@@ -207,9 +211,16 @@ struct Hdf5Windows::Impl {
     int file = 0;
     std::vector<double> pose, goal;
   };
+  // one per-step dataset: its handle and whether its chunks can be inflated outside the lock
+  struct Stream {
+    Id ds;
+    hsize_t chunk_t = 0;     // samples per chunk
+    bool raw = false;        // only shuffle/deflate on 1-byte elements, whole frames per chunk
+    int deflate_index = -1;  // position of deflate in the filter pipeline (-1: none)
+  };
   struct Open {
     int demo = -1;
-    Id rgb, occupancy;
+    Stream rgb, occupancy;
   };
   std::vector<std::string> paths;
   std::vector<Id> files;
@@ -218,6 +229,12 @@ struct Hdf5Windows::Impl {
   mutable std::list<Open> cache;  // most recently used first
   int64_t chunk_cache_bytes = 0;
   size_t cache_demos = 8;
+  uint64_t serial = NextSerial();  // names this source in the per-thread chunk caches
+
+  static uint64_t NextSerial() {
+    static std::atomic<uint64_t> next{1};
+    return next++;
+  }
 
   // the open datasets of demo d (caller holds the HDF5 lock)
   Open& Acquire(int d, const DemoInfo& info) const {
@@ -232,16 +249,56 @@ struct Hdf5Windows::Impl {
     Id dapl(H5Pcreate(H5P_DATASET_ACCESS));
     H5Pset_chunk_cache(dapl, 521, size_t(chunk_cache_bytes), 0.75);
     const std::string base = "data/" + info.name + "/obs/";
-    o.rgb = Check(H5Dopen2(files[size_t(demos[size_t(d)].file)], (base + "rgb").c_str(), dapl),
-                  file, "cannot open /" + base + "rgb");
-    o.occupancy =
-        Check(H5Dopen2(files[size_t(demos[size_t(d)].file)], (base + "occupancy").c_str(), dapl),
-              file, "cannot open /" + base + "occupancy");
+    const hid_t f = files[size_t(demos[size_t(d)].file)];
+    for (auto [stream, name] : {std::pair{&o.rgb, "rgb"}, std::pair{&o.occupancy, "occupancy"}}) {
+      stream->ds =
+          Check(H5Dopen2(f, (base + name).c_str(), dapl), file, "cannot open /" + base + name);
+      Inspect(stream);
+    }
     cache.push_front(std::move(o));
     while (cache.size() > cache_demos) cache.pop_back();
     return cache.front();
   }
+
+  // chunks of whole frames, 1-byte elements and only shuffle (a no-op on 1-byte elements) and
+  // deflate: then a window's raw chunks are read under the lock and inflated outside it
+  static void Inspect(Stream* s) {
+    Id dcpl(H5Dget_create_plist(s->ds));
+    Id type(H5Dget_type(s->ds));
+    const auto dims = h5::Dims(s->ds);
+    std::vector<hsize_t> chunk(dims.size());
+    if (H5Pget_layout(dcpl) != H5D_CHUNKED || H5Tget_size(type) != 1 ||
+        H5Pget_chunk(dcpl, int(chunk.size()), chunk.data()) != int(dims.size()))
+      return;
+    for (size_t i = 1; i < dims.size(); ++i)
+      if (chunk[i] != dims[i]) return;
+    const int n = H5Pget_nfilters(dcpl);
+    for (int i = 0; i < n; ++i) {
+      unsigned flags = 0;
+      size_t nelem = 0;
+      unsigned values[8];
+      const H5Z_filter_t id =
+          H5Pget_filter2(dcpl, unsigned(i), &flags, &nelem, values, 0, nullptr, nullptr);
+      if (id == H5Z_FILTER_DEFLATE)
+        s->deflate_index = i;
+      else if (id != H5Z_FILTER_SHUFFLE)
+        return;
+    }
+    s->chunk_t = chunk[0];
+    s->raw = true;
+  }
 };
+
+namespace {
+
+// the raw (still compressed) chunks of one window, per thread
+struct RawChunk {
+  int64_t t0 = 0;  // first sample of the chunk
+  uint32_t mask = 0;
+  std::vector<unsigned char> bytes;
+};
+
+}  // namespace
 
 std::unique_ptr<Hdf5Windows> Hdf5Windows::Open(const std::vector<std::string>& files,
                                                const WindowOptions& options) {
@@ -326,26 +383,128 @@ void Hdf5Windows::Get(int64_t index, Window* out) const {
   const int64_t lo = std::max<int64_t>(0, n - (k - 1));
   const hsize_t count = hsize_t(n - lo + 1);
   const size_t pad = size_t(k) - count;
+  // a per-thread cache of inflated chunks (consecutive windows share most of their chunks)
+  struct CachedChunk {
+    uint64_t owner = 0;  // Impl::serial of the source
+    int demo = -1, which = -1;
+    int64_t t0 = -1;
+    uint64_t used = 0;
+    std::vector<unsigned char> data;
+  };
+  thread_local std::vector<CachedChunk> cache;
+  thread_local uint64_t tick = 0;
+  thread_local std::vector<RawChunk> misses;
+  auto cached = [&](int which, int64_t t0) -> CachedChunk* {
+    for (CachedChunk& c : cache)
+      if (c.owner == impl_->serial && c.demo == d && c.which == which && c.t0 == t0) return &c;
+    return nullptr;
+  };
+  int deflate_index[2] = {-1, -1};
+  int64_t chunk_t[2] = {0, 0};
+  size_t miss_count = 0;
+  std::array<int, 64> miss_which{};
+  bool fast = false;
   {
     std::lock_guard lock(h5::H5Mutex());
     Impl::Open& o = impl_->Acquire(d, info);
-    auto read = [&](hid_t ds, hid_t mem_type, void* dst, std::vector<hsize_t> frame_dims,
-                    const char* what) {
-      std::vector<hsize_t> start(frame_dims.size() + 1, 0), dims(frame_dims.size() + 1);
-      start[0] = hsize_t(lo);
-      dims[0] = count;
-      std::copy(frame_dims.begin(), frame_dims.end(), dims.begin() + 1);
-      Id file_space(H5Dget_space(ds));
-      Check(H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start.data(), nullptr, dims.data(),
-                                nullptr),
-            info.file, "hyperslab");
-      Id mem_space(H5Screate_simple(int(dims.size()), dims.data(), nullptr));
-      Check(H5Dread(ds, mem_type, mem_space, file_space, H5P_DEFAULT, dst), info.file,
-            fmt::format("/data/{}/obs/{}: cannot read samples {}..{}", info.name, what, lo, n));
-    };
-    read(o.rgb, H5T_NATIVE_UINT8, out->rgb.data() + pad * frame_rgb, {H, H, 3}, "rgb");
-    read(o.occupancy, H5T_NATIVE_INT8, out->occupancy.data() + pad * frame_occ, {G, G},
-         "occupancy");
+    fast = o.rgb.raw && o.occupancy.raw;
+    if (fast) {
+      // room for two windows' chunks of both streams
+      const size_t need =
+          size_t(2 * (k / std::max<hsize_t>(1, std::min(o.rgb.chunk_t, o.occupancy.chunk_t)) + 2));
+      if (cache.size() < 2 * need) cache.resize(2 * need);
+      // the compressed chunks holding samples lo..n that this thread has not inflated yet
+      int which = 0;
+      for (const Impl::Stream* st : {&o.rgb, &o.occupancy}) {
+        deflate_index[which] = st->deflate_index;
+        chunk_t[which] = int64_t(st->chunk_t);
+        const int64_t ct = chunk_t[which];
+        for (int64_t t0 = (lo / ct) * ct; t0 <= n; t0 += ct) {
+          // a hit is touched now, so the inflating below cannot evict it
+          if (CachedChunk* hit = cached(which, t0)) {
+            hit->used = ++tick;
+            continue;
+          }
+          Require(miss_count < miss_which.size(), "windows: more than 64 chunks in one window");
+          if (misses.size() <= miss_count) misses.resize(miss_count + 1);
+          RawChunk& rc = misses[miss_count];
+          miss_which[miss_count++] = which;
+          rc.t0 = t0;
+          hsize_t offset[4] = {hsize_t(t0), 0, 0, 0};
+          hsize_t bytes = 0;
+          Check(H5Dget_chunk_storage_size(st->ds, offset, &bytes), info.file,
+                fmt::format("/data/{}: chunk at sample {}", info.name, t0));
+          rc.bytes.resize(size_t(bytes));
+          Check(H5Dread_chunk(st->ds, H5P_DEFAULT, offset, &rc.mask, rc.bytes.data()), info.file,
+                fmt::format("/data/{}: cannot read the chunk at sample {}", info.name, t0));
+        }
+        ++which;
+      }
+    } else {
+      auto read = [&](hid_t ds, hid_t mem_type, void* dst, std::vector<hsize_t> frame_dims,
+                      const char* what) {
+        std::vector<hsize_t> start(frame_dims.size() + 1, 0), dims(frame_dims.size() + 1);
+        start[0] = hsize_t(lo);
+        dims[0] = count;
+        std::copy(frame_dims.begin(), frame_dims.end(), dims.begin() + 1);
+        Id file_space(H5Dget_space(ds));
+        Check(H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start.data(), nullptr, dims.data(),
+                                  nullptr),
+              info.file, "hyperslab");
+        Id mem_space(H5Screate_simple(int(dims.size()), dims.data(), nullptr));
+        Check(H5Dread(ds, mem_type, mem_space, file_space, H5P_DEFAULT, dst), info.file,
+              fmt::format("/data/{}/obs/{}: cannot read samples {}..{}", info.name, what, lo, n));
+      };
+      read(o.rgb.ds, H5T_NATIVE_UINT8, out->rgb.data() + pad * frame_rgb, {H, H, 3}, "rgb");
+      read(o.occupancy.ds, H5T_NATIVE_INT8, out->occupancy.data() + pad * frame_occ, {G, G},
+           "occupancy");
+    }
+  }
+  if (fast) {
+    const size_t frames[2] = {frame_rgb, frame_occ};
+    // inflate the missing chunks outside the lock (threads run in parallel here)
+    for (size_t m = 0; m < miss_count; ++m) {
+      const RawChunk& rc = misses[m];
+      const int which = miss_which[m];
+      CachedChunk* slot = &cache[0];
+      for (CachedChunk& c : cache)
+        if (c.used < slot->used) slot = &c;
+      // every chunk, the edge one too, holds chunk_t whole frames
+      const size_t want = size_t(chunk_t[which]) * frames[which];
+      slot->owner = 0;
+      if (deflate_index[which] >= 0 && !(rc.mask & (1u << deflate_index[which]))) {
+        slot->data.resize(want);
+        uLongf size = uLongf(want);
+        const int z = uncompress(slot->data.data(), &size, rc.bytes.data(), uLong(rc.bytes.size()));
+        Require(z == Z_OK && size == uLongf(want),
+                "{}: /data/{}: corrupt compressed chunk at sample {} (zlib {})", info.file,
+                info.name, rc.t0, z);
+      } else {
+        Require(rc.bytes.size() == want, "{}: /data/{}: chunk at sample {} has {} bytes, not {}",
+                info.file, info.name, rc.t0, rc.bytes.size(), want);
+        slot->data.assign(rc.bytes.begin(), rc.bytes.end());
+      }
+      slot->owner = impl_->serial;
+      slot->demo = d;
+      slot->which = which;
+      slot->t0 = rc.t0;
+      slot->used = ++tick;
+    }
+    // copy samples lo..n from the chunks
+    for (int which = 0; which < 2; ++which) {
+      unsigned char* dst = which == 0 ? reinterpret_cast<unsigned char*>(out->rgb.data())
+                                      : reinterpret_cast<unsigned char*>(out->occupancy.data());
+      const int64_t ct = chunk_t[which];
+      const size_t frame = frames[which];
+      for (int64_t t0 = (lo / ct) * ct; t0 <= n; t0 += ct) {
+        CachedChunk* c = cached(which, t0);
+        Require(c != nullptr, "windows: chunk cache miss (more than 64 chunks per window?)");
+        c->used = ++tick;
+        for (int64_t t = std::max(t0, lo); t < std::min(t0 + ct, n + 1); ++t)
+          std::memcpy(dst + (pad + size_t(t - lo)) * frame, c->data.data() + size_t(t - t0) * frame,
+                      frame);
+      }
+    }
   }
   for (size_t j = 0; j < pad; ++j) {
     std::copy_n(out->rgb.data() + pad * frame_rgb, frame_rgb, out->rgb.data() + j * frame_rgb);

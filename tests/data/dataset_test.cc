@@ -351,6 +351,47 @@ TEST_F(WindowsTest, GetIsThreadSafe) {
   EXPECT_EQ(bad.load(), 0);
 }
 
+// every window's frames, for chunked+deflated, chunked-only and contiguous (h5py) layouts
+TEST(WindowLayoutsTest, EveryWindowHasTheRightFrames) {
+  const std::string dir = TempDir("layouts");
+  const std::vector<Episode> eps = {MakeEpisode(0, 23, "left", "train"),
+                                    MakeEpisode(1, 9, "right", "train")};
+  WriteDataset(dir + "/deflate.h5", eps, "{}", {4, 4, true});
+  WriteDataset(dir + "/plain.h5", eps, "{}", {0, 3, false});
+  WriteDataset(dir + "/contiguous.h5", eps, "{}", {4, 4, true});
+  int rc = 0;
+  const std::string out =
+      RunShell("/usr/bin/python3 -c \"import h5py; f = h5py.File('" + dir +
+                   "/contiguous.h5', 'r+')\n"
+                   "for d in ['demo_0', 'demo_1']:\n"
+                   "  for k in ['obs/rgb', 'obs/occupancy']:\n"
+                   "    a = f['data/' + d + '/' + k][:]; del f['data/' + d + '/' + k]\n"
+                   "    f['data/' + d + '/' + k] = a\n"
+                   "f.close()\"",
+               &rc);
+  ASSERT_EQ(rc, 0) << out;
+  for (const char* name : {"deflate.h5", "plain.h5", "contiguous.h5"}) {
+    WindowOptions o;
+    o.k = 6;
+    o.l = 2;
+    auto w = Hdf5Windows::Open({dir + "/" + name}, o);
+    ASSERT_EQ(w->size(), 23 + 9);
+    Window win;
+    int bad = 0;
+    for (int64_t i = 0; i < w->size(); ++i) {
+      w->Get(i, &win);
+      const auto [d, n] = w->Locate(i);
+      const int64_t index = w->demos()[size_t(d)].index;
+      for (int j = 0; j < 6; ++j) {
+        const int64_t t = std::max<int64_t>(0, n - 5 + j);
+        bad += win.rgb[size_t(j) * 8 * 8 * 3 + 17] != uint8_t((t + index) % 256);
+        bad += win.occupancy[size_t(j) * 6 * 6 + 5] != int8_t(t % 100);
+      }
+    }
+    EXPECT_EQ(bad, 0) << name;
+  }
+}
+
 TEST(DatasetErrorsTest, CorruptAndTruncatedFilesNameTheFile) {
   const std::string dir = TempDir("corrupt");
   const std::string path = dir + "/demos.h5";
