@@ -108,12 +108,17 @@ struct WindowOptions {
   int l = 10;                           // prediction length
   bool pad_end = true;                  // see sampler.h
   int cache_demos = 8;                  // open demos kept (HDF5 handles + chunk cache)
-  int64_t chunk_cache_bytes = 8 << 20;  // HDF5 chunk cache per open dataset
+  int64_t chunk_cache_bytes = 8 << 20;  // HDF5 chunk cache per open dataset (fallback reads)
 };
 
-/// Every window of the selected demos of `files`, streamed from disk: Get() reads the k frames
-/// of one window by hyperslab (poses and goals of all demos are held in memory, a few MB).
-/// Windows are ordered by file, then demo (episode index), then step n.
+/// Every window of the selected demos of `files`, streamed from disk (poses and goals of all
+/// demos are held in memory, a few MB; frames are read per window). Windows are ordered by file,
+/// then demo (episode index), then step n; window (d, n) is the sampler's window at step n of
+/// demo d (see sampler.h for the padding).
+/// Reading: for files written by DatasetWriter (chunks of whole frames, shuffle + deflate on
+/// 1-byte data) Get() reads the raw chunks under the HDF5 lock and inflates them outside it,
+/// into a small per-thread cache of inflated chunks, so loader threads inflate in parallel and
+/// consecutive windows reuse chunks; other layouts fall back to a hyperslab read under the lock.
 class Hdf5Windows : public WindowSource {
  public:
   /// Validates the files (ListDemos) and indexes the windows. Throws g2p::Error on a bad file, an
