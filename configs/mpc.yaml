@@ -24,7 +24,7 @@ mpc:
     max_iterations: 100
     grad_norm_threshold: 1.0e-4
     relative_grad_norm_threshold: 0.0
-    obj_step_threshold: 1.0e-4
+    obj_step_threshold: 1.0e-8
     inputs_step_threshold: 0.0
     alpha_0: 1.0
     alpha_min: 5.0e-5

@@ -43,7 +43,7 @@ struct IlqrOptions {
   int max_iterations = 100;                  // trajax default
   double grad_norm_threshold = 1e-4;         // trajax default: stop when |dJ/dz| is this small
   double relative_grad_norm_threshold = 0.0; // trajax default (off)
-  double obj_step_threshold = 1e-4;          // trajax: 0; relative |dJ| this small is converged
+  double obj_step_threshold = 1e-8;          // trajax: 0; relative |dJ| this small is converged
   double inputs_step_threshold = 0.0;        // trajax default (off)
   double alpha_0 = 1.0;                      // trajax default: try the full Newton step first
   double alpha_min = 5e-5;                   // trajax default: smallest line-search step

@@ -8,7 +8,8 @@
 namespace g2p::mpc::reference {
 
 SceneComparison CompareOnScene(const Scene& scene, const MpcConfig& config, int sample_every,
-                               const IpoptOptions& ipopt, const ClosedLoopOptions& loop) {
+                               const IpoptOptions& ipopt, const ClosedLoopOptions& loop,
+                               int max_samples) {
   Require(sample_every >= 1, "CompareOnScene: sample_every must be >= 1");
   const grid::DistanceField field(scene.grid);
   MpcController mpc(config);
@@ -24,6 +25,7 @@ SceneComparison CompareOnScene(const Scene& scene, const MpcConfig& config, int 
   out.closed_loop.min_clearance = std::numeric_limits<double>::infinity();
   for (int cycle = 0; cycle < loop.max_steps; ++cycle) {
     if ((pose.translation() - scene.goal).norm() <= loop.goal_tolerance) break;
+    if (max_samples > 0 && int(out.cycles.size()) >= max_samples) break;
     const MpcResult& r = mpc.Solve(pose, velocity, scene.goal, field);
     // the same problem from the same warm start, by both solvers
     if (cycle % sample_every == 0 && r.status != MpcStatus::kInvalidInput) {

@@ -28,9 +28,10 @@ struct SceneComparison {
   double gap_pct_max = 0.0;
 };
 
-/// Runs the comparison (the first cycle is always sampled). Throws g2p::Error on a bad config.
+/// Runs the comparison (the first cycle is always sampled); with `max_samples` > 0 the closed loop
+/// stops after that many samples. Throws g2p::Error on a bad config.
 SceneComparison CompareOnScene(const Scene& scene, const MpcConfig& config, int sample_every = 10,
                                const IpoptOptions& ipopt = {},
-                               const ClosedLoopOptions& loop = {});
+                               const ClosedLoopOptions& loop = {}, int max_samples = 0);
 
 }  // namespace g2p::mpc::reference

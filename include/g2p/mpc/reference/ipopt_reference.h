@@ -17,8 +17,8 @@
 namespace g2p::mpc::reference {
 
 struct IpoptOptions {
-  double tol = 1e-8;           // IPOPT's `tol` (scaled NLP error)
-  int max_iterations = 3000;   // IPOPT's `max_iter`
+  double tol = 1e-7;           // IPOPT's `tol` (scaled NLP error)
+  int max_iterations = 500;    // IPOPT's `max_iter`
   int lbfgs_memory = 20;       // limited_memory_max_history
   int print_level = 0;         // 0: silent
 };
