@@ -37,7 +37,8 @@ void BM_Predict(benchmark::State& state) {
     grids.push_back(grid.data() + size_t(t) * cells);
   }
   std::vector<float> out(size_t(net.l) * 2);
-  for (int i = 0; i < 5; ++i) predictor.Predict(frames.data(), grids.data(), {3.f, 0.f}, out.data());
+  for (int i = 0; i < 5; ++i)
+    predictor.Predict(frames.data(), grids.data(), {3.f, 0.f}, out.data());
   for (auto _ : state) {
     predictor.Predict(frames.data(), grids.data(), {3.f, 0.f}, out.data());
     benchmark::DoNotOptimize(out.data());

@@ -113,8 +113,7 @@ void AddModelCommands(CLI::App& app, CLI::App& bench) {
   b->add_option("--k", bopts->k, "history length")->capture_default_str();
   b->add_option("--l", bopts->l, "prediction length")->capture_default_str();
   b->add_option("--threads", bopts->threads, "inference threads")->capture_default_str();
-  b->add_option("--train-threads", bopts->train_threads, "training threads")
-      ->capture_default_str();
+  b->add_option("--train-threads", bopts->train_threads, "training threads")->capture_default_str();
   b->add_option("--iterations", bopts->iterations, "timed predictions")->capture_default_str();
   b->add_option("--train-batches", bopts->train_batches, "timed training steps (0: skip)")
       ->capture_default_str();
@@ -127,8 +126,11 @@ void AddModelCommands(CLI::App& app, CLI::App& bench) {
     } else {
       std::printf("model %dx%d k=%d l=%d threads=%d (%lld parameters)\n", r.resolution,
                   r.resolution, r.k, r.l, r.threads, static_cast<long long>(r.parameters));
-      std::printf("  inference (batch 1, warm): p50 %.3f ms, p99 %.3f ms, mean %.3f ms; first %.1f ms\n",
-                  r.infer_ms_p50, r.infer_ms_p99, r.infer_ms_mean, r.first_call_ms);
+      std::printf(
+          "  inference (batch 1, warm): p50 %.3f ms, p99 %.3f ms, mean %.3f ms; first %.1f ms\n",
+          r.infer_ms_p50, r.infer_ms_p99, r.infer_ms_mean, r.first_call_ms);
+      std::printf("  thread CPU time per prediction: p50 %.3f ms, p99 %.3f ms\n",
+                  r.infer_cpu_ms_p50, r.infer_cpu_ms_p99);
       std::printf("  training: %.1f samples/s\n", r.train_samples_per_s);
     }
   });

@@ -1,6 +1,7 @@
+#include <fmt/core.h>
+
 #include <algorithm>
 #include <cmath>
-#include <fmt/core.h>
 
 #include "g2p/core/canvas.h"
 #include "g2p/model/train.h"
@@ -67,8 +68,9 @@ void DrawTrainingCurve(const std::vector<EpochMetrics>& history, const std::stri
   if (best >= 0) {
     const auto& m = history[size_t(best)];
     canvas.CircleOutline(px(m.epoch), py(m.val_l2), 6, Color::Rgb(200, 0, 0), 1.5);
-    canvas.Text(left + pw - 230, top + 52, fmt::format("best val {:.4g} (epoch {})", m.val_l2,
-                                                       m.epoch), 11, Color::Rgb(200, 0, 0));
+    canvas.Text(left + pw - 230, top + 52,
+                fmt::format("best val {:.4g} (epoch {})", m.val_l2, m.epoch), 11,
+                Color::Rgb(200, 0, 0));
   }
   // legend
   canvas.Line(left + pw - 230, top + 16, left + pw - 205, top + 16, train_color, 2);

@@ -1,10 +1,11 @@
 #include "g2p/model/net.h"
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <malloc.h>
 #include <nlohmann/json.hpp>
 
 #include "g2p/core/config.h"
@@ -18,7 +19,9 @@ namespace {
 constexpr const char* kFormat = "gesture2path-checkpoint-v1";
 
 // spatial/temporal output size of a convolution along one axis
-int ConvOut(int in, int kernel, int stride, int pad) { return (in + 2 * pad - kernel) / stride + 1; }
+int ConvOut(int in, int kernel, int stride, int pad) {
+  return (in + 2 * pad - kernel) / stride + 1;
+}
 
 torch::Tensor StringTensor(const std::string& s) {
   torch::Tensor t = torch::empty({int64_t(s.size())}, torch::kUInt8);
@@ -115,15 +118,15 @@ ConvBranchImpl::ConvBranchImpl(int in_channels, const std::vector<int>& channels
   for (size_t i = 1; i < channels.size(); ++i) {
     Require(side >= 2, "input size {} is too small for {} conv layers (patch {})", size,
             channels.size(), patch);
-    convs.push_back(register_module(
-        "conv" + std::to_string(i),
-        nn::Conv3d(nn::Conv3dOptions(channels[i - 1], channels[i], {3, 4, 4})
-                       .stride({2, 2, 2})
-                       .padding({1, 1, 1}))));
+    convs.push_back(
+        register_module("conv" + std::to_string(i),
+                        nn::Conv3d(nn::Conv3dOptions(channels[i - 1], channels[i], {3, 4, 4})
+                                       .stride({2, 2, 2})
+                                       .padding({1, 1, 1}))));
     side = ConvOut(side, 4, 2, 1);
   }
-  proj = register_module("proj", nn::Linear(channels.back() * pool_depth * pool_size * pool_size,
-                                            config.embed_dim));
+  proj = register_module(
+      "proj", nn::Linear(channels.back() * pool_depth * pool_size * pool_size, config.embed_dim));
 }
 
 torch::Tensor ConvBranchImpl::forward(const torch::Tensor& input) {
@@ -137,14 +140,14 @@ Gesture2PathNetImpl::Gesture2PathNetImpl(const NetConfig& config) : config_(conf
   namespace nn = torch::nn;
   config.Validate();
   const int k = config.k;
-  rgb_branch = register_module(
-      "rgb_branch", ConvBranch(3, config.rgb_channels,
-                               ResolvedPatch(config.rgb_patch, config.image_size), k,
-                               config.image_size, config));
-  grid_branch = register_module(
-      "grid_branch", ConvBranch(1, config.grid_channels,
-                                ResolvedPatch(config.grid_patch, config.grid_size), k,
-                                config.grid_size, config));
+  rgb_branch =
+      register_module("rgb_branch", ConvBranch(3, config.rgb_channels,
+                                               ResolvedPatch(config.rgb_patch, config.image_size),
+                                               k, config.image_size, config));
+  grid_branch =
+      register_module("grid_branch", ConvBranch(1, config.grid_channels,
+                                                ResolvedPatch(config.grid_patch, config.grid_size),
+                                                k, config.grid_size, config));
   tau_proj = register_module("tau_proj", nn::Linear(2, config.embed_dim));
   fc1 = register_module("fc1", nn::Linear(config.embed_dim, config.hidden));
   fc2 = register_module("fc2", nn::Linear(config.hidden, config.hidden));

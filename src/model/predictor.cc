@@ -1,5 +1,6 @@
 #include "g2p/model/predictor.h"
 
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -18,9 +19,10 @@ namespace {
 
 // HWC uint8 pixels -> three normalized float planes (x * a + b). Cloned for AVX2 so the
 // de-interleave vectorizes where the CPU has it (the conversion is ~1/3 of a 256x256 prediction).
-__attribute__((target_clones("avx2", "default"))) void ConvertFrame(
-    const uint8_t* src, size_t pixels, const float* a, const float* b, float* r, float* g,
-    float* bl) {
+__attribute__((target_clones("avx2", "default"))) void ConvertFrame(const uint8_t* src,
+                                                                    size_t pixels, const float* a,
+                                                                    const float* b, float* r,
+                                                                    float* g, float* bl) {
   const float a0 = a[0], a1 = a[1], a2 = a[2], b0 = b[0], b1 = b[1], b2 = b[2];
   for (size_t p = 0; p < pixels; ++p) {
     r[p] = float(src[3 * p]) * a0 + b0;
@@ -30,8 +32,9 @@ __attribute__((target_clones("avx2", "default"))) void ConvertFrame(
 }
 
 // int8 occupancy -> normalized float: the values for free, occupied and unknown cells
-__attribute__((target_clones("avx2", "default"))) void ConvertGrid(
-    const int8_t* src, size_t cells, float free_v, float occupied_v, float unknown_v, float* out) {
+__attribute__((target_clones("avx2", "default"))) void ConvertGrid(const int8_t* src, size_t cells,
+                                                                   float free_v, float occupied_v,
+                                                                   float unknown_v, float* out) {
   for (size_t p = 0; p < cells; ++p) {
     const int8_t v = src[p];
     out[p] = v < 0 ? unknown_v : (v >= 50 ? occupied_v : free_v);
@@ -166,9 +169,9 @@ BenchResult BenchModel(const BenchOptions& o) {
   torch::manual_seed(0);
   Gesture2PathNet model(net);
   r.parameters = model->ParameterCount();
-  const std::string tmp = (std::filesystem::temp_directory_path() /
-                           fmt::format("g2p_bench_model_{}.pt", ::getpid()))
-                              .string();
+  const std::string tmp =
+      (std::filesystem::temp_directory_path() / fmt::format("g2p_bench_model_{}.pt", ::getpid()))
+          .string();
   SaveCheckpoint(tmp, *model, CheckpointMeta{});
   PredictorOptions po;
   po.threads = o.threads;
@@ -183,7 +186,8 @@ BenchResult BenchModel(const BenchOptions& o) {
   std::vector<int8_t> grid(cells * o.k);
   uint32_t state = 12345;
   for (auto& v : rgb) v = uint8_t((state = state * 1664525u + 1013904223u) >> 24);
-  for (auto& v : grid) v = int8_t(((state = state * 1664525u + 1013904223u) >> 24) % 3 == 0 ? 100 : 0);
+  for (auto& v : grid)
+    v = int8_t(((state = state * 1664525u + 1013904223u) >> 24) % 3 == 0 ? 100 : 0);
   std::vector<const uint8_t*> frames;
   std::vector<const int8_t*> grids;
   for (int t = 0; t < o.k; ++t) {
@@ -196,17 +200,31 @@ BenchResult BenchModel(const BenchOptions& o) {
   auto t0 = Clock::now();
   predictor.Predict(frames.data(), grids.data(), {3.f, 0.5f}, out.data());
   r.first_call_ms = ms_since(t0);
-  for (int i = 0; i < 10; ++i) predictor.Predict(frames.data(), grids.data(), {3.f, 0.5f}, out.data());
-  std::vector<double> ms;
+  for (int i = 0; i < 10; ++i)
+    predictor.Predict(frames.data(), grids.data(), {3.f, 0.5f}, out.data());
+  // wall time, and the calling thread's CPU time (what an idle core would take with 1 thread)
+  auto thread_cpu_ms = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+  };
+  std::vector<double> ms, cpu_ms;
   for (int i = 0; i < std::max(1, o.iterations); ++i) {
+    const double c0 = thread_cpu_ms();
     t0 = Clock::now();
     predictor.Predict(frames.data(), grids.data(), {3.f, 0.5f}, out.data());
     ms.push_back(ms_since(t0));
+    cpu_ms.push_back(thread_cpu_ms() - c0);
   }
   std::sort(ms.begin(), ms.end());
-  auto pct = [&](double p) { return ms[std::min(ms.size() - 1, size_t(p * double(ms.size())))]; };
-  r.infer_ms_p50 = pct(0.5);
-  r.infer_ms_p99 = pct(0.99);
+  std::sort(cpu_ms.begin(), cpu_ms.end());
+  auto pct = [](const std::vector<double>& v, double p) {
+    return v[std::min(v.size() - 1, size_t(p * double(v.size())))];
+  };
+  r.infer_ms_p50 = pct(ms, 0.5);
+  r.infer_ms_p99 = pct(ms, 0.99);
+  r.infer_cpu_ms_p50 = pct(cpu_ms, 0.5);
+  r.infer_cpu_ms_p99 = pct(cpu_ms, 0.99);
   double sum = 0;
   for (double v : ms) sum += v;
   r.infer_ms_mean = sum / double(ms.size());
@@ -245,6 +263,8 @@ std::string ToJsonString(const BenchResult& r) {
   j["infer_ms_p50"] = r.infer_ms_p50;
   j["infer_ms_p99"] = r.infer_ms_p99;
   j["infer_ms_mean"] = r.infer_ms_mean;
+  j["infer_cpu_ms_p50"] = r.infer_cpu_ms_p50;
+  j["infer_cpu_ms_p99"] = r.infer_cpu_ms_p99;
   j["first_call_ms"] = r.first_call_ms;
   j["train_samples_per_s"] = r.train_samples_per_s;
   j["parameters"] = r.parameters;

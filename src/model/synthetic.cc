@@ -24,8 +24,8 @@ data::InMemoryWindows MakeSyntheticWindows(const data::WindowShape& shape, int c
     w.occupancy.resize(size_t(shape.k) * g * g);
     // a bright blob in the left (image columns < s/2) or right half, drifting over the frames
     const double radius = std::max(1.5, s / 8.0);
-    double cx = side > 0 ? rng.Uniform(radius, s / 2.0 - radius / 2) :
-                           rng.Uniform(s / 2.0 + radius / 2, s - radius);
+    double cx = side > 0 ? rng.Uniform(radius, s / 2.0 - radius / 2)
+                         : rng.Uniform(s / 2.0 + radius / 2, s - radius);
     double cy = rng.Uniform(radius, s - radius);
     const uint8_t base = uint8_t(rng.UniformInt(30, 90));
     for (int t = 0; t < shape.k; ++t) {

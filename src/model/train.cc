@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <future>
 #include <limits>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "g2p/core/config.h"
 #include "g2p/core/error.h"
@@ -93,8 +93,7 @@ double Evaluate(Gesture2PathNetImpl& net, const data::WindowSource& source,
 
 nlohmann::json HistoryToJson(const std::vector<EpochMetrics>& history, int best_epoch) {
   nlohmann::json rows = nlohmann::json::array();
-  for (const auto& m : history)
-    rows.push_back({m.epoch, m.train_l2, m.val_l2, m.lr, m.seconds});
+  for (const auto& m : history) rows.push_back({m.epoch, m.train_l2, m.val_l2, m.lr, m.seconds});
   return {{"history", rows}, {"best_epoch", best_epoch}};
 }
 
@@ -136,8 +135,8 @@ std::vector<EpochMetrics> ReadMetricsCsv(const std::string& path) {
     pos = end == std::string::npos ? text.size() : end;
     if (row.empty()) continue;
     EpochMetrics m;
-    Require(std::sscanf(row.c_str(), "%d,%lf,%lf,%lf,%lf", &m.epoch, &m.train_l2, &m.val_l2,
-                        &m.lr, &m.seconds) == 5,
+    Require(std::sscanf(row.c_str(), "%d,%lf,%lf,%lf,%lf", &m.epoch, &m.train_l2, &m.val_l2, &m.lr,
+                        &m.seconds) == 5,
             "{}:{}: expected 5 comma-separated numbers", path, line);
     rows.push_back(m);
   }
@@ -184,8 +183,7 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train,
     LoadedCheckpoint loaded = LoadCheckpoint(result.last_path, &config.net);
     net = loaded.net;
     start_epoch = loaded.info.epoch;
-    result.history = HistoryFromJson(loaded.train_state_json, result.last_path,
-                                     &result.best_epoch);
+    result.history = HistoryFromJson(loaded.train_state_json, result.last_path, &result.best_epoch);
     if (result.best_epoch > 0) result.best_val_l2 = loaded.info.best_val_l2;
     log::info("resuming {} after epoch {} (best val L2 {:.6g} at epoch {})", result.last_path,
               start_epoch, result.best_val_l2, result.best_epoch);
@@ -195,8 +193,8 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train,
     net->SetStats(ComputeNormStats(train, config.norm_max_windows));
   }
   net->train();
-  torch::optim::Adam optimizer(net->parameters(), torch::optim::AdamOptions(config.lr)
-                                                      .weight_decay(config.weight_decay));
+  torch::optim::Adam optimizer(
+      net->parameters(), torch::optim::AdamOptions(config.lr).weight_decay(config.weight_decay));
   if (run.resume) LoadOptimizerState(result.last_path, &optimizer);
 
   // a fixed validation subset (evenly spaced) or every validation window
@@ -206,10 +204,9 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train,
                             : val.size();
   for (int64_t i = 0; i < val_n; ++i) val_indices.push_back(i * val.size() / val_n);
 
-  const int64_t batches =
-      config.batches_per_epoch > 0
-          ? config.batches_per_epoch
-          : (train.size() + config.batch_size - 1) / config.batch_size;
+  const int64_t batches = config.batches_per_epoch > 0
+                              ? config.batches_per_epoch
+                              : (train.size() + config.batch_size - 1) / config.batch_size;
   const int64_t bs = config.batch_size;
 
   auto save = [&](const std::string& path, int epoch, bool with_optimizer) {
@@ -242,8 +239,8 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train,
     };
     // the next batch is assembled in a second thread while this one trains
     auto assemble = [&train](std::vector<int64_t> idx) { return AssembleBatch(train, idx); };
-    std::future<Batch> next = std::async(config.prefetch ? std::launch::async : std::launch::deferred,
-                                         assemble, indices_of(0));
+    std::future<Batch> next = std::async(
+        config.prefetch ? std::launch::async : std::launch::deferred, assemble, indices_of(0));
     double loss_sum = 0;
     int64_t batches_done = 0;
     for (int64_t b = 0; b < batches; ++b) {
@@ -266,8 +263,9 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train,
       ++done;
       if (progress) {
         const double rate = double(batches_done) / std::max(1e-9, Seconds(t0));
-        progress->Update(done, fmt::format("epoch {}/{} | {:.2f} batch/s | train {:.4g} | val {:.4g}",
-                                          epoch, config.epochs, rate, last_train, last_val));
+        const std::string val_text = std::isnan(last_val) ? "-" : fmt::format("{:.4g}", last_val);
+        progress->Update(done, fmt::format("epoch {}/{} | {:.2f} batch/s | train {:.4g} | val {}",
+                                           epoch, config.epochs, rate, last_train, val_text));
       }
     }
     if (next.valid()) next.wait();
@@ -296,8 +294,8 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train,
     save(result.last_path, epoch, true);
     WriteMetricsCsv(result.history, metrics_path);
     DrawTrainingCurve(result.history, curve_path, run.out_dir);
-    log::debug("epoch {}: train {:.6g} val {:.6g} lr {:.3g} {:.1f}s", epoch, m.train_l2,
-                 m.val_l2, m.lr, m.seconds);
+    log::debug("epoch {}: train {:.6g} val {:.6g} lr {:.3g} {:.1f}s", epoch, m.train_l2, m.val_l2,
+               m.lr, m.seconds);
     if (run.on_epoch) run.on_epoch(m);
     if (stop_requested() && epoch < config.epochs) {
       result.interrupted = true;
@@ -307,7 +305,7 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train,
   }
   if (progress)
     progress->Finish(fmt::format("train {:.4g} | val {:.4g} | best {:.4g} (epoch {})", last_train,
-                              last_val, result.best_val_l2, result.best_epoch));
+                                 last_val, result.best_val_l2, result.best_epoch));
   return result;
 }
 

@@ -2,13 +2,13 @@
 
 #include <gtest/gtest.h>
 #include <torch/torch.h>
+#include <unistd.h>
 
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <unistd.h>
 
 #include "g2p/core/config.h"
 #include "g2p/core/error.h"
@@ -74,7 +74,8 @@ TEST(ModelNet, OutputShapesForSeveralConfigs) {
     Gesture2PathNet net(c);
     net->eval();
     for (int64_t b : {1, 3}) {
-      const auto rgb = torch::randint(0, 256, {b, c.k, c.image_size, c.image_size, 3}).to(torch::kUInt8);
+      const auto rgb =
+          torch::randint(0, 256, {b, c.k, c.image_size, c.image_size, 3}).to(torch::kUInt8);
       const auto grid = torch::zeros({b, c.k, c.grid_size, c.grid_size}, torch::kInt8);
       const auto tau = torch::randn({b, 2});
       torch::NoGradGuard no_grad;
@@ -151,9 +152,9 @@ TEST(ModelNet, BlindNetIgnoresImagesAndGrids) {
   const auto b = net->forward(torch::full({1, 2, 16, 16, 3}, 200, torch::kUInt8),
                               torch::full({1, 2, 16, 16}, 100, torch::kInt8), tau);
   EXPECT_TRUE(torch::equal(a, b));
-  const auto c2 = net->forward(torch::zeros({1, 2, 16, 16, 3}, torch::kUInt8),
-                               torch::zeros({1, 2, 16, 16}, torch::kInt8),
-                               torch::tensor({{-2.f, 1.5f}}));
+  const auto c2 =
+      net->forward(torch::zeros({1, 2, 16, 16, 3}, torch::kUInt8),
+                   torch::zeros({1, 2, 16, 16}, torch::kInt8), torch::tensor({{-2.f, 1.5f}}));
   EXPECT_FALSE(torch::equal(a, c2));
 }
 
@@ -335,7 +336,8 @@ TEST(ModelTrain, InterruptAndResumeMatchesUninterruptedRun) {
   ASSERT_EQ(second.history.size(), 4u);
   for (size_t i = 0; i < 4; ++i) {
     EXPECT_NEAR(second.history[i].train_l2, full.history[i].train_l2,
-                1e-6 * full.history[i].train_l2) << i;
+                1e-6 * full.history[i].train_l2)
+        << i;
     EXPECT_NEAR(second.history[i].val_l2, full.history[i].val_l2, 1e-6 * full.history[i].val_l2)
         << i;
   }
@@ -414,12 +416,14 @@ TEST(ModelCli, TrainSyntheticAndBench) {
   // resume after the end is a no-op that succeeds; a bad key is a clear error
   EXPECT_EQ(std::system((train_cmd + " --resume").c_str()), 0);
   EXPECT_NE(std::system((std::string(cli) + " train --synthetic 4 --out " + dir +
-                         " --set nope=1 2>/dev/null").c_str()),
+                         " --set nope=1 2>/dev/null")
+                            .c_str()),
             0);
   const std::string json_path = dir + "/bench.json";
   const std::string bench_cmd = std::string(cli) +
                                 " bench model --json --resolution 32 --k 2 --l 3 --iterations 5"
-                                " --train-batches 1 --train-batch-size 2 > " + json_path;
+                                " --train-batches 1 --train-batch-size 2 > " +
+                                json_path;
   ASSERT_EQ(std::system(bench_cmd.c_str()), 0);
   const auto j = nlohmann::json::parse(ReadFile(json_path));
   EXPECT_EQ(j.at("resolution").get<int>(), 32);

@@ -8,7 +8,7 @@
 namespace g2p::model {
 
 struct BenchOptions {
-  int resolution = 256;   // image_size = grid_size
+  int resolution = 256;  // image_size = grid_size
   int k = 10;
   int l = 10;
   int threads = 1;        // intra-op threads for inference
@@ -16,13 +16,16 @@ struct BenchOptions {
   int iterations = 200;   // timed batch-1 forward passes
   int train_batches = 3;  // timed training steps (batch train_batch_size)
   int train_batch_size = 32;
-  NetConfig net;          // layer widths (shape fields are replaced by the ones above)
+  NetConfig net;  // layer widths (shape fields are replaced by the ones above)
 };
 
 struct BenchResult {
   int resolution = 0, k = 0, l = 0, threads = 0;
   double infer_ms_p50 = 0, infer_ms_p99 = 0, infer_ms_mean = 0;
-  double first_call_ms = 0;        // cold forward pass (primitive creation)
+  // CPU time of the calling thread per prediction: with threads = 1 this is what the call takes
+  // on an idle core (the wall-clock figures above grow with the machine's load)
+  double infer_cpu_ms_p50 = 0, infer_cpu_ms_p99 = 0;
+  double first_call_ms = 0;  // cold forward pass (primitive creation)
   double train_samples_per_s = 0;
   int64_t parameters = 0;
 };

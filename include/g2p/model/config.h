@@ -17,22 +17,22 @@ namespace g2p::model {
 /// The network's shape. k, l, image_size and grid_size are the window shape (training takes them
 /// from the data); the rest are the layer widths.
 struct NetConfig {
-  int k = 10;            // history length (frames per window); `train --data` cuts windows with it
-  int l = 10;            // prediction length (deltas per window); likewise
-  int image_size = 64;   // RGB frames are image_size x image_size x 3 (training: from the data)
-  int grid_size = 64;    // occupancy grids are grid_size x grid_size (training: from the data)
+  int k = 10;           // history length (frames per window); `train --data` cuts windows with it
+  int l = 10;           // prediction length (deltas per window); likewise
+  int image_size = 64;  // RGB frames are image_size x image_size x 3 (training: from the data)
+  int grid_size = 64;   // occupancy grids are grid_size x grid_size (training: from the data)
   // RGB branch: a 1xPxP stride-P patch stem with rgb_channels[0] channels, then one
   // 3x4x4 stride-2 (time and space) convolution per further entry. Spatial kernels >= 4 keep every
   // layer on oneDNN at batch 1 (LibTorch 1.13 otherwise falls back to slow_conv3d).
   std::vector<int> rgb_channels = {16, 32, 48};
   std::vector<int> grid_channels = {8, 16, 32};  // occupancy branch, same layer pattern
-  int rgb_patch = 0;     // stem patch P of the RGB branch; 0: max(4, image_size / 32)
-  int grid_patch = 0;    // stem patch of the occupancy branch; 0: max(4, grid_size / 32)
-  int pool_depth = 2;    // each branch ends in adaptive average pooling to depth x size x size,
-  int pool_size = 4;     // flattened, then Linear -> embed_dim (keeps where things are in view)
-  int embed_dim = 64;    // the paper's 64-d embeddings of images, grids and tau
-  int hidden = 256;      // width of the first two dense layers (ReLU); the third is linear
-  bool blind = false;    // ablation: the network sees tau but zero images and grids
+  int rgb_patch = 0;   // stem patch P of the RGB branch; 0: max(4, image_size / 32)
+  int grid_patch = 0;  // stem patch of the occupancy branch; 0: max(4, grid_size / 32)
+  int pool_depth = 2;  // each branch ends in adaptive average pooling to depth x size x size,
+  int pool_size = 4;   // flattened, then Linear -> embed_dim (keeps where things are in view)
+  int embed_dim = 64;  // the paper's 64-d embeddings of images, grids and tau
+  int hidden = 256;    // width of the first two dense layers (ReLU); the third is linear
+  bool blind = false;  // ablation: the network sees tau but zero images and grids
 
   template <class V>
   void Visit(V& v) {
@@ -82,11 +82,12 @@ inline int ResolvedPatch(int patch, int size) {
 /// Training hyper-parameters (the `train` command's config file holds one of these).
 struct TrainConfig {
   NetConfig net;
-  int epochs = 120;              // paper: converges after about 120 epochs
+  int epochs = 120;  // paper: converges after about 120 epochs
   int batch_size = 32;
-  int batches_per_epoch = 0;     // 0: ceil(training windows / batch_size)
-  double lr = 1e-3;              // Adam learning rate
-  double lr_final_fraction = 0.1;  // cosine decay from lr to lr * this over the epochs; 1 = constant
+  int batches_per_epoch = 0;  // 0: ceil(training windows / batch_size)
+  double lr = 1e-3;           // Adam learning rate
+  double lr_final_fraction =
+      0.1;                       // cosine decay from lr to lr * this over the epochs; 1 = constant
   double weight_decay = 0.0;     // Adam L2 weight decay
   int val_max_windows = 0;       // 0: every validation window each epoch; else a fixed subset
   int norm_max_windows = 2000;   // windows sampled to compute the normalization statistics

@@ -60,10 +60,10 @@ struct Gesture2PathNetImpl : torch::nn::Module {
   ConvBranch rgb_branch{nullptr}, grid_branch{nullptr};
   torch::nn::Linear tau_proj{nullptr}, fc1{nullptr}, fc2{nullptr}, fc3{nullptr};
   // normalization buffers
-  torch::Tensor rgb_scale, rgb_offset;    // (1, 3, 1, 1, 1): x_norm = pixel * scale + offset
-  torch::Tensor grid_mean, grid_std;      // (1)
-  torch::Tensor tau_mean, tau_std;        // (1, 2)
-  torch::Tensor delta_mean, delta_std;    // (1, l*2)
+  torch::Tensor rgb_scale, rgb_offset;  // (1, 3, 1, 1, 1): x_norm = pixel * scale + offset
+  torch::Tensor grid_mean, grid_std;    // (1)
+  torch::Tensor tau_mean, tau_std;      // (1, 2)
+  torch::Tensor delta_mean, delta_std;  // (1, l*2)
 };
 TORCH_MODULE(Gesture2PathNet);
 

@@ -17,9 +17,9 @@ namespace g2p::model {
 struct CheckpointInfo {
   NetConfig net;
   NormStats stats;
-  int epoch = 0;               // epochs completed when it was written
-  double best_val_l2 = 0;      // lowest validation L2 so far, m^2
-  std::string run_config_json; // the resolved run config
+  int epoch = 0;                // epochs completed when it was written
+  double best_val_l2 = 0;       // lowest validation L2 so far, m^2
+  std::string run_config_json;  // the resolved run config
 };
 
 /// Reads the metadata of a checkpoint written by Train(). Throws g2p::Error naming the file when
@@ -32,8 +32,8 @@ CheckpointInfo ReadCheckpointInfo(const std::string& path, const NetConfig* expe
 void WriteRandomCheckpoint(const std::string& path, const NetConfig& net, uint64_t seed = 0);
 
 struct PredictorOptions {
-  int threads = 1;        // torch intra-op threads (process-wide setting); 1 was fastest on 2 cores
-  bool warm_up = true;    // run one forward pass at construction (primitive creation ~100 ms)
+  int threads = 1;      // torch intra-op threads (process-wide setting); 1 was fastest on 2 cores
+  bool warm_up = true;  // run one forward pass at construction (primitive creation ~100 ms)
   bool tune_malloc = true;  // mallopt: keep freed activation buffers instead of unmapping them
 };
 

@@ -23,21 +23,21 @@ namespace g2p::model {
 
 /// One row of metrics.csv.
 struct EpochMetrics {
-  int epoch = 0;          // 1-based
-  double train_l2 = 0;    // mean training loss over the epoch's batches, m^2
-  double val_l2 = 0;      // validation L2, m^2
-  double lr = 0;          // learning rate used in this epoch
-  double seconds = 0;     // wall time of the epoch (training + validation)
+  int epoch = 0;        // 1-based
+  double train_l2 = 0;  // mean training loss over the epoch's batches, m^2
+  double val_l2 = 0;    // validation L2, m^2
+  double lr = 0;        // learning rate used in this epoch
+  double seconds = 0;   // wall time of the epoch (training + validation)
 };
 
 /// Where and how a training run goes (everything that is not a hyper-parameter).
 struct TrainRun {
-  std::string out_dir;            // run folder, created when missing
-  bool resume = false;            // continue from out_dir/last.pt
-  std::string run_config_json;    // stored in checkpoints (e.g. the CLI's full resolved config);
-                                  // empty: ToJson(TrainConfig)
-  bool handle_sigint = true;      // Ctrl-C saves last.pt and returns with interrupted = true
-  bool show_progress = true;      // Progress bar on stderr
+  std::string out_dir;          // run folder, created when missing
+  bool resume = false;          // continue from out_dir/last.pt
+  std::string run_config_json;  // stored in checkpoints (e.g. the CLI's full resolved config);
+                                // empty: ToJson(TrainConfig)
+  bool handle_sigint = true;    // Ctrl-C saves last.pt and returns with interrupted = true
+  bool show_progress = true;    // Progress bar on stderr
   /// Called after every epoch (after the checkpoints are written). Tests use it to stop early.
   std::function<void(const EpochMetrics&)> on_epoch;
   /// Training stops at the next batch boundary (saving last.pt) when this becomes true.
@@ -48,7 +48,7 @@ struct TrainResult {
   std::vector<EpochMetrics> history;  // every epoch so far, including those before a resume
   int best_epoch = 0;
   double best_val_l2 = 0;
-  bool interrupted = false;           // stopped by SIGINT or TrainRun::stop
+  bool interrupted = false;  // stopped by SIGINT or TrainRun::stop
   std::string best_path, last_path;
 };
 
