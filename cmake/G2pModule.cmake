@@ -38,7 +38,10 @@ function(g2p_test)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
-  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60
-                       PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_LABELS}"
-                       ENVIRONMENT "G2P_CLI=$<TARGET_FILE:gesture2path>")
+  # an empty LABELS value would swallow the next keyword, so add it only when given
+  set(props TIMEOUT ${T_TIMEOUT} ENVIRONMENT "G2P_CLI=$<TARGET_FILE:gesture2path>")
+  if(T_LABELS)
+    list(APPEND props LABELS "${T_LABELS}")
+  endif()
+  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()
