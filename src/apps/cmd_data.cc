@@ -11,13 +11,16 @@
 #include "g2p/core/config.h"
 #include "g2p/core/error.h"
 #include "g2p/core/fileio.h"
+#ifdef G2P_DATA_HAVE_COLLECT
 #include "g2p/data/collect.h"
+#endif
 #include "g2p/data/dataset.h"
 
 namespace g2p::apps {
 
 namespace {
 
+#ifdef G2P_DATA_HAVE_COLLECT
 // "i/n" -> (i, n)
 void ParseShard(const std::string& s, int* shard, int* num) {
   const auto slash = s.find('/');
@@ -32,9 +35,12 @@ void ParseShard(const std::string& s, int* shard, int* num) {
           "--shard expects i/n with 0 <= i < n, got '{}'", s);
 }
 
+#endif
+
 }  // namespace
 
 void AddDataCommands(CLI::App& app, CLI::App& bench) {
+#ifdef G2P_DATA_HAVE_COLLECT
   {
     auto cmd = app.add_subcommand(
         "collect",
@@ -66,6 +72,7 @@ void AddDataCommands(CLI::App& app, CLI::App& bench) {
       if (!json->empty()) WriteFileAtomic(*json, s.Json().dump(2) + "\n");
     });
   }
+#endif
   {
     auto cmd = app.add_subcommand("data", "inspect demonstration datasets");
     cmd->require_subcommand(1);
@@ -74,7 +81,11 @@ void AddDataCommands(CLI::App& app, CLI::App& bench) {
     auto out = std::make_shared<std::string>();
     plot->add_option("files", *files, "dataset files")->required();
     plot->add_option("--out", *out, "PNG file")->required();
+#ifdef G2P_DATA_HAVE_COLLECT
     plot->callback([=] { data::PlotDemos(*files, *out); });
+#else
+    plot->callback([=] { Fail("data plot needs the expert module (built without it)"); });
+#endif
     auto info = cmd->add_subcommand("info", "list the demos of dataset files (validates them)");
     auto info_files = std::make_shared<std::vector<std::string>>();
     info->add_option("files", *info_files, "dataset files")->required();

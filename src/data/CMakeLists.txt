@@ -12,3 +12,6 @@ g2p_module(NAME data SOURCES ${G2P_DATA_SOURCES} DEPS ${G2P_DATA_DEPS}
            PRIVATE_DEPS ${HDF5_C_LIBRARIES} ZLIB::ZLIB nlohmann_json::nlohmann_json)
 target_include_directories(g2p_data PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(g2p_data PRIVATE ${HDF5_C_DEFINITIONS})
+if(TARGET g2p::expert)
+  target_compile_definitions(g2p_data PUBLIC G2P_DATA_HAVE_COLLECT)
+endif()
