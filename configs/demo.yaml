@@ -1,5 +1,5 @@
-# A small, fast demonstration collection: 8 demos per gesture at 64x64 (the paper's 256x256 and
-# counts are in configs/paper.yaml).
+# The embedded default of the demo (scripts/demo.sh): every stage at CPU size, 64x64 camera and
+# grid; the paper-size reproduction is configs/paper.yaml.
 #   gesture2path collect --config configs/demo.yaml --out demos.h5 --plot demos.png
 sim:
   robot:
@@ -16,5 +16,26 @@ expert:
   follow_speed_mps: 1.4
 collect:
   seed: 1
-  counts: {left: 8, right: 8, circle: 8, follow: 8, none: 0}
+  counts: {left: 16, right: 16, circle: 10, follow: 10, none: 0}
   participants: 6
+  valid_fraction: 0.1
+# --- training (gesture2path train --config configs/demo.yaml ...): small enough for the CPU demo
+train:
+  net: {k: 10, l: 10}
+  epochs: 12
+  batch_size: 32
+  batches_per_epoch: 60     # 1920 windows sampled per epoch
+  lr: 0.001
+  weight_decay: 0.0001
+  threads: 2
+# --- the closed loop and the study (gesture2path run / study)
+policy:
+  max_episode_s: 75
+study:
+  seed: 7
+  participants: 12          # held-out evaluation participants
+  g2p_trials: {circle: 2, follow: 2, left: 2, right: 2}
+  mpc_trials: {circle: 2, follow: 2, left: 2, right: 2}
+  expert_trials: {circle: 1, follow: 1, left: 1, right: 1}
+  multi: true
+  workers: 2

@@ -10,6 +10,13 @@ out=${1:-out/demo}
 scripts/build.sh release gesture2path
 cli=build/release/src/apps/gesture2path
 mkdir -p "$out"
+# G2P_DEMO_FAST=1: a smoke run of the same pipeline (few demos, 2 epochs, 3 participants)
+fast=()
+if [[ "${G2P_DEMO_FAST:-0}" == 1 ]]; then
+  fast=(--set collect.counts.left=4 --set collect.counts.right=4 --set collect.counts.circle=3
+        --set collect.counts.follow=3 --set train.epochs=2 --set train.batches_per_epoch=10
+        --set study.participants=3)
+fi
 has() { "$cli" "$@" --help >/dev/null 2>&1; }
 missing=()
 stage() { printf '\n=== %s ===\n' "$*"; }
@@ -33,20 +40,24 @@ else missing+=("sim (sim)"); fi
 
 stage "collect: expert demonstrations (configs/demo.yaml)"
 if has collect; then
-  "$cli" collect --config configs/demo.yaml --out "$out/demos.h5" --resume
+  resume=(); [[ -d "$out/demos.h5.parts" ]] && resume=(--resume)
+  [[ -f "$out/demos.h5" ]] || "$cli" collect --config configs/demo.yaml "${fast[@]}" \
+    --out "$out/demos.h5" --plot "$out/demos.png" "${resume[@]}"
 else missing+=("collect (judge, expert, data)"); fi
 
 stage "train: the Gesture2Path policies"
 if has train && [[ -f "$out/demos.h5" ]]; then
   for g in left,right circle follow all; do
-    "$cli" train --config configs/demo.yaml --data "$out/demos.h5" --gestures "$g" \
-      --out "$out/runs/${g//,/_}" --resume
+    run="$out/runs/${g//,/_}"
+    resume=(); [[ -f "$run/last.pt" ]] && resume=(--resume)
+    "$cli" train --config configs/demo.yaml "${fast[@]}" --data "$out/demos.h5" --gestures "$g" \
+      --out "$run" "${resume[@]}"
   done
 else missing+=("train (model)"); fi
 
 stage "study: paired evaluation and report"
 if has study && [[ -d "$out/runs" ]]; then
-  "$cli" study --config configs/demo.yaml --models "$out/runs" --out "$out/report"
+  "$cli" study --config configs/demo.yaml "${fast[@]}" --models "$out/runs" --out "$out/report"
 else missing+=("study (policy, eval)"); fi
 
 printf '\n=== summary ===\n'

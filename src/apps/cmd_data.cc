@@ -15,6 +15,7 @@
 #include "g2p/data/collect.h"
 #endif
 #include "g2p/data/dataset.h"
+#include "g2p/eval/project_config.h"
 
 namespace g2p::apps {
 
@@ -61,7 +62,9 @@ void AddDataCommands(CLI::App& app, CLI::App& bench) {
     cmd->add_option("--failed-dir", req->failed_dir,
                     "write every attempt that was not kept into this folder (inspection)");
     cmd->callback([=] {
-      const auto cfg = LoadConfig<data::CollectConfig>(args->config, args->overrides);
+      // the project config (all stages); collect uses its sim/scenario/expert/judge/collect
+      const auto project = LoadConfig<eval::ProjectConfig>(args->config, args->overrides);
+      const data::CollectConfig cfg = project.Collect();
       ParseShard(*shard, &req->shard, &req->num_shards);
       const data::CollectSummary s = data::Collect(cfg, *req);
       std::fputs(s.Text().c_str(), stdout);

@@ -12,6 +12,7 @@
 #include "g2p/model/config.h"
 #include "g2p/model/synthetic.h"
 #include "g2p/model/train.h"
+#include "g2p/eval/project_config.h"
 
 // the data module's HDF5 reader, when it is built
 #if __has_include("g2p/data/dataset.h")
@@ -47,10 +48,25 @@ std::vector<std::string> SplitList(const std::string& text) {
   return out;
 }
 
+// a project config (configs/demo.yaml, paper.yaml) holds the training config in `train:`; a
+// training-only file (configs/model.yaml) holds it at the top level
+bool IsProjectConfig(const std::string& path) {
+  if (path.empty()) return false;
+  const YAML::Node root = config_internal::LoadYamlFile(path);
+  return root.IsMap() && root["train"].IsDefined();
+}
+
 void RunTrain(const TrainArgs& a) {
-  model::TrainConfig config = LoadConfig<model::TrainConfig>(a.config.config, a.config.overrides);
-  if (a.blind) config.net.blind = true;
+  model::TrainConfig config;
   model::TrainRun run;
+  if (IsProjectConfig(a.config.config)) {
+    const auto project = LoadConfig<eval::ProjectConfig>(a.config.config, a.config.overrides);
+    config = project.train;
+    run.run_config_json = ToJson(project).dump();
+  } else {
+    config = LoadConfig<model::TrainConfig>(a.config.config, a.config.overrides);
+  }
+  if (a.blind) config.net.blind = true;
   run.out_dir = a.out;
   run.resume = a.resume;
   if (a.synthetic > 0) {
@@ -70,7 +86,7 @@ void RunTrain(const TrainArgs& a) {
   data::WindowOptions options;
   options.k = config.net.k;
   options.l = config.net.l;
-  options.gestures = SplitList(a.gestures);
+  options.gestures = a.gestures == "all" ? std::vector<std::string>{} : SplitList(a.gestures);
   options.split = "train";
   const auto train = data::Hdf5Windows::Open(a.data, options);
   options.split = "valid";
@@ -91,7 +107,7 @@ void AddModelCommands(CLI::App& app, CLI::App& bench) {
   AddConfigOptions(train, &targs->config);
   train->add_option("--data", targs->data, "HDF5 demonstration files (one or more)");
   train->add_option("--gestures", targs->gestures,
-                    "comma-separated gestures to train on, e.g. left,right (default: all)");
+                    "comma-separated gestures to train on, e.g. left,right ('all' or omitted: every gesture)");
   train->add_option("--out", targs->out, "run folder (config.yaml, metrics.csv, curve.png, *.pt)")
       ->required();
   train->add_flag("--resume", targs->resume, "continue from OUT/last.pt");

@@ -12,6 +12,7 @@
 #include "g2p/core/fileio.h"
 #include "g2p/eval/metrics.h"
 #include "g2p/eval/project_config.h"
+#include "g2p/policy/bench.h"
 #include "g2p/policy/episode.h"
 #include "g2p/policy/expert_policy.h"
 #include "g2p/policy/gesture2path_policy.h"
@@ -106,7 +107,25 @@ void AddPolicyCommands(CLI::App& app, CLI::App& bench) {
   cmd->add_option("--seed", a->seed, "scenario seed")->capture_default_str();
   cmd->add_option("--out", a->out, "output folder")->required();
   cmd->callback([=] { RunOne(*cargs, *a); });
-  (void)bench;
+
+  auto b = bench.add_subcommand("policy", "time one full Gesture2Path cycle (network + MPC)");
+  auto bo = std::make_shared<policy::PolicyBenchOptions>();
+  auto json = std::make_shared<bool>(false);
+  b->add_flag("--json", *json, "print one JSON object");
+  b->add_option("--resolution", bo->resolution, "camera and grid side")->capture_default_str();
+  b->add_option("--k", bo->k, "history length")->capture_default_str();
+  b->add_option("--steps", bo->steps, "timed cycles")->capture_default_str();
+  b->add_option("--threads", bo->threads, "torch threads")->capture_default_str();
+  b->callback([=] {
+    const policy::PolicyBenchResult r = policy::BenchPolicy(*bo);
+    if (*json) {
+      std::printf("%s\n", r.ToJson().c_str());
+    } else {
+      std::printf("policy cycle at %dx%d, k=%d: p50 %.2f ms, p99 %.2f ms (net p50 %.2f ms, mpc "
+                  "p50 %.2f ms)\n", r.resolution, r.resolution, r.k, r.cycle_ms_p50,
+                  r.cycle_ms_p99, r.net_ms_p50, r.mpc_ms_p50);
+    }
+  });
 }
 
 }  // namespace g2p::apps

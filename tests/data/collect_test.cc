@@ -26,7 +26,11 @@ std::string TempDir(const std::string& name) {
 
 // configs/demo.yaml with tiny images and few demos, so a collection takes a few seconds
 CollectConfig SmallConfig() {
-  CollectConfig c = LoadConfig<CollectConfig>(std::string(G2P_SOURCE_DIR) + "/configs/demo.yaml");
+  // the demo file also holds the later stages' sections (eval::ProjectConfig); keep collect's
+  const std::string path = std::string(G2P_SOURCE_DIR) + "/configs/demo.yaml";
+  YAML::Node node = YAML::LoadFile(path);
+  for (const char* later : {"train", "policy", "study", "metrics"}) node.remove(later);
+  CollectConfig c = ParseConfig<CollectConfig>(node, path);
   c.sim.camera.resolution = 16;
   c.sim.occupancy.size = 32;
   c.sim.occupancy.resolution = 0.4;
