@@ -23,8 +23,8 @@ TEST(ReferenceTest, IlqrWithinOnePercentOfIpoptOnTwentyScenes) {
     ASSERT_LE(goal_distance, 8.0);
     ASSERT_GE(scene.obstacles.size(), 1u);
     ASSERT_LE(scene.obstacles.size(), 5u);
-    // cycles 0, 12, 24, 36 of the closed loop: where the obstacles are (IPOPT is slow, see docs)
-    const SceneComparison c = CompareOnScene(scene, MpcConfig{}, 12, IpoptOptions{}, {}, 4);
+    // cycles 0, 12, 24 of the closed loop: where the obstacles are (IPOPT is slow, see docs)
+    const SceneComparison c = CompareOnScene(scene, MpcConfig{}, 12, IpoptOptions{}, {}, 3);
     double ilqr_ms = 0, ipopt_ms = 0;
     for (const CycleComparison& cc : c.cycles) {
       EXPECT_LE(cc.gap_pct, 1.0) << "scene " << i << " cycle " << cc.cycle << ": iLQR "

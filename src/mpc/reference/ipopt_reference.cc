@@ -144,6 +144,8 @@ IpoptResult SolveWithIpopt(const Problem& problem, std::span<const Control> init
   app->Options()->SetIntegerValue("limited_memory_max_history", options.lbfgs_memory);
   app->Options()->SetNumericValue("tol", options.tol);
   app->Options()->SetIntegerValue("max_iter", options.max_iterations);
+  app->Options()->SetNumericValue("acceptable_tol", options.acceptable_tol);
+  app->Options()->SetIntegerValue("acceptable_iter", options.acceptable_iter);
   app->Options()->SetIntegerValue("print_level", options.print_level);
   app->Options()->SetStringValue("sb", "yes");
   Ipopt::ApplicationReturnStatus status = app->Initialize();

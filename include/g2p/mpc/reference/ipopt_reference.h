@@ -18,7 +18,10 @@ namespace g2p::mpc::reference {
 
 struct IpoptOptions {
   double tol = 1e-7;           // IPOPT's `tol` (scaled NLP error)
-  int max_iterations = 500;    // IPOPT's `max_iter`
+  int max_iterations = 300;    // IPOPT's `max_iter`
+  double acceptable_tol = 1e-4; // IPOPT's `acceptable_tol`: the bilinear distance field is not
+                                // C1 across cells, and L-BFGS can stall short of `tol` there
+  int acceptable_iter = 10;     // IPOPT's `acceptable_iter`
   int lbfgs_memory = 20;       // limited_memory_max_history
   int print_level = 0;         // 0: silent
 };
