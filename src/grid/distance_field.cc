@@ -191,6 +191,12 @@ double DistanceField::Distance(const Eigen::Vector2d& p) const {
 
 double DistanceField::Evaluate(const Eigen::Vector2d& p, Eigen::Vector2d* gradient,
                                Eigen::Matrix2d* hessian) const {
+  // a field that was never computed: no obstacle anywhere
+  if (values_.empty()) {
+    if (gradient != nullptr) gradient->setZero();
+    if (hessian != nullptr) hessian->setZero();
+    return options_.max_distance;
+  }
   // continuous coordinates with cell centres on integers: u = 0 at the centre of column 0
   const Eigen::Vector2d local = origin_.InverseTransformPoint(p);
   double u = local.x() / resolution_ - 0.5;

@@ -25,7 +25,9 @@ CliRun RunCli(const std::string& args) {
   EXPECT_NE(cli, nullptr) << "G2P_CLI is not set";
   CliRun r;
   if (cli == nullptr) return r;
-  const std::string command = std::string(cli) + " " + args + " 2>&1";
+  // under the asan preset: fontconfig (cairo's text) keeps caches at exit; suppress only that
+  const std::string command = "LSAN_OPTIONS=suppressions=" + kData + "lsan.supp " +
+                              std::string(cli) + " " + args + " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   EXPECT_NE(pipe, nullptr);
   if (pipe == nullptr) return r;

@@ -253,6 +253,13 @@ TEST(DistanceField, UpdateReusesBuffersAndEvaluateDoesNotAllocate) {
   EXPECT_EQ(df.width(), 17);
 }
 
+TEST(DistanceField, DefaultConstructedIsFarEverywhere) {
+  const DistanceField df;
+  Eigen::Vector2d grad(1, 1);
+  EXPECT_EQ(df.Evaluate({1.0, 2.0}, &grad), 10.0);
+  EXPECT_EQ(grad.norm(), 0.0);
+}
+
 TEST(DistanceField, RejectsAnEmptyGrid) {
   const OccupancyGrid empty;
   EXPECT_THROW(DistanceField{empty}, Error);

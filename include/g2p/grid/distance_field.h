@@ -8,6 +8,13 @@
 /// cell gives `max_distance` everywhere (the field is also clamped to +/- max_distance).
 /// Between centres the field is bilinear; outside the grid the nearest edge value is used (the
 /// gradient there points along the edge only). Evaluation allocates nothing.
+///
+/// Algorithm: pass 1 runs down the columns (for a 0/far input the 1D squared transform is the
+/// squared distance to the nearest feature in the column: one sweep down, one up); pass 2 is
+/// the Felzenszwalb-Huttenlocher lower envelope along each row, done per run of cells of one
+/// class (a free run together with the occupied cells that end it, and vice versa), so every
+/// cell is transformed once. All arithmetic is on exact integers, so values at cell centres are
+/// exactly res * sqrt(integer). The tests compare with a brute-force search cell by cell.
 
 #include <Eigen/Core>
 #include <vector>
@@ -28,6 +35,7 @@ class DistanceField {
   explicit DistanceField(const OccupancyGrid& grid, const DistanceFieldOptions& options = {});
 
   /// Recomputes in place for a new grid (reuses buffers when sizes match: no allocation then).
+  /// Throws g2p::Error for an empty grid or max_distance <= 0.
   void Update(const OccupancyGrid& grid);
 
   int width() const { return width_; }
@@ -40,10 +48,14 @@ class DistanceField {
   double AtCell(int cx, int cy) const { return values_[size_t(cy) * width_ + cx]; }
   const std::vector<double>& values() const { return values_; }
 
-  /// Bilinearly interpolated signed distance at a world (parent-frame) point, metres.
+  /// Bilinearly interpolated signed distance at a world (parent-frame) point, metres. A
+  /// default-constructed field gives max_distance everywhere (zero gradient and Hessian).
   double Distance(const Eigen::Vector2d& p) const;
   /// Distance plus its gradient (d/dx, d/dy in the parent frame) and, when `hessian` is not null,
-  /// the Hessian of the bilinear interpolant (only the xy cross term is non-zero inside a cell).
+  /// the Hessian of the bilinear interpolant (only the xy cross term is non-zero inside a cell,
+  /// in grid axes; it is rotated into the parent frame). Both are the exact derivatives of the
+  /// interpolant inside a cell; on the lines through cell centres the one-sided derivative of
+  /// the cell above / to the right is used. `gradient` may be null.
   double Evaluate(const Eigen::Vector2d& p, Eigen::Vector2d* gradient,
                   Eigen::Matrix2d* hessian = nullptr) const;
 
