@@ -1,13 +1,13 @@
 // `gesture2path map info|render` and `gesture2path bench grid`.
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <string>
-
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "commands.h"
 #include "g2p/core/canvas.h"
@@ -41,8 +41,8 @@ void PrintMapInfo(const std::string& path) {
   const double clearance = *std::max_element(field.values().begin(), field.values().end());
   std::printf("map:         %s\n", path.c_str());
   std::printf("image:       %s (mode %s, negate %d, occupied_thresh %g, free_thresh %g)\n",
-              meta.image.c_str(), ModeName(meta.mode), meta.negate ? 1 : 0,
-              meta.occupied_thresh, meta.free_thresh);
+              meta.image.c_str(), ModeName(meta.mode), meta.negate ? 1 : 0, meta.occupied_thresh,
+              meta.free_thresh);
   std::printf("size:        %d x %d cells = %g x %g m\n", g.width(), g.height(),
               g.width() * g.resolution(), g.height() * g.resolution());
   std::printf("resolution:  %g m/cell\n", g.resolution());
@@ -54,8 +54,8 @@ void PrintMapInfo(const std::string& path) {
     std::printf("other:       %lld (%.1f%%, values 1..64)\n", (long long)c.other,
                 100.0 * c.other / n);
   }
-  std::printf("clearance:   %.3f m at most (signed distance field, max_distance %g m)\n",
-              clearance, field.options().max_distance);
+  std::printf("clearance:   %.3f m at most (signed distance field, max_distance %g m)\n", clearance,
+              field.options().max_distance);
 }
 
 }  // namespace
@@ -93,8 +93,8 @@ void AddGridCommands(CLI::App& app, CLI::App& bench) {
       const grid::DistanceField field(g, *field_opts);
       grid::MapRenderOptions o = *opts;
       o.title = fmt::format("{}  ({} x {} cells, {:g} m/cell)",
-                            std::filesystem::path(*path).filename().string(), g.width(),
-                            g.height(), g.resolution());
+                            std::filesystem::path(*path).filename().string(), g.width(), g.height(),
+                            g.resolution());
       WritePng(*out, grid::RenderMap(g, field, o));
       std::printf("wrote %s\n", out->c_str());
     });

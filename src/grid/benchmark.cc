@@ -56,8 +56,7 @@ std::vector<DistanceFieldBenchRow> BenchDistanceField(const DistanceFieldBenchOp
     for (double& t : ms) {
       const auto t0 = std::chrono::steady_clock::now();
       field.Update(grid);
-      t = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-              .count();
+      t = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     }
     std::sort(ms.begin(), ms.end());
     DistanceFieldBenchRow row;

@@ -1,6 +1,7 @@
 #include "g2p/grid/map_io.h"
 
 #include <cairo.h>
+#include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cctype>
@@ -9,8 +10,6 @@
 #include <filesystem>
 #include <string>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "g2p/core/error.h"
 #include "g2p/core/fileio.h"
@@ -80,8 +79,7 @@ Gray ReadPgm(const std::string& path, const std::string& bytes) {
   std::string magic, tw, th, tm;
   Require(NextToken(bytes, &pos, &magic) && (magic == "P5" || magic == "P2"),
           "{}: bad PGM header: expected magic P5 or P2, got '{}'", path, magic.substr(0, 8));
-  Require(NextToken(bytes, &pos, &tw) && NextToken(bytes, &pos, &th) &&
-              NextToken(bytes, &pos, &tm),
+  Require(NextToken(bytes, &pos, &tw) && NextToken(bytes, &pos, &th) && NextToken(bytes, &pos, &tm),
           "{}: bad PGM header: missing width, height or maxval", path);
   Gray img;
   img.width = ParsePositive(path, tw, "width");
@@ -91,7 +89,9 @@ Gray ReadPgm(const std::string& path, const std::string& bytes) {
           maxval);
   const size_t count = size_t(img.width) * img.height;
   img.pixels.resize(count);
-  auto rescale = [maxval](int p) { return uint8_t(maxval == 255 ? p : (p * 255 + maxval / 2) / maxval); };
+  auto rescale = [maxval](int p) {
+    return uint8_t(maxval == 255 ? p : (p * 255 + maxval / 2) / maxval);
+  };
   if (magic == "P5") {
     // exactly one whitespace byte separates maxval from the pixels
     Require(pos < bytes.size() && std::isspace(static_cast<unsigned char>(bytes[pos])),
@@ -232,11 +232,11 @@ OccupancyGrid LoadMap(const std::string& yaml_path, MapMetadata* metadata) {
           "{}: key 'resolution' must be > 0, got {}", Where(yaml_path, resolution),
           meta.resolution);
   const YAML::Node origin = required("origin");
-  Require(origin.IsSequence() && origin.size() == 3,
-          "{}: key 'origin' must be a list [x, y, yaw]", Where(yaml_path, origin));
-  meta.origin = Pose2(ReadDouble(yaml_path, origin[0], "origin"),
-                      ReadDouble(yaml_path, origin[1], "origin"),
-                      ReadDouble(yaml_path, origin[2], "origin"));
+  Require(origin.IsSequence() && origin.size() == 3, "{}: key 'origin' must be a list [x, y, yaw]",
+          Where(yaml_path, origin));
+  meta.origin =
+      Pose2(ReadDouble(yaml_path, origin[0], "origin"), ReadDouble(yaml_path, origin[1], "origin"),
+            ReadDouble(yaml_path, origin[2], "origin"));
   Require(meta.origin.IsFinite(), "{}: key 'origin' must be finite", Where(yaml_path, origin));
   if (const YAML::Node n = root["negate"]; n.IsDefined() && !n.IsNull()) {
     meta.negate = ParseNegate(yaml_path, n);
@@ -248,7 +248,8 @@ OccupancyGrid LoadMap(const std::string& yaml_path, MapMetadata* metadata) {
   }
   if (const YAML::Node n = root["free_thresh"]; n.IsDefined() && !n.IsNull()) {
     meta.free_thresh = ReadDouble(yaml_path, n, "free_thresh");
-    if (!(meta.free_thresh >= 0.0 && meta.free_thresh <= 1.0)) threshold_where = Where(yaml_path, n);
+    if (!(meta.free_thresh >= 0.0 && meta.free_thresh <= 1.0))
+      threshold_where = Where(yaml_path, n);
   }
   CheckThresholds(threshold_where, meta.occupied_thresh, meta.free_thresh);
   if (const YAML::Node n = root["mode"]; n.IsDefined() && !n.IsNull()) {
@@ -271,8 +272,7 @@ OccupancyGrid LoadMap(const std::string& yaml_path, MapMetadata* metadata) {
   }
 
   // map_server semantics, flipping rows: image row 0 is the grid's top (highest y) row
-  OccupancyGrid grid(img.width, img.height, meta.resolution, meta.origin,
-                     OccupancyGrid::kUnknown);
+  OccupancyGrid grid(img.width, img.height, meta.resolution, meta.origin, OccupancyGrid::kUnknown);
   for (int row = 0; row < img.height; ++row) {
     const int cy = img.height - 1 - row;
     for (int cx = 0; cx < img.width; ++cx) {
@@ -287,8 +287,8 @@ OccupancyGrid LoadMap(const std::string& yaml_path, MapMetadata* metadata) {
         } else if (p < meta.free_thresh) {
           value = OccupancyGrid::kFree;
         } else if (meta.mode == MapMode::kScale) {
-          value = int8_t(std::lround(
-              99.0 * (p - meta.free_thresh) / (meta.occupied_thresh - meta.free_thresh)));
+          value = int8_t(std::lround(99.0 * (p - meta.free_thresh) /
+                                     (meta.occupied_thresh - meta.free_thresh)));
         }
       }
       grid.at(cx, cy) = value;
@@ -308,8 +308,8 @@ void SaveMap(const OccupancyGrid& grid, const std::string& yaml_path, double occ
 
   // P5 image as map_saver writes it: top row first; free 254, occupied 0, anything else 205
   const int w = grid.width(), h = grid.height();
-  std::string bytes = fmt::format("P5\n# gesture2path map, {:.3f} m/pix\n{} {}\n255\n",
-                                  grid.resolution(), w, h);
+  std::string bytes =
+      fmt::format("P5\n# gesture2path map, {:.3f} m/pix\n{} {}\n255\n", grid.resolution(), w, h);
   const size_t header = bytes.size();
   bytes.resize(header + size_t(w) * h);
   const double free_pct = 100.0 * free_thresh, occupied_pct = 100.0 * occupied_thresh;

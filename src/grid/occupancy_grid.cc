@@ -45,8 +45,8 @@ bool OccupancyGrid::WorldToCell(const Eigen::Vector2d& p, int* cx, int* cy) cons
 
 bool OccupancyGrid::operator==(const OccupancyGrid& o) const {
   return width_ == o.width_ && height_ == o.height_ && resolution_ == o.resolution_ &&
-         origin_.x == o.origin_.x && origin_.y == o.origin_.y &&
-         origin_.theta == o.origin_.theta && data_ == o.data_;
+         origin_.x == o.origin_.x && origin_.y == o.origin_.y && origin_.theta == o.origin_.theta &&
+         data_ == o.data_;
 }
 
 OccupancyGrid::Counts OccupancyGrid::Count(int8_t occupied_threshold) const {

@@ -1,10 +1,10 @@
 #include "g2p/grid/render.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "g2p/core/error.h"
 

@@ -26,8 +26,8 @@ CliRun RunCli(const std::string& args) {
   CliRun r;
   if (cli == nullptr) return r;
   // under the asan preset: fontconfig (cairo's text) keeps caches at exit; suppress only that
-  const std::string command = "LSAN_OPTIONS=suppressions=" + kData + "lsan.supp " +
-                              std::string(cli) + " " + args + " 2>&1";
+  const std::string command =
+      "LSAN_OPTIONS=suppressions=" + kData + "lsan.supp " + std::string(cli) + " " + args + " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   EXPECT_NE(pipe, nullptr);
   if (pipe == nullptr) return r;
@@ -65,7 +65,7 @@ TEST(GridCli, MapRenderWritesAPng) {
       (std::filesystem::path(G2P_BINARY_DIR) / "tmp" / "grid_cli" / "atrium.png").string();
   std::filesystem::remove(out);
   const CliRun r = RunCli("map render " + std::string(G2P_SOURCE_DIR) +
-                       "/configs/maps/atrium.yaml --out " + out + " --size 400");
+                          "/configs/maps/atrium.yaml --out " + out + " --size 400");
   ASSERT_EQ(r.status, 0) << r.output;
   const std::string png = g2p::ReadFile(out);
   ASSERT_GT(png.size(), 1000u);

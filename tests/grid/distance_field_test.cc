@@ -43,8 +43,8 @@ double BruteForce(const OccupancyGrid& g, int cx, int cy, const DistanceFieldOpt
     }
   }
   if (!any_obstacle) return o.max_distance;
-  const double d = best < 0.0 ? o.max_distance : std::min(std::sqrt(best) * g.resolution(),
-                                                         o.max_distance);
+  const double d =
+      best < 0.0 ? o.max_distance : std::min(std::sqrt(best) * g.resolution(), o.max_distance);
   return occ ? -d : d;
 }
 

@@ -137,8 +137,8 @@ TEST(MapIo, SaveWritesMapSaverPixels) {
 
 // writes `yaml` (and optionally a PGM) into a fresh folder and returns the error message of
 // LoadMap, or "" when it loaded
-std::string LoadError(const std::string& name, const std::string& yaml,
-                      const std::string& pgm = "", std::string* yaml_path = nullptr) {
+std::string LoadError(const std::string& name, const std::string& yaml, const std::string& pgm = "",
+                      std::string* yaml_path = nullptr) {
   const std::string dir = TempDir(name);
   const std::string path = dir + "/map.yaml";
   WriteFileAtomic(path, yaml);
@@ -152,8 +152,8 @@ std::string LoadError(const std::string& name, const std::string& yaml,
   return "";
 }
 
-const std::string kGoodPgm = std::string("P5\n2 2\n255\n") + char(0) + char(254) + char(205) +
-                             char(254);
+const std::string kGoodPgm =
+    std::string("P5\n2 2\n255\n") + char(0) + char(254) + char(205) + char(254);
 const std::string kGoodYaml =
     "image: map.pgm\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n"
     "occupied_thresh: 0.65\nfree_thresh: 0.196\n";
@@ -190,8 +190,7 @@ TEST(MapIo, ErrorsNameTheFileAndTheKey) {
   e = LoadError("occupied_range",
                 "image: map.pgm\nresolution: 0.05\norigin: [0, 0, 0]\noccupied_thresh: 1.5\n",
                 kGoodPgm, &path);
-  EXPECT_TRUE(Contains(e, path) && Contains(e, "'occupied_thresh'") && Contains(e, "[0, 1]"))
-      << e;
+  EXPECT_TRUE(Contains(e, path) && Contains(e, "'occupied_thresh'") && Contains(e, "[0, 1]")) << e;
 
   e = LoadError("free_range",
                 "image: map.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nfree_thresh: -0.1\n",

@@ -19,12 +19,12 @@ enum class BenchMap {
 OccupancyGrid MakeBenchmarkGrid(BenchMap kind, int width, int height, uint64_t seed = 1);
 
 struct DistanceFieldBenchOptions {
-  int size = 256;        // cells per side
-  int repeats = 300;     // timed DistanceField::Update calls per map (after one warm-up)
+  int size = 256;     // cells per side
+  int repeats = 300;  // timed DistanceField::Update calls per map (after one warm-up)
 };
 
 struct DistanceFieldBenchRow {
-  std::string map;       // "room" or "noise"
+  std::string map;  // "room" or "noise"
   int width = 0, height = 0;
   double median_ms = 0, p99_ms = 0, min_ms = 0;
 };

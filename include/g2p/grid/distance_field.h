@@ -24,9 +24,9 @@
 namespace g2p::grid {
 
 struct DistanceFieldOptions {
-  int8_t occupied_threshold = 65;   // cells >= this are obstacles (map_server's default 0.65)
-  bool unknown_is_occupied = false; // LiDAR grids are mostly unknown: treat unknown as free
-  double max_distance = 10.0;       // m; clamp so an empty grid has a finite field
+  int8_t occupied_threshold = 65;    // cells >= this are obstacles (map_server's default 0.65)
+  bool unknown_is_occupied = false;  // LiDAR grids are mostly unknown: treat unknown as free
+  double max_distance = 10.0;        // m; clamp so an empty grid has a finite field
 };
 
 class DistanceField {

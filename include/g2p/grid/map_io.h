@@ -42,7 +42,7 @@ OccupancyGrid LoadMap(const std::string& yaml_path, MapMetadata* metadata = null
 /// occupied_thresh occupied, anything else unknown. Resolution and origin are written so that
 /// they read back bit-exactly. Both files are written atomically. Throws g2p::Error on bad
 /// thresholds or when a file cannot be written.
-void SaveMap(const OccupancyGrid& grid, const std::string& yaml_path,
-             double occupied_thresh = 0.65, double free_thresh = 0.196);
+void SaveMap(const OccupancyGrid& grid, const std::string& yaml_path, double occupied_thresh = 0.65,
+             double free_thresh = 0.196);
 
 }  // namespace g2p::grid

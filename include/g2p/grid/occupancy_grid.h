@@ -3,7 +3,8 @@
 ///
 /// - `resolution` metres per cell; `origin` is the pose of the corner of cell (0, 0) in the grid's
 ///   parent frame (for map_server maps: the `map` frame; for LiDAR grids: the robot frame).
-/// - data is row-major: index = cy * width + cx; cx grows along the origin's x axis, cy along its y.
+/// - data is row-major: index = cy * width + cx; cx grows along the origin's x axis, cy along its
+/// y.
 /// - values: 0 free, 100 occupied, -1 unknown (values in between are occupancy probabilities in
 ///   percent, as in ROS; IsOccupied() uses >= occupied_threshold).
 
