@@ -1,3 +1,5 @@
+#include <unistd.h>
+
 #include "g2p/data/collect.h"
 
 #include <gtest/gtest.h>
@@ -18,7 +20,9 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string TempDir(const std::string& name) {
-  const fs::path dir = fs::path(G2P_BINARY_DIR) / "test_tmp" / "collect" / name;
+  // per process: ctest runs the tests of this file in parallel processes
+  const fs::path dir = fs::path(G2P_BINARY_DIR) / "test_tmp" / "collect" /
+                       (name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();
