@@ -187,7 +187,8 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
   summary["trials"] = results.size();
   summary["participants"] = config.study.participants;
   summary["episode_limit_s"] = limit;
-  auto& pol = summary["policies"];
+  // (separate objects: references into an ordered_json go stale when it grows)
+  nlohmann::ordered_json pol = nlohmann::ordered_json::object();
   for (const auto& f : d.families)
     for (const auto& g : kGestureNames) {
       const auto it = d.trials.at(f).find(g);
@@ -221,7 +222,7 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
       pol[f][g] = j;
     }
   // paired tests against the baseline, per gesture and metric (pairs = participants)
-  auto& tests = summary["paired_tests"];
+  nlohmann::ordered_json tests = nlohmann::ordered_json::object();
   for (const auto& g : kGestureNames)
     for (const auto& f : d.families) {
       if (f == "mpc") continue;
@@ -234,7 +235,7 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
       }
     }
   // repeated-measures ANOVA per metric: policy (MPC, Gesture2Path) x gesture, within participants
-  auto& anova = summary["anova"];
+  nlohmann::ordered_json anova = nlohmann::ordered_json::object();
   if (d.trials.count("mpc") && d.trials.count("g2p")) {
     for (const auto& m : MetricNames()) {
       if (m == "collisions") continue;
@@ -382,6 +383,9 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
       notes.push_back(fmt::format("The expert answers {} in {:.0f}% of trials, not 100%.", g,
                                   100 * pol["expert"][g]["correct_rate"].get<double>()));
   }
+  summary["policies"] = pol;
+  summary["paired_tests"] = tests;
+  summary["anova"] = anova;
   summary["shortfalls"] = notes;
 
   // README.md and index.html

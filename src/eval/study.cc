@@ -56,9 +56,11 @@ std::map<int, nlohmann::json> ReadTrialResults(const std::string& out_dir) {
       if (line.empty()) continue;
       try {
         auto j = nlohmann::json::parse(line);
-        done[j.at("index").get<int>()] = std::move(j);
-      } catch (const std::exception&) {
-        log::warn("{}: skipping a torn line (an interrupted run)", entry.path().string());
+        const int index = j.at("index").get<int>();  // before the move below
+        done[index] = std::move(j);
+      } catch (const std::exception& e) {
+        log::warn("{}: skipping an unreadable line (an interrupted run?): {}",
+                  entry.path().string(), e.what());
       }
     }
   }

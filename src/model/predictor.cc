@@ -57,6 +57,7 @@ Predictor::Predictor(const std::string& checkpoint_path, const PredictorOptions&
                      const NetConfig* expected)
     : impl_(std::make_unique<Impl>()) {
   if (options.tune_malloc) TuneMalloc();
+  at::globalContext().setFlushDenormal(true);  // denormals are very slow on the CPU
   torch::set_num_threads(std::max(1, options.threads));
   LoadedCheckpoint loaded = LoadCheckpoint(checkpoint_path, expected);
   Impl& m = *impl_;

@@ -145,6 +145,8 @@ std::vector<EpochMetrics> ReadMetricsCsv(const std::string& path) {
 
 TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train,
                   const data::WindowSource& val, const TrainRun& run) {
+  // tiny Adam moments and activations would otherwise become denormals, which are very slow
+  at::globalContext().setFlushDenormal(true);
   // the window shape comes from the data
   const data::WindowShape shape = train.shape();
   Require(val.shape() == shape,
