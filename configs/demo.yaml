@@ -26,7 +26,7 @@ train:
   batch_size: 32
   batches_per_epoch: 60     # 1920 windows sampled per epoch
   lr: 0.001
-  weight_decay: 0.0001
+  weight_decay: 0.0       # 1e-4 collapsed the left/right net to a constant (val L2 flat at 3.0e-4)
   threads: 2
 # --- the closed loop and the study (gesture2path run / study)
 policy:
