@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "g2p/core/percentile.h"
 #include "g2p/core/config.h"
 #include "g2p/core/error.h"
 #include "g2p/grid/distance_field.h"
@@ -52,13 +53,6 @@ std::vector<double> ParseNumbers(const std::string& text, size_t count, const ch
   Require(out.size() == count, "{}: expected {} comma-separated numbers, got '{}'", flag, count,
           text);
   return out;
-}
-
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const size_t i = std::min(v.size() - 1, size_t(q * (v.size() - 1) + 0.5));
-  return v[i];
 }
 
 double ThreadCpuMs() {

@@ -19,6 +19,7 @@
 #include "g2p/core/error.h"
 #include "g2p/core/fileio.h"
 #include "g2p/core/log.h"
+#include "g2p/core/percentile.h"
 #include "g2p/core/progress.h"
 #include "g2p/core/rng.h"
 #include "g2p/policy/episode.h"
@@ -84,12 +85,6 @@ std::vector<double> Flatten(const std::vector<Eigen::Vector2d>& pts, int stride)
   if (!pts.empty() && (pts.size() - 1) % stride != 0)
     out.insert(out.end(), {pts.back().x(), pts.back().y()});
   return out;
-}
-
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
 }
 
 // the policies of one worker, built on first use

@@ -6,20 +6,11 @@
 #include <nlohmann/json.hpp>
 
 #include "g2p/core/fileio.h"
+#include "g2p/core/percentile.h"
 #include "g2p/model/predictor.h"
 #include "g2p/policy/gesture2path_policy.h"
 
 namespace g2p::policy {
-namespace {
-
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
-}
-
-}  // namespace
-
 std::string PolicyBenchResult::ToJson() const {
   nlohmann::ordered_json j;
   j["resolution"] = resolution;

@@ -5,18 +5,10 @@
 #include <cstdlib>
 
 #include "g2p/core/error.h"
+#include "g2p/core/percentile.h"
 #include "g2p/sim/world.h"
 
 namespace g2p::sim {
-
-namespace {
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5));
-  return v[i];
-}
-}  // namespace
 
 std::vector<SimBenchRow> BenchSim(const SimConfig& base, const SimBenchOptions& o) {
   Require(o.steps > 0 && o.warmup >= 0, "bench sim: steps must be > 0 and warmup >= 0");

@@ -190,7 +190,7 @@ TEST_P(DerivativeTest, MatchesCentralDifferences) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllDerivatives, DerivativeTest, ::testing::ValuesIn(AllCases()),
-                         [](const auto& info) { return info.param.name; });
+                         [](const auto& test_info) { return test_info.param.name; });
 
 TEST(FootprintTest, CirclesCoverTheBase) {
   const Footprint fp = Footprint::FromConfig(FootprintConfig{});

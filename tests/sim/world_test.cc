@@ -100,7 +100,9 @@ TEST(World, CameraSeesLeftAndRightOnTheCorrectSideOfThePerson) {
     w.Step({0.1, 0.0}, &info);
     const double t_hold = info.gesture_onset_t + p.rise_time() + 0.3;
     while (info.t < t_hold) w.Step({0.0, 0.0}, &info);
-    if (g != Gesture::kNone) EXPECT_EQ(info.phase, GesturePhase::kHold);
+    if (g != Gesture::kNone) {
+      EXPECT_EQ(info.phase, GesturePhase::kHold);
+    }
     return std::make_pair(w.observation().rgb, info);
   };
   const auto [idle, info0] = hold_image(Gesture::kNone);
