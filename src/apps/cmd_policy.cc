@@ -12,6 +12,7 @@
 #include "g2p/core/fileio.h"
 #include "g2p/eval/metrics.h"
 #include "g2p/eval/project_config.h"
+#include "g2p/eval/study.h"
 #include "g2p/policy/bench.h"
 #include "g2p/policy/episode.h"
 #include "g2p/policy/expert_policy.h"
@@ -56,13 +57,9 @@ void RunOne(const ConfigArgs& cargs, const RunArgs& a) {
   options.max_time_s = cfg.policy.max_episode_s;
   options.frame_stride = 1;
   const policy::EpisodeLog log = policy::RunEpisode(world, *pol, scenario, a.seed, options);
-  const judge::JudgeInput in = policy::JudgeInputOf(log, world);
-  const judge::Verdict verdict = judge::Judge(in, cfg.judge);
-  std::vector<double> speeds;
-  for (const auto& s : log.steps) speeds.push_back(s.velocity.v);
-  speeds.resize(in.robot.t.size(), speeds.empty() ? 0.0 : speeds.back());
-  const eval::EpisodeMetrics metrics =
-      eval::ComputeMetrics(in, verdict, speeds, cfg.metrics, cfg.judge);
+  const eval::MeasuredEpisode measured = eval::MeasureEpisode(log, world, cfg);
+  const judge::Verdict& verdict = measured.verdict;
+  const eval::EpisodeMetrics& metrics = measured.metrics;
 
   // outputs: log, verdict + metrics, top-down picture, camera strip, the resolved config
   const fs::path out(a.out);

@@ -129,12 +129,10 @@ nlohmann::ordered_json RunTrial(sim::World& world, policy::Policy& pol, const Pr
   options.max_time_s = config.policy.max_episode_s;
   options.frame_stride = example ? 1 : 0;
   const policy::EpisodeLog log = policy::RunEpisode(world, pol, scenario, spec.seed, options);
-  const judge::JudgeInput in = policy::JudgeInputOf(log, world);
-  const judge::Verdict verdict = judge::Judge(in, config.judge);
-  std::vector<double> speeds;
-  for (const auto& s : log.steps) speeds.push_back(s.velocity.v);
-  speeds.resize(in.robot.t.size(), speeds.empty() ? 0.0 : speeds.back());
-  const EpisodeMetrics m = ComputeMetrics(in, verdict, speeds, config.metrics, config.judge);
+  const MeasuredEpisode measured = MeasureEpisode(log, world, config);
+  const judge::JudgeInput& in = measured.input;
+  const judge::Verdict& verdict = measured.verdict;
+  const EpisodeMetrics& m = measured.metrics;
 
   const std::string name = fmt::format("{}_{}", spec.policy, sim::GestureName(spec.gesture));
   if (example) {
@@ -202,6 +200,18 @@ void RunShard(const ProjectConfig& config, const StudyRequest& request,
 }
 
 }  // namespace
+
+MeasuredEpisode MeasureEpisode(const policy::EpisodeLog& log, const sim::World& world,
+                               const ProjectConfig& config) {
+  MeasuredEpisode out;
+  out.input = policy::JudgeInputOf(log, world);
+  out.verdict = judge::Judge(out.input, config.judge);
+  std::vector<double> speeds;
+  for (const auto& s : log.steps) speeds.push_back(s.velocity.v);
+  speeds.resize(out.input.robot.t.size(), speeds.empty() ? 0.0 : speeds.back());
+  out.metrics = ComputeMetrics(out.input, out.verdict, speeds, config.metrics, config.judge);
+  return out;
+}
 
 int TrialCounts::For(sim::Gesture g) const {
   switch (g) {

@@ -70,30 +70,22 @@ struct StudySection {
   }
 };
 
-struct ProjectConfig {
-  sim::SimConfig sim;
-  sim::ScenarioConfig scenario;
-  expert::ExpertConfig expert;
-  judge::JudgeConfig judge;
-  data::CollectOptions collect;
+/// The collect stage's sections (sim, scenario, expert, judge, collect) plus the later stages'.
+struct ProjectConfig : data::CollectConfig {
   model::TrainConfig train;
   PolicySection policy;
   StudySection study;
   MetricsConfig metrics;
   template <class V>
   void Visit(V& v) {
-    v("sim", sim, "the simulated room, robot and sensors");
-    v("scenario", scenario, "scenario randomization");
-    v("expert", expert, "the scripted teleoperator");
-    v("judge", judge, "thresholds of the gesture judges");
-    v("collect", collect, "what to collect");
+    data::CollectConfig::Visit(v);
     v("train", train, "network and training");
     v("policy", policy, "policies in the closed loop");
     v("study", study, "the paired evaluation");
     v("metrics", metrics, "metric thresholds");
   }
   /// The `collect` stage's view.
-  data::CollectConfig Collect() const { return {sim, scenario, expert, judge, collect}; }
+  const data::CollectConfig& Collect() const { return *this; }
 };
 
 }  // namespace g2p::eval

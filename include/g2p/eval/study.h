@@ -26,8 +26,18 @@
 #include <nlohmann/json.hpp>
 
 #include "g2p/eval/project_config.h"
+#include "g2p/policy/episode.h"
 
 namespace g2p::eval {
+
+/// An episode's judge input, verdict and metrics (executed speeds from the log).
+struct MeasuredEpisode {
+  judge::JudgeInput input;
+  judge::Verdict verdict;
+  EpisodeMetrics metrics;
+};
+MeasuredEpisode MeasureEpisode(const policy::EpisodeLog& log, const sim::World& world,
+                               const ProjectConfig& config);
 
 struct TrialSpec {
   int index = 0;             // position in the full trial list
