@@ -14,23 +14,34 @@ scenario:
   follow_end_lateral: 3.2    # so the walk along the arc lasts several seconds
 expert:
   follow_speed_mps: 1.4
+  reaction_delay_s: [0.8, 1.3]  # the operator answers once the arm is up (it is horizontal 0.6 s
+                                # after the onset), so the demos hold windows in which the arm is
+                                # the only cue: with [0.3, 0.8] s the turn began before the arm
+                                # was up and the net learned to copy its own turn instead
 collect:
   seed: 1
-  counts: {left: 16, right: 16, circle: 10, follow: 10, none: 0}
-  participants: 6
+  counts: {left: 100, right: 100, circle: 40, follow: 40, none: 0}   # ~1.6 min on 2 cores
+  participants: 24
   valid_fraction: 0.1
 # --- training (gesture2path train --config configs/demo.yaml ...): small enough for the CPU demo
 train:
   net: {k: 10, l: 10}
-  epochs: 12
+  epochs: 30
   batch_size: 32
-  batches_per_epoch: 60     # 1920 windows sampled per epoch
+  batches_per_epoch: 60     # 1920 windows sampled per epoch (~3 min per policy on 2 cores)
   lr: 0.001
   weight_decay: 0.0       # 1e-4 collapsed the left/right net to a constant (val L2 flat at 3.0e-4)
   threads: 2
+  val_max_windows: 2000     # a fixed, evenly spaced validation subset (keeps epochs short)
+  gesture_phase_s: [0.6, 1.6]  # arm up, operator not yet turning: the windows where only the
+  gesture_weight: 8            # pixels tell the answer, sampled 8x (1 = the paper's uniform)
 # --- the closed loop and the study (gesture2path run / study)
 policy:
   max_episode_s: 75
+  g2p:
+    period: 1   # predict every step: with k = 10 the 1 s-old target was reached and the MPC
+                # braked, a stop-and-go at ~0.2 m/s that doubled the durations and lost the
+                # walking person in follow (measured: follow 0% -> 46%, left/right 57 -> 33 s)
 study:
   seed: 7
   participants: 12          # held-out evaluation participants

@@ -3,6 +3,7 @@
 mpc:
   horizon: 30        # steps of dt (3 s)
   dt: 0.1            # s, the 10 Hz control period
+  warm_max_iterations: 20   # cap of a warm-started cycle (cold cycles: solver.max_iterations)
   limits:
     v_min: -0.2      # m/s
     v_max: 0.8       # m/s

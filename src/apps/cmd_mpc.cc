@@ -121,8 +121,9 @@ void RunBench(const BenchArgs& args) {
 #else
   const mpc::MpcConfig config = LoadConfig<MpcFile>(args.config.config, args.config.overrides).mpc;
   Require(args.scenes >= 1 && args.sample_every >= 1, "--scenes and --sample-every must be >= 1");
-  std::vector<double> warm_ms, warm_cpu_ms, cold_ms, ipopt_ms, ilqr_ms, gaps;
-  int reached = 0, samples = 0;
+  std::vector<double> warm_ms, warm_cpu_ms, cold_ms, ipopt_ms, ilqr_ms, gaps, warm_iterations,
+      capped_path_gaps;
+  int reached = 0, samples = 0, capped = 0, candidate_cycles = 0;
   double min_clearance = 1e9;
   for (int i = 0; i < args.scenes; ++i) {
     const mpc::reference::Scene scene = mpc::reference::MakeRandomScene(args.seed, i);
@@ -143,6 +144,9 @@ void RunBench(const BenchArgs& args) {
       if (cycle > 0) {
         warm_ms.push_back(wall);
         warm_cpu_ms.push_back(cpu);
+        warm_iterations.push_back(r.solver.iterations);
+        capped += r.status == mpc::MpcStatus::kNotConverged;
+        candidate_cycles += r.solves > 1;
       }
       if (cycle % args.sample_every == 0) {
         cold.Reset();
@@ -160,18 +164,28 @@ void RunBench(const BenchArgs& args) {
       done = (pose.translation() - scene.goal).norm() <= 0.1;
     }
     reached += done;
-    // iLQR vs IPOPT from the same warm starts
+    // iLQR vs IPOPT from the same warm starts, both solvers run to convergence. The guesses are
+    // taken along the closed loop of a controller without the warm-cycle cap (the solver-quality
+    // question), and again along the capped controller's own loop (the guesses it really meets).
+    mpc::MpcConfig converged = config;
+    converged.warm_max_iterations = config.solver.max_iterations;
+    converged.candidates.max_iterations = config.solver.max_iterations;
     const mpc::reference::SceneComparison c =
-        mpc::reference::CompareOnScene(scene, config, args.sample_every);
+        mpc::reference::CompareOnScene(scene, converged, args.sample_every);
     for (const auto& cc : c.cycles) {
       ipopt_ms.push_back(cc.ipopt_ms);
       ilqr_ms.push_back(cc.ilqr_ms);
       gaps.push_back(cc.gap_pct);
       ++samples;
     }
+    const mpc::reference::SceneComparison c_capped =
+        mpc::reference::CompareOnScene(scene, config, args.sample_every);
+    for (const auto& cc : c_capped.cycles) capped_path_gaps.push_back(cc.gap_pct);
     if (!args.json)
-      std::fprintf(stderr, "scene %d: %zu obstacles, gap max %.4f%%, reached %d\n", i,
-                   scene.obstacles.size(), c.gap_pct_max, int(done));
+      std::fprintf(stderr,
+                   "scene %d: %zu obstacles, gap max %.4f%% (on the capped loop %.4f%%), "
+                   "reached %d\n",
+                   i, scene.obstacles.size(), c.gap_pct_max, c_capped.gap_pct_max, int(done));
   }
   double load[3] = {0, 0, 0};
   if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
@@ -187,6 +201,11 @@ void RunBench(const BenchArgs& args) {
   j["warm_ms_max"] = Percentile(warm_ms, 1.0);
   j["warm_cpu_ms_p50"] = Percentile(warm_cpu_ms, 0.5);
   j["warm_cpu_ms_p99"] = Percentile(warm_cpu_ms, 0.99);
+  j["warm_max_iterations"] = config.warm_max_iterations;
+  j["warm_iterations_p50"] = Percentile(warm_iterations, 0.5);
+  j["warm_iterations_p99"] = Percentile(warm_iterations, 0.99);
+  j["warm_capped_fraction"] = warm_ms.empty() ? 0.0 : double(capped) / double(warm_ms.size());
+  j["warm_candidate_cycles"] = candidate_cycles;
   j["cold_ms_p50"] = Percentile(cold_ms, 0.5);
   j["cold_ms_p99"] = Percentile(cold_ms, 0.99);
   j["ilqr_same_guess_ms_p50"] = Percentile(ilqr_ms, 0.5);
@@ -196,6 +215,8 @@ void RunBench(const BenchArgs& args) {
   j["cost_gap_pct_max"] = Percentile(gaps, 1.0);
   j["cost_gap_pct_p50"] = Percentile(gaps, 0.5);
   j["cost_gap_pct_min"] = Percentile(gaps, 0.0);
+  j["cost_gap_pct_max_capped_loop"] = Percentile(capped_path_gaps, 1.0);
+  j["cost_gap_pct_p99_capped_loop"] = Percentile(capped_path_gaps, 0.99);
   j["compared_cycles"] = samples;
   j["reached"] = reached;
   j["min_clearance_m"] = min_clearance;

@@ -170,6 +170,7 @@ AttemptResult RunAttempt(sim::World& world, const CollectConfig& config,
     }
   }
   res.steps = int(e.length());
+  e.gesture_onset_s = info.gesture_onset_t;  // sim time starts at 0 with the first sample
 
   // the judge decides; the duration bounds and the simulator's collision flag also apply
   res.verdict =

@@ -102,6 +102,9 @@ DemoInfo InspectDemo(hid_t data, const std::string& file, const std::string& nam
   d.index = h5::ReadInt64Attr(g, "episode_index", file, where);
   d.retries = int(h5::ReadInt64Attr(g, "retries", file, where));
   d.duration_s = h5::ReadDoubleAttr(g, "duration", file, where);
+  if (h5::HasAttr(g, "dt")) d.dt = h5::ReadDoubleAttr(g, "dt", file, where);
+  if (h5::HasAttr(g, "gesture_onset"))
+    d.gesture_onset_s = h5::ReadDoubleAttr(g, "gesture_onset", file, where);
   d.judge_passed = h5::ReadInt64Attr(g, "judge_passed", file, where) != 0;
   d.judge_score = h5::ReadDoubleAttr(g, "judge_score", file, where);
   const int64_t n = h5::ReadInt64Attr(g, "num_samples", file, where);
@@ -196,6 +199,7 @@ Episode ReadEpisode(const std::string& file, const std::string& demo, bool with_
   e.seed = info.seed;
   e.retries = info.retries;
   e.dt = h5::ReadDoubleAttr(g, "dt", file, where);
+  e.gesture_onset_s = info.gesture_onset_s;
   e.judge_passed = info.judge_passed;
   e.judge_score = info.judge_score;
   e.verdict_json = h5::ReadStringAttr(g, "verdict", file, where);
@@ -371,6 +375,12 @@ std::pair<int, int64_t> Hdf5Windows::Locate(int64_t index) const {
   return {d, index - off[size_t(d)]};
 }
 
+double Hdf5Windows::SinceOnset(int64_t index) const {
+  const auto [d, n] = Locate(index);
+  const DemoInfo& info = demos_[size_t(d)];
+  return info.gesture_onset_s < 0 ? kNoOnset : double(n) * info.dt - info.gesture_onset_s;
+}
+
 void Hdf5Windows::Get(int64_t index, Window* out) const {
   const auto [d, n] = Locate(index);
   const DemoInfo& info = demos_[size_t(d)];
@@ -514,6 +524,7 @@ void Hdf5Windows::Get(int64_t index, Window* out) const {
   const Impl::Demo& demo = impl_->demos[size_t(d)];
   WindowTargets(demo.pose, demo.goal, n, shape_.l, &out->tau, &out->deltas);
   out->gesture = info.gesture;
+  out->since_onset_s = SinceOnset(index);
 }
 
 std::unique_ptr<WindowSource> OpenWindows(const std::vector<std::string>& files,

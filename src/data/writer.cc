@@ -95,6 +95,7 @@ void DatasetWriter::Add(const Episode& e) {
   h5::WriteUint64Attr(g, "seed", e.seed, f);
   h5::WriteDoubleAttr(g, "duration", e.duration_s(), f);
   h5::WriteDoubleAttr(g, "dt", e.dt, f);
+  h5::WriteDoubleAttr(g, "gesture_onset", e.gesture_onset_s, f);
   h5::WriteStringAttr(g, "split", e.split, f);
   h5::WriteInt64Attr(g, "episode_index", e.index, f);
   h5::WriteInt64Attr(g, "retries", e.retries, f);

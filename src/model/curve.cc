@@ -20,7 +20,7 @@ void DrawTrainingCurve(const std::vector<EpochMetrics>& history, const std::stri
   // log-scale value range over both curves, whole decades
   double lo = 1e300, hi = -1e300;
   for (const auto& m : history)
-    for (double v : {m.train_l2, m.val_l2})
+    for (double v : {m.train_l2, m.val_l2, m.val_l2_gesture})
       if (v > 0 && std::isfinite(v)) {
         lo = std::min(lo, v);
         hi = std::max(hi, v);
@@ -52,6 +52,9 @@ void DrawTrainingCurve(const std::vector<EpochMetrics>& history, const std::stri
 
   // the two curves and the best epoch
   const Color train_color = Color::Rgb(31, 119, 180), val_color = Color::Rgb(255, 127, 14);
+  const Color gesture_color = Color::Rgb(44, 160, 44);
+  bool any_gesture = false;
+  for (const auto& m : history) any_gesture = any_gesture || std::isfinite(m.val_l2_gesture);
   int best = -1;
   for (size_t i = 0; i < history.size(); ++i) {
     if (best < 0 || history[i].val_l2 < history[size_t(best)].val_l2) best = int(i);
@@ -60,6 +63,9 @@ void DrawTrainingCurve(const std::vector<EpochMetrics>& history, const std::stri
     const auto& b = history[i];
     canvas.Line(px(a.epoch), py(a.train_l2), px(b.epoch), py(b.train_l2), train_color, 2);
     canvas.Line(px(a.epoch), py(a.val_l2), px(b.epoch), py(b.val_l2), val_color, 2);
+    if (std::isfinite(a.val_l2_gesture) && std::isfinite(b.val_l2_gesture))
+      canvas.Line(px(a.epoch), py(a.val_l2_gesture), px(b.epoch), py(b.val_l2_gesture),
+                  gesture_color, 1.5);
   }
   for (const auto& m : history) {
     canvas.Circle(px(m.epoch), py(m.train_l2), 2.5, train_color);
@@ -77,6 +83,10 @@ void DrawTrainingCurve(const std::vector<EpochMetrics>& history, const std::stri
   canvas.Text(left + pw - 200, top + 20, "train L2 (mean over the epoch)", 11, axis);
   canvas.Line(left + pw - 230, top + 34, left + pw - 205, top + 34, val_color, 2);
   canvas.Text(left + pw - 200, top + 38, "validation L2", 11, axis);
+  if (any_gesture) {
+    canvas.Line(left + pw - 230, top + 70, left + pw - 205, top + 70, gesture_color, 1.5);
+    canvas.Text(left + pw - 200, top + 74, "validation L2, gesture phase", 11, axis);
+  }
   canvas.SavePng(png_path);
 }
 

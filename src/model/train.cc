@@ -22,6 +22,8 @@ namespace g2p::model {
 
 namespace {
 
+constexpr const char* kMetricsHeader = "epoch,train_l2,val_l2,lr,seconds,val_l2_gesture";
+
 std::atomic<bool> g_sigint{false};
 
 extern "C" void OnSigint(int) {
@@ -59,41 +61,62 @@ double LearningRate(const TrainConfig& c, int epoch) {
   return c.lr * (c.lr_final_fraction + (1 - c.lr_final_fraction) * 0.5 * (1 + std::cos(M_PI * t)));
 }
 
-// the epoch's window order: seeded permutations of all training windows, as many as needed
-std::vector<int64_t> EpochOrder(uint64_t seed, int epoch, int64_t n, int64_t count) {
+// the epoch's window order: seeded permutations of the pool, as many as needed
+std::vector<int64_t> EpochOrder(uint64_t seed, int epoch, const std::vector<int64_t>& pool,
+                                int64_t count) {
   Rng rng = Rng::Stream(seed, "model.batch_order", uint64_t(epoch));
-  std::vector<int64_t> perm(static_cast<size_t>(n));
+  std::vector<int64_t> perm(pool.size());
   std::vector<int64_t> order;
   order.reserve(size_t(count));
   while (int64_t(order.size()) < count) {
-    for (int64_t i = 0; i < n; ++i) perm[size_t(i)] = i;
+    std::copy(pool.begin(), pool.end(), perm.begin());
     rng.Shuffle(perm.begin(), perm.end());
-    for (int64_t i = 0; i < n && int64_t(order.size()) < count; ++i)
-      order.push_back(perm[size_t(i)]);
+    for (size_t i = 0; i < perm.size() && int64_t(order.size()) < count; ++i)
+      order.push_back(perm[i]);
   }
   return order;
 }
 
-// mean per-window L2 of `net` over the windows `indices`
-double Evaluate(Gesture2PathNetImpl& net, const data::WindowSource& source,
-                const std::vector<int64_t>& indices, int batch_size) {
+struct ValidationL2 {
+  double all = 0;                   // mean per-window L2 over every scored window
+  double gesture = std::nan("");    // ... over the gesture-phase windows among them
+};
+
+// mean per-window L2 of `net` over the windows `indices` (and over those in the gesture phase)
+ValidationL2 Evaluate(Gesture2PathNetImpl& net, const data::WindowSource& source,
+                      const std::vector<int64_t>& indices, int batch_size,
+                      const TrainConfig& config) {
   c10::InferenceMode guard;
   net.eval();
-  double sum = 0;
+  double sum = 0, sum_gesture = 0;
+  int64_t n_gesture = 0;
   for (size_t start = 0; start < indices.size(); start += size_t(batch_size)) {
     const size_t end = std::min(indices.size(), start + size_t(batch_size));
     const std::vector<int64_t> chunk(indices.begin() + long(start), indices.begin() + long(end));
     const Batch batch = AssembleBatch(source, chunk);
     const auto pred = net.forward(batch.rgb, batch.grid, batch.tau);
-    sum += (pred - batch.deltas).pow(2).sum().item<double>();
+    const auto per_window = (pred - batch.deltas).pow(2).sum({1, 2}).contiguous();
+    const float* l2 = per_window.data_ptr<float>();
+    for (size_t j = 0; j < chunk.size(); ++j) {
+      sum += l2[j];
+      if (InGesturePhase(source, chunk[j], config)) {
+        sum_gesture += l2[j];
+        ++n_gesture;
+      }
+    }
   }
   net.train();
-  return sum / double(indices.size());
+  ValidationL2 out;
+  out.all = sum / double(indices.size());
+  if (n_gesture > 0) out.gesture = sum_gesture / double(n_gesture);
+  return out;
 }
 
 nlohmann::json HistoryToJson(const std::vector<EpochMetrics>& history, int best_epoch) {
   nlohmann::json rows = nlohmann::json::array();
-  for (const auto& m : history) rows.push_back({m.epoch, m.train_l2, m.val_l2, m.lr, m.seconds});
+  for (const auto& m : history)
+    rows.push_back({m.epoch, m.train_l2, m.val_l2, m.lr, m.seconds,
+                    std::isnan(m.val_l2_gesture) ? nlohmann::json() : nlohmann::json(m.val_l2_gesture)});
   return {{"history", rows}, {"best_epoch", best_epoch}};
 }
 
@@ -102,9 +125,12 @@ std::vector<EpochMetrics> HistoryFromJson(const std::string& text, const std::st
   std::vector<EpochMetrics> history;
   try {
     const auto j = nlohmann::json::parse(text);
-    for (const auto& r : j.at("history"))
-      history.push_back({r.at(0).get<int>(), r.at(1).get<double>(), r.at(2).get<double>(),
-                         r.at(3).get<double>(), r.at(4).get<double>()});
+    for (const auto& r : j.at("history")) {
+      EpochMetrics m{r.at(0).get<int>(), r.at(1).get<double>(), r.at(2).get<double>(),
+                     r.at(3).get<double>(), r.at(4).get<double>()};
+      if (r.size() > 5 && r.at(5).is_number()) m.val_l2_gesture = r.at(5).get<double>();
+      history.push_back(m);
+    }
     *best_epoch = j.at("best_epoch").get<int>();
   } catch (const std::exception& e) {
     Fail("checkpoint '{}' has an unreadable training history: {}", path, e.what());
@@ -113,20 +139,40 @@ std::vector<EpochMetrics> HistoryFromJson(const std::string& text, const std::st
 }
 
 void WriteMetricsCsv(const std::vector<EpochMetrics>& history, const std::string& path) {
-  std::string text = "epoch,train_l2,val_l2,lr,seconds\n";
+  std::string text = std::string(kMetricsHeader) + "\n";
   for (const auto& m : history)
-    text += fmt::format("{},{:.9g},{:.9g},{:.9g},{:.3f}\n", m.epoch, m.train_l2, m.val_l2, m.lr,
-                        m.seconds);
+    text += fmt::format("{},{:.9g},{:.9g},{:.9g},{:.3f},{}\n", m.epoch, m.train_l2, m.val_l2, m.lr,
+                        m.seconds,
+                        std::isnan(m.val_l2_gesture) ? "" : fmt::format("{:.9g}", m.val_l2_gesture));
   WriteFileAtomic(path, text);
 }
 
 }  // namespace
 
+bool InGesturePhase(const data::WindowSource& source, int64_t index, const TrainConfig& c) {
+  const double s = source.SinceOnset(index);
+  return s != data::kNoOnset && s >= c.gesture_phase_s[0] && s <= c.gesture_phase_s[1];
+}
+
+// The sampling pool: every training window once, gesture-phase windows gesture_weight times.
+std::vector<int64_t> SamplingPool(const data::WindowSource& source, const TrainConfig& c) {
+  std::vector<int64_t> pool;
+  pool.reserve(size_t(source.size()));
+  for (int64_t i = 0; i < source.size(); ++i) {
+    const int copies = c.gesture_weight > 1 && InGesturePhase(source, i, c) ? c.gesture_weight : 1;
+    for (int j = 0; j < copies; ++j) pool.push_back(i);
+  }
+  return pool;
+}
+
 std::vector<EpochMetrics> ReadMetricsCsv(const std::string& path) {
   const std::string text = ReadFile(path);
   std::vector<EpochMetrics> rows;
   size_t pos = text.find('\n');
-  Require(pos != std::string::npos && text.substr(0, pos) == "epoch,train_l2,val_l2,lr,seconds",
+  const std::string header = pos == std::string::npos ? text : text.substr(0, pos);
+  // files from before the gesture-phase column have the first five columns only
+  const bool with_gesture = header == kMetricsHeader;
+  Require(with_gesture || header == "epoch,train_l2,val_l2,lr,seconds",
           "'{}' is not a metrics.csv (bad header)", path);
   int line = 1;
   while (++line, pos + 1 < text.size()) {
@@ -135,9 +181,12 @@ std::vector<EpochMetrics> ReadMetricsCsv(const std::string& path) {
     pos = end == std::string::npos ? text.size() : end;
     if (row.empty()) continue;
     EpochMetrics m;
-    Require(std::sscanf(row.c_str(), "%d,%lf,%lf,%lf,%lf", &m.epoch, &m.train_l2, &m.val_l2, &m.lr,
-                        &m.seconds) == 5,
-            "{}:{}: expected 5 comma-separated numbers", path, line);
+    double gesture = 0;
+    const int fields = std::sscanf(row.c_str(), "%d,%lf,%lf,%lf,%lf,%lf", &m.epoch, &m.train_l2,
+                                   &m.val_l2, &m.lr, &m.seconds, &gesture);
+    Require(fields >= 5, "{}:{}: expected {} comma-separated numbers", path, line,
+            with_gesture ? "5 or 6" : "5");
+    if (fields == 6) m.val_l2_gesture = gesture;
     rows.push_back(m);
   }
   return rows;
@@ -210,6 +259,14 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train,
                               ? config.batches_per_epoch
                               : (train.size() + config.batch_size - 1) / config.batch_size;
   const int64_t bs = config.batch_size;
+  const std::vector<int64_t> pool = SamplingPool(train, config);
+  {
+    int64_t phase = 0;
+    for (int64_t i = 0; i < train.size(); ++i) phase += InGesturePhase(train, i, config);
+    log::info("gesture phase [{:g}, {:g}] s after the onset: {} of {} training windows (sampled "
+              "x{})", config.gesture_phase_s[0], config.gesture_phase_s[1], phase, train.size(),
+              config.gesture_weight);
+  }
 
   auto save = [&](const std::string& path, int epoch, bool with_optimizer) {
     CheckpointMeta meta;
@@ -227,7 +284,7 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train,
     progress.emplace("train", int64_t(config.epochs - start_epoch) * batches, "batches",
                      config.progress_period_s);
   int64_t done = 0;
-  double last_train = std::nan(""), last_val = std::nan("");
+  double last_train = std::nan(""), last_val = std::nan(""), last_gesture = std::nan("");
   if (!result.history.empty()) last_val = result.history.back().val_l2;
 
   for (int epoch = start_epoch + 1; epoch <= config.epochs && !result.interrupted; ++epoch) {
@@ -235,7 +292,7 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train,
     const double lr = LearningRate(config, epoch);
     for (auto& group : optimizer.param_groups())
       static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
-    const std::vector<int64_t> order = EpochOrder(config.seed, epoch, train.size(), batches * bs);
+    const std::vector<int64_t> order = EpochOrder(config.seed, epoch, pool, batches * bs);
     auto indices_of = [&](int64_t b) {
       return std::vector<int64_t>(order.begin() + long(b * bs), order.begin() + long((b + 1) * bs));
     };
@@ -265,7 +322,8 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train,
       ++done;
       if (progress) {
         const double rate = double(batches_done) / std::max(1e-9, Seconds(t0));
-        const std::string val_text = std::isnan(last_val) ? "-" : fmt::format("{:.4g}", last_val);
+        std::string val_text = std::isnan(last_val) ? "-" : fmt::format("{:.4g}", last_val);
+        if (!std::isnan(last_gesture)) val_text += fmt::format(" (gesture phase {:.4g})", last_gesture);
         progress->Update(done, fmt::format("epoch {}/{} | {:.2f} batch/s | train {:.4g} | val {}",
                                            epoch, config.epochs, rate, last_train, val_text));
       }
@@ -283,10 +341,13 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train,
     EpochMetrics m;
     m.epoch = epoch;
     m.train_l2 = loss_sum / double(std::max<int64_t>(1, batches_done));
-    m.val_l2 = Evaluate(*net, val, val_indices, int(bs));
+    const ValidationL2 v = Evaluate(*net, val, val_indices, int(bs), config);
+    m.val_l2 = v.all;
+    m.val_l2_gesture = v.gesture;
     m.lr = lr;
     m.seconds = Seconds(t0);
     last_val = m.val_l2;
+    last_gesture = m.val_l2_gesture;
     result.history.push_back(m);
     if (m.val_l2 < result.best_val_l2) {
       result.best_val_l2 = m.val_l2;

@@ -54,6 +54,11 @@ MpcController::MpcController(const MpcConfig& config)
   problem_.upper = upper_;
   cost_.context().horizon = config.horizon;
   cost_.context().u_ref = u_ref_;
+  warm_options_ = config_.solver;
+  warm_options_.max_iterations = std::min(config_.solver.max_iterations, config_.warm_max_iterations);
+  candidate_options_ = config_.solver;
+  candidate_options_.max_iterations =
+      std::min(config_.solver.max_iterations, config_.candidates.max_iterations);
   Reset();
 }
 
@@ -119,7 +124,7 @@ const MpcResult& MpcController::Solve(const Pose2& X_PR, const Twist& velocity,
   ctx.goal = p_PG;
   ctx.field = &field;
   problem_.x0 = State(X_PR.x, X_PR.y, X_PR.theta);
-  result_.solver = solver_.Solve(config_.solver, problem_, &plan_);
+  result_.solver = solver_.Solve(has_plan_ ? warm_options_ : config_.solver, problem_, &plan_);
   result_.solves = 1;
   if (!Usable(result_.solver.termination) || !std::isfinite(result_.solver.cost) ||
       !plan_.u[0].allFinite()) {
@@ -141,7 +146,7 @@ const MpcResult& MpcController::Solve(const Pose2& X_PR, const Twist& velocity,
       for (int t = 0; t < T; ++t)
         candidate_.u[t] = Control(0.5 * lim.v_max,
                                   t < cand.turn_steps ? side * cand.turn_fraction * lim.w_max : 0.0);
-      const IlqrResult r = solver_.Solve(config_.solver, problem_, &candidate_);
+      const IlqrResult r = solver_.Solve(candidate_options_, problem_, &candidate_);
       ++result_.solves;
       if (Usable(r.termination) && std::isfinite(r.cost) && candidate_.u[0].allFinite() &&
           r.cost < result_.solver.cost * (1.0 - cand.hysteresis)) {

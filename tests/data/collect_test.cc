@@ -133,6 +133,24 @@ TEST_F(CollectTest, EveryKeptDemoPassesItsJudgeWithoutCollision) {
     const auto v = nlohmann::json::parse(e.verdict_json);
     EXPECT_EQ(v["collisions"], 0);
     EXPECT_EQ(v["gesture"], d.gesture);
+    // the onset of the gesture, from the simulator: after the robot started moving (0.8 s onset
+    // delay by default), well before the end
+    EXPECT_GT(d.gesture_onset_s, 0.5) << d.name;
+    EXPECT_LT(d.gesture_onset_s, 5.0) << d.name;
+    EXPECT_DOUBLE_EQ(e.gesture_onset_s, d.gesture_onset_s);
+  }
+  // each window knows how long after the onset its step is
+  WindowOptions wo;
+  wo.k = 2;
+  wo.l = 3;
+  wo.split = "all";
+  const auto windows = Hdf5Windows::Open({*dir_ + "/a.h5"}, wo);
+  const DemoInfo& d0 = windows->demos()[0];
+  for (const int64_t n : {int64_t(0), int64_t(12), d0.length - 1}) {
+    EXPECT_NEAR(windows->SinceOnset(n), double(n) * d0.dt - d0.gesture_onset_s, 1e-9) << n;
+    Window w;
+    windows->Get(n, &w);
+    EXPECT_DOUBLE_EQ(w.since_onset_s, windows->SinceOnset(n));
   }
   const std::string text = s.Text();
   EXPECT_NE(text.find("collected 5 demos"), std::string::npos) << text;

@@ -4,6 +4,7 @@
 #include <torch/torch.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
@@ -431,6 +432,79 @@ TEST(ModelCli, TrainSyntheticAndBench) {
   EXPECT_GT(j.at("infer_ms_p50").get<double>(), 0);
   EXPECT_GE(j.at("infer_ms_p99").get<double>(), j.at("infer_ms_p50").get<double>());
   EXPECT_GT(j.at("train_samples_per_s").get<double>(), 0);
+}
+
+}  // namespace
+}  // namespace g2p::model
+
+namespace g2p::model {
+namespace {
+
+// The gesture phase: windows within gesture_phase_s of the onset are scored on their own
+// (val_l2_gesture, the L2 of exactly those windows) and appear gesture_weight times in the pool.
+TEST(ModelTrain, ScoresAndWeightsTheGesturePhase) {
+  const std::string dir = TempDir("gesture_phase");
+  TrainConfig config = TinyTrain(2);
+  config.gesture_phase_s = {0.0, 2.0};
+  config.gesture_weight = 4;
+  auto train = MakeSyntheticWindows(ShapeOf(config.net), 16, 31);
+  auto val = MakeSyntheticWindows(ShapeOf(config.net), 8, 32);
+  // windows 0-2 of the training set and 0-3 of the validation set are in the phase; 3 is just
+  // after it, 4 has no onset at all
+  auto mark = [](data::InMemoryWindows* src, int in_phase) {
+    data::InMemoryWindows out(src->shape());
+    for (int64_t i = 0; i < src->size(); ++i) {
+      data::Window w;
+      src->Get(i, &w);
+      w.since_onset_s = i < in_phase ? 0.5 * double(i) : (i % 2 ? 2.5 : data::kNoOnset);
+      out.Add(std::move(w));
+    }
+    *src = std::move(out);
+  };
+  mark(&train, 3);
+  mark(&val, 4);
+  EXPECT_TRUE(InGesturePhase(train, 0, config));
+  EXPECT_TRUE(InGesturePhase(train, 2, config));
+  EXPECT_FALSE(InGesturePhase(train, 3, config));  // 2.5 s after the onset
+  EXPECT_FALSE(InGesturePhase(train, 4, config));  // no onset
+  const std::vector<int64_t> pool = SamplingPool(train, config);
+  EXPECT_EQ(pool.size(), 16u + 3u * 3u);
+  for (int64_t i = 0; i < 16; ++i)
+    EXPECT_EQ(std::count(pool.begin(), pool.end(), i), i < 3 ? 4 : 1) << "window " << i;
+  config.gesture_weight = 1;
+  EXPECT_EQ(SamplingPool(train, config).size(), 16u);
+  config.gesture_weight = 4;
+
+  const TrainResult r = Train(config, train, val, QuietRun(dir));
+  ASSERT_EQ(r.history.size(), 2u);
+  // val_l2_gesture is the mean L2 of the last net on validation windows 0-3
+  Predictor predictor(r.last_path);
+  double sum = 0;
+  for (int i = 0; i < 4; ++i) {
+    data::Window w;
+    val.Get(i, &w);
+    const auto p = predictor.Predict(w);
+    for (size_t j = 0; j < p.size(); ++j) sum += std::pow(double(p[j]) - w.deltas[j], 2);
+  }
+  EXPECT_NEAR(r.history.back().val_l2_gesture, sum / 4, 1e-4 * sum / 4);
+  EXPECT_NE(r.history.back().val_l2_gesture, r.history.back().val_l2);
+  const auto rows = ReadMetricsCsv(dir + "/metrics.csv");
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_NEAR(rows[1].val_l2_gesture, r.history.back().val_l2_gesture,
+              1e-6 * r.history.back().val_l2_gesture);
+
+  // without onsets the column is empty (NaN), and a metrics.csv from before the column still reads
+  const std::string dir2 = TempDir("gesture_phase_none");
+  config.epochs = 1;
+  const auto plain = MakeSyntheticWindows(ShapeOf(config.net), 8, 33);
+  const TrainResult r2 = Train(config, plain, plain, QuietRun(dir2));
+  EXPECT_TRUE(std::isnan(r2.history.back().val_l2_gesture));
+  EXPECT_TRUE(std::isnan(ReadMetricsCsv(dir2 + "/metrics.csv")[0].val_l2_gesture));
+  WriteFileAtomic(dir2 + "/old.csv", "epoch,train_l2,val_l2,lr,seconds\n1,0.5,0.25,0.001,2.0\n");
+  const auto old = ReadMetricsCsv(dir2 + "/old.csv");
+  ASSERT_EQ(old.size(), 1u);
+  EXPECT_DOUBLE_EQ(old[0].val_l2, 0.25);
+  EXPECT_TRUE(std::isnan(old[0].val_l2_gesture));
 }
 
 }  // namespace

@@ -50,6 +50,39 @@ TEST(ClosedLoopTest, PassesAPersonOnTheStraightLine) {
               r.commands.size(), r.final_distance, min_clearance);
 }
 
+// The real-time iteration budget: a cold cycle may run to solver.max_iterations, a warm one stops
+// at warm_max_iterations (candidate solves at candidates.max_iterations) and reports
+// kNotConverged when it does; the capped controller still gets around the person.
+TEST(ClosedLoopTest, WarmCyclesKeepTheirIterationBudget) {
+  const reference::Scene scene = reference::MakePersonScene(0.05);
+  const grid::DistanceField field(scene.grid);
+  MpcConfig config;
+  config.warm_max_iterations = 3;
+  config.candidates.max_iterations = 2;
+  MpcController mpc(config);
+  Pose2 pose = scene.start;
+  Twist velocity;
+  int capped = 0, cycles = 0;
+  const Footprint fp = Footprint::FromConfig(config.footprint);
+  double min_clearance = std::numeric_limits<double>::infinity();
+  for (; cycles < 600 && (pose.translation() - scene.goal).norm() > 0.1; ++cycles) {
+    const MpcResult& r = mpc.Solve(pose, velocity, scene.goal, field);
+    if (cycles > 0) EXPECT_LE(r.solver.iterations, r.candidate_won ? 2 : 3) << "cycle " << cycles;
+    if (cycles > 0 && r.status == MpcStatus::kNotConverged) {
+      EXPECT_EQ(r.solver.iterations, r.candidate_won ? 2 : 3);
+      ++capped;
+    }
+    const State next = mpc.model().Step(State(pose.x, pose.y, pose.theta),
+                                        Control(r.command.v, r.command.w));
+    pose = Pose2(next[0], next[1], WrapAngle(next[2]));
+    velocity = r.command;
+    min_clearance = std::min(min_clearance, scene.FootprintClearance(fp, next));
+  }
+  EXPECT_GT(capped, 0) << "a budget of 3 iterations should bind somewhere on this scene";
+  EXPECT_LE((pose.translation() - scene.goal).norm(), 0.2);
+  EXPECT_GE(min_clearance, config.costs.collision.margin);
+}
+
 // exact distance from p to the nearest occupied cell (as a square), m
 double OccupiedDistance(const grid::OccupancyGrid& g, const Eigen::Vector2d& p) {
   double best = std::numeric_limits<double>::infinity();

@@ -84,6 +84,9 @@ struct DemoInfo {
   uint64_t seed = 0;
   int retries = 0;
   double duration_s = 0.0;
+  double dt = 0.1;               // s between samples
+  double gesture_onset_s = -1;   // s from the first sample to the gesture onset; -1: none, or a
+                                 // file written before the attribute existed
   bool judge_passed = false;
   double judge_score = 0.0;
 };
@@ -131,6 +134,7 @@ class Hdf5Windows : public WindowSource {
   int64_t size() const override;
   /// Thread-safe. Throws g2p::Error on an index outside [0, size()) or a read failure.
   void Get(int64_t index, Window* out) const override;
+  double SinceOnset(int64_t index) const override;
 
   /// The selected demos, in window order.
   const std::vector<DemoInfo>& demos() const { return demos_; }

@@ -36,6 +36,7 @@ struct Episode {
   uint64_t seed = 0;            // seed of the attempt that was kept
   int retries = 0;              // failed attempts before this one
   double dt = 0.1;              // s between samples
+  double gesture_onset_s = -1;  // s from the first sample to the gesture onset (-1: none seen)
   bool judge_passed = false;
   double judge_score = 0.0;
   std::string verdict_json = "{}";

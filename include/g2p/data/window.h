@@ -28,7 +28,11 @@ struct Window {
   std::array<float, 2> tau{};      // g - p_n in the robot frame at step n, metres
   std::vector<float> deltas;       // l * 2: (dx, dy) per future step in the robot frame at n, metres
   std::string gesture;             // the demonstration's gesture ("left", "circle", ...)
+  double since_onset_s = -1e9;     // s from the gesture onset to step n (kNoOnset: unknown)
 };
+
+/// Window::since_onset_s of a window whose demonstration has no (recorded) gesture onset.
+inline constexpr double kNoOnset = -1e9;
 
 /// A random-access set of windows (e.g. every window of the training split of some HDF5 files).
 /// Get() must be safe to call from several threads at once.
@@ -38,6 +42,13 @@ class WindowSource {
   virtual WindowShape shape() const = 0;
   virtual int64_t size() const = 0;
   virtual void Get(int64_t index, Window* out) const = 0;
+  /// Seconds from the demonstration's gesture onset to the window's step n (negative before the
+  /// onset), without reading the window; kNoOnset when unknown. Used to weight and to score the
+  /// windows in which the gesture decides the answer.
+  virtual double SinceOnset(int64_t index) const {
+    (void)index;
+    return kNoOnset;
+  }
 };
 
 /// Windows held in memory (tests, small datasets).
@@ -48,6 +59,9 @@ class InMemoryWindows : public WindowSource {
   WindowShape shape() const override { return shape_; }
   int64_t size() const override { return static_cast<int64_t>(windows_.size()); }
   void Get(int64_t index, Window* out) const override { *out = windows_.at(size_t(index)); }
+  double SinceOnset(int64_t index) const override {
+    return windows_.at(size_t(index)).since_onset_s;
+  }
 
  private:
   WindowShape shape_;

@@ -7,6 +7,7 @@
 /// give l position deltas (metres, robot frame at step n, see g2p/data/window.h).
 
 #include <cstdint>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -95,6 +96,12 @@ struct TrainConfig {
   bool prefetch = true;          // assemble the next batch in a second thread
   uint64_t seed = 0;             // initial weights and batch order
   double progress_period_s = 5;  // progress line period when stderr is not a terminal
+  // The gesture phase: windows whose step n lies within [first, second] s after the demo's
+  // gesture onset (the windows in which the gesture, seen in the pixels, decides the answer).
+  // They are scored separately (val_l2_gesture) and, with gesture_weight w > 1, each appears w
+  // times in an epoch's sampling pool (the paper samples every window once: w = 1).
+  std::array<double, 2> gesture_phase_s = {0.0, 4.0};
+  int gesture_weight = 1;
 
   template <class V>
   void Visit(V& v) {
@@ -111,6 +118,10 @@ struct TrainConfig {
     v("prefetch", prefetch, "assemble the next batch in a background thread");
     v("seed", seed, "seed of the initial weights and of the batch order");
     v("progress_period_s", progress_period_s, "progress line period (non-terminal)");
+    v("gesture_phase_s", gesture_phase_s,
+      "[from, to] s after the gesture onset: the windows scored as val_l2_gesture");
+    v("gesture_weight", gesture_weight,
+      "times each gesture-phase window appears in an epoch's sampling pool (1: uniform)");
   }
   void Validate() const {
     net.Validate();
@@ -122,6 +133,9 @@ struct TrainConfig {
     Require(weight_decay >= 0, "weight_decay must be >= 0");
     Require(val_max_windows >= 0 && norm_max_windows >= 1, "bad val/norm window counts");
     Require(threads >= 1, "threads must be >= 1, got {}", threads);
+    Require(gesture_phase_s[0] <= gesture_phase_s[1], "gesture_phase_s must be [from, to] with "
+            "from <= to, got [{}, {}]", gesture_phase_s[0], gesture_phase_s[1]);
+    Require(gesture_weight >= 1, "gesture_weight must be >= 1, got {}", gesture_weight);
   }
 };
 

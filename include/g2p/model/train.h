@@ -12,6 +12,7 @@
 /// val_l2, lr, seconds), curve.png (redrawn every epoch), best.pt, last.pt.
 
 #include <atomic>
+#include <cmath>
 #include <functional>
 #include <string>
 #include <vector>
@@ -28,6 +29,8 @@ struct EpochMetrics {
   double val_l2 = 0;    // validation L2, m^2
   double lr = 0;        // learning rate used in this epoch
   double seconds = 0;   // wall time of the epoch (training + validation)
+  double val_l2_gesture = std::nan("");  // validation L2 over the gesture-phase windows only
+                                         // (TrainConfig::gesture_phase_s), NaN when there are none
 };
 
 /// Where and how a training run goes (everything that is not a hyper-parameter).
@@ -62,6 +65,13 @@ TrainResult Train(const TrainConfig& config, const data::WindowSource& train,
 /// sizes. Sources come from the data module (HDF5) or from MakeSyntheticWindows().
 TrainResult TrainFromSources(const TrainConfig& config, const data::WindowSource& train,
                              const data::WindowSource& val, const TrainRun& run);
+
+/// Whether window `index` of `source` lies in the gesture phase (TrainConfig::gesture_phase_s).
+bool InGesturePhase(const data::WindowSource& source, int64_t index, const TrainConfig& config);
+
+/// An epoch's sampling pool: every window index of `source` once, gesture-phase windows
+/// config.gesture_weight times. Epochs draw seeded permutations of it.
+std::vector<int64_t> SamplingPool(const data::WindowSource& source, const TrainConfig& config);
 
 /// Reads metrics.csv back (for tests and reports). Throws g2p::Error naming the file.
 std::vector<EpochMetrics> ReadMetricsCsv(const std::string& path);

@@ -42,10 +42,13 @@ struct CandidatesConfig {
   int turn_steps = 10;         // steps of turning in the candidate guess, then straight
   double hysteresis = 0.01;    // a candidate must be this much (relative) cheaper to win
   int period = 10;             // cycles between candidate runs while near obstacles (1 s)
+  int max_iterations = 12;     // iteration cap of each candidate solve (a candidate only has to
+                               // show it is clearly cheaper; the warm cycles polish the winner)
 
   template <class V>
   void Visit(V& v) {
     v("enabled", enabled, "solve from swerving guesses when near obstacles");
+    v("max_iterations", max_iterations, "iteration cap of each candidate solve");
     v("turn_fraction", turn_fraction, "candidate yaw rate as a fraction of w_max");
     v("turn_steps", turn_steps, "steps of turning in a candidate guess");
     v("hysteresis", hysteresis, "relative cost advantage a candidate needs to win");
@@ -55,13 +58,21 @@ struct CandidatesConfig {
     Require(turn_fraction > 0 && turn_fraction < 1, "turn_fraction must be in (0, 1)");
     Require(turn_steps >= 1 && hysteresis >= 0 && period >= 1,
             "need turn_steps >= 1, hysteresis >= 0, period >= 1");
+    Require(max_iterations >= 1, "candidates.max_iterations must be >= 1, got {}", max_iterations);
   }
 };
 
 /// The `mpc:` config section (configs/mpc.yaml is an example).
+///
+/// Iteration budget (a real-time iteration scheme): a cold cycle (no previous plan) runs up to
+/// solver.max_iterations; a warm-started cycle runs at most warm_max_iterations, because the
+/// shifted plan is already close to the optimum and whatever is left is carried into the next
+/// cycle's warm start. This bounds a cycle's time (the 10 Hz loop's p99) without changing the
+/// converged answer: a plan that keeps hitting the cap keeps improving cycle after cycle.
 struct MpcConfig {
   int horizon = 30;   // steps (3 s at dt = 0.1)
   double dt = 0.1;    // s, the 10 Hz control period
+  int warm_max_iterations = 20;  // iteration cap of a warm-started cycle (<= solver's cap)
   LimitsConfig limits;
   FootprintConfig footprint;
   CostsConfig costs;
@@ -72,6 +83,8 @@ struct MpcConfig {
   void Visit(V& v) {
     v("horizon", horizon, "planning steps");
     v("dt", dt, "s, step length (the control period)");
+    v("warm_max_iterations", warm_max_iterations,
+      "iteration cap of a warm-started cycle (cold cycles use solver.max_iterations)");
     v("limits", limits, "velocity and acceleration limits");
     v("footprint", footprint, "robot base covered by circles");
     v("costs", costs, "cost terms");
@@ -81,6 +94,8 @@ struct MpcConfig {
   void Validate() const {
     Require(horizon >= 2 && horizon <= 1000, "horizon must be in 2..1000, got {}", horizon);
     Require(dt > 0 && dt <= 1.0, "dt must be in (0, 1] s, got {}", dt);
+    Require(warm_max_iterations >= 1, "warm_max_iterations must be >= 1, got {}",
+            warm_max_iterations);
   }
 };
 
@@ -137,6 +152,7 @@ class MpcController {
   CostSum cost_;
   IlqrSolver solver_;
   Problem problem_;
+  IlqrOptions warm_options_, candidate_options_;  // solver options with the per-cycle caps
   Trajectory plan_, candidate_;
   bool has_plan_ = false;
   int cycles_since_candidates_ = 0;
