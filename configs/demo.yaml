@@ -20,8 +20,12 @@ expert:
                                 # was up and the net learned to copy its own turn instead
 collect:
   seed: 1
-  counts: {left: 100, right: 100, circle: 40, follow: 40, none: 0}   # ~1.6 min on 2 cores
+  counts: {left: 150, right: 150, circle: 60, follow: 60, none: 0}   # ~3.5 min on 2 cores
   participants: 24
+  actuation_noise: [0.0, 0.5]   # DART: yaw-rate noise (rad/s std) while demonstrating only; the
+                                # operator's corrections teach the net to recover (clean demos:
+                                # left/right 54/62 % correct in the closed loop; 0.5 and 300
+                                # demos: 83/100 %)
   valid_fraction: 0.1
 # --- training (gesture2path train --config configs/demo.yaml ...): small enough for the CPU demo
 train:

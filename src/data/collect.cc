@@ -84,6 +84,8 @@ void CollectOptions::Validate() const {
           "need 0 <= min_duration_s < max_duration_s");
   Require(deflate_level >= 0 && deflate_level <= 9, "deflate_level must be in [0, 9]");
   Require(chunk_frames >= 1, "chunk_frames must be >= 1");
+  Require(actuation_noise[0] >= 0 && actuation_noise[1] >= 0,
+          "actuation_noise must be >= 0, got [{}, {}]", actuation_noise[0], actuation_noise[1]);
 }
 
 std::vector<PlannedEpisode> MakePlan(const CollectOptions& o) {
@@ -283,7 +285,11 @@ CollectSummary Collect(const CollectConfig& config, const CollectRequest& reques
 
   CollectSummary sum;
   sum.out = request.out;
-  sim::World world = sim::World::Create(config.sim);
+  // the demonstrating robot: sim.robot's noise plus the collection-only (DART) noise
+  sim::SimConfig demo_sim = config.sim;
+  demo_sim.robot.noise_v_std = std::hypot(demo_sim.robot.noise_v_std, config.collect.actuation_noise[0]);
+  demo_sim.robot.noise_w_std = std::hypot(demo_sim.robot.noise_w_std, config.collect.actuation_noise[1]);
+  sim::World world = sim::World::Create(demo_sim);
   Progress progress("collect", int64_t(mine.size()), "demos", request.progress ? 5.0 : 1e9);
   int64_t done = 0;
   for (const PlannedEpisode& p : mine) {

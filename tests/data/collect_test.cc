@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -112,6 +114,32 @@ class CollectTest : public ::testing::Test {
 };
 std::string* CollectTest::dir_ = nullptr;
 CollectSummary* CollectTest::summary_ = nullptr;
+
+// The DART noise acts while demonstrating only: the demo config sets it, a clean collection of
+// the same first episode (same seed, same participant) drives a different path.
+TEST_F(CollectTest, ActuationNoiseActsWhileDemonstrating) {
+  CollectConfig c = SmallConfig();
+  ASSERT_GT(c.collect.actuation_noise[1], 0.0) << "configs/demo.yaml demonstrates with noise";
+  c.collect.actuation_noise = {0.0, 0.0};
+  c.collect.counts = {1, 0, 0, 0, 0};
+  const std::string dir = TempDir("clean");
+  CollectRequest r;
+  r.out = dir + "/clean.h5";
+  r.progress = false;
+  Collect(c, r);
+  const Episode clean = ReadEpisode(r.out, "demo_0", false);
+  const Episode noisy = ReadEpisode(*dir_ + "/a.h5", "demo_0", false);
+  ASSERT_EQ(clean.gesture, "left");
+  ASSERT_EQ(noisy.gesture, "left");
+  EXPECT_EQ(clean.seed, noisy.seed);
+  double max_diff = 0;
+  for (size_t i = 0; i < std::min(clean.pose.size(), noisy.pose.size()); ++i)
+    max_diff = std::max(max_diff, std::abs(clean.pose[i] - noisy.pose[i]));
+  EXPECT_GT(max_diff, 0.05) << "the noise should move the robot by centimetres at least";
+  c.collect.actuation_noise = {0.0, -0.1};
+  const std::string m = ErrorOf([&] { c.collect.Validate(); });
+  EXPECT_NE(m.find("actuation_noise must be >= 0"), std::string::npos) << m;
+}
 
 TEST_F(CollectTest, EveryKeptDemoPassesItsJudgeWithoutCollision) {
   const CollectSummary& s = *summary_;

@@ -59,6 +59,11 @@ struct CollectOptions {
   double max_duration_s = 40.0;
   int deflate_level = 4;  // HDF5 gzip level
   int chunk_frames = 4;   // samples per HDF5 chunk
+  // Actuation noise injected while demonstrating only (DART, Laskey et al. 2017): std of the
+  // Gaussian noise on the achieved v (m/s) and w (rad/s), added in quadrature to sim.robot's own.
+  // The operator corrects what the noise does, so the demos also show how to get back from states
+  // slightly off the expert's path, the states a learned policy drifts into. 0: clean demos.
+  std::array<double, 2> actuation_noise = {0.0, 0.0};
   template <class V>
   void Visit(V& v) {
     v("seed", seed, "seed of the whole collection");
@@ -71,6 +76,8 @@ struct CollectOptions {
     v("max_duration_s", max_duration_s, "longest demo kept, s");
     v("deflate_level", deflate_level, "HDF5 gzip level 0-9");
     v("chunk_frames", chunk_frames, "samples per HDF5 chunk");
+    v("actuation_noise", actuation_noise,
+      "[v m/s, w rad/s] std of extra actuation noise while demonstrating (DART); 0: none");
   }
   void Validate() const;
 };
