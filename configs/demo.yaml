@@ -42,6 +42,10 @@ train:
 # --- the closed loop and the study (gesture2path run / study)
 policy:
   max_episode_s: 75
+  mpc:
+    limits: {v_max: 1.4}   # the robot's own limit (sim.robot.v_max), as the expert's follow MPC
+                           # has: at the default 0.8 m/s Gesture2Path fell behind the walking
+                           # person (follow 38% -> 67% correct; left/right/circle unchanged)
   g2p:
     period: 1   # predict every step: with k = 10 the 1 s-old target was reached and the MPC
                 # braked, a stop-and-go at ~0.2 m/s that doubled the durations and lost the

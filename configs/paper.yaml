@@ -14,8 +14,20 @@ scenario:
   follow_end_lateral: 3.2    # so the walk along the arc lasts several seconds
 expert:
   follow_speed_mps: 1.4
+  reaction_delay_s: [0.8, 1.3]  # answer once the arm is up (see configs/demo.yaml)
 collect:
   seed: 1
   counts: {left: 104, right: 103, circle: 30, follow: 40, none: 0}
   participants: 12
+  actuation_noise: [0.0, 0.5]   # DART noise while demonstrating (see configs/demo.yaml)
   valid_fraction: 0.1
+# training: the paper's ~120 epochs over every window; the gesture phase oversampled as in the demo
+train:
+  epochs: 120
+  gesture_phase_s: [0.6, 1.6]
+  gesture_weight: 8
+policy:
+  mpc:
+    limits: {v_max: 1.4}
+  g2p:
+    period: 1

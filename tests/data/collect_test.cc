@@ -30,13 +30,18 @@ std::string TempDir(const std::string& name) {
   return dir.string();
 }
 
-// configs/demo.yaml with tiny images and few demos, so a collection takes a few seconds
-CollectConfig SmallConfig() {
-  // the demo file also holds the later stages' sections (eval::ProjectConfig); keep collect's
-  const std::string path = std::string(G2P_SOURCE_DIR) + "/configs/demo.yaml";
+// The collection part of a project config file (configs/*.yaml also hold the later stages'
+// sections, eval::ProjectConfig); keep collect's.
+CollectConfig LoadCollectPart(const std::string& name) {
+  const std::string path = std::string(G2P_SOURCE_DIR) + "/configs/" + name;
   YAML::Node node = YAML::LoadFile(path);
   for (const char* later : {"train", "policy", "study", "metrics"}) node.remove(later);
-  CollectConfig c = ParseConfig<CollectConfig>(node, path);
+  return ParseConfig<CollectConfig>(node, path);
+}
+
+// configs/demo.yaml with tiny images and few demos, so a collection takes a few seconds
+CollectConfig SmallConfig() {
+  CollectConfig c = LoadCollectPart("demo.yaml");
   c.sim.camera.resolution = 16;
   c.sim.occupancy.size = 32;
   c.sim.occupancy.resolution = 0.4;
@@ -82,7 +87,7 @@ TEST(CollectPlanTest, CountsInterleavingAndStratifiedSplit) {
 }
 
 TEST(CollectPlanTest, PaperConfigReproducesThePaperCounts) {
-  const auto c = LoadConfig<CollectConfig>(std::string(G2P_SOURCE_DIR) + "/configs/paper.yaml");
+  const CollectConfig c = LoadCollectPart("paper.yaml");
   EXPECT_EQ(c.collect.counts.follow, 40);
   EXPECT_EQ(c.collect.counts.circle, 30);
   EXPECT_EQ(c.collect.counts.left + c.collect.counts.right, 207);
