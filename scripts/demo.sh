@@ -55,6 +55,14 @@ if has train && [[ -f "$out/demos.h5" ]]; then
   done
 else missing+=("train (model)"); fi
 
+stage "train: the blind ablation of the left/right policy (sees tau only: the gap is the gesture read from pixels)"
+if has train && [[ -f "$out/demos.h5" ]]; then
+  run="$out/runs/left_right_blind"
+  resume=(); [[ -f "$run/last.pt" ]] && resume=(--resume)
+  "$cli" train --config configs/demo.yaml "${fast[@]}" --data "$out/demos.h5" --gestures left,right \
+    --blind --out "$run" "${resume[@]}"
+fi
+
 stage "study: paired evaluation and report"
 if has study && [[ -d "$out/runs" ]]; then
   "$cli" study --config configs/demo.yaml "${fast[@]}" --models "$out/runs" --out "$out/report"
@@ -63,6 +71,15 @@ else missing+=("study (policy, eval)"); fi
 printf '\n=== summary ===\n'
 echo "outputs in $out/ ($(( $(date +%s) - start )) s)"
 ls -1 "$out"
+# the left/right policy against its blind ablation, at each run's best epoch
+best_row() { sort -t, -k3,3g <(tail -n +2 "$1") | head -1; }
+if [[ -f "$out/runs/left_right/metrics.csv" && -f "$out/runs/left_right_blind/metrics.csv" ]]; then
+  echo "left/right validation L2 at the best epoch (m^2; all windows, gesture phase):"
+  for r in left_right left_right_blind; do
+    IFS=, read -r e _ val _ _ gesture <<<"$(best_row "$out/runs/$r/metrics.csv")"
+    printf '  %-17s epoch %-3s %s  %s\n' "$r" "$e" "$val" "${gesture:--}"
+  done
+fi
 if ((${#missing[@]})); then
   echo "not built yet (stages skipped):"
   printf '  - %s\n' "${missing[@]}"
