@@ -67,7 +67,9 @@ TEST(ClosedLoopTest, WarmCyclesKeepTheirIterationBudget) {
   double min_clearance = std::numeric_limits<double>::infinity();
   for (; cycles < 600 && (pose.translation() - scene.goal).norm() > 0.1; ++cycles) {
     const MpcResult& r = mpc.Solve(pose, velocity, scene.goal, field);
-    if (cycles > 0) EXPECT_LE(r.solver.iterations, r.candidate_won ? 2 : 3) << "cycle " << cycles;
+    if (cycles > 0) {
+      EXPECT_LE(r.solver.iterations, r.candidate_won ? 2 : 3) << "cycle " << cycles;
+    }
     if (cycles > 0 && r.status == MpcStatus::kNotConverged) {
       EXPECT_EQ(r.solver.iterations, r.candidate_won ? 2 : 3);
       ++capped;
