@@ -287,8 +287,9 @@ CollectSummary Collect(const CollectConfig& config, const CollectRequest& reques
   sum.out = request.out;
   // the demonstrating robot: sim.robot's noise plus the collection-only (DART) noise
   sim::SimConfig demo_sim = config.sim;
-  demo_sim.robot.noise_v_std = std::hypot(demo_sim.robot.noise_v_std, config.collect.actuation_noise[0]);
-  demo_sim.robot.noise_w_std = std::hypot(demo_sim.robot.noise_w_std, config.collect.actuation_noise[1]);
+  const auto& extra = config.collect.actuation_noise;
+  demo_sim.robot.noise_v_std = std::hypot(demo_sim.robot.noise_v_std, extra[0]);
+  demo_sim.robot.noise_w_std = std::hypot(demo_sim.robot.noise_w_std, extra[1]);
   sim::World world = sim::World::Create(demo_sim);
   Progress progress("collect", int64_t(mine.size()), "demos", request.progress ? 5.0 : 1e9);
   int64_t done = 0;

@@ -102,7 +102,7 @@ DemoInfo InspectDemo(hid_t data, const std::string& file, const std::string& nam
   d.index = h5::ReadInt64Attr(g, "episode_index", file, where);
   d.retries = int(h5::ReadInt64Attr(g, "retries", file, where));
   d.duration_s = h5::ReadDoubleAttr(g, "duration", file, where);
-  if (h5::HasAttr(g, "dt")) d.dt = h5::ReadDoubleAttr(g, "dt", file, where);
+  d.dt = h5::ReadDoubleAttr(g, "dt", file, where);
   if (h5::HasAttr(g, "gesture_onset"))
     d.gesture_onset_s = h5::ReadDoubleAttr(g, "gesture_onset", file, where);
   d.judge_passed = h5::ReadInt64Attr(g, "judge_passed", file, where) != 0;
@@ -198,7 +198,7 @@ Episode ReadEpisode(const std::string& file, const std::string& demo, bool with_
   e.participant = info.participant;
   e.seed = info.seed;
   e.retries = info.retries;
-  e.dt = h5::ReadDoubleAttr(g, "dt", file, where);
+  e.dt = info.dt;
   e.gesture_onset_s = info.gesture_onset_s;
   e.judge_passed = info.judge_passed;
   e.judge_score = info.judge_score;

@@ -114,9 +114,11 @@ ValidationL2 Evaluate(Gesture2PathNetImpl& net, const data::WindowSource& source
 
 nlohmann::json HistoryToJson(const std::vector<EpochMetrics>& history, int best_epoch) {
   nlohmann::json rows = nlohmann::json::array();
-  for (const auto& m : history)
-    rows.push_back({m.epoch, m.train_l2, m.val_l2, m.lr, m.seconds,
-                    std::isnan(m.val_l2_gesture) ? nlohmann::json() : nlohmann::json(m.val_l2_gesture)});
+  for (const auto& m : history) {
+    const nlohmann::json gesture =
+        std::isnan(m.val_l2_gesture) ? nlohmann::json() : nlohmann::json(m.val_l2_gesture);
+    rows.push_back({m.epoch, m.train_l2, m.val_l2, m.lr, m.seconds, gesture});
+  }
   return {{"history", rows}, {"best_epoch", best_epoch}};
 }
 
@@ -140,10 +142,12 @@ std::vector<EpochMetrics> HistoryFromJson(const std::string& text, const std::st
 
 void WriteMetricsCsv(const std::vector<EpochMetrics>& history, const std::string& path) {
   std::string text = std::string(kMetricsHeader) + "\n";
-  for (const auto& m : history)
+  for (const auto& m : history) {
+    const std::string gesture =
+        std::isnan(m.val_l2_gesture) ? "" : fmt::format("{:.9g}", m.val_l2_gesture);
     text += fmt::format("{},{:.9g},{:.9g},{:.9g},{:.3f},{}\n", m.epoch, m.train_l2, m.val_l2, m.lr,
-                        m.seconds,
-                        std::isnan(m.val_l2_gesture) ? "" : fmt::format("{:.9g}", m.val_l2_gesture));
+                        m.seconds, gesture);
+  }
   WriteFileAtomic(path, text);
 }
 
@@ -323,7 +327,8 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train,
       if (progress) {
         const double rate = double(batches_done) / std::max(1e-9, Seconds(t0));
         std::string val_text = std::isnan(last_val) ? "-" : fmt::format("{:.4g}", last_val);
-        if (!std::isnan(last_gesture)) val_text += fmt::format(" (gesture phase {:.4g})", last_gesture);
+        if (!std::isnan(last_gesture))
+          val_text += fmt::format(" (gesture phase {:.4g})", last_gesture);
         progress->Update(done, fmt::format("epoch {}/{} | {:.2f} batch/s | train {:.4g} | val {}",
                                            epoch, config.epochs, rate, last_train, val_text));
       }

@@ -55,7 +55,8 @@ MpcController::MpcController(const MpcConfig& config)
   cost_.context().horizon = config.horizon;
   cost_.context().u_ref = u_ref_;
   warm_options_ = config_.solver;
-  warm_options_.max_iterations = std::min(config_.solver.max_iterations, config_.warm_max_iterations);
+  warm_options_.max_iterations =
+      std::min(config_.solver.max_iterations, config_.warm_max_iterations);
   candidate_options_ = config_.solver;
   candidate_options_.max_iterations =
       std::min(config_.solver.max_iterations, config_.candidates.max_iterations);

@@ -22,17 +22,17 @@ struct WindowShape {
   bool operator==(const WindowShape&) const = default;
 };
 
+/// Window::since_onset_s of a window whose demonstration has no (recorded) gesture onset.
+inline constexpr double kNoOnset = -1e9;
+
 struct Window {
   std::vector<uint8_t> rgb;        // k * image_size * image_size * 3, frame-major, HWC, oldest first
   std::vector<int8_t> occupancy;   // k * grid_size * grid_size, values 0 / 100 / -1
   std::array<float, 2> tau{};      // g - p_n in the robot frame at step n, metres
   std::vector<float> deltas;       // l * 2: (dx, dy) per future step in the robot frame at n, metres
   std::string gesture;             // the demonstration's gesture ("left", "circle", ...)
-  double since_onset_s = -1e9;     // s from the gesture onset to step n (kNoOnset: unknown)
+  double since_onset_s = kNoOnset;  // s from the gesture onset to step n (kNoOnset: unknown)
 };
-
-/// Window::since_onset_s of a window whose demonstration has no (recorded) gesture onset.
-inline constexpr double kNoOnset = -1e9;
 
 /// A random-access set of windows (e.g. every window of the training split of some HDF5 files).
 /// Get() must be safe to call from several threads at once.

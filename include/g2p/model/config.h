@@ -6,8 +6,8 @@
 /// linear layer to a 64-d latent, the three are added, and three dense layers (the last linear)
 /// give l position deltas (metres, robot frame at step n, see g2p/data/window.h).
 
-#include <cstdint>
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
