@@ -381,6 +381,10 @@ double Hdf5Windows::SinceOnset(int64_t index) const {
   return info.gesture_onset_s < 0 ? kNoOnset : double(n) * info.dt - info.gesture_onset_s;
 }
 
+std::string Hdf5Windows::GestureOf(int64_t index) const {
+  return demos_[size_t(Locate(index).first)].gesture;
+}
+
 void Hdf5Windows::Get(int64_t index, Window* out) const {
   const auto [d, n] = Locate(index);
   const DemoInfo& info = demos_[size_t(d)];

@@ -196,8 +196,15 @@ std::vector<EpochMetrics> ReadMetricsCsv(const std::string& path) {
   return rows;
 }
 
-TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train,
+TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train_in,
                   const data::WindowSource& val, const TrainRun& run) {
+  // augmentation: the mirror images of the left/right windows join the training windows
+  std::optional<data::MirroredWindows> mirrored;
+  if (config_in.mirror) mirrored.emplace(train_in);
+  const data::WindowSource& train = mirrored ? *mirrored : train_in;
+  if (mirrored)
+    log::info("mirror augmentation: {} mirrored left/right windows added to {}",
+              train.size() - train_in.size(), train_in.size());
   // tiny Adam moments and activations would otherwise become denormals, which are very slow
   at::globalContext().setFlushDenormal(true);
   // the window shape comes from the data

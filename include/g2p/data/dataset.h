@@ -135,6 +135,7 @@ class Hdf5Windows : public WindowSource {
   /// Thread-safe. Throws g2p::Error on an index outside [0, size()) or a read failure.
   void Get(int64_t index, Window* out) const override;
   double SinceOnset(int64_t index) const override;
+  std::string GestureOf(int64_t index) const override;
 
   /// The selected demos, in window order.
   const std::vector<DemoInfo>& demos() const { return demos_; }

@@ -102,6 +102,9 @@ struct TrainConfig {
   // times in an epoch's sampling pool (the paper samples every window once: w = 1).
   std::array<double, 2> gesture_phase_s = {0.0, 4.0};
   int gesture_weight = 1;
+  // Augmentation: every left/right training window also appears mirrored (images and grids
+  // flipped left-right, y of tau and the deltas negated, left <-> right; data::MirrorWindow).
+  bool mirror = false;
 
   template <class V>
   void Visit(V& v) {
@@ -122,6 +125,7 @@ struct TrainConfig {
       "[from, to] s after the gesture onset: the windows scored as val_l2_gesture");
     v("gesture_weight", gesture_weight,
       "times each gesture-phase window appears in an epoch's sampling pool (1: uniform)");
+    v("mirror", mirror, "also train on the mirror image of each left/right window (left <-> right)");
   }
   void Validate() const {
     net.Validate();

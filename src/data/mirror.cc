@@ -1,0 +1,67 @@
+#include <algorithm>
+
+#include "g2p/core/error.h"
+#include "g2p/data/window.h"
+
+namespace g2p::data {
+
+namespace {
+
+// reverses the columns of each of `rows_total` rows of `width` cells of `channels` bytes
+template <class T>
+void FlipColumns(T* data, size_t rows_total, size_t width, size_t channels) {
+  for (size_t r = 0; r < rows_total; ++r) {
+    T* row = data + r * width * channels;
+    for (size_t a = 0, b = width - 1; a < b; ++a, --b)
+      std::swap_ranges(row + a * channels, row + (a + 1) * channels, row + b * channels);
+  }
+}
+
+}  // namespace
+
+std::string MirroredGesture(const std::string& gesture) {
+  if (gesture == "left") return "right";
+  if (gesture == "right") return "left";
+  if (gesture == "circle") return "";
+  return gesture;
+}
+
+void MirrorWindow(const WindowShape& shape, Window* w) {
+  const size_t S = size_t(shape.image_size), G = size_t(shape.grid_size);
+  Require(w->rgb.size() == size_t(shape.k) * S * S * 3 &&
+              w->occupancy.size() == size_t(shape.k) * G * G &&
+              w->deltas.size() == size_t(shape.l) * 2,
+          "mirror: window has sizes rgb {}, occupancy {}, deltas {}; the shape needs {}, {}, {}",
+          w->rgb.size(), w->occupancy.size(), w->deltas.size(), size_t(shape.k) * S * S * 3,
+          size_t(shape.k) * G * G, size_t(shape.l) * 2);
+  FlipColumns(w->rgb.data(), size_t(shape.k) * S, S, 3);
+  FlipColumns(w->occupancy.data(), size_t(shape.k) * G, G, 1);
+  w->tau[1] = -w->tau[1];
+  for (size_t i = 1; i < w->deltas.size(); i += 2) w->deltas[i] = -w->deltas[i];
+  w->gesture = MirroredGesture(w->gesture);
+}
+
+MirroredWindows::MirroredWindows(const WindowSource& base) : base_(base) {
+  for (int64_t i = 0; i < base.size(); ++i) {
+    const std::string g = base.GestureOf(i);
+    if (g == "left" || g == "right") mirrored_.push_back(i);
+  }
+}
+
+int64_t MirroredWindows::BaseIndex(int64_t index) const {
+  Require(index >= 0 && index < size(), "mirrored windows: index {} is outside [0, {})", index,
+          size());
+  return index < base_.size() ? index : mirrored_[size_t(index - base_.size())];
+}
+
+void MirroredWindows::Get(int64_t index, Window* out) const {
+  base_.Get(BaseIndex(index), out);
+  if (index >= base_.size()) MirrorWindow(base_.shape(), out);
+}
+
+std::string MirroredWindows::GestureOf(int64_t index) const {
+  const std::string g = base_.GestureOf(BaseIndex(index));
+  return index < base_.size() ? g : MirroredGesture(g);
+}
+
+}  // namespace g2p::data
