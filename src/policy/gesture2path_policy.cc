@@ -109,7 +109,8 @@ bool Gesture2PathPolicy::PredictTarget(const sim::Observation& obs) {
     record_.reason = "late prediction";
     return false;
   }
-  target_W_ = obs.pose * sum_R;
+  const Eigen::Vector2d last(deltas_[2 * (shape_.l - 1)], deltas_[2 * (shape_.l - 1) + 1]);
+  target_W_ = obs.pose * (sum_R + config_.lead_steps * last);
   return true;
 }
 

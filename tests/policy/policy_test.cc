@@ -102,6 +102,47 @@ TEST_F(PolicyTest, NonFinitePredictionFallsBackToTheMpc) {
   EXPECT_GT(log.steps.back().X_WR.translation().x() - log.steps.front().X_WR.translation().x(), 0.5);
 }
 
+// A network that always predicts straight-ahead motion at 0.8 m/s (0.08 m per 0.1 s step).
+class StraightNet : public DeltaPredictor {
+ public:
+  data::WindowShape shape() const override { return {10, 10, 64, 128}; }
+  void Predict(const uint8_t* const*, const int8_t* const*, std::array<float, 2>,
+               float* deltas) override {
+    for (int i = 0; i < 10; ++i) {
+      deltas[2 * i] = 0.08f;
+      deltas[2 * i + 1] = 0.0f;
+    }
+  }
+};
+
+// The MPC stops at its target, so towards p_n + R_n sum(delta) it drives slower than predicted;
+// lead_steps moves the target along the last delta and brings the speed up to the prediction.
+TEST_F(PolicyTest, LeadStepsMoveTheTargetAlongThePredictedMotion) {
+  auto mean_speed = [&](double lead, double* target_ahead) {
+    Gesture2PathConfig config;
+    config.period = 1;
+    config.lead_steps = lead;
+    Gesture2PathPolicy g2p(std::make_unique<StraightNet>(), config, mpc::MpcConfig{});
+    EpisodeOptions options;
+    options.max_time_s = 6.0;
+    const auto log = RunEpisode(*world_, g2p, ScenarioFor(sim::Gesture::kNone), 5, options);
+    const auto& s = log.steps[30];
+    *target_ahead = s.X_WR.InverseTransformPoint(s.target_W).x();
+    EXPECT_NEAR(s.X_WR.InverseTransformPoint(s.target_W).y(), 0.0, 1e-9);
+    const double metres =
+        (log.steps[50].X_WR.translation() - log.steps[20].X_WR.translation()).norm();
+    return metres / (log.steps[50].t - log.steps[20].t);
+  };
+  double ahead0 = 0, ahead2 = 0;
+  const double v0 = mean_speed(0.0, &ahead0);
+  const double v2 = mean_speed(2.0, &ahead2);
+  EXPECT_NEAR(ahead0, 0.8, 1e-6);
+  EXPECT_NEAR(ahead2, 0.96, 1e-6);
+  EXPECT_LT(v0, 0.75) << "towards a target to stop at, the robot lags the predicted 0.8 m/s";
+  EXPECT_GT(v2, v0 + 0.05);
+  EXPECT_LT(std::abs(v2 - 0.8), std::abs(v0 - 0.8)) << "v0 " << v0 << ", v2 " << v2;
+}
+
 TEST_F(PolicyTest, WrongObservationSizeIsAClearError) {
   struct SmallNet : NanNet {
     data::WindowShape shape() const override { return {10, 10, 32, 128}; }

@@ -46,16 +46,24 @@ struct Gesture2PathConfig {
   int period = 0;                  // steps between predictions; 0: k of the network
   double handover_radius_m = 1.0;  // drive to the final goal itself when this close
   double max_net_ms = 80.0;        // predictions slower than this are discarded (late)
+  // The MPC treats p_t as a point to stop at, so it drives there slower than the predicted
+  // motion (measured: ~0.85x the predicted speed with the default costs), and the network, which
+  // reads its own speed from the frames, then predicts slower still. The target is therefore
+  // set `lead_steps` further along the predicted motion: p_t = p_n + R_n (sum delta + lead *
+  // delta_l). 0: the paper's target.
+  double lead_steps = 0.0;
   template <class V>
   void Visit(V& v) {
     v("period", period, "steps between network predictions (0: the network's k)");
     v("handover_radius_m", handover_radius_m, "drive to the final goal within this distance (m)");
     v("max_net_ms", max_net_ms, "discard predictions that take longer than this (ms)");
+    v("lead_steps", lead_steps, "target this many steps beyond the prediction's end (last delta)");
   }
   void Validate() const {
     Require(period >= 0, "period must be >= 0, got {}", period);
     Require(handover_radius_m >= 0, "handover_radius_m must be >= 0");
     Require(max_net_ms > 0, "max_net_ms must be > 0");
+    Require(lead_steps >= 0, "lead_steps must be >= 0, got {}", lead_steps);
   }
 };
 
