@@ -18,7 +18,7 @@ expert:
 collect:
   seed: 1
   counts: {left: 104, right: 103, circle: 30, follow: 40, none: 0}
-  participants: 12
+  participants: 64        # demonstrators (the paper does not say); more generalize better (demo.yaml)
   actuation_noise: [0.0, 0.5]   # DART noise while demonstrating (see configs/demo.yaml)
   valid_fraction: 0.1
 # training: the paper's ~120 epochs over every window; the gesture phase oversampled as in the demo
@@ -26,8 +26,10 @@ train:
   epochs: 120
   gesture_phase_s: [0.6, 1.6]
   gesture_weight: 8
+  mirror: true                  # left/right windows also mirrored (see configs/demo.yaml)
 policy:
   mpc:
     limits: {v_max: 1.4}
   g2p:
+    lead_steps: 4               # target past the prediction's end (see configs/demo.yaml)
     period: 1

@@ -286,11 +286,10 @@ CollectSummary Collect(const CollectConfig& config, const CollectRequest& reques
   CollectSummary sum;
   sum.out = request.out;
   // the demonstrating robot: sim.robot's noise plus the collection-only (DART) noise
-  sim::SimConfig demo_sim = config.sim;
   const auto& extra = config.collect.actuation_noise;
-  demo_sim.robot.noise_v_std = std::hypot(demo_sim.robot.noise_v_std, extra[0]);
-  demo_sim.robot.noise_w_std = std::hypot(demo_sim.robot.noise_w_std, extra[1]);
-  sim::World world = sim::World::Create(demo_sim);
+  const double noisy_v = std::hypot(config.sim.robot.noise_v_std, extra[0]);
+  const double noisy_w = std::hypot(config.sim.robot.noise_w_std, extra[1]);
+  sim::World world = sim::World::Create(config.sim);
   Progress progress("collect", int64_t(mine.size()), "demos", request.progress ? 5.0 : 1e9);
   int64_t done = 0;
   for (const PlannedEpisode& p : mine) {
@@ -300,6 +299,10 @@ CollectSummary Collect(const CollectConfig& config, const CollectRequest& reques
       progress.Update(++done, fmt::format("resumed {}", sum.resumed));
       continue;
     }
+    // validation demos show the expert without the DART noise (unless asked otherwise)
+    const bool noisy = p.split != "valid" || config.collect.noise_in_validation;
+    world.SetActuationNoise(noisy ? noisy_v : config.sim.robot.noise_v_std,
+                            noisy ? noisy_w : config.sim.robot.noise_w_std);
     std::string last_reason;
     bool kept = false;
     for (int a = 0; a < config.collect.max_attempts && !kept; ++a) {

@@ -457,6 +457,13 @@ const Observation& World::Reset(const Scenario& sc, uint64_t seed) {
   return w.obs;
 }
 
+void World::SetActuationNoise(double v_std, double w_std) {
+  Require(std::isfinite(v_std) && std::isfinite(w_std) && v_std >= 0 && w_std >= 0,
+          "actuation noise must be finite and >= 0, got v {} w {}", v_std, w_std);
+  impl_->cfg.robot.noise_v_std = v_std;
+  impl_->cfg.robot.noise_w_std = w_std;
+}
+
 const Observation& World::Step(const Twist& command, StepInfo* info) {
   Impl& w = *impl_;
   Require(w.has_episode, "World::Step called before Reset");

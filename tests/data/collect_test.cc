@@ -141,6 +141,24 @@ TEST_F(CollectTest, ActuationNoiseActsWhileDemonstrating) {
   for (size_t i = 0; i < std::min(clean.pose.size(), noisy.pose.size()); ++i)
     max_diff = std::max(max_diff, std::abs(clean.pose[i] - noisy.pose[i]));
   EXPECT_GT(max_diff, 0.05) << "the noise should move the robot by centimetres at least";
+
+  // the same episode as a validation demo: demonstrated without the noise (the same path as the
+  // clean collection's), unless noise_in_validation asks for it
+  CollectConfig v = SmallConfig();
+  v.collect.counts = {1, 0, 0, 0, 0};
+  v.collect.valid_fraction = 0.9;  // round(0.9 * 1): the one left demo is a validation demo
+  for (const bool noise_in_validation : {false, true}) {
+    v.collect.noise_in_validation = noise_in_validation;
+    r.out = dir + (noise_in_validation ? "/valid_noisy.h5" : "/valid.h5");
+    Collect(v, r);
+    const Episode e = ReadEpisode(r.out, "demo_0", false);
+    ASSERT_EQ(e.split, "valid");
+    if (noise_in_validation) {
+      EXPECT_EQ(e.pose, noisy.pose);
+    } else {
+      EXPECT_EQ(e.pose, clean.pose) << "validation demos show the expert without the DART noise";
+    }
+  }
   c.collect.actuation_noise = {0.0, -0.1};
   const std::string m = ErrorOf([&] { c.collect.Validate(); });
   EXPECT_NE(m.find("actuation_noise must be >= 0"), std::string::npos) << m;

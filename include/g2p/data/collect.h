@@ -64,6 +64,10 @@ struct CollectOptions {
   // The operator corrects what the noise does, so the demos also show how to get back from states
   // slightly off the expert's path, the states a learned policy drifts into. 0: clean demos.
   std::array<double, 2> actuation_noise = {0.0, 0.0};
+  // Whether the validation demos get the actuation noise too. Off: they are demonstrated with
+  // sim.robot's noise only, so validation measures how well the net imitates the expert rather
+  // than how well it predicts the injected noise (which no network can).
+  bool noise_in_validation = false;
   template <class V>
   void Visit(V& v) {
     v("seed", seed, "seed of the whole collection");
@@ -78,6 +82,8 @@ struct CollectOptions {
     v("chunk_frames", chunk_frames, "samples per HDF5 chunk");
     v("actuation_noise", actuation_noise,
       "[v m/s, w rad/s] std of extra actuation noise while demonstrating (DART); 0: none");
+    v("noise_in_validation", noise_in_validation,
+      "also inject actuation_noise into the validation demos (default: training demos only)");
   }
   void Validate() const;
 };

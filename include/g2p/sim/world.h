@@ -132,6 +132,10 @@ class World {
   const Observation& Reset(const Scenario& scenario, uint64_t seed);
   /// Advances dt: robot kinematics (limits, acceleration, noise), person animation, sensors.
   const Observation& Step(const Twist& command, StepInfo* info = nullptr);
+  /// Changes sim.robot's actuation noise (std of the achieved v in m/s and w in rad/s) from the
+  /// next Step on; the noise streams are drawn either way, so they stay aligned. Throws g2p::Error
+  /// on a negative or non-finite value.
+  void SetActuationNoise(double v_std, double w_std);
 
   const Observation& observation() const;
   const StepInfo& info() const;
