@@ -14,6 +14,9 @@ scenario:
   follow_end_lateral: 3.2    # so the walk along the arc lasts several seconds
 expert:
   follow_speed_mps: 1.4
+  follow_distance_m: [1.0, 1.3]  # the operator trails and closes up to 1.0-1.3 m (default 1.2-1.5):
+                                 # the learner stops ~0.2 m farther back than its teacher, and at
+                                 # 1.5 m it missed the judge's 1.5 m end region (3 of 24 follows)
   reaction_delay_s: [0.8, 1.3]  # the operator answers once the arm is up (it is horizontal 0.6 s
                                 # after the onset), so the demos hold windows in which the arm is
                                 # the only cue: with [0.3, 0.8] s the turn began before the arm
@@ -21,7 +24,9 @@ expert:
 collect:
   seed: 1
   counts: {left: 150, right: 150, circle: 60, follow: 60, none: 0}   # ~3.5 min on 2 cores
-  participants: 24
+  participants: 64        # more demonstrators, same demos: the held-out participants' looks are
+                          # covered better (24 -> 64 on one left/right net: left 92 -> 88 %, right
+                          # 83 -> 96 %; the shortest eval participant, 1.55 m, stopped failing)
   actuation_noise: [0.0, 0.5]   # DART: yaw-rate noise (rad/s std) while demonstrating only; the
                                 # operator's corrections teach the net to recover (clean demos:
                                 # left/right 54/62 % correct in the closed loop; 0.5 and 300
@@ -39,6 +44,8 @@ train:
   val_max_windows: 2000     # a fixed, evenly spaced validation subset (keeps epochs short)
   gesture_phase_s: [0.6, 1.6]  # arm up, operator not yet turning: the windows where only the
   gesture_weight: 8            # pixels tell the answer, sampled 8x (1 = the paper's uniform)
+  mirror: true              # every left/right window also mirrored (a left demo seen in a mirror is
+                            # a right one): left/right 90/98 -> 100/100 % in 48 trials each (lead 4)
 # --- the closed loop and the study (gesture2path run / study)
 policy:
   max_episode_s: 75
@@ -47,6 +54,10 @@ policy:
                            # has: at the default 0.8 m/s Gesture2Path fell behind the walking
                            # person (follow 38% -> 67% correct; left/right/circle unchanged)
   g2p:
+    lead_steps: 4   # the MPC stops at its target and so drove at ~0.85x the predicted speed, and
+                    # the net, reading its own speed from the frames, predicted slower still; the
+                    # target 4 steps past the prediction's end fixed it: follow 71 -> 92 % (48
+                    # trials; the robot kept up with the walking person), left/right unchanged
     period: 1   # predict every step: with k = 10 the 1 s-old target was reached and the MPC
                 # braked, a stop-and-go at ~0.2 m/s that doubled the durations and lost the
                 # walking person in follow (measured: follow 0% -> 46%, left/right 57 -> 33 s)
