@@ -1,7 +1,7 @@
 enable_language(C)  # FindHDF5 probes the C compiler
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(ZLIB REQUIRED)  # windows inflate HDF5's deflate chunks outside the HDF5 lock
-set(G2P_DATA_SOURCES h5util.cc sampler.cc mirror.cc writer.cc reader.cc)
+set(G2P_DATA_SOURCES h5util.cc sampler.cc writer.cc reader.cc)
 set(G2P_DATA_DEPS g2p::core)
 # the collection (expert in the simulator) is built when the expert module is
 if(TARGET g2p::expert)

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <future>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 
@@ -16,6 +17,7 @@
 #include "g2p/core/log.h"
 #include "g2p/core/progress.h"
 #include "g2p/core/rng.h"
+#include "g2p/model/augment.h"
 #include "g2p/model/net.h"
 
 namespace g2p::model {
@@ -158,13 +160,31 @@ bool InGesturePhase(const data::WindowSource& source, int64_t index, const Train
   return s != data::kNoOnset && s >= c.gesture_phase_s[0] && s <= c.gesture_phase_s[1];
 }
 
-// The sampling pool: every training window once, gesture-phase windows gesture_weight times.
+// The sampling pool: every training window once, gesture-phase windows gesture_weight times;
+// with balance_gestures each gesture's windows round(largest gesture count / its count) times.
 std::vector<int64_t> SamplingPool(const data::WindowSource& source, const TrainConfig& c) {
+  std::map<std::string, int64_t> count;
+  std::vector<std::string> gesture(size_t(source.size()));
+  if (c.balance_gestures)
+    for (int64_t i = 0; i < source.size(); ++i) ++count[gesture[size_t(i)] = source.GestureOf(i)];
+  int64_t largest = 0;
+  for (const auto& [g, n] : count) largest = std::max(largest, n);
+  std::map<std::string, int> weight;
+  for (const auto& [g, n] : count)
+    weight[g] = std::max(1, int(std::lround(double(largest) / double(n))));
   std::vector<int64_t> pool;
   pool.reserve(size_t(source.size()));
   for (int64_t i = 0; i < source.size(); ++i) {
-    const int copies = c.gesture_weight > 1 && InGesturePhase(source, i, c) ? c.gesture_weight : 1;
+    int copies = c.gesture_weight > 1 && InGesturePhase(source, i, c) ? c.gesture_weight : 1;
+    if (c.balance_gestures) copies *= weight[gesture[size_t(i)]];
     for (int j = 0; j < copies; ++j) pool.push_back(i);
+  }
+  if (c.balance_gestures && count.size() > 1) {
+    std::string text;
+    for (const auto& [g, n] : count)
+      text += fmt::format("{}{} {} windows x{}", text.empty() ? "" : ", ", g.empty() ? "?" : g, n,
+                          weight[g]);
+    log::info("balanced gestures: {}", text);
   }
   return pool;
 }
@@ -199,7 +219,7 @@ std::vector<EpochMetrics> ReadMetricsCsv(const std::string& path) {
 TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train_in,
                   const data::WindowSource& val, const TrainRun& run) {
   // augmentation: the mirror images of the left/right windows join the training windows
-  std::optional<data::MirroredWindows> mirrored;
+  std::optional<MirroredWindows> mirrored;
   if (config_in.mirror) mirrored.emplace(train_in);
   const data::WindowSource& train = mirrored ? *mirrored : train_in;
   if (mirrored)

@@ -9,11 +9,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <string>
 
 #include "g2p/core/config.h"
 #include "g2p/core/error.h"
 #include "g2p/core/fileio.h"
+#include "g2p/model/augment.h"
 #include "g2p/model/net.h"
 #include "g2p/model/predictor.h"
 #include "g2p/model/synthetic.h"
@@ -65,6 +67,15 @@ TrainRun QuietRun(const std::string& dir) {
 }
 
 data::WindowShape ShapeOf(const NetConfig& c) { return {c.k, c.l, c.image_size, c.grid_size}; }
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "<no error>";
+}
 
 // (B, l, 2) outputs for several shapes, at batch 1 and 3, through forward and the Predictor
 TEST(ModelNet, OutputShapesForSeveralConfigs) {
@@ -439,6 +450,142 @@ TEST(ModelCli, TrainSyntheticAndBench) {
 
 namespace g2p::model {
 namespace {
+
+// A window whose frames show one thing on the robot's left (a red pixel in the left image half,
+// an occupied cell at robot point (1.1, +1.3)) mirrors to one showing it on the right, with the
+// motion mirrored too; mirroring twice gives the window back.
+TEST(MirrorTest, FlipsFramesGridsTargetsAndGesture) {
+  const data::WindowShape shape{2, 3, 8, 16};
+  const double res = 0.25;  // 16 cells x 0.25 m; cx = floor((S*res/2 - y)/res), cy along +x
+  auto cell = [&](double x, double y) {
+    const int cx = int(std::floor((16 * res / 2 - y) / res));
+    const int cy = int(std::floor((16 * res / 2 + x) / res));
+    return size_t(cy * 16 + cx);
+  };
+  data::Window w;
+  w.rgb.assign(size_t(shape.k) * 8 * 8 * 3, 0);
+  w.occupancy.assign(size_t(shape.k) * 16 * 16, 0);
+  for (int f = 0; f < shape.k; ++f) {
+    uint8_t* px = w.rgb.data() + size_t(f) * 8 * 8 * 3 + (3 * 8 + 1) * 3;  // row 3, column 1
+    px[0] = 200;
+    px[1] = 10;
+    px[2] = 20 + uint8_t(f);
+    w.occupancy[size_t(f) * 256 + cell(1.1, 1.3)] = 100;
+  }
+  w.tau = {4.0f, 0.7f};
+  w.deltas = {0.1f, 0.02f, 0.1f, 0.03f, 0.09f, 0.05f};
+  w.gesture = "left";
+  w.since_onset_s = 1.2;
+  data::Window m = w;
+  MirrorWindow(shape, &m);
+  for (int f = 0; f < shape.k; ++f) {
+    const uint8_t* px = m.rgb.data() + size_t(f) * 8 * 8 * 3 + (3 * 8 + 6) * 3;  // column 8-1-1
+    EXPECT_EQ(px[0], 200);
+    EXPECT_EQ(px[1], 10);
+    EXPECT_EQ(px[2], 20 + f) << "frame " << f << " keeps its own pixel";
+    EXPECT_EQ(m.rgb[size_t(f) * 8 * 8 * 3 + (3 * 8 + 1) * 3], 0);
+    EXPECT_EQ(m.occupancy[size_t(f) * 256 + cell(1.1, -1.3)], 100) << "the obstacle moved right";
+    EXPECT_EQ(m.occupancy[size_t(f) * 256 + cell(1.1, 1.3)], 0);
+  }
+  EXPECT_FLOAT_EQ(m.tau[0], 4.0f);
+  EXPECT_FLOAT_EQ(m.tau[1], -0.7f);
+  EXPECT_EQ(m.deltas, (std::vector<float>{0.1f, -0.02f, 0.1f, -0.03f, 0.09f, -0.05f}));
+  EXPECT_EQ(m.gesture, "right");
+  EXPECT_DOUBLE_EQ(m.since_onset_s, 1.2);
+  MirrorWindow(shape, &m);
+  EXPECT_EQ(m.rgb, w.rgb);
+  EXPECT_EQ(m.occupancy, w.occupancy);
+  EXPECT_EQ(m.deltas, w.deltas);
+  EXPECT_EQ(m.gesture, "left");
+
+  data::Window bad = w;
+  bad.deltas.pop_back();
+  EXPECT_NE(ErrorOf([&] { MirrorWindow(shape, &bad); }).find("mirror: window has sizes"),
+            std::string::npos);
+  EXPECT_EQ(MirroredGesture("circle"), "") << "no gesture asks for a clockwise circle";
+  EXPECT_EQ(MirroredGesture("follow"), "follow");
+}
+
+// MirroredWindows appends a mirrored copy of each left/right window and nothing else.
+TEST(MirrorTest, MirroredWindowsAddTheLeftRightWindowsOnly) {
+  const data::WindowShape shape{1, 1, 4, 4};
+  data::InMemoryWindows base(shape);
+  const char* gestures[] = {"left", "circle", "right", "follow"};
+  for (int i = 0; i < 4; ++i) {
+    data::Window w;
+    w.rgb.assign(4 * 4 * 3, 0);
+    w.rgb[0] = uint8_t(i + 1);  // top-left pixel, red channel
+    w.occupancy.assign(16, 0);
+    w.tau = {1.0f, float(i)};
+    w.deltas = {0.1f, 0.5f};
+    w.gesture = gestures[i];
+    w.since_onset_s = double(i);
+    base.Add(w);
+  }
+  MirroredWindows mirrored(base);
+  ASSERT_EQ(mirrored.size(), 6);
+  EXPECT_EQ(mirrored.BaseIndex(4), 0);
+  EXPECT_EQ(mirrored.BaseIndex(5), 2);
+  EXPECT_EQ(mirrored.GestureOf(1), "circle");
+  EXPECT_EQ(mirrored.GestureOf(4), "right");
+  EXPECT_EQ(mirrored.GestureOf(5), "left");
+  EXPECT_DOUBLE_EQ(mirrored.SinceOnset(5), 2.0);
+  data::Window w;
+  mirrored.Get(5, &w);
+  EXPECT_EQ(w.gesture, "left");
+  EXPECT_EQ(w.rgb[(4 - 1) * 3], 3) << "top-left pixel now top-right";
+  EXPECT_FLOAT_EQ(w.tau[1], -2.0f);
+  EXPECT_FLOAT_EQ(w.deltas[1], -0.5f);
+  mirrored.Get(2, &w);
+  EXPECT_EQ(w.gesture, "right") << "the originals come first, unchanged";
+  EXPECT_FLOAT_EQ(w.tau[1], 2.0f);
+  EXPECT_NE(ErrorOf([&] { mirrored.Get(6, &w); }).find("outside [0, 6)"), std::string::npos);
+}
+
+// balance_gestures: each gesture's windows appear round(largest count / its count) times.
+TEST(ModelTrain, BalancesTheGesturesOfAMultiGesturePool) {
+  TrainConfig config = TinyTrain(1);
+  data::InMemoryWindows src = MakeSyntheticWindows(ShapeOf(config.net), 14, 41);
+  data::InMemoryWindows marked(src.shape());
+  for (int64_t i = 0; i < src.size(); ++i) {
+    data::Window w;
+    src.Get(i, &w);
+    w.gesture = i < 8 ? "left" : (i < 10 ? "circle" : "follow");  // 8, 2 and 4 windows
+    marked.Add(std::move(w));
+  }
+  EXPECT_EQ(SamplingPool(marked, config).size(), 14u) << "off by default: every window once";
+  config.balance_gestures = true;
+  const std::vector<int64_t> pool = SamplingPool(marked, config);
+  EXPECT_EQ(pool.size(), 8u + 2u * 4u + 4u * 2u);
+  EXPECT_EQ(std::count(pool.begin(), pool.end(), 0), 1);
+  EXPECT_EQ(std::count(pool.begin(), pool.end(), 9), 4) << "circle: 8 / 2";
+  EXPECT_EQ(std::count(pool.begin(), pool.end(), 13), 2) << "follow: 8 / 4";
+}
+
+// mirror: the mirrored left/right windows join the training windows (the normalization
+// statistics, computed over every training window, see tau's y symmetric about 0).
+TEST(ModelTrain, MirrorAddsTheMirroredWindowsToTraining) {
+  TrainConfig config = TinyTrain(1);
+  config.norm_max_windows = 1000;
+  data::InMemoryWindows src = MakeSyntheticWindows(ShapeOf(config.net), 8, 42);
+  data::InMemoryWindows left(src.shape());
+  for (int64_t i = 0; i < src.size(); ++i) {
+    data::Window w;
+    src.Get(i, &w);
+    w.gesture = "left";
+    w.tau[1] = 0.7f;
+    left.Add(std::move(w));
+  }
+  float tau_y[2];
+  for (const bool mirror : {false, true}) {
+    config.mirror = mirror;
+    const std::string dir = TempDir(mirror ? "mirror_on" : "mirror_off");
+    const TrainResult r = Train(config, left, left, QuietRun(dir));
+    tau_y[mirror] = LoadCheckpoint(r.last_path, nullptr).net->GetStats().tau_mean[1];
+  }
+  EXPECT_NEAR(tau_y[0], 0.7f, 1e-5);
+  EXPECT_NEAR(tau_y[1], 0.0f, 1e-5);
+}
 
 // The gesture phase: windows within gesture_phase_s of the onset are scored on their own
 // (val_l2_gesture, the L2 of exactly those windows) and appear gesture_weight times in the pool.

@@ -105,6 +105,9 @@ struct TrainConfig {
   // Augmentation: every left/right training window also appears mirrored (images and grids
   // flipped left-right, y of tau and the deltas negated, left <-> right; data::MirrorWindow).
   bool mirror = false;
+  // Each gesture's windows are sampled round(largest gesture's count / its count) times, so a
+  // policy trained on several gestures sees each about equally often (the multi-gesture policy).
+  bool balance_gestures = false;
 
   template <class V>
   void Visit(V& v) {
@@ -126,6 +129,8 @@ struct TrainConfig {
     v("gesture_weight", gesture_weight,
       "times each gesture-phase window appears in an epoch's sampling pool (1: uniform)");
     v("mirror", mirror, "also train on the mirror image of each left/right window (left <-> right)");
+    v("balance_gestures", balance_gestures,
+      "sample each gesture about equally often (weights from the window counts)");
   }
   void Validate() const {
     net.Validate();

@@ -70,7 +70,8 @@ TrainResult TrainFromSources(const TrainConfig& config, const data::WindowSource
 bool InGesturePhase(const data::WindowSource& source, int64_t index, const TrainConfig& config);
 
 /// An epoch's sampling pool: every window index of `source` once, gesture-phase windows
-/// config.gesture_weight times. Epochs draw seeded permutations of it.
+/// config.gesture_weight times, and with config.balance_gestures each gesture's windows
+/// round(largest gesture's count / its count) times as well. Epochs draw seeded permutations.
 std::vector<int64_t> SamplingPool(const data::WindowSource& source, const TrainConfig& config);
 
 /// Reads metrics.csv back (for tests and reports). Throws g2p::Error naming the file.

@@ -1,9 +1,10 @@
+#include "g2p/model/augment.h"
+
 #include <algorithm>
 
 #include "g2p/core/error.h"
-#include "g2p/data/window.h"
 
-namespace g2p::data {
+namespace g2p::model {
 
 namespace {
 
@@ -26,7 +27,7 @@ std::string MirroredGesture(const std::string& gesture) {
   return gesture;
 }
 
-void MirrorWindow(const WindowShape& shape, Window* w) {
+void MirrorWindow(const data::WindowShape& shape, data::Window* w) {
   const size_t S = size_t(shape.image_size), G = size_t(shape.grid_size);
   Require(w->rgb.size() == size_t(shape.k) * S * S * 3 &&
               w->occupancy.size() == size_t(shape.k) * G * G &&
@@ -41,7 +42,7 @@ void MirrorWindow(const WindowShape& shape, Window* w) {
   w->gesture = MirroredGesture(w->gesture);
 }
 
-MirroredWindows::MirroredWindows(const WindowSource& base) : base_(base) {
+MirroredWindows::MirroredWindows(const data::WindowSource& base) : base_(base) {
   for (int64_t i = 0; i < base.size(); ++i) {
     const std::string g = base.GestureOf(i);
     if (g == "left" || g == "right") mirrored_.push_back(i);
@@ -54,7 +55,7 @@ int64_t MirroredWindows::BaseIndex(int64_t index) const {
   return index < base_.size() ? index : mirrored_[size_t(index - base_.size())];
 }
 
-void MirroredWindows::Get(int64_t index, Window* out) const {
+void MirroredWindows::Get(int64_t index, data::Window* out) const {
   base_.Get(BaseIndex(index), out);
   if (index >= base_.size()) MirrorWindow(base_.shape(), out);
 }
@@ -64,4 +65,4 @@ std::string MirroredWindows::GestureOf(int64_t index) const {
   return index < base_.size() ? g : MirroredGesture(g);
 }
 
-}  // namespace g2p::data
+}  // namespace g2p::model
