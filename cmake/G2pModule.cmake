@@ -32,6 +32,7 @@ function(g2p_test)
   cmake_parse_arguments(T "" "NAME;TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_DEPS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${T_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(${T_NAME} PRIVATE G2P_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                G2P_BINARY_DIR="${PROJECT_BINARY_DIR}")
   g2p_apply_flags(${T_NAME})

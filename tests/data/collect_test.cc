@@ -15,6 +15,7 @@
 #include "g2p/core/error.h"
 #include "g2p/core/fileio.h"
 #include "g2p/data/dataset.h"
+#include "g2p_test_support.h"
 
 namespace g2p::data {
 namespace {
@@ -49,14 +50,7 @@ CollectConfig SmallConfig() {
   return c;
 }
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "<no error>";
-}
+using test_support::ErrorOf;
 
 TEST(CollectPlanTest, CountsInterleavingAndStratifiedSplit) {
   CollectOptions o;

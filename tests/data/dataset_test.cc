@@ -13,6 +13,7 @@
 #include "g2p/core/error.h"
 #include "g2p/core/fileio.h"
 #include "g2p/data/sampler.h"
+#include "g2p_test_support.h"
 
 namespace g2p::data {
 namespace {
@@ -64,14 +65,7 @@ std::string RunShell(const std::string& cmd, int* rc) {
   return out;
 }
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "<no error>";
-}
+using test_support::ErrorOf;
 
 TEST(SamplerTest, WindowCountsAndHistoryPadding) {
   EXPECT_EQ(WindowCount(30, 10, true), 30);

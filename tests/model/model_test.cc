@@ -20,6 +20,7 @@
 #include "g2p/model/predictor.h"
 #include "g2p/model/synthetic.h"
 #include "g2p/model/train.h"
+#include "g2p_test_support.h"
 
 namespace g2p::model {
 namespace {
@@ -68,14 +69,7 @@ TrainRun QuietRun(const std::string& dir) {
 
 data::WindowShape ShapeOf(const NetConfig& c) { return {c.k, c.l, c.image_size, c.grid_size}; }
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "<no error>";
-}
+using test_support::ErrorOf;
 
 // (B, l, 2) outputs for several shapes, at batch 1 and 3, through forward and the Predictor
 TEST(ModelNet, OutputShapesForSeveralConfigs) {

@@ -6,20 +6,14 @@
 #include "g2p/core/config.h"
 #include "g2p/core/error.h"
 #include "g2p/sim/world.h"
+#include "g2p_test_support.h"
 
 namespace g2p::sim {
 namespace {
 
 using ::testing::HasSubstr;
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "<no error>";
-}
+using test_support::ErrorOf;
 
 TEST(MakeScenario, StartAndGoalOnOppositeSidesPersonFacingStart) {
   const RoomConfig room;
