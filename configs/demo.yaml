@@ -46,6 +46,10 @@ train:
   gesture_weight: 8            # pixels tell the answer, sampled 8x (1 = the paper's uniform)
   mirror: true              # every left/right window also mirrored (a left demo seen in a mirror is
                             # a right one): left/right 90/98 -> 100/100 % in 48 trials each (lead 4)
+  balance_gestures: true    # the multi-gesture policy samples each gesture about equally (with
+                            # mirroring, left/right had 5-6x the circle/follow windows): multi
+                            # circle 4 -> 75 %, follow 33 -> 67 %, left 88 -> 100 %, right 21 -> 12 %;
+                            # no effect on the one- and two-gesture policies (equal counts)
 # --- the closed loop and the study (gesture2path run / study)
 policy:
   max_episode_s: 75

@@ -27,6 +27,7 @@ train:
   gesture_phase_s: [0.6, 1.6]
   gesture_weight: 8
   mirror: true                  # left/right windows also mirrored (see configs/demo.yaml)
+  balance_gestures: true        # multi-gesture policy: gestures sampled equally (configs/demo.yaml)
 policy:
   mpc:
     limits: {v_max: 1.4}
