@@ -164,7 +164,7 @@ bool InGesturePhase(const data::WindowSource& source, int64_t index, const Train
 // with balance_gestures each gesture's windows round(largest gesture count / its count) times.
 std::vector<int64_t> SamplingPool(const data::WindowSource& source, const TrainConfig& c) {
   std::map<std::string, int64_t> count;
-  std::vector<std::string> gesture(size_t(source.size()));
+  std::vector<std::string> gesture(c.balance_gestures ? size_t(source.size()) : 0);
   if (c.balance_gestures)
     for (int64_t i = 0; i < source.size(); ++i) ++count[gesture[size_t(i)] = source.GestureOf(i)];
   int64_t largest = 0;
