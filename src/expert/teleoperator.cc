@@ -240,8 +240,6 @@ Twist Teleoperator::Act(const sim::Observation& obs, const sim::StepInfo& info) 
 
 // ---- truth ------------------------------------------------------------------------------------
 
-judge::Gesture ToJudge(sim::Gesture g) { return judge::ParseGesture(sim::GestureName(g)); }
-
 void TruthRecorder::Clear() {
   t_.clear();
   robot_.clear();
@@ -269,7 +267,7 @@ judge::JudgeInput TruthRecorder::JudgeInputFor(const sim::Scenario& scenario,
                                                const sim::RobotConfig& robot,
                                                double person_radius_m) const {
   judge::JudgeInput in;
-  in.gesture = ToJudge(scenario.gesture);
+  in.gesture = scenario.gesture;
   in.robot.t = t_;
   in.robot.X_WR = robot_;
   in.person.t = t_;

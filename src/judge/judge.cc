@@ -30,29 +30,6 @@ void CheckSeries(const std::vector<double>& t, const Poses& poses, const char* n
 
 }  // namespace
 
-std::string_view GestureName(Gesture g) {
-  switch (g) {
-    case Gesture::kNone:
-      return "none";
-    case Gesture::kLeft:
-      return "left";
-    case Gesture::kRight:
-      return "right";
-    case Gesture::kCircle:
-      return "circle";
-    case Gesture::kFollow:
-      return "follow";
-  }
-  return "?";
-}
-
-Gesture ParseGesture(std::string_view name) {
-  for (Gesture g :
-       {Gesture::kNone, Gesture::kLeft, Gesture::kRight, Gesture::kCircle, Gesture::kFollow})
-    if (GestureName(g) == name) return g;
-  Fail("unknown gesture '{}' (expected none, left, right, circle or follow)", name);
-}
-
 std::string_view SideName(Side s) {
   switch (s) {
     case Side::kNone:

@@ -60,24 +60,6 @@ void BoneFrame(const Vector3d& p, const Vector3d& q, const Matrix3d& R_limb, Vec
 
 }  // namespace
 
-std::string_view GestureName(Gesture g) {
-  switch (g) {
-    case Gesture::kNone: return "none";
-    case Gesture::kCircle: return "circle";
-    case Gesture::kFollow: return "follow";
-    case Gesture::kLeft: return "left";
-    case Gesture::kRight: return "right";
-  }
-  return "?";
-}
-
-Gesture ParseGesture(std::string_view name) {
-  for (Gesture g : {Gesture::kNone, Gesture::kCircle, Gesture::kFollow, Gesture::kLeft,
-                    Gesture::kRight})
-    if (GestureName(g) == name) return g;
-  Fail("unknown gesture '{}' (expected none|circle|follow|left|right)", name);
-}
-
 std::string_view DistractorName(Distractor d) {
   switch (d) {
     case Distractor::kNone: return "none";

@@ -14,9 +14,6 @@
 
 namespace g2p::expert {
 
-/// Conversion of sim names to judge names ("left" -> Gesture::kLeft, ...).
-judge::Gesture ToJudge(sim::Gesture g);
-
 class TruthRecorder {
  public:
   void Clear();

@@ -46,16 +46,14 @@
 #include <vector>
 
 #include "g2p/core/error.h"
+#include "g2p/core/gesture.h"
 #include "g2p/core/pose2.h"
 
 namespace g2p::judge {
 
-enum class Gesture { kNone, kLeft, kRight, kCircle, kFollow };
-
-/// "none", "left", "right", "circle", "follow".
-std::string_view GestureName(Gesture g);
-/// Inverse of GestureName; throws g2p::Error naming the bad value and the accepted names.
-Gesture ParseGesture(std::string_view name);
+using g2p::Gesture;  // the study's gestures (g2p/core/gesture.h)
+using g2p::GestureName;
+using g2p::ParseGesture;
 
 /// The robot's trajectory: poses X_WR (robot in world) at increasing times t (s). Same length.
 struct Trajectory {

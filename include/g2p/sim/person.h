@@ -14,22 +14,21 @@
 #include <string>
 #include <string_view>
 
+#include "g2p/core/gesture.h"
 #include "g2p/core/pose2.h"
 #include "g2p/sim/config.h"
 
 namespace g2p::sim {
 
-enum class Gesture { kNone = 0, kCircle, kFollow, kLeft, kRight };
+using g2p::Gesture;  // the study's gestures (g2p/core/gesture.h)
+using g2p::GestureName;
+using g2p::ParseGesture;
 /// Motions that are not gestures (played in `none` scenarios) so that moving != gesturing.
 enum class Distractor { kNone = 0, kTouchFace, kCrossArms };
 enum class GesturePhase { kNotStarted = 0, kRising, kHold, kReturn, kDone, kWalking };
 /// Training demonstrators and evaluation participants are disjoint sets (separate RNG streams).
 enum class Pool { kTrain = 0, kEval };
 
-/// "none" | "circle" | "follow" | "left" | "right".
-std::string_view GestureName(Gesture g);
-/// Inverse of GestureName; throws g2p::Error "unknown gesture 'x' (expected none|circle|...)".
-Gesture ParseGesture(std::string_view name);
 std::string_view DistractorName(Distractor d);
 /// "none" | "touch_face" | "cross_arms"; throws g2p::Error on anything else.
 Distractor ParseDistractor(std::string_view name);
