@@ -15,6 +15,7 @@
 #include "g2p/eval/stats.h"
 #include "g2p/eval/study.h"
 #include "g2p/policy/episode.h"
+#include "g2p/sim/figures.h"
 
 namespace g2p::eval {
 namespace fs = std::filesystem;
@@ -135,7 +136,7 @@ void TrajectoryFigure(const Data& d, const sim::SceneLayout& layout, const std::
       const double x0 = col * pw, y0 = 30 + r * ph;
       c.SetView(layout.x_min, layout.y_min, layout.x_max, layout.y_max, x0 + 6, y0 + 22, pw - 12,
                 ph - 28);
-      policy::DrawRoom(&c, layout);
+      sim::DrawRoom(&c, layout);
       const auto& fam = d.families[r];
       const auto it = d.trials.at(fam).find(kGestureNames[col]);
       int n = 0, ok = 0;

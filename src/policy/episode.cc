@@ -10,25 +10,6 @@
 #include "g2p/sim/figures.h"
 
 namespace g2p::policy {
-void DrawRoom(Canvas* c, const sim::SceneLayout& L) {
-  c->WorldPolygon({{L.x_min, L.y_min}, {L.x_max, L.y_min}, {L.x_max, L.y_max}, {L.x_min, L.y_max}},
-                  Color::Rgb(236, 233, 226));
-  for (double x = std::ceil(L.x_min); x <= L.x_max; x += 1.0)
-    c->WorldPolyline({{x, L.y_min}, {x, L.y_max}}, Color::Rgb(215, 212, 205), 0.6);
-  for (double y = std::ceil(L.y_min); y <= L.y_max; y += 1.0)
-    c->WorldPolyline({{L.x_min, y}, {L.x_max, y}}, Color::Rgb(215, 212, 205), 0.6);
-  for (const sim::StaticObstacle& o : L.obstacles) {
-    if (o.kind == sim::StaticObstacle::Kind::kCircle) {
-      c->WorldCircle(o.centre, o.radius, Color::Rgb(90, 90, 90));
-      continue;
-    }
-    const Pose2 X(o.centre, o.yaw);
-    c->WorldPolygon({X * Eigen::Vector2d(-o.half_x, -o.half_y), X * Eigen::Vector2d(o.half_x, -o.half_y),
-                     X * Eigen::Vector2d(o.half_x, o.half_y), X * Eigen::Vector2d(-o.half_x, o.half_y)},
-                    Color::Rgb(90, 90, 90));
-  }
-}
-
 EpisodeLog RunEpisode(sim::World& world, Policy& policy, const sim::Scenario& scenario,
                       uint64_t seed, const EpisodeOptions& options) {
   EpisodeLog log;
@@ -143,7 +124,7 @@ nlohmann::ordered_json ToJson(const EpisodeLog& log) {
 
 void DrawEpisode(Canvas* c, const EpisodeLog& log, const sim::SceneLayout& layout,
                  const std::string& title, bool draw_predictions) {
-  DrawRoom(c, layout);
+  sim::DrawRoom(c, layout);
   const auto& sc = log.scenario;
   // the person's track (black, dash-dot like the paper's follow plots) and final position
   std::vector<Eigen::Vector2d> person;

@@ -43,26 +43,28 @@ Image CameraImage(const Observation& obs) {
   return img;
 }
 
+void DrawRoom(Canvas* c, const SceneLayout& L) {
+  c->WorldPolygon({{L.x_min, L.y_min}, {L.x_max, L.y_min}, {L.x_max, L.y_max}, {L.x_min, L.y_max}},
+                  Color::Rgb(236, 233, 226));
+  for (double x = std::ceil(L.x_min); x <= L.x_max; x += 1.0)
+    c->WorldPolyline({{x, L.y_min}, {x, L.y_max}}, Color::Rgb(215, 212, 205), 0.6);
+  for (double y = std::ceil(L.y_min); y <= L.y_max; y += 1.0)
+    c->WorldPolyline({{L.x_min, y}, {L.x_max, y}}, Color::Rgb(215, 212, 205), 0.6);
+  for (const StaticObstacle& o : L.obstacles) {
+    if (o.kind == StaticObstacle::Kind::kCircle)
+      c->WorldCircle(o.centre, o.radius, Color::Rgb(90, 90, 90));
+    else
+      c->WorldPolygon(BoxCorners(o.centre, o.half_x, o.half_y, o.yaw), Color::Rgb(90, 90, 90));
+  }
+}
+
 void DrawTopDown(const SceneLayout& L, const Scenario& sc, const RobotConfig& robot,
                  const std::vector<Pose2>& robot_track, const std::vector<Pose2>& person_track,
                  const std::array<Footprint, kNumSegments>* fp, const std::string& path) {
   Canvas c(960, 760);
   c.Clear(Color::Rgb(255, 255, 255));
   c.SetView(L.x_min - 0.5, L.y_min - 0.5, L.x_max + 0.5, L.y_max + 0.5, 30);
-  // floor and static obstacles
-  c.WorldPolygon({{L.x_min, L.y_min}, {L.x_max, L.y_min}, {L.x_max, L.y_max}, {L.x_min, L.y_max}},
-                 Color::Rgb(236, 233, 226));
-  for (const StaticObstacle& o : L.obstacles) {
-    if (o.kind == StaticObstacle::Kind::kCircle)
-      c.WorldCircle(o.centre, o.radius, Color::Rgb(90, 90, 90));
-    else
-      c.WorldPolygon(BoxCorners(o.centre, o.half_x, o.half_y, o.yaw), Color::Rgb(90, 90, 90));
-  }
-  // 1 m grid
-  for (double x = std::ceil(L.x_min); x <= L.x_max; x += 1.0)
-    c.WorldPolyline({{x, L.y_min}, {x, L.y_max}}, Color::Rgb(215, 212, 205), 0.6);
-  for (double y = std::ceil(L.y_min); y <= L.y_max; y += 1.0)
-    c.WorldPolyline({{L.x_min, y}, {L.x_max, y}}, Color::Rgb(215, 212, 205), 0.6);
+  DrawRoom(&c, L);
   // goal region, follow end region, start
   c.WorldCircle(sc.goal, sc.goal_radius, Color::Rgb(60, 110, 230, 0.35));
   c.WorldCircleOutline(sc.goal, sc.goal_radius, Color::Rgb(40, 80, 200), 1.5);

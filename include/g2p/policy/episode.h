@@ -64,9 +64,6 @@ judge::JudgeInput JudgeInputOf(const EpisodeLog& log, const sim::World& world,
 /// The log as JSON (steps, predictions, scenario summary); frames are not included.
 nlohmann::ordered_json ToJson(const EpisodeLog& log);
 
-/// The room from above: floor, 1 m grid, static obstacles (after canvas->SetView).
-void DrawRoom(Canvas* canvas, const sim::SceneLayout& layout);
-
 /// Top-down picture: room, obstacles, the person's track, the robot path, predicted waypoints and
 /// targets, start and goal (like the paper's Fig. 9 panels). `title` is drawn on top.
 void DrawEpisode(Canvas* canvas, const EpisodeLog& log, const sim::SceneLayout& layout,

@@ -13,6 +13,10 @@ namespace g2p::sim {
 /// The observation's camera image (image_size x image_size RGB; empty when the camera is off).
 Image CameraImage(const Observation& obs);
 
+/// The room from above: floor, 1 m grid, static obstacles (after canvas->SetView). Every top-down
+/// figure (sim, run, study) starts with it.
+void DrawRoom(Canvas* canvas, const SceneLayout& layout);
+
 /// A top-down picture of an episode: floor and obstacles, start (red) and goal region (blue), the
 /// robot's track and final footprint, the person's track and body footprint (black), and the
 /// follow end region (dashed). Written as PNG to `path`.
