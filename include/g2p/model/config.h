@@ -103,7 +103,8 @@ struct TrainConfig {
   std::array<double, 2> gesture_phase_s = {0.0, 4.0};
   int gesture_weight = 1;
   // Augmentation: every left/right training window also appears mirrored (images and grids
-  // flipped left-right, y of tau and the deltas negated, left <-> right; data::MirrorWindow).
+  // flipped left-right, y of tau and the deltas negated, left <-> right; model::MirrorWindow in
+  // g2p/model/augment.h).
   bool mirror = false;
   // Each gesture's windows are sampled round(largest gesture's count / its count) times, so a
   // policy trained on several gestures sees each about equally often (the multi-gesture policy).
