@@ -171,11 +171,21 @@ void WriteEpisodePng(const std::string& path, const EpisodeLog& log, const sim::
 
 Image CameraStrip(const EpisodeLog& log, int count, int scale) {
   if (log.frames.empty() || count <= 0) return {};
-  std::vector<Image> picked;
   const int n = static_cast<int>(log.frames.size());
+  // the frames to spread over: the whole episode, or the interaction around the gesture
+  int first = 0, last = n - 1;
+  if (log.gesture_onset_t >= 0 && log.frame_t.size() == log.frames.size()) {
+    auto at = [&](double t) {
+      return int(std::lower_bound(log.frame_t.begin(), log.frame_t.end(), t) - log.frame_t.begin());
+    };
+    first = std::min(n - 1, at(log.gesture_onset_t + kStripFromOnsetS[0]));
+    last = std::max(first, std::min(n - 1, at(log.gesture_onset_t + kStripFromOnsetS[1])));
+  }
+  std::vector<Image> picked;
   for (int i = 0; i < count; ++i) {
-    const int index = count == 1 ? 0 : static_cast<int>(std::lround(double(i) * (n - 1) / (count - 1)));
-    picked.push_back(Upscale(log.frames[index], std::max(1, scale)));
+    const int index =
+        first + (count == 1 ? 0 : int(std::lround(double(i) * (last - first) / (count - 1))));
+    picked.push_back(Upscale(log.frames[size_t(index)], std::max(1, scale)));
   }
   return ContactSheet(picked, count, 4, 255);
 }

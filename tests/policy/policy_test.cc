@@ -143,6 +143,29 @@ TEST_F(PolicyTest, LeadStepsMoveTheTargetAlongThePredictedMotion) {
   EXPECT_LT(std::abs(v2 - 0.8), std::abs(v0 - 0.8)) << "v0 " << v0 << ", v2 " << v2;
 }
 
+// The camera strip spans the gesture (kStripFromOnsetS around the onset), else the episode.
+TEST(CameraStripTest, SpansTheGestureWhenTheOnsetIsKnown) {
+  EpisodeLog log;
+  for (int i = 0; i < 300; ++i) {  // 30 s at 10 Hz; frame i has grey level i / 2
+    log.frames.emplace_back(2, 2, 3, uint8_t(i / 2));
+    log.frame_t.push_back(0.1 * i);
+  }
+  auto tile = [](const Image& strip, int i) { return int(*strip.at(4 + i * (2 + 4), 4)); };
+  Image whole = CameraStrip(log, 3, 1);
+  ASSERT_EQ(whole.width, 3 * 2 + 4 * 4);
+  EXPECT_EQ(tile(whole, 0), 0);
+  EXPECT_EQ(tile(whole, 2), 299 / 2) << "no onset: first to last frame";
+  log.gesture_onset_t = 10.0;
+  const Image gesture = CameraStrip(log, 3, 1);
+  const int from = int(std::lround(10 * (10.0 + kStripFromOnsetS[0])));
+  const int to = int(std::lround(10 * (10.0 + kStripFromOnsetS[1])));
+  EXPECT_NEAR(tile(gesture, 0), from / 2, 1);
+  EXPECT_NEAR(tile(gesture, 1), (from + to) / 4, 1);
+  EXPECT_NEAR(tile(gesture, 2), to / 2, 1);
+  log.gesture_onset_t = 29.5;  // near the end: clamped to the last frame
+  EXPECT_EQ(tile(CameraStrip(log, 3, 1), 2), 299 / 2);
+}
+
 TEST_F(PolicyTest, WrongObservationSizeIsAClearError) {
   struct SmallNet : NanNet {
     data::WindowShape shape() const override { return {10, 10, 32, 128}; }

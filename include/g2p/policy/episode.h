@@ -70,7 +70,13 @@ void DrawEpisode(Canvas* canvas, const EpisodeLog& log, const sim::SceneLayout& 
                  const std::string& title, bool draw_predictions = true);
 void WriteEpisodePng(const std::string& path, const EpisodeLog& log, const sim::SceneLayout& layout,
                      const std::string& title);
-/// A strip of camera frames (like the paper's Fig. 10), `count` evenly spaced, upscaled.
+/// The strip's span around the gesture onset, s: the arm rising, held and lowered (~2.5 s) and the
+/// robot's answer.
+inline constexpr double kStripFromOnsetS[2] = {-0.5, 4.0};
+
+/// A strip of camera frames (like the paper's Fig. 10), `count` evenly spaced, upscaled: over
+/// kStripFromOnsetS around the gesture onset when the log has one (clamped to the episode), else
+/// over the whole episode.
 Image CameraStrip(const EpisodeLog& log, int count, int scale);
 
 }  // namespace g2p::policy
