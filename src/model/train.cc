@@ -162,6 +162,7 @@ bool InGesturePhase(const data::WindowSource& source, int64_t index, const Train
 
 // The sampling pool: every training window once, gesture-phase windows gesture_weight times;
 // with balance_gestures each gesture's windows round(largest gesture count / its count) times.
+// Logs how many windows are in the gesture phase (and the gesture weights when balancing).
 std::vector<int64_t> SamplingPool(const data::WindowSource& source, const TrainConfig& c) {
   std::map<std::string, int64_t> count;
   std::vector<std::string> gesture(c.balance_gestures ? size_t(source.size()) : 0);
@@ -174,11 +175,16 @@ std::vector<int64_t> SamplingPool(const data::WindowSource& source, const TrainC
     weight[g] = std::max(1, int(std::lround(double(largest) / double(n))));
   std::vector<int64_t> pool;
   pool.reserve(size_t(source.size()));
+  int64_t phase = 0;
   for (int64_t i = 0; i < source.size(); ++i) {
-    int copies = c.gesture_weight > 1 && InGesturePhase(source, i, c) ? c.gesture_weight : 1;
+    const bool in_phase = InGesturePhase(source, i, c);
+    phase += in_phase;
+    int copies = c.gesture_weight > 1 && in_phase ? c.gesture_weight : 1;
     if (c.balance_gestures) copies *= weight[gesture[size_t(i)]];
     for (int j = 0; j < copies; ++j) pool.push_back(i);
   }
+  log::info("gesture phase [{:g}, {:g}] s after the onset: {} of {} training windows (sampled x{})",
+            c.gesture_phase_s[0], c.gesture_phase_s[1], phase, source.size(), c.gesture_weight);
   if (c.balance_gestures && count.size() > 1) {
     std::string text;
     for (const auto& [g, n] : count)
@@ -291,13 +297,6 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train_
                               : (train.size() + config.batch_size - 1) / config.batch_size;
   const int64_t bs = config.batch_size;
   const std::vector<int64_t> pool = SamplingPool(train, config);
-  {
-    int64_t phase = 0;
-    for (int64_t i = 0; i < train.size(); ++i) phase += InGesturePhase(train, i, config);
-    log::info("gesture phase [{:g}, {:g}] s after the onset: {} of {} training windows (sampled "
-              "x{})", config.gesture_phase_s[0], config.gesture_phase_s[1], phase, train.size(),
-              config.gesture_weight);
-  }
 
   auto save = [&](const std::string& path, int epoch, bool with_optimizer) {
     CheckpointMeta meta;
