@@ -79,6 +79,10 @@ if [[ -f "$out/runs/left_right/metrics.csv" && -f "$out/runs/left_right_blind/me
     IFS=, read -r e _ val _ _ gesture <<<"$(best_row "$out/runs/$r/metrics.csv")"
     printf '  %-17s epoch %-3s %s  %s\n' "$r" "$e" "$val" "${gesture:--}"
   done
+  # the same two best checkpoints on every validation window, by time since the gesture onset
+  "$cli" --log-level warn score --data "$out/demos.h5" --gestures left,right \
+    --checkpoint "$out/runs/left_right/best.pt" --checkpoint "$out/runs/left_right_blind/best.pt" \
+    2>"$out/score.log" || { echo "score failed: see $out/score.log"; exit 1; }
 fi
 if ((${#missing[@]})); then
   echo "not built yet (stages skipped):"

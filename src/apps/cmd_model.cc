@@ -1,5 +1,10 @@
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <memory>
 #include <string>
 #include <vector>
@@ -10,6 +15,8 @@
 #include "g2p/core/log.h"
 #include "g2p/model/bench.h"
 #include "g2p/model/config.h"
+#include "g2p/model/predictor.h"
+#include "g2p/model/score.h"
 #include "g2p/model/synthetic.h"
 #include "g2p/model/train.h"
 #include "g2p/eval/project_config.h"
@@ -86,6 +93,7 @@ void RunTrain(const TrainArgs& a) {
   data::WindowOptions options;
   options.k = config.net.k;
   options.l = config.net.l;
+  options.pad_end = config.pad_end;
   options.gestures = a.gestures == "all" ? std::vector<std::string>{} : SplitList(a.gestures);
   options.split = "train";
   const auto train = data::Hdf5Windows::Open(a.data, options);
@@ -95,6 +103,113 @@ void RunTrain(const TrainArgs& a) {
 #else
   Fail("--data needs the data module's HDF5 reader, which this build lacks; use --synthetic N");
 #endif
+}
+
+struct ScoreArgs {
+  std::vector<std::string> data;
+  std::vector<std::string> checkpoints;
+  std::string gestures;
+  std::string split = "valid";
+  std::string edges = "0,0.6,1.6,3,6";
+  int64_t max_windows = 0;
+  int threads = 2;
+  bool json = false;
+  bool pad_end = false;
+};
+
+std::vector<double> ParseEdges(const std::string& text) {
+  std::vector<double> edges;
+  for (const std::string& item : SplitList(text)) {
+    size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    Require(used == item.size(), "--edges: '{}' is not a number (expected e.g. 0,0.6,1.6,3,6)",
+            item);
+    edges.push_back(v);
+  }
+  return edges;
+}
+
+nlohmann::json Num(double v) { return std::isnan(v) ? nlohmann::json() : nlohmann::json(v); }
+
+std::string Sci(double v) { return std::isnan(v) ? "-" : fmt::format("{:.3e}", v); }
+
+void RunScore(const ScoreArgs& a) {
+  Require(!a.data.empty(), "score needs --data FILE.h5 [...]");
+  Require(!a.checkpoints.empty(), "score needs --checkpoint FILE.pt [...]");
+  model::ScoreOptions options;
+  options.edges_s = ParseEdges(a.edges);
+  options.max_windows = a.max_windows;
+  options.threads = a.threads;
+  model::MakeScoreBins(options.edges_s);  // checks the edges before any file is read
+  std::vector<model::CheckpointScore> scores;
+#ifdef G2P_MODEL_HAVE_HDF5
+  for (const std::string& path : a.checkpoints) {
+    const model::CheckpointInfo info = model::ReadCheckpointInfo(path);
+    data::WindowOptions wo;
+    wo.k = info.net.k;
+    wo.l = info.net.l;
+    wo.split = a.split;
+    wo.pad_end = a.pad_end;
+    wo.gestures = a.gestures == "all" ? std::vector<std::string>{} : SplitList(a.gestures);
+    const auto windows = data::Hdf5Windows::Open(a.data, wo);
+    scores.push_back(model::ScoreCheckpoint(path, *windows, options));
+  }
+#else
+  Fail("score needs the data module's HDF5 reader, which this build lacks");
+#endif
+  if (a.json) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& s : scores) {
+      nlohmann::json bins = nlohmann::json::array();
+      for (const auto& b : s.bins)
+        bins.push_back({{"bin", b.label},
+                        {"windows", b.windows},
+                        {"mean_l2", Num(b.mean_l2)},
+                        {"mean_l2_x", Num(b.mean_l2_x)},
+                        {"mean_l2_y", Num(b.mean_l2_y)}});
+      out.push_back({{"checkpoint", s.checkpoint},
+                     {"blind", s.blind},
+                     {"windows", s.windows},
+                     {"mean_l2", s.mean_l2},
+                     {"mean_l2_x", s.mean_l2_x},
+                     {"mean_l2_y", s.mean_l2_y},
+                     {"bins", bins}});
+    }
+    std::printf("%s\n", out.dump(2).c_str());
+    return;
+  }
+  // one row per bin, one column per checkpoint; with several, each one's ratio to the first
+  std::printf("validation L2 (m^2, mean per window) on %s, split %s, gestures %s\n",
+              fmt::format("{}", fmt::join(a.data, " ")).c_str(), a.split.c_str(),
+              a.gestures.empty() ? "all" : a.gestures.c_str());
+  for (size_t i = 0; i < scores.size(); ++i)
+    std::printf("  [%zu] %s%s: all windows %s = forward (x) %s + sideways (y) %s\n", i + 1,
+                scores[i].checkpoint.c_str(), scores[i].blind ? " (blind)" : "",
+                Sci(scores[i].mean_l2).c_str(), Sci(scores[i].mean_l2_x).c_str(),
+                Sci(scores[i].mean_l2_y).c_str());
+  std::string head = fmt::format("{:<18}{:>9}", "since onset", "windows");
+  for (size_t i = 0; i < scores.size(); ++i) head += fmt::format("{:>12}", fmt::format("[{}]", i + 1));
+  for (size_t i = 1; i < scores.size(); ++i)
+    head += fmt::format("{:>12}", fmt::format("[{}]/[1]", i + 1));
+  std::printf("%s\n", head.c_str());
+  auto row = [&](const std::string& label, int64_t windows, auto value_of) {
+    std::string line = fmt::format("{:<18}{:>9}", label, windows);
+    for (const auto& s : scores) line += fmt::format("{:>12}", Sci(value_of(s)));
+    for (size_t i = 1; i < scores.size(); ++i)
+      line += fmt::format("{:>12}", fmt::format("{:.2f}", value_of(scores[i]) / value_of(scores[0])));
+    std::printf("%s\n", line.c_str());
+  };
+  row("all", scores[0].windows, [](const model::CheckpointScore& s) { return s.mean_l2; });
+  for (size_t b = 0; b < scores[0].bins.size(); ++b)
+    row(scores[0].bins[b].label, scores[0].bins[b].windows,
+        [b](const model::CheckpointScore& s) {
+          return b < s.bins.size() ? s.bins[b].mean_l2 : std::nan("");
+        });
 }
 
 }  // namespace
@@ -119,6 +234,29 @@ void AddModelCommands(CLI::App& app, CLI::App& bench) {
                     "validation windows for --synthetic (default N/4)");
   train->add_option("--synthetic-seed", targs->synthetic_seed, "seed of the synthetic windows");
   train->callback([targs] { RunTrain(*targs); });
+
+  // gesture2path score
+  auto sargs = std::make_shared<ScoreArgs>();
+  CLI::App* score = app.add_subcommand(
+      "score", "validation L2 of trained checkpoints on demonstration windows, over all windows "
+               "and by time since the gesture onset (compare a net with its --blind ablation)");
+  score->add_option("--data", sargs->data, "HDF5 demonstration files (one or more)")->required();
+  score->add_option("--checkpoint", sargs->checkpoints, "checkpoints to score (one or more)")
+      ->required();
+  score->add_option("--gestures", sargs->gestures,
+                    "comma-separated gestures, e.g. left,right ('all' or omitted: every gesture)");
+  score->add_option("--split", sargs->split, "train, valid or all")->capture_default_str();
+  score->add_option("--edges", sargs->edges, "bin edges, seconds since the onset")
+      ->capture_default_str();
+  score->add_option("--max-windows", sargs->max_windows,
+                    "score an evenly spaced subset of N windows (0: all)")
+      ->capture_default_str();
+  score->add_option("--threads", sargs->threads, "torch threads")->capture_default_str();
+  score->add_flag("--json", sargs->json, "print JSON instead of the table");
+  score->add_flag("--pad-end", sargs->pad_end,
+                  "also the windows whose l deltas run past the demonstration's end (zero "
+                  "padding; train.pad_end)");
+  score->callback([sargs] { RunScore(*sargs); });
 
   // gesture2path bench model
   auto bopts = std::make_shared<model::BenchOptions>();

@@ -423,4 +423,25 @@ torch::Tensor DeltaL2(const torch::Tensor& predicted, const torch::Tensor& targe
   return (predicted - target).pow(2).sum({1, 2}).mean();
 }
 
+std::vector<std::array<double, 2>> WindowL2(Gesture2PathNetImpl& net, const data::WindowSource& source,
+                             const std::vector<int64_t>& indices, int batch_size) {
+  Require(batch_size > 0, "WindowL2: batch size must be positive, got {}", batch_size);
+  c10::InferenceMode guard;
+  const bool was_training = net.is_training();
+  net.eval();
+  std::vector<std::array<double, 2>> out;
+  out.reserve(indices.size());
+  for (size_t start = 0; start < indices.size(); start += size_t(batch_size)) {
+    const size_t end = std::min(indices.size(), start + size_t(batch_size));
+    const std::vector<int64_t> chunk(indices.begin() + long(start), indices.begin() + long(end));
+    const Batch batch = AssembleBatch(source, chunk);
+    const auto pred = net.forward(batch.rgb, batch.grid, batch.tau);
+    const auto per_axis = (pred - batch.deltas).pow(2).sum(1).contiguous();  // (B, 2)
+    const float* l2 = per_axis.data_ptr<float>();
+    for (size_t j = 0; j < chunk.size(); ++j) out.push_back({l2[2 * j], l2[2 * j + 1]});
+  }
+  net.train(was_training);
+  return out;
+}
+
 }  // namespace g2p::model

@@ -88,26 +88,17 @@ struct ValidationL2 {
 ValidationL2 Evaluate(Gesture2PathNetImpl& net, const data::WindowSource& source,
                       const std::vector<int64_t>& indices, int batch_size,
                       const TrainConfig& config) {
-  c10::InferenceMode guard;
-  net.eval();
+  const std::vector<std::array<double, 2>> l2 = WindowL2(net, source, indices, batch_size);
   double sum = 0, sum_gesture = 0;
   int64_t n_gesture = 0;
-  for (size_t start = 0; start < indices.size(); start += size_t(batch_size)) {
-    const size_t end = std::min(indices.size(), start + size_t(batch_size));
-    const std::vector<int64_t> chunk(indices.begin() + long(start), indices.begin() + long(end));
-    const Batch batch = AssembleBatch(source, chunk);
-    const auto pred = net.forward(batch.rgb, batch.grid, batch.tau);
-    const auto per_window = (pred - batch.deltas).pow(2).sum({1, 2}).contiguous();
-    const float* l2 = per_window.data_ptr<float>();
-    for (size_t j = 0; j < chunk.size(); ++j) {
-      sum += l2[j];
-      if (InGesturePhase(source, chunk[j], config)) {
-        sum_gesture += l2[j];
-        ++n_gesture;
-      }
+  for (size_t j = 0; j < indices.size(); ++j) {
+    const double window_l2 = l2[j][0] + l2[j][1];
+    sum += window_l2;
+    if (InGesturePhase(source, indices[j], config)) {
+      sum_gesture += window_l2;
+      ++n_gesture;
     }
   }
-  net.train();
   ValidationL2 out;
   out.all = sum / double(indices.size());
   if (n_gesture > 0) out.gesture = sum_gesture / double(n_gesture);

@@ -16,6 +16,7 @@
 #include "g2p/core/fileio.h"
 #include "g2p/data/dataset.h"
 #include "g2p_test_support.h"
+#include <nlohmann/json.hpp>
 
 namespace g2p::data {
 namespace {
@@ -271,6 +272,74 @@ TEST_F(CollectTest, ShardsTogetherHoldTheWholeCollection) {
   WindowOptions o;
   o.split = "all";
   EXPECT_EQ(Hdf5Windows::Open(files, o)->size(), summary_->samples);
+}
+
+// `train --data` and `score` on collected demos: with the paper's subsequences (train.pad_end
+// false, the default) a demo of T samples gives T - l windows, with pad_end T; score's bins add up
+// to its windows; a missing checkpoint or bad bin edges are errors that name the problem
+TEST_F(CollectTest, TrainAndScoreCountTheSubsequencesOfEachDemo) {
+  const char* cli = std::getenv("G2P_CLI");
+  ASSERT_NE(cli, nullptr);
+  const std::string dir = TempDir("score");
+  // two left demos, one of them for validation
+  CollectConfig small = SmallConfig();
+  small.collect.counts = {2, 0, 0, 0, 0};
+  small.collect.valid_fraction = 0.5;
+  CollectRequest request;
+  request.out = dir + "/two.h5";
+  request.progress = false;
+  Collect(small, request);
+  const std::string data = request.out;
+  const auto demos = ListDemos({data});
+  ASSERT_EQ(demos.size(), 2u);
+  const int l = 3;
+  std::map<std::string, int64_t> subsequences, padded;  // per split
+  for (const DemoInfo& d : demos) {
+    subsequences[d.split] += d.length - l;
+    padded[d.split] += d.length;
+  }
+  ASSERT_EQ(subsequences.size(), 2u);
+  for (const bool pad : {false, true}) {
+    const std::string run = fmt::format("{}/run_{}", dir, pad);
+    const std::string log = run + ".log";
+    const std::string train = fmt::format(
+        "{} train --data {} --out {} --set epochs=1 --set batches_per_epoch=2 --set net.k=2 "
+        "--set net.l={} --set net.rgb_channels=[8,16] --set net.grid_channels=[4,8] "
+        "--set threads=1 --set pad_end={} > {} 2>&1",
+        cli, data, run, l, pad, log);
+    ASSERT_EQ(std::system(train.c_str()), 0) << train << "\n" << ReadFile(log);
+    const auto& n = pad ? padded : subsequences;
+    EXPECT_NE(ReadFile(log).find(fmt::format("training on {} windows, validating on {}",
+                                             n.at("train"), n.at("valid"))),
+              std::string::npos)
+        << ReadFile(log);
+    const std::string json = run + "/score.json";
+    const std::string score = fmt::format(
+        "{} --log-level warn score --data {} --split all --checkpoint {}/best.pt --json {} > {}",
+        cli, data, run, pad ? "--pad-end" : "", json);
+    ASSERT_EQ(std::system(score.c_str()), 0) << score;
+    const auto j = nlohmann::json::parse(ReadFile(json)).at(0);
+    EXPECT_EQ(j.at("windows").get<int64_t>(), n.at("train") + n.at("valid"));
+    int64_t in_bins = 0;
+    for (const auto& b : j.at("bins")) in_bins += b.at("windows").get<int64_t>();
+    EXPECT_EQ(in_bins, j.at("windows").get<int64_t>());
+    EXPECT_NEAR(j.at("mean_l2").get<double>(),
+                j.at("mean_l2_x").get<double>() + j.at("mean_l2_y").get<double>(), 1e-12);
+    EXPECT_GT(j.at("mean_l2").get<double>(), 0.0);
+  }
+  const std::string checkpoint = dir + "/run_false/best.pt";
+  // a non-zero exit and one message naming the problem
+  auto fails_with = [&](const std::string& args, const std::string& text) {
+    const std::string cmd = fmt::format(
+        "out=$({} score --data {} {} 2>&1); [ $? -ne 0 ] && echo \"$out\" | grep -qF \"{}\"", cli,
+        data, args, text);
+    return std::system(cmd.c_str()) == 0;
+  };
+  EXPECT_TRUE(fails_with(fmt::format("--checkpoint {}/nope.pt", dir), "nope.pt"));
+  EXPECT_TRUE(fails_with(fmt::format("--checkpoint {} --edges 0,x", checkpoint),
+                         "'x' is not a number"));
+  EXPECT_TRUE(fails_with(fmt::format("--checkpoint {} --edges 1,0", checkpoint),
+                         "bin edges must increase"));
 }
 
 TEST_F(CollectTest, FigureOfAllDemos) {

@@ -109,6 +109,12 @@ struct TrainConfig {
   // Each gesture's windows are sampled round(largest gesture's count / its count) times, so a
   // policy trained on several gestures sees each about equally often (the multi-gesture policy).
   bool balance_gestures = false;
+  // `train --data` windows: false (the paper's "all possible subsequences") keeps only windows
+  // whose l future deltas lie inside the demonstration; true also keeps the last l windows of
+  // each demo, their deltas past the end padded with zeros (an instant stop where the demo ended
+  // on entering the goal region: on the demo data these 3.5 % of the validation windows had 10x
+  // the mean L2 and made up a third of the validation L2).
+  bool pad_end = false;
 
   template <class V>
   void Visit(V& v) {
@@ -132,6 +138,8 @@ struct TrainConfig {
     v("mirror", mirror, "also train on the mirror image of each left/right window (left <-> right)");
     v("balance_gestures", balance_gestures,
       "sample each gesture about equally often (weights from the window counts)");
+    v("pad_end", pad_end,
+      "train --data: also the windows whose future runs past the demo's end (zero deltas there)");
   }
   void Validate() const {
     net.Validate();

@@ -6,6 +6,7 @@
 
 #include <torch/torch.h>
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -119,5 +120,11 @@ Batch AssembleBatch(const data::WindowSource& source, const std::vector<int64_t>
 
 /// The L2 loss: per window the sum of squared delta errors (m^2), mean over the batch.
 torch::Tensor DeltaL2(const torch::Tensor& predicted, const torch::Tensor& target);
+
+/// Each window's L2 (sum of squared delta errors, m^2) under `net` in eval mode, split into its
+/// x (forward) and y (left) parts, for the windows `indices` of `source`, in batches of
+/// `batch_size`; the net is left in the mode it was in.
+std::vector<std::array<double, 2>> WindowL2(Gesture2PathNetImpl& net, const data::WindowSource& source,
+                             const std::vector<int64_t>& indices, int batch_size);
 
 }  // namespace g2p::model
