@@ -73,3 +73,8 @@ study:
   expert_trials: {circle: 1, follow: 1, left: 1, right: 1}
   multi: true
   workers: 2
+  checkpoint: last.pt   # the last epoch, not the lowest validation L2 (the paper's best.pt): the
+                        # validation L2 of the left/right net is flat from epoch 5 on (the forward
+                        # part, the demonstrator's own speed, is 87 % of it) while the closed loop
+                        # still improves: left/right 96/71 % at its best epoch (6), 100/100 % from
+                        # epoch 21 on (train.save_every=3, 24 trials each; docs/BENCHMARKS.md)

@@ -102,7 +102,8 @@ class PolicyCache {
     } else if (spec.policy == "expert") {
       p = std::make_unique<policy::ExpertPolicy>(config_.expert);
     } else {
-      const std::string path = (fs::path(models_dir_) / spec.model / "best.pt").string();
+      const std::string path =
+          (fs::path(models_dir_) / spec.model / config_.study.checkpoint).string();
       Require(fs::exists(path), "study: policy '{}' needs the checkpoint '{}' (train it with "
               "`gesture2path train --gestures ... --out {}`)", spec.policy, path,
               (fs::path(models_dir_) / spec.model).string());
@@ -274,7 +275,7 @@ StudyOutcome RunStudy(const ProjectConfig& config, const StudyRequest& request) 
   for (const auto& t : trials)
     if (!t.model.empty()) models.insert(t.model);
   for (const auto& m : models) {
-    const std::string path = (fs::path(request.models_dir) / m / "best.pt").string();
+    const std::string path = (fs::path(request.models_dir) / m / config.study.checkpoint).string();
     Require(fs::exists(path), "study: missing checkpoint '{}' for the '{}' policy", path, m);
   }
   MakeDirs((fs::path(request.out_dir) / "figures").string());

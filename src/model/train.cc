@@ -377,6 +377,8 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train_
       save(result.best_path, epoch, false);
     }
     save(result.last_path, epoch, true);
+    if (config.save_every > 0 && epoch % config.save_every == 0)
+      save(fmt::format("{}/epoch_{:03d}.pt", run.out_dir, epoch), epoch, false);
     WriteMetricsCsv(result.history, metrics_path);
     DrawTrainingCurve(result.history, curve_path, run.out_dir);
     log::debug("epoch {}: train {:.6g} val {:.6g} lr {:.3g} {:.1f}s", epoch, m.train_l2, m.val_l2,

@@ -1,1 +1,2 @@
 g2p_test(NAME eval_stats_test SOURCES stats_test.cc figures_test.cc metrics_test.cc DEPS g2p::eval)
+g2p_test(NAME eval_study_test SOURCES study_test.cc DEPS g2p::eval g2p::model LABELS eval)

@@ -649,6 +649,23 @@ TEST(ModelTrain, ScoresAndWeightsTheGesturePhase) {
   EXPECT_TRUE(std::isnan(old[0].val_l2_gesture));
 }
 
+// train.save_every keeps every n-th epoch's weights next to best.pt and last.pt
+TEST(ModelTrain, SaveEveryKeepsTheNthEpochs) {
+  const std::string dir = TempDir("save_every");
+  TrainConfig config = TinyTrain(4);
+  config.save_every = 2;
+  const auto train = MakeSyntheticWindows(ShapeOf(config.net), 8, 71);
+  const auto val = MakeSyntheticWindows(ShapeOf(config.net), 4, 72);
+  Train(config, train, val, QuietRun(dir));
+  EXPECT_FALSE(fs::exists(dir + "/epoch_001.pt"));
+  EXPECT_FALSE(fs::exists(dir + "/epoch_003.pt"));
+  EXPECT_EQ(ReadCheckpointInfo(dir + "/epoch_002.pt").epoch, 2);
+  EXPECT_EQ(ReadCheckpointInfo(dir + "/epoch_004.pt").epoch, 4);
+  config.save_every = -1;
+  EXPECT_NE(ErrorOf([&] { config.Validate(); }).find("save_every must be >= 0"),
+            std::string::npos);
+}
+
 // ScoreCheckpoint: per-bin means equal the Predictor's per-window L2, the subset is evenly
 // spaced, and bad edges or a checkpoint of another shape are clear errors
 TEST(ModelScore, BinsTheWindowsByTimeSinceTheOnset) {

@@ -53,6 +53,9 @@ struct StudySection {
   bool multi = true;         // also evaluate the single multi-gesture policy (runs/all)
   int workers = 2;           // processes running trials in parallel
   int strip_frames = 6;      // camera frames in the example strips (Fig. 10)
+  // which file of each run folder the Gesture2Path policies load: best.pt (the lowest validation
+  // L2, the paper's rule) or last.pt (the last epoch)
+  std::string checkpoint = "best.pt";
   template <class V>
   void Visit(V& v) {
     v("seed", seed, "seed of the trial scenarios (shared by all policies)");
@@ -63,10 +66,13 @@ struct StudySection {
     v("multi", multi, "also evaluate the multi-gesture policy (models/all)");
     v("workers", workers, "parallel worker processes");
     v("strip_frames", strip_frames, "frames in the example camera strips");
+    v("checkpoint", checkpoint, "checkpoint of each run folder the policies load: best.pt or last.pt");
   }
   void Validate() const {
     Require(participants >= 2, "participants must be >= 2 (paired tests), got {}", participants);
     Require(workers >= 1 && workers <= 64, "workers must be in 1..64, got {}", workers);
+    Require(checkpoint == "best.pt" || checkpoint == "last.pt",
+            "checkpoint must be best.pt or last.pt, got '{}'", checkpoint);
   }
 };
 

@@ -115,6 +115,7 @@ struct TrainConfig {
   // on entering the goal region: on the demo data these 3.5 % of the validation windows had 10x
   // the mean L2 and made up a third of the validation L2).
   bool pad_end = false;
+  int save_every = 0;  // also keep the weights of every n-th epoch as epoch_<e>.pt (0: none)
 
   template <class V>
   void Visit(V& v) {
@@ -140,12 +141,14 @@ struct TrainConfig {
       "sample each gesture about equally often (weights from the window counts)");
     v("pad_end", pad_end,
       "train --data: also the windows whose future runs past the demo's end (zero deltas there)");
+    v("save_every", save_every, "also write epoch_<e>.pt every n epochs (0: none)");
   }
   void Validate() const {
     net.Validate();
     Require(epochs >= 1, "epochs must be >= 1, got {}", epochs);
     Require(batch_size >= 1, "batch_size must be >= 1, got {}", batch_size);
     Require(batches_per_epoch >= 0, "batches_per_epoch must be >= 0");
+    Require(save_every >= 0, "save_every must be >= 0, got {}", save_every);
     Require(lr > 0, "lr must be > 0, got {}", lr);
     Require(lr_final_fraction > 0 && lr_final_fraction <= 1, "lr_final_fraction must be in (0, 1]");
     Require(weight_decay >= 0, "weight_decay must be >= 0");

@@ -1,0 +1,64 @@
+// The study runner end to end on a tiny plan: which checkpoint of a run folder it loads, and what
+// its report says about it.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+
+#include "g2p/core/config.h"
+#include "g2p/core/fileio.h"
+#include "g2p/eval/project_config.h"
+#include "g2p/eval/study.h"
+#include "g2p/model/predictor.h"
+#include "g2p_test_support.h"
+
+namespace g2p::eval {
+namespace {
+
+namespace fs = std::filesystem;
+using test_support::ErrorOf;
+
+TEST(Study, LoadsTheConfiguredCheckpointOfEachRun) {
+  const fs::path dir = fs::temp_directory_path() / ("g2p_study_test_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  // configs/demo.yaml cut to two short left trials of the left/right policy
+  ProjectConfig c =
+      LoadConfig<ProjectConfig>(std::string(G2P_SOURCE_DIR) + "/configs/demo.yaml");
+  c.study.participants = 2;
+  c.study.g2p_trials = {0, 0, 1, 0};
+  c.study.mpc_trials = {0, 0, 0, 0};
+  c.study.expert_trials = {0, 0, 0, 0};
+  c.study.multi = false;
+  c.study.workers = 1;
+  c.policy.max_episode_s = 3;
+  // a run folder with last.pt only (an untrained net of the camera's and grid's size)
+  model::NetConfig net = c.train.net;
+  net.image_size = c.sim.camera.resolution;
+  net.grid_size = c.sim.occupancy.size;
+  fs::create_directories(dir / "runs" / "left_right");
+  model::WriteRandomCheckpoint((dir / "runs" / "left_right" / "last.pt").string(), net, 1);
+
+  StudyRequest r;
+  r.models_dir = (dir / "runs").string();
+  r.out_dir = (dir / "report").string();
+  r.policies = {"g2p"};
+  r.progress = false;
+  const std::string e = ErrorOf([&] { RunStudy(c, r); });
+  EXPECT_NE(e.find("left_right/best.pt"), std::string::npos) << e;
+
+  c.study.checkpoint = "last.pt";
+  const StudyOutcome out = RunStudy(c, r);
+  EXPECT_EQ(out.trials, 2);
+  EXPECT_EQ(out.run_now, 2);
+  EXPECT_NE(ReadFile((dir / "report" / "README.md").string()).find("networks: last.pt of each run"),
+            std::string::npos);
+
+  c.study.checkpoint = "epoch_003.pt";
+  EXPECT_NE(ErrorOf([&] { c.study.Validate(); }).find("checkpoint must be best.pt or last.pt"),
+            std::string::npos);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace g2p::eval
