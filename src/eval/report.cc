@@ -403,8 +403,11 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
       "the episode limit in those means. The ANOVA is two-way repeated measures (policy x "
       "gesture) per metric.";
   std::string md = "# Gesture2Path study report (simulation)\n\n";
-  md += fmt::format("{} trials, {} held-out participants. Policies: {} (networks: {} of each run).\n\n",
-                    results.size(), config.study.participants, [&] {
+  const std::string who = config.study.pool == "train"
+                              ? "participants of the training pool (their looks were demonstrated)"
+                              : "held-out participants";
+  md += fmt::format("{} trials, {} {}. Policies: {} (networks: {} of each run).\n\n",
+                    results.size(), config.study.participants, who, [&] {
                       std::string s;
                       for (const auto& f : d.families) s += (s.empty() ? "" : ", ") + FamilyLabel(f);
                       return s;
@@ -432,8 +435,8 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
                      "<style>body{font-family:sans-serif;max-width:1300px;margin:auto}table{border-collapse:collapse;margin:8px 0}"
                      "td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}img{max-width:100%}</style></head><body>\n";
   html += "<h1>Gesture2Path study report (simulation)</h1>\n";
-  html += fmt::format("<p>{} trials, {} held-out participants; networks: {} of each run.</p>\n",
-                      results.size(), config.study.participants, config.study.checkpoint);
+  html += fmt::format("<p>{} trials, {} {}; networks: {} of each run.</p>\n", results.size(),
+                      config.study.participants, who, config.study.checkpoint);
   html += "<h2>Headline: correctness per gesture</h2>\n" + headline.Html();
   html += "<h2>Table I: durations and paired t-tests</h2>\n" + table1.Html();
   if (!notes.empty()) {

@@ -123,7 +123,7 @@ class PolicyCache {
 nlohmann::ordered_json RunTrial(sim::World& world, policy::Policy& pol, const ProjectConfig& config,
                                 const TrialSpec& spec, const std::string& out_dir) {
   const sim::Scenario scenario = sim::MakeScenario(config.scenario, config.sim.room, spec.gesture,
-                                                   spec.participant, sim::Pool::kEval, spec.seed);
+                                                   spec.participant, config.study.Pool(), spec.seed);
   // the first trial of participant 0 is the example of its (policy, gesture): keep its frames
   const bool example = spec.participant == 0 && spec.trial == 0;
   policy::EpisodeOptions options;

@@ -32,6 +32,7 @@ TEST(Study, LoadsTheConfiguredCheckpointOfEachRun) {
   c.study.multi = false;
   c.study.workers = 1;
   c.policy.max_episode_s = 3;
+  c.study.checkpoint = "best.pt";  // the paper's rule (the demo config loads last.pt)
   // a run folder with last.pt only (an untrained net of the camera's and grid's size)
   model::NetConfig net = c.train.net;
   net.image_size = c.sim.camera.resolution;
@@ -53,6 +54,18 @@ TEST(Study, LoadsTheConfiguredCheckpointOfEachRun) {
   EXPECT_EQ(out.run_now, 2);
   EXPECT_NE(ReadFile((dir / "report" / "README.md").string()).find("networks: last.pt of each run"),
             std::string::npos);
+
+  // closed-loop validation on the demonstrators' pool says so in the report
+  c.study.pool = "train";
+  r.out_dir = (dir / "report_train").string();
+  EXPECT_EQ(RunStudy(c, r).run_now, 2);
+  const std::string readme = ReadFile((dir / "report_train" / "README.md").string());
+  EXPECT_NE(readme.find("2 participants of the training pool"), std::string::npos) << readme;
+  EXPECT_EQ(readme.find("held-out"), std::string::npos);
+  c.study.pool = "test";
+  EXPECT_NE(ErrorOf([&] { c.study.Validate(); }).find("pool must be eval or train"),
+            std::string::npos);
+  c.study.pool = "eval";
 
   c.study.checkpoint = "epoch_003.pt";
   EXPECT_NE(ErrorOf([&] { c.study.Validate(); }).find("checkpoint must be best.pt or last.pt"),

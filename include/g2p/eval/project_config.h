@@ -56,6 +56,10 @@ struct StudySection {
   // which file of each run folder the Gesture2Path policies load: best.pt (the lowest validation
   // L2, the paper's rule) or last.pt (the last epoch)
   std::string checkpoint = "best.pt";
+  // whose looks the trials use: "eval" (held out from training, the study) or "train" (the
+  // demonstrators' pool: closed-loop validation, e.g. to choose a checkpoint without the test set)
+  std::string pool = "eval";
+  sim::Pool Pool() const { return pool == "train" ? sim::Pool::kTrain : sim::Pool::kEval; }
   template <class V>
   void Visit(V& v) {
     v("seed", seed, "seed of the trial scenarios (shared by all policies)");
@@ -67,12 +71,14 @@ struct StudySection {
     v("workers", workers, "parallel worker processes");
     v("strip_frames", strip_frames, "frames in the example camera strips");
     v("checkpoint", checkpoint, "checkpoint of each run folder the policies load: best.pt or last.pt");
+    v("pool", pool, "participants: eval (held out) or train (the demonstrators' pool)");
   }
   void Validate() const {
     Require(participants >= 2, "participants must be >= 2 (paired tests), got {}", participants);
     Require(workers >= 1 && workers <= 64, "workers must be in 1..64, got {}", workers);
     Require(checkpoint == "best.pt" || checkpoint == "last.pt",
             "checkpoint must be best.pt or last.pt, got '{}'", checkpoint);
+    Require(pool == "eval" || pool == "train", "pool must be eval or train, got '{}'", pool);
   }
 };
 
