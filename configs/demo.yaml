@@ -62,6 +62,11 @@ policy:
                     # the net, reading its own speed from the frames, predicted slower still; the
                     # target 4 steps past the prediction's end fixed it: follow 71 -> 92 % (48
                     # trials; the robot kept up with the walking person), left/right unchanged
+    speed_cap_factor: 1.0   # with the lead the MPC drove faster than predicted, and the net, reading
+                    # its own speed, predicted faster still: in follow the robot ran up to the
+                    # standing person at ~1 m/s (the expert: 0.3) and the walking person into it.
+                    # Capped at the predicted speed (training pool, 48 follow trials): follow
+                    # 88 -> 92 %, trials with a collision 3 -> 0; circle 100 -> 96 % (24 trials)
     period: 1   # predict every step: with k = 10 the 1 s-old target was reached and the MPC
                 # braked, a stop-and-go at ~0.2 m/s that doubled the durations and lost the
                 # walking person in follow (measured: follow 0% -> 46%, left/right 57 -> 33 s)

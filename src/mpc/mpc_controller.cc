@@ -97,13 +97,17 @@ const MpcResult& MpcController::Solve(const Pose2& X_PR, const Twist& velocity,
   // per-step boxes: velocity limits, narrowed to what acceleration can reach from now
   const Control v_now(std::clamp(velocity.v, lim.v_min, lim.v_max),
                       std::clamp(velocity.w, -lim.w_max, lim.w_max));
+  const double v_top = std::max(lim.v_min, std::min(lim.v_max, speed_cap_));
   for (int t = 0; t < T; ++t) {
     lower_[t] = {lim.v_min, -lim.w_max};
-    upper_[t] = {lim.v_max, lim.w_max};
+    upper_[t] = {v_top, lim.w_max};
     if (lim.accel_enabled) {
       const double reach = config_.dt * (t + 1);
       lower_[t] = lower_[t].cwiseMax(v_now - Control(lim.a_max, lim.alpha_max) * reach);
       upper_[t] = upper_[t].cwiseMin(v_now + Control(lim.a_max, lim.alpha_max) * reach);
+      // above the speed cap now: brake as hard as the deceleration limit allows (never an empty
+      // box, never a jump below what braking can reach)
+      upper_[t] = upper_[t].cwiseMax(lower_[t]);
     }
   }
 

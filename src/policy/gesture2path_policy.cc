@@ -36,7 +36,8 @@ std::unique_ptr<DeltaPredictor> LoadDeltaPredictor(const std::string& checkpoint
 Gesture2PathPolicy::Gesture2PathPolicy(std::unique_ptr<DeltaPredictor> net,
                                        const Gesture2PathConfig& config,
                                        const mpc::MpcConfig& mpc_config, std::string name)
-    : net_(std::move(net)), config_(config), name_(std::move(name)), driver_(mpc_config) {
+    : net_(std::move(net)), config_(config), name_(std::move(name)), driver_(mpc_config),
+      dt_(mpc_config.dt) {
   Require(net_ != nullptr, "Gesture2PathPolicy needs a network");
   config_.Validate();
   shape_ = net_->shape();
@@ -92,12 +93,14 @@ bool Gesture2PathPolicy::PredictTarget(const sim::Observation& obs) {
   record_.predicted = true;
   // p_t = p_n + R_n sum(delta); the path through the partial sums is kept for pictures
   Eigen::Vector2d sum_R = Eigen::Vector2d::Zero();
+  double length = 0;
   bool finite = true;
   record_.predicted_path_W.clear();
   for (int i = 0; i < shape_.l; ++i) {
     const float dx = deltas_[2 * i], dy = deltas_[2 * i + 1];
     finite = finite && std::isfinite(dx) && std::isfinite(dy);
     sum_R += Eigen::Vector2d(dx, dy);
+    length += std::hypot(double(dx), double(dy));
     record_.predicted_path_W.push_back(obs.pose * sum_R);
   }
   if (!finite) {
@@ -111,6 +114,7 @@ bool Gesture2PathPolicy::PredictTarget(const sim::Observation& obs) {
   }
   const Eigen::Vector2d last(deltas_[2 * (shape_.l - 1)], deltas_[2 * (shape_.l - 1) + 1]);
   target_W_ = obs.pose * (sum_R + config_.lead_steps * last);
+  predicted_speed_ = length / (shape_.l * dt_);
   return true;
 }
 
@@ -130,7 +134,10 @@ Twist Gesture2PathPolicy::Act(const sim::Observation& obs) {
   const bool near_goal = (goal_W_ - obs.pose.translation()).norm() < config_.handover_radius_m;
   record_.fallback = !has_target_;
   const Eigen::Vector2d target = (near_goal || !has_target_) ? goal_W_ : target_W_;
-  const Twist cmd = driver_.Drive(obs, target, &record_);
+  const double cap = config_.speed_cap_factor > 0 && has_target_ && !near_goal
+                        ? config_.speed_cap_factor * predicted_speed_
+                        : std::numeric_limits<double>::infinity();
+  const Twist cmd = driver_.Drive(obs, target, &record_, cap);
   record_.cycle_ms = MsSince(t0);
   return cmd;
 }

@@ -9,11 +9,12 @@ MpcDriver::MpcDriver(const mpc::MpcConfig& config) : mpc_(config) {}
 void MpcDriver::Reset() { mpc_.Reset(); }
 
 Twist MpcDriver::Drive(const sim::Observation& obs, const Eigen::Vector2d& target_W,
-                       StepRecord* record) {
+                       StepRecord* record, double speed_cap) {
   const auto t0 = std::chrono::steady_clock::now();
   // the grid is egocentric: plan in the robot frame of this step (the pose is the identity)
   field_.Update(obs.occupancy);
   const Eigen::Vector2d target_R = obs.pose.InverseTransformPoint(target_W);
+  mpc_.SetSpeedCap(speed_cap);
   const mpc::MpcResult& r = mpc_.Solve(Pose2(), obs.velocity, target_R, field_);
   record->command = r.command;
   record->mpc_status = r.status;

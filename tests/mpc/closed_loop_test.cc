@@ -128,3 +128,41 @@ TEST(ClosedLoopTest, DrivesAcrossAMapServerMap) {
 
 }  // namespace
 }  // namespace g2p::mpc
+
+namespace g2p::mpc {
+namespace {
+
+// SetSpeedCap: the plan's forward speed stays under the cap; above it the controller brakes as
+// hard as the acceleration limit allows (never an empty box); +inf lifts the cap again
+TEST(ClosedLoopTest, SpeedCapBoundsTheCommandAndBrakesFromAbove) {
+  const reference::Scene scene = reference::MakePersonScene(0.05);
+  const grid::DistanceField field(scene.grid);
+  MpcConfig config;
+  config.limits.v_max = 1.4;
+  MpcController mpc(config);
+  mpc.SetSpeedCap(0.3);
+  Pose2 pose = scene.start;
+  Twist velocity;
+  for (int cycle = 0; cycle < 30; ++cycle) {
+    const MpcResult& r = mpc.Solve(pose, velocity, scene.goal, field);
+    ASSERT_TRUE(r.command.IsFinite());
+    EXPECT_LE(r.command.v, 0.3 + 1e-9) << "cycle " << cycle;
+    const State next = mpc.model().Step(State(pose.x, pose.y, pose.theta),
+                                        Control(r.command.v, r.command.w));
+    pose = Pose2(next[0], next[1], WrapAngle(next[2]));
+    velocity = r.command;
+  }
+  EXPECT_GT(velocity.v, 0.25);  // it still drives, at the cap
+  // from 1.2 m/s under a 0.3 m/s cap: one step of the deceleration limit, no more
+  config.limits.accel_enabled = true;
+  MpcController fast(config);
+  fast.SetSpeedCap(0.3);
+  const MpcResult& braking = fast.Solve(scene.start, Twist{1.2, 0.0}, scene.goal, field);
+  ASSERT_TRUE(braking.command.IsFinite());
+  EXPECT_NEAR(braking.command.v, 1.2 - config.limits.a_max * config.dt, 1e-6);
+  fast.SetSpeedCap(std::numeric_limits<double>::infinity());
+  EXPECT_GT(fast.Solve(scene.start, Twist{1.2, 0.0}, scene.goal, field).command.v, 0.3);
+}
+
+}  // namespace
+}  // namespace g2p::mpc

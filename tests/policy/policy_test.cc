@@ -10,6 +10,7 @@
 #include "g2p/policy/expert_policy.h"
 #include "g2p/policy/gesture2path_policy.h"
 #include "g2p/policy/mpc_policy.h"
+#include "g2p_test_support.h"
 
 namespace g2p::policy {
 namespace {
@@ -141,6 +142,33 @@ TEST_F(PolicyTest, LeadStepsMoveTheTargetAlongThePredictedMotion) {
   EXPECT_LT(v0, 0.75) << "towards a target to stop at, the robot lags the predicted 0.8 m/s";
   EXPECT_GT(v2, v0 + 0.05);
   EXPECT_LT(std::abs(v2 - 0.8), std::abs(v0 - 0.8)) << "v0 " << v0 << ", v2 " << v2;
+}
+
+// speed_cap_factor caps the MPC's speed at that share of the predicted speed (0.8 m/s here)
+TEST_F(PolicyTest, SpeedCapHoldsTheRobotToThePredictedSpeed) {
+  auto run = [&](double factor) {
+    Gesture2PathConfig config;
+    config.period = 1;
+    config.lead_steps = 4;
+    config.speed_cap_factor = factor;
+    Gesture2PathPolicy g2p(std::make_unique<StraightNet>(), config, mpc::MpcConfig{});
+    EpisodeOptions options;
+    options.max_time_s = 6.0;
+    return RunEpisode(*world_, g2p, ScenarioFor(sim::Gesture::kNone), 5, options);
+  };
+  const auto free = run(0.0), capped = run(0.5);
+  double free_max = 0, capped_max = 0;
+  for (size_t i = 0; i + 1 < capped.steps.size(); ++i) {
+    capped_max = std::max(capped_max, capped.steps[i].command.v);
+    free_max = std::max(free_max, free.steps[i].command.v);
+  }
+  EXPECT_LE(capped_max, 0.5 * 0.8 + 1e-6);
+  EXPECT_GT(capped_max, 0.35);
+  EXPECT_GT(free_max, 0.6);
+  Gesture2PathConfig bad;
+  bad.speed_cap_factor = -1;
+  EXPECT_NE(test_support::ErrorOf([&] { bad.Validate(); }).find("speed_cap_factor must be >= 0"),
+            std::string::npos);
 }
 
 // The camera strip spans the gesture (kStripFromOnsetS around the onset), else the episode.

@@ -14,6 +14,9 @@
 ///   robot.Send(r.command);                     // always finite, always inside the limits
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <span>
 #include <string_view>
 #include <vector>
@@ -135,6 +138,9 @@ class MpcController {
 
   /// Forgets the previous plan: the next Solve starts cold (u = 0, clamped into the boxes).
   void Reset();
+  /// Caps the forward speed of the following Solves below limits.v_max (m/s; +inf: no cap, the
+  /// default). A negative or NaN cap counts as 0.
+  void SetSpeedCap(double v_cap) { speed_cap_ = std::isnan(v_cap) ? 0.0 : std::max(0.0, v_cap); }
 
   const MpcConfig& config() const { return config_; }
   const UnicycleModel& model() const { return model_; }
@@ -158,6 +164,7 @@ class MpcController {
   int cycles_since_candidates_ = 0;
   std::vector<Control> lower_, upper_, u_ref_, initial_guess_;
   MpcResult result_;
+  double speed_cap_ = std::numeric_limits<double>::infinity();
 };
 
 /// Closed-loop simulation with the kinematic model (the robot executes each command exactly).

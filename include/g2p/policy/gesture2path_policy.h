@@ -52,18 +52,25 @@ struct Gesture2PathConfig {
   // set `lead_steps` further along the predicted motion: p_t = p_n + R_n (sum delta + lead *
   // delta_l). 0: the paper's target.
   double lead_steps = 0.0;
+  // With a lead the MPC would drive faster than predicted, and a network that reads its own speed
+  // from the frames then predicts faster still. speed_cap_factor f > 0 caps the MPC's forward
+  // speed at f x the predicted speed (the predicted path's length over l steps); 0: no cap.
+  double speed_cap_factor = 0.0;
   template <class V>
   void Visit(V& v) {
     v("period", period, "steps between network predictions (0: the network's k)");
     v("handover_radius_m", handover_radius_m, "drive to the final goal within this distance (m)");
     v("max_net_ms", max_net_ms, "discard predictions that take longer than this (ms)");
     v("lead_steps", lead_steps, "target this many steps beyond the prediction's end (last delta)");
+    v("speed_cap_factor", speed_cap_factor,
+      "cap the MPC's speed at this times the predicted speed (0: no cap)");
   }
   void Validate() const {
     Require(period >= 0, "period must be >= 0, got {}", period);
     Require(handover_radius_m >= 0, "handover_radius_m must be >= 0");
     Require(max_net_ms > 0, "max_net_ms must be > 0");
     Require(lead_steps >= 0, "lead_steps must be >= 0, got {}", lead_steps);
+    Require(speed_cap_factor >= 0, "speed_cap_factor must be >= 0, got {}", speed_cap_factor);
   }
 };
 
@@ -100,6 +107,8 @@ class Gesture2PathPolicy : public Policy {
   // current intermediate target
   bool has_target_ = false;
   Eigen::Vector2d target_W_ = Eigen::Vector2d::Zero();
+  double predicted_speed_ = 0;  // m/s, the last prediction's path length over its l steps
+  double dt_ = 0.1;             // s per predicted delta (the MPC's step, the 10 Hz loop)
   int64_t steps_ = 0;
   StepRecord record_;
 };

@@ -2,6 +2,8 @@
 /// The baseline (paper section III-A-2): the iLQR MPC driving from the current pose to the goal
 /// on the egocentric occupancy grid, with no visual input.
 
+#include <limits>
+
 #include "g2p/grid/distance_field.h"
 #include "g2p/policy/policy.h"
 
@@ -14,7 +16,9 @@ class MpcDriver {
   explicit MpcDriver(const mpc::MpcConfig& config);
   void Reset();
   /// Builds the field of obs.occupancy (robot frame) and solves towards target_W.
-  Twist Drive(const sim::Observation& obs, const Eigen::Vector2d& target_W, StepRecord* record);
+  /// `speed_cap`: forward speed limit for this cycle below the MPC's own (m/s; +inf: none).
+  Twist Drive(const sim::Observation& obs, const Eigen::Vector2d& target_W, StepRecord* record,
+              double speed_cap = std::numeric_limits<double>::infinity());
   const mpc::MpcController& controller() const { return mpc_; }
 
  private:
