@@ -70,6 +70,12 @@ std::map<int, nlohmann::json> ReadTrialResults(const std::string& out_dir) {
 
 namespace {
 
+// the checkpoint a Gesture2Path policy loads: <models_dir>/<model>/<study.checkpoint>
+std::string CheckpointPath(const std::string& models_dir, const std::string& model,
+                           const ProjectConfig& config) {
+  return (fs::path(models_dir) / model / config.study.checkpoint).string();
+}
+
 std::map<int, nlohmann::json> ReadFinished(const std::string& out_dir) {
   return ReadTrialResults(out_dir);
 }
@@ -102,8 +108,7 @@ class PolicyCache {
     } else if (spec.policy == "expert") {
       p = std::make_unique<policy::ExpertPolicy>(config_.expert);
     } else {
-      const std::string path =
-          (fs::path(models_dir_) / spec.model / config_.study.checkpoint).string();
+      const std::string path = CheckpointPath(models_dir_, spec.model, config_);
       Require(fs::exists(path), "study: policy '{}' needs the checkpoint '{}' (train it with "
               "`gesture2path train --gestures ... --out {}`)", spec.policy, path,
               (fs::path(models_dir_) / spec.model).string());
@@ -275,7 +280,7 @@ StudyOutcome RunStudy(const ProjectConfig& config, const StudyRequest& request) 
   for (const auto& t : trials)
     if (!t.model.empty()) models.insert(t.model);
   for (const auto& m : models) {
-    const std::string path = (fs::path(request.models_dir) / m / config.study.checkpoint).string();
+    const std::string path = CheckpointPath(request.models_dir, m, config);
     Require(fs::exists(path), "study: missing checkpoint '{}' for the '{}' policy", path, m);
   }
   MakeDirs((fs::path(request.out_dir) / "figures").string());

@@ -423,8 +423,9 @@ torch::Tensor DeltaL2(const torch::Tensor& predicted, const torch::Tensor& targe
   return (predicted - target).pow(2).sum({1, 2}).mean();
 }
 
-std::vector<std::array<double, 2>> WindowL2(Gesture2PathNetImpl& net, const data::WindowSource& source,
-                             const std::vector<int64_t>& indices, int batch_size) {
+std::vector<std::array<double, 2>> WindowL2(Gesture2PathNetImpl& net,
+                                            const data::WindowSource& source,
+                                            const std::vector<int64_t>& indices, int batch_size) {
   Require(batch_size > 0, "WindowL2: batch size must be positive, got {}", batch_size);
   c10::InferenceMode guard;
   const bool was_training = net.is_training();

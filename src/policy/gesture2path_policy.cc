@@ -36,8 +36,7 @@ std::unique_ptr<DeltaPredictor> LoadDeltaPredictor(const std::string& checkpoint
 Gesture2PathPolicy::Gesture2PathPolicy(std::unique_ptr<DeltaPredictor> net,
                                        const Gesture2PathConfig& config,
                                        const mpc::MpcConfig& mpc_config, std::string name)
-    : net_(std::move(net)), config_(config), name_(std::move(name)), driver_(mpc_config),
-      dt_(mpc_config.dt) {
+    : net_(std::move(net)), config_(config), name_(std::move(name)), driver_(mpc_config) {
   Require(net_ != nullptr, "Gesture2PathPolicy needs a network");
   config_.Validate();
   shape_ = net_->shape();
@@ -114,7 +113,8 @@ bool Gesture2PathPolicy::PredictTarget(const sim::Observation& obs) {
   }
   const Eigen::Vector2d last(deltas_[2 * (shape_.l - 1)], deltas_[2 * (shape_.l - 1) + 1]);
   target_W_ = obs.pose * (sum_R + config_.lead_steps * last);
-  predicted_speed_ = length / (shape_.l * dt_);
+  // one delta per step of the 10 Hz loop, the MPC's step
+  predicted_speed_ = length / (shape_.l * driver_.controller().config().dt);
   return true;
 }
 

@@ -124,7 +124,8 @@ torch::Tensor DeltaL2(const torch::Tensor& predicted, const torch::Tensor& targe
 /// Each window's L2 (sum of squared delta errors, m^2) under `net` in eval mode, split into its
 /// x (forward) and y (left) parts, for the windows `indices` of `source`, in batches of
 /// `batch_size`; the net is left in the mode it was in.
-std::vector<std::array<double, 2>> WindowL2(Gesture2PathNetImpl& net, const data::WindowSource& source,
-                             const std::vector<int64_t>& indices, int batch_size);
+std::vector<std::array<double, 2>> WindowL2(Gesture2PathNetImpl& net,
+                                            const data::WindowSource& source,
+                                            const std::vector<int64_t>& indices, int batch_size);
 
 }  // namespace g2p::model

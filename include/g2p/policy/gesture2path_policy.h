@@ -108,7 +108,6 @@ class Gesture2PathPolicy : public Policy {
   bool has_target_ = false;
   Eigen::Vector2d target_W_ = Eigen::Vector2d::Zero();
   double predicted_speed_ = 0;  // m/s, the last prediction's path length over its l steps
-  double dt_ = 0.1;             // s per predicted delta (the MPC's step, the 10 Hz loop)
   int64_t steps_ = 0;
   StepRecord record_;
 };
