@@ -29,7 +29,9 @@ expert:
                                 # was up and the net learned to copy its own turn instead
 collect:
   seed: 1
-  counts: {left: 150, right: 150, circle: 60, follow: 60, none: 0}   # ~3.5 min on 2 cores
+  counts: {left: 150, right: 150, circle: 60, follow: 120, none: 0}   # ~3.5 min on 2 cores
+                          # follow 60 -> 120: the follow net on the training pool, two train
+                          # seeds, 48 trials each: 92 / 88 % -> 100 / 96 % (docs/BENCHMARKS.md)
   participants: 64        # more demonstrators, same demos: the held-out participants' looks are
                           # covered better (24 -> 64 on one left/right net: left 92 -> 88 %, right
                           # 83 -> 96 %; the shortest eval participant, 1.55 m, stopped failing)
