@@ -17,8 +17,9 @@ expert:
                            # Neither network can tell a demonstrator's speed from 1 s of 64x64 frames
                            # and 0.2 m cells, so with the spread 87 % of the validation L2 was that
                            # speed, the same with and without pixels (left/right val L2, seeing /
-                           # blind: 8.2e-5 / 9.6e-5). At one speed: 1.5e-5 / 3.0e-5, and the gap is
-                           # the side read from the gesture. Closed loop left/right 100/100 -> 100/96 %
+                           # blind: 8.2e-5 / 9.6e-5). At one speed: 1.3e-5 / 2.8e-5, and the gap is
+                           # the side read from the gesture; the closed loop is unchanged within the
+                           # spread of train seeds (docs/BENCHMARKS.md, session 5)
   follow_speed_mps: 1.4
   follow_distance_m: [1.0, 1.3]  # the operator trails and closes up to 1.0-1.3 m (default 1.2-1.5):
                                  # the learner stops ~0.2 m farther back than its teacher, and at
