@@ -50,8 +50,11 @@ if has train && [[ -f "$out/demos.h5" ]]; then
   for g in left,right circle follow all; do
     run="$out/runs/${g//,/_}"
     resume=(); [[ -f "$run/last.pt" ]] && resume=(--resume)
-    "$cli" train --config configs/demo.yaml "${fast[@]}" --data "$out/demos.h5" --gestures "$g" \
-      --out "$run" "${resume[@]}"
+    # the multi-gesture policy learns four answers: twice the epochs (training pool, 24 trials per
+    # gesture: circle / follow / right 79 / 79 / 67 % -> 88 / 88 / 88 %; docs/BENCHMARKS.md)
+    more=(); [[ "$g" == all ]] && more=(--set train.epochs=60)
+    "$cli" train --config configs/demo.yaml "${more[@]}" "${fast[@]}" --data "$out/demos.h5" \
+      --gestures "$g" --out "$run" "${resume[@]}"
   done
 else missing+=("train (model)"); fi
 

@@ -306,7 +306,10 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train_
                      config.progress_period_s);
   int64_t done = 0;
   double last_train = std::nan(""), last_val = std::nan(""), last_gesture = std::nan("");
-  if (!result.history.empty()) last_val = result.history.back().val_l2;
+  if (!result.history.empty()) {  // a resumed run that is already complete reports its last epoch
+    last_train = result.history.back().train_l2;
+    last_val = result.history.back().val_l2;
+  }
 
   for (int epoch = start_epoch + 1; epoch <= config.epochs && !result.interrupted; ++epoch) {
     const auto t0 = std::chrono::steady_clock::now();
