@@ -1,4 +1,5 @@
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 
@@ -7,6 +8,28 @@
 #include "g2p/core/log.h"
 
 namespace g2p::apps {
+
+std::vector<double> ParseNumberList(const std::string& text, const std::string& flag) {
+  std::vector<double> out;
+  size_t pos = 0;
+  while (pos <= text.size()) {
+    const size_t comma = std::min(text.find(',', pos), text.size());
+    const std::string item = text.substr(pos, comma - pos);
+    size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    Require(!item.empty() && used == item.size(),
+            "{}: '{}' is not a number (expected comma-separated numbers, got '{}')", flag, item,
+            text);
+    out.push_back(v);
+    pos = comma + 1;
+  }
+  return out;
+}
 
 void AddConfigOptions(CLI::App* cmd, ConfigArgs* args, const std::string& default_config) {
   args->config = default_config;

@@ -55,6 +55,11 @@ std::vector<std::string> SplitList(const std::string& text) {
   return out;
 }
 
+// --gestures: "all" (or omitted) -> {} (every gesture)
+std::vector<std::string> GestureList(const std::string& text) {
+  return text == "all" ? std::vector<std::string>{} : SplitList(text);
+}
+
 // a project config (configs/demo.yaml, paper.yaml) holds the training config in `train:`; a
 // training-only file (configs/model.yaml) holds it at the top level
 bool IsProjectConfig(const std::string& path) {
@@ -94,7 +99,7 @@ void RunTrain(const TrainArgs& a) {
   options.k = config.net.k;
   options.l = config.net.l;
   options.pad_end = config.pad_end;
-  options.gestures = a.gestures == "all" ? std::vector<std::string>{} : SplitList(a.gestures);
+  options.gestures = GestureList(a.gestures);
   options.split = "train";
   const auto train = data::Hdf5Windows::Open(a.data, options);
   options.split = "valid";
@@ -117,23 +122,6 @@ struct ScoreArgs {
   bool pad_end = false;
 };
 
-std::vector<double> ParseEdges(const std::string& text) {
-  std::vector<double> edges;
-  for (const std::string& item : SplitList(text)) {
-    size_t used = 0;
-    double v = 0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    Require(used == item.size(), "--edges: '{}' is not a number (expected e.g. 0,0.6,1.6,3,6)",
-            item);
-    edges.push_back(v);
-  }
-  return edges;
-}
-
 nlohmann::json Num(double v) { return std::isnan(v) ? nlohmann::json() : nlohmann::json(v); }
 
 std::string Sci(double v) { return std::isnan(v) ? "-" : fmt::format("{:.3e}", v); }
@@ -142,7 +130,7 @@ void RunScore(const ScoreArgs& a) {
   Require(!a.data.empty(), "score needs --data FILE.h5 [...]");
   Require(!a.checkpoints.empty(), "score needs --checkpoint FILE.pt [...]");
   model::ScoreOptions options;
-  options.edges_s = ParseEdges(a.edges);
+  options.edges_s = ParseNumberList(a.edges, "--edges");
   options.max_windows = a.max_windows;
   options.threads = a.threads;
   model::MakeScoreBins(options.edges_s);  // checks the edges before any file is read
@@ -155,7 +143,7 @@ void RunScore(const ScoreArgs& a) {
     wo.l = info.net.l;
     wo.split = a.split;
     wo.pad_end = a.pad_end;
-    wo.gestures = a.gestures == "all" ? std::vector<std::string>{} : SplitList(a.gestures);
+    wo.gestures = GestureList(a.gestures);
     const auto windows = data::Hdf5Windows::Open(a.data, wo);
     scores.push_back(model::ScoreCheckpoint(path, *windows, options));
   }

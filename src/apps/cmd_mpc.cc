@@ -36,20 +36,7 @@ struct MpcFile {
 };
 
 std::vector<double> ParseNumbers(const std::string& text, size_t count, const char* flag) {
-  std::vector<double> out;
-  size_t pos = 0;
-  while (pos <= text.size()) {
-    const size_t comma = std::min(text.find(',', pos), text.size());
-    try {
-      size_t used = 0;
-      const std::string item = text.substr(pos, comma - pos);
-      out.push_back(std::stod(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      Fail("{}: expected {} comma-separated numbers, got '{}'", flag, count, text);
-    }
-    pos = comma + 1;
-  }
+  const std::vector<double> out = ParseNumberList(text, flag);
   Require(out.size() == count, "{}: expected {} comma-separated numbers, got '{}'", flag, count,
           text);
   return out;

@@ -16,6 +16,10 @@ struct ConfigArgs {
 };
 void AddConfigOptions(CLI::App* cmd, ConfigArgs* args, const std::string& default_config = "");
 
+/// "0,0.6,1.6" -> {0, 0.6, 1.6}. Throws g2p::Error naming `flag` and the first item that is not a
+/// number (an empty item counts as one).
+std::vector<double> ParseNumberList(const std::string& text, const std::string& flag);
+
 /// Runs the CLI: catches g2p::Error (and other exceptions), prints one line, returns non-zero.
 int Main(int argc, char** argv);
 
