@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# The main job: the end-to-end demo on the embedded default config.
+# The main job: the end-to-end demo on the embedded default config (configs/demo.yaml, the paper's
+# method at CPU size, with the project's additions configs/tuned.yaml on top).
 #   collect a demo-size dataset with the scripted expert -> train Gesture2Path -> run the study
-#   (Gesture2Path vs the MPC baseline vs the expert on held-out participants) -> write the report.
+#   (Gesture2Path with the tuned loop and with the paper's loop vs the MPC baseline vs the expert
+#   on held-out participants) -> write the report.
 # Stages whose commands are not built yet are reported and skipped.
 # Usage: scripts/demo.sh [OUT_DIR]   (default out/demo). Set G2P_DEMO_FAST=1 for a smoke run.
 set -euo pipefail
@@ -10,6 +12,7 @@ out=${1:-out/demo}
 scripts/build.sh release gesture2path
 cli=build/release/src/apps/gesture2path
 mkdir -p "$out"
+cfg=(--config configs/demo.yaml --config configs/tuned.yaml)
 # G2P_DEMO_FAST=1: a smoke run of the same pipeline (few demos, 2 epochs, 3 participants)
 fast=()
 if [[ "${G2P_DEMO_FAST:-0}" == 1 ]]; then
@@ -38,10 +41,10 @@ if has sim; then
   "$cli" sim --scenario left --participant 3 --out "$out/sim_left"
 else missing+=("sim (sim)"); fi
 
-stage "collect: expert demonstrations (configs/demo.yaml)"
+stage "collect: expert demonstrations (configs/demo.yaml + configs/tuned.yaml)"
 if has collect; then
   resume=(); [[ -d "$out/demos.h5.parts" ]] && resume=(--resume)
-  [[ -f "$out/demos.h5" ]] || "$cli" collect --config configs/demo.yaml "${fast[@]}" \
+  [[ -f "$out/demos.h5" ]] || "$cli" collect "${cfg[@]}" "${fast[@]}" \
     --out "$out/demos.h5" --plot "$out/demos.png" "${resume[@]}"
 else missing+=("collect (judge, expert, data)"); fi
 
@@ -53,7 +56,7 @@ if has train && [[ -f "$out/demos.h5" ]]; then
     # the multi-gesture policy learns four answers: twice the epochs (training pool, 24 trials per
     # gesture: circle / follow / right 79 / 79 / 67 % -> 88 / 88 / 88 %; docs/BENCHMARKS.md)
     more=(); [[ "$g" == all ]] && more=(--set train.epochs=60)
-    "$cli" train --config configs/demo.yaml "${more[@]}" "${fast[@]}" --data "$out/demos.h5" \
+    "$cli" train "${cfg[@]}" "${more[@]}" "${fast[@]}" --data "$out/demos.h5" \
       --gestures "$g" --out "$run" "${resume[@]}"
   done
 else missing+=("train (model)"); fi
@@ -62,13 +65,13 @@ stage "train: the blind ablation of the left/right policy (sees tau only: the ga
 if has train && [[ -f "$out/demos.h5" ]]; then
   run="$out/runs/left_right_blind"
   resume=(); [[ -f "$run/last.pt" ]] && resume=(--resume)
-  "$cli" train --config configs/demo.yaml "${fast[@]}" --data "$out/demos.h5" --gestures left,right \
+  "$cli" train "${cfg[@]}" "${fast[@]}" --data "$out/demos.h5" --gestures left,right \
     --blind --out "$run" "${resume[@]}"
 fi
 
 stage "study: paired evaluation and report"
 if has study && [[ -d "$out/runs" ]]; then
-  "$cli" study --config configs/demo.yaml "${fast[@]}" --models "$out/runs" --out "$out/report"
+  "$cli" study "${cfg[@]}" "${fast[@]}" --models "$out/runs" --out "$out/report"
 else missing+=("study (policy, eval)"); fi
 
 printf '\n=== summary ===\n'

@@ -31,9 +31,18 @@ std::vector<double> ParseNumberList(const std::string& text, const std::string& 
   return out;
 }
 
-void AddConfigOptions(CLI::App* cmd, ConfigArgs* args, const std::string& default_config) {
-  args->config = default_config;
-  cmd->add_option("--config,-c", args->config, "YAML config file (defaults when omitted)");
+void AddConfigOptions(CLI::App* cmd, ConfigArgs* args,
+                      const std::vector<std::string>& default_configs) {
+  args->configs = default_configs;
+  std::string fallback;
+  for (const auto& c : default_configs) fallback += (fallback.empty() ? "" : " + ") + c;
+  cmd->add_option("--config,-c", args->configs,
+                  "YAML config file; repeat to overlay files, later ones override earlier ones "
+                  "(e.g. --config configs/demo.yaml --config configs/tuned.yaml); " +
+                      (fallback.empty() ? std::string("defaults when omitted")
+                                        : "default: " + fallback))
+      ->allow_extra_args(false)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   cmd->add_option("--set", args->overrides,
                   "override a config key, e.g. --set mpc.horizon=40 (repeatable)");
 }

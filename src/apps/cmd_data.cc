@@ -52,7 +52,7 @@ void AddDataCommands(CLI::App& app, CLI::App& bench) {
     auto shard = std::make_shared<std::string>("0/1");
     auto plot = std::make_shared<std::string>();
     auto json = std::make_shared<std::string>();
-    AddConfigOptions(cmd, args.get(), "configs/demo.yaml");
+    AddConfigOptions(cmd, args.get(), kDemoConfigs);
     cmd->add_option("--out", req->out, "dataset file (.h5)")->required();
     cmd->add_option("--shard", *shard, "collect episodes i, i+n, ... of the plan (i/n)")
         ->capture_default_str();
@@ -63,7 +63,7 @@ void AddDataCommands(CLI::App& app, CLI::App& bench) {
                     "write every attempt that was not kept into this folder (inspection)");
     cmd->callback([=] {
       // the project config (all stages); collect uses its sim/scenario/expert/judge/collect
-      const auto project = LoadConfig<eval::ProjectConfig>(args->config, args->overrides);
+      const auto project = LoadConfig<eval::ProjectConfig>(args->configs, args->overrides);
       const data::CollectConfig cfg = project.Collect();
       ParseShard(*shard, &req->shard, &req->num_shards);
       const data::CollectSummary s = data::Collect(cfg, *req);

@@ -1,4 +1,5 @@
-// `gesture2path study`: the paired evaluation and its report.
+// `gesture2path study`: the paired evaluation and its report; `gesture2path config`: the resolved
+// project config.
 
 #include <cstdio>
 #include <memory>
@@ -11,32 +12,55 @@
 
 namespace g2p::apps {
 
+namespace {
+
+// `gesture2path config`: the fully resolved project config (every section, defaults filled in)
+void AddConfigCommand(CLI::App& app) {
+  auto cmd = app.add_subcommand(
+      "config", "print the fully resolved project config (every section, defaults filled in) as "
+                "YAML: what a run with these --config files and --set overrides really uses");
+  auto cargs = std::make_shared<ConfigArgs>();
+  auto out = std::make_shared<std::string>();
+  AddConfigOptions(cmd, cargs.get());
+  cmd->add_option("--out", *out, "also write it to this file");
+  cmd->callback([=] {
+    const auto cfg = LoadConfig<eval::ProjectConfig>(cargs->configs, cargs->overrides);
+    if (!out->empty()) WriteConfig(cfg, *out);
+    std::fputs(ToYaml(cfg).c_str(), stdout);
+  });
+}
+
+}  // namespace
+
 void AddEvalCommands(CLI::App& app, CLI::App& bench) {
+  AddConfigCommand(app);
   auto cmd = app.add_subcommand(
       "study", "run the paired study (held-out participants x gestures x policies x trials) and "
                "write the report (index.html, README.md, summary.json, figures)");
   auto cargs = std::make_shared<ConfigArgs>();
   auto req = std::make_shared<eval::StudyRequest>();
   auto shard = std::make_shared<std::string>("0/1");
-  auto policies = std::make_shared<std::string>("mpc,g2p,g2p_all,expert");
+  auto policies = std::make_shared<std::string>("mpc,g2p,g2p_paper,g2p_all,expert");
   auto report_only = std::make_shared<bool>(false);
-  AddConfigOptions(cmd, cargs.get(), "configs/demo.yaml");
+  AddConfigOptions(cmd, cargs.get(), kDemoConfigs);
   cmd->add_option("--models", req->models_dir, "folder of trained policies: left_right/, circle/, "
                   "follow/, all/ each with best.pt")->required();
   cmd->add_option("--out", req->out_dir, "report folder")->required();
-  cmd->add_option("--policies", *policies, "comma list of mpc, g2p, g2p_all, expert")
+  cmd->add_option("--policies", *policies,
+                  "comma list of mpc, g2p, g2p_paper, g2p_all, expert (g2p_all runs only with "
+                  "study.multi, g2p_paper only with study.paper_loop)")
       ->capture_default_str();
   cmd->add_option("--shard", *shard, "run trials i, i+n, ... only (i/n), no report")
       ->capture_default_str();
   cmd->add_flag("--report-only", *report_only, "only rewrite the report from finished trials");
   cmd->callback([=] {
-    auto cfg = LoadConfig<eval::ProjectConfig>(cargs->config, cargs->overrides);
+    auto cfg = LoadConfig<eval::ProjectConfig>(cargs->configs, cargs->overrides);
     req->policies.clear();
     std::stringstream ss(*policies);
     for (std::string p; std::getline(ss, p, ',');)
       if (!p.empty()) req->policies.push_back(p);
-    if (!cfg.study.multi)
-      std::erase(req->policies, std::string("g2p_all"));
+    if (!cfg.study.multi) std::erase(req->policies, std::string("g2p_all"));
+    if (!cfg.study.paper_loop) std::erase(req->policies, std::string("g2p_paper"));
     const auto slash = shard->find('/');
     Require(slash != std::string::npos, "--shard expects i/n, got '{}'", *shard);
     req->shard = std::stoi(shard->substr(0, slash));

@@ -60,23 +60,29 @@ std::vector<std::string> GestureList(const std::string& text) {
   return text == "all" ? std::vector<std::string>{} : SplitList(text);
 }
 
-// a project config (configs/demo.yaml, paper.yaml) holds the training config in `train:`; a
-// training-only file (configs/model.yaml) holds it at the top level
-bool IsProjectConfig(const std::string& path) {
-  if (path.empty()) return false;
-  const YAML::Node root = config_internal::LoadYamlFile(path);
-  return root.IsMap() && root["train"].IsDefined();
+// a project config (configs/demo.yaml, paper.yaml, tuned.yaml) holds the training config in
+// `train:` beside the other stages' sections; a training-only file (configs/model.yaml) holds it
+// at the top level
+bool IsProjectConfig(const std::vector<std::string>& paths) {
+  for (const auto& path : paths) {
+    const YAML::Node root = config_internal::LoadYamlFile(path);
+    if (!root.IsMap()) continue;
+    for (const char* section : {"sim", "scenario", "expert", "judge", "collect", "train", "policy",
+                                "study", "metrics"})
+      if (root[section].IsDefined()) return true;
+  }
+  return false;
 }
 
 void RunTrain(const TrainArgs& a) {
   model::TrainConfig config;
   model::TrainRun run;
-  if (IsProjectConfig(a.config.config)) {
-    const auto project = LoadConfig<eval::ProjectConfig>(a.config.config, a.config.overrides);
+  if (IsProjectConfig(a.config.configs)) {
+    const auto project = LoadConfig<eval::ProjectConfig>(a.config.configs, a.config.overrides);
     config = project.train;
     run.run_config_json = ToJson(project).dump();
   } else {
-    config = LoadConfig<model::TrainConfig>(a.config.config, a.config.overrides);
+    config = LoadConfig<model::TrainConfig>(a.config.configs, a.config.overrides);
   }
   if (a.blind) config.net.blind = true;
   run.out_dir = a.out;

@@ -56,7 +56,7 @@ struct PlanArgs {
 };
 
 void RunPlan(const PlanArgs& args) {
-  const mpc::MpcConfig config = LoadConfig<MpcFile>(args.config.config, args.config.overrides).mpc;
+  const mpc::MpcConfig config = LoadConfig<MpcFile>(args.config.configs, args.config.overrides).mpc;
   const std::vector<double> s = ParseNumbers(args.start, 3, "--start");
   const std::vector<double> g = ParseNumbers(args.goal, 2, "--goal");
   const grid::OccupancyGrid map = grid::LoadMap(args.map);
@@ -106,7 +106,7 @@ void RunBench(const BenchArgs& args) {
 #ifndef G2P_HAVE_MPC_REFERENCE
   Fail("bench mpc needs the IPOPT reference (g2p_mpc_reference), which was not built");
 #else
-  const mpc::MpcConfig config = LoadConfig<MpcFile>(args.config.config, args.config.overrides).mpc;
+  const mpc::MpcConfig config = LoadConfig<MpcFile>(args.config.configs, args.config.overrides).mpc;
   Require(args.scenes >= 1 && args.sample_every >= 1, "--scenes and --sample-every must be >= 1");
   std::vector<double> warm_ms, warm_cpu_ms, cold_ms, ipopt_ms, ilqr_ms, gaps, warm_iterations,
       capped_path_gaps;

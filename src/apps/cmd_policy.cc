@@ -11,13 +11,11 @@
 #include "g2p/core/config.h"
 #include "g2p/core/fileio.h"
 #include "g2p/eval/metrics.h"
+#include "g2p/eval/policies.h"
 #include "g2p/eval/project_config.h"
 #include "g2p/eval/study.h"
 #include "g2p/policy/bench.h"
 #include "g2p/policy/episode.h"
-#include "g2p/policy/expert_policy.h"
-#include "g2p/policy/gesture2path_policy.h"
-#include "g2p/policy/mpc_policy.h"
 
 namespace g2p::apps {
 namespace {
@@ -34,20 +32,11 @@ struct RunArgs {
 };
 
 void RunOne(const ConfigArgs& cargs, const RunArgs& a) {
-  const auto cfg = LoadConfig<eval::ProjectConfig>(cargs.config, cargs.overrides);
-  std::unique_ptr<policy::Policy> pol;
-  if (a.policy == "mpc") {
-    pol = std::make_unique<policy::MpcPolicy>(cfg.policy.mpc);
-  } else if (a.policy == "expert") {
-    pol = std::make_unique<policy::ExpertPolicy>(cfg.expert);
-  } else if (a.policy == "g2p") {
-    Require(!a.model.empty(), "run --policy g2p needs --model CHECKPOINT.pt");
-    pol = std::make_unique<policy::Gesture2PathPolicy>(
-        policy::LoadDeltaPredictor(a.model, cfg.policy.net_threads), cfg.policy.g2p,
-        cfg.policy.mpc);
-  } else {
-    Fail("--policy must be mpc, g2p or expert, got '{}'", a.policy);
-  }
+  const auto cfg = LoadConfig<eval::ProjectConfig>(cargs.configs, cargs.overrides);
+  const eval::PolicyFamily& family = eval::FindPolicyFamily(a.policy);
+  Require(!family.trained || !a.model.empty(), "run --policy {} needs --model CHECKPOINT.pt",
+          a.policy);
+  const std::unique_ptr<policy::Policy> pol = eval::MakePolicy(cfg, a.policy, a.model);
   const sim::Gesture gesture = sim::ParseGesture(a.scenario);
   const sim::Pool pool = sim::ParsePool(a.pool);
   sim::World world = sim::World::Create(cfg.sim);
@@ -93,9 +82,13 @@ void AddPolicyCommands(CLI::App& app, CLI::App& bench) {
   auto cmd = app.add_subcommand("run", "run one closed-loop episode of a policy and judge it");
   auto cargs = std::make_shared<ConfigArgs>();
   auto a = std::make_shared<RunArgs>();
-  AddConfigOptions(cmd, cargs.get(), "configs/demo.yaml");
-  cmd->add_option("--policy", a->policy, "mpc | g2p | expert")->capture_default_str();
-  cmd->add_option("--model", a->model, "Gesture2Path checkpoint (best.pt) for --policy g2p");
+  AddConfigOptions(cmd, cargs.get(), kDemoConfigs);
+  cmd->add_option("--policy", a->policy,
+                  "mpc (the baseline) | g2p (policy.g2p's loop) | g2p_paper (the paper's loop) | "
+                  "g2p_all | expert")
+      ->capture_default_str();
+  cmd->add_option("--model", a->model,
+                  "Gesture2Path checkpoint (best.pt, last.pt) for the g2p* policies");
   cmd->add_option("--scenario,--gesture", a->scenario, "none | circle | follow | left | right")
       ->capture_default_str();
   cmd->add_option("--participant", a->participant, "participant id")->capture_default_str();

@@ -47,7 +47,7 @@ void AddSimCommands(CLI::App& app, CLI::App& bench) {
     cmd->add_option("--speed", opts->speed, "constant forward command, m/s")
         ->capture_default_str();
     cmd->callback([=] {
-      const SimFileConfig cfg = LoadConfig<SimFileConfig>(args->config, args->overrides);
+      const SimFileConfig cfg = LoadConfig<SimFileConfig>(args->configs, args->overrides);
       opts->gesture = sim::ParseGesture(*gesture);
       opts->pool = sim::ParsePool(*pool);
       const sim::DemoResult r = sim::RunSimDemo(cfg.sim, cfg.scenario, *opts);
@@ -67,7 +67,7 @@ void AddSimCommands(CLI::App& app, CLI::App& bench) {
     cmd->add_option("--steps", opts->steps, "timed steps per resolution")->capture_default_str();
     cmd->add_flag("--json", *json, "print JSON");
     cmd->callback([=] {
-      const SimFileConfig cfg = LoadConfig<SimFileConfig>(args->config, args->overrides);
+      const SimFileConfig cfg = LoadConfig<SimFileConfig>(args->configs, args->overrides);
       const auto rows = sim::BenchSim(cfg.sim, *opts);
       if (*json) {
         std::printf("%s\n", sim::ToJson(rows).dump(2).c_str());

@@ -9,12 +9,18 @@
 
 namespace g2p::apps {
 
-/// --config FILE and repeatable --set a.b=value overrides, shared by commands that take a config.
+/// Repeatable --config FILE (a base and overlays, later files override earlier ones) and
+/// repeatable --set a.b=value overrides, shared by commands that take a config.
 struct ConfigArgs {
-  std::string config;
+  std::vector<std::string> configs;
   std::vector<std::string> overrides;
+  /// The first file ("" when none): the base config.
+  std::string base() const { return configs.empty() ? std::string() : configs.front(); }
 };
-void AddConfigOptions(CLI::App* cmd, ConfigArgs* args, const std::string& default_config = "");
+/// The demo's config, the default of collect, run and study (paths relative to the repository).
+inline const std::vector<std::string> kDemoConfigs = {"configs/demo.yaml", "configs/tuned.yaml"};
+void AddConfigOptions(CLI::App* cmd, ConfigArgs* args,
+                      const std::vector<std::string>& default_configs = {});
 
 /// "0,0.6,1.6" -> {0, 0.6, 1.6}. Throws g2p::Error naming `flag` and the first item that is not a
 /// number (an empty item counts as one).

@@ -12,7 +12,15 @@ std::string Source::Where(const std::string& key, const YAML::Node& node) const 
     if (key == k || key.starts_with(k + ".") || key.starts_with(k + "["))
       return fmt::format("command-line override '{}'", text);
   }
-  const std::string name = file.empty() ? "<defaults>" : file;
+  // else the last overlay that set it (or an enclosing map), else the base file
+  std::string name = file.empty() ? "<defaults>" : file;
+  size_t longest = 0;
+  for (const auto& [k, layer] : layers) {
+    if ((key == k || key.starts_with(k + ".") || key.starts_with(k + "[")) && k.size() >= longest) {
+      name = layer;
+      longest = k.size();
+    }
+  }
   const YAML::Mark mark = node.Mark();
   if (mark.is_null() || mark.line < 0) return name;
   return fmt::format("{}:{}", name, mark.line + 1);
@@ -45,7 +53,9 @@ void Reader::CheckUnknown() const {
     if (seen_.count(key)) continue;
     std::string known;
     for (const auto& k : seen_) known += (known.empty() ? "" : ", ") + k;
-    Fail("{}: unknown key '{}' (known keys here: {})", source_.Where(Join(prefix_, key), it->first),
+    // a key merged in from an overlay has no mark of its own; its value has the overlay's line
+    const YAML::Node& at = it->first.Mark().is_null() ? it->second : it->first;
+    Fail("{}: unknown key '{}' (known keys here: {})", source_.Where(Join(prefix_, key), at),
          Join(prefix_, key), known.empty() ? "none" : known);
   }
 }
@@ -96,6 +106,27 @@ void Reader::DecodeScalar(const YAML::Node& node, const Source& source, const st
 void Reader::DecodeScalar(const YAML::Node& node, const Source& source, const std::string& path,
                           int64_t& value) {
   value = Convert<int64_t>(node, source, path, "an integer");
+}
+
+void MergeOverlay(YAML::Node& base, const YAML::Node& overlay, const std::string& prefix,
+                  const std::string& file, Source* source) {
+  if (!overlay.IsDefined() || overlay.IsNull()) return;  // an empty overlay changes nothing
+  for (auto it = overlay.begin(); it != overlay.end(); ++it) {
+    const std::string key = it->first.as<std::string>();
+    const std::string path = Join(prefix, key);
+    const YAML::Node value = it->second;
+    YAML::Node child = base[key];
+    if (child.IsDefined() && child.IsMap() && value.IsMap()) {
+      MergeOverlay(child, value, path, file, source);
+      continue;
+    }
+    if (value.IsNull() && child.IsDefined() && child.IsMap()) continue;  // "section:" keeps it
+    base[key] = value;
+    // this key and everything under it now come from the overlay
+    for (auto l = source->layers.begin(); l != source->layers.end();)
+      l = l->first.starts_with(path + ".") ? source->layers.erase(l) : std::next(l);
+    source->layers[path] = file;
+  }
 }
 
 void ApplyOverrides(YAML::Node& root, const std::vector<std::string>& overrides, Source* source) {

@@ -13,6 +13,7 @@ Color PolicyColor(const std::string& policy) {
   if (policy == "mpc") return Color::Rgb(150, 150, 150);
   if (policy == "expert") return Color::Rgb(60, 160, 80);
   if (policy.starts_with("g2p_all") || policy == "multi") return Color::Rgb(110, 80, 180);
+  if (policy.starts_with("g2p_paper")) return Color::Rgb(130, 185, 235);
   return Color::Rgb(40, 110, 200);
 }
 

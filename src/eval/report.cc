@@ -12,6 +12,8 @@
 #include "g2p/core/error.h"
 #include "g2p/core/fileio.h"
 #include "g2p/eval/figures.h"
+#include "g2p/eval/paper_stats.h"
+#include "g2p/eval/policies.h"
 #include "g2p/eval/stats.h"
 #include "g2p/eval/study.h"
 #include "g2p/policy/episode.h"
@@ -22,17 +24,10 @@ namespace fs = std::filesystem;
 namespace {
 
 const std::vector<std::string> kGestureNames = {"circle", "follow", "left", "right"};
-const std::vector<std::string> kFamilyOrder = {"mpc", "g2p", "g2p_all", "expert"};
 // metrics where "never" is censored at the episode time limit in participant means
 const std::set<std::string> kCensored = {"legibility_s", "response_latency_s", "duration_s"};
 
-std::string FamilyLabel(const std::string& f) {
-  if (f == "mpc") return "MPC";
-  if (f == "g2p") return "Gesture2Path";
-  if (f == "g2p_all") return "G2P multi";
-  if (f == "expert") return "Expert";
-  return f;
-}
+std::string FamilyLabel(const std::string& f) { return PolicyLabel(f); }
 
 double Value(const nlohmann::json& trial, const std::string& metric) {
   const auto& v = trial.at("metrics").at(metric);
@@ -169,6 +164,151 @@ void TrajectoryFigure(const Data& d, const sim::SceneLayout& layout, const std::
   c.SavePng(path);
 }
 
+
+double DurationMean(const nlohmann::ordered_json& pol, const std::string& f, const std::string& g) {
+  if (!pol.contains(f) || !pol[f].contains(g)) return std::nan("");
+  const auto& m = pol[f][g]["metrics"]["duration_s"]["mean"];
+  return m.is_null() ? std::nan("") : m.get<double>();
+}
+
+// Table I (paper): per trained family and gesture, mean durations, our ratio to the MPC beside
+// the paper's, and the paired tests
+Table TableI(const Data& d, const nlohmann::ordered_json& pol, const nlohmann::ordered_json& tests) {
+  Table t{{"gesture", "policies", "avg duration (s)", "ratio", "paper: avg duration (s)",
+           "paper: ratio", "p-value (duration)", "p-value (correct)"}, {}};
+  for (const auto& f : d.families) {
+    if (!FindPolicyFamily(f).trained || f == "g2p_all") continue;
+    for (const auto& g : kGestureNames) {
+      const double a = DurationMean(pol, f, g), b = DurationMean(pol, "mpc", g);
+      const auto& paper = PaperTableIDurations().at(g);
+      const auto& td = tests[g][f + "_vs_mpc"]["duration_s"];
+      const auto& tc = tests[g][f + "_vs_mpc"]["correct"];
+      t.rows.push_back({g, FamilyLabel(f) + ", MPC", Num(a, 0) + ", " + Num(b, 0),
+                        Num(a / b, 2), fmt::format("{:.0f}, {:.0f}", paper[0], paper[1]),
+                        Num(paper[0] / paper[1], 2),
+                        td.is_object() ? PValue(td["p"].get<double>()) : "–",
+                        tc.is_object() ? PValue(tc["p"].get<double>()) : "–"});
+    }
+  }
+  return t;
+}
+
+// every policy and gesture: correct rate, collisions, mean duration and its ratio to the MPC's
+Table PolicyTable(const Data& d, const nlohmann::ordered_json& pol) {
+  Table t{{"policy", "gesture", "trials", "correct", "collisions", "avg duration (s)",
+           "duration / MPC", "paper: G2P / MPC"}, {}};
+  for (const auto& f : d.families)
+    for (const auto& g : kGestureNames) {
+      if (!pol[f].contains(g)) continue;
+      const auto& j = pol[f][g];
+      const double ratio = DurationMean(pol, f, g) / DurationMean(pol, "mpc", g);
+      const auto& paper = PaperTableIDurations().at(g);
+      t.rows.push_back({FamilyLabel(f), g, std::to_string(j["trials"].get<int>()),
+                        fmt::format("{:.0f}%", 100 * j["correct_rate"].get<double>()),
+                        std::to_string(j["collisions"].get<int>()),
+                        Num(DurationMean(pol, f, g), 1), f == "mpc" ? "1" : Num(ratio, 2),
+                        f == "mpc" ? "" : Num(paper[0] / paper[1], 2)});
+    }
+  return t;
+}
+
+// The paper's own statistics (g2p/eval/paper_stats.h) of each Gesture2Path family against the
+// MPC, with Fig. 7 (Q1-4 pooled) and Fig. 8 (per question) drawn like the paper's
+struct PaperSection {
+  nlohmann::ordered_json json = nlohmann::ordered_json::object();
+  std::string md, html;
+  std::vector<std::string> figures;
+};
+
+std::string TestCell(const TTestResult& t) {
+  return fmt::format("t({:g}) = {}, p = {}", t.df, std::isfinite(t.t) ? Num(t.t, 2) : "inf",
+                     PValue(t.p));
+}
+
+PaperSection PaperStatistics(const Data& d, const ProjectConfig& config, const fs::path& fig) {
+  PaperSection out;
+  if (!d.trials.count("mpc")) return out;
+  std::map<std::string, std::map<std::string, TrialList>> trials;
+  for (const auto& [f, byg] : d.trials)
+    for (const auto& [g, ts] : byg) trials[f][g] = ts;
+  const auto& qn = QuestionNames();
+  for (const auto& f : d.families) {
+    if (!FindPolicyFamily(f).trained || f == "g2p_all") continue;
+    const PaperComparison c = ComparePaperStyle(trials, f, "mpc", kGestureNames,
+                                                config.metrics.likert, config.policy.max_episode_s);
+    if (c.gestures.empty()) continue;
+    out.json[f + "_vs_mpc"] = ToJson(c);
+    const std::string who = FamilyLabel(f);
+    Table pooled{{"gesture", who + " Q1-4", "MPC Q1-4", "paired t-test"}, {}};
+    for (const auto& g : c.gestures)
+      pooled.rows.push_back({g.name, MeanSe(g.pooled_policy), MeanSe(g.pooled_baseline),
+                             g.has_pooled_test ? TestCell(g.pooled_test) : "–"});
+    Table anova{{"question", who + " mean", "MPC mean", "F(df)", "p"}, {}};
+    for (int q = 0; q < kQuestions; ++q) {
+      double a = 0, b = 0;
+      for (const auto& g : c.gestures) a += g.q_policy[q].mean, b += g.q_baseline[q].mean;
+      const auto& e = c.anova[q];
+      anova.rows.push_back({fmt::format("Q{} {}", q + 1, qn[q]), Num(a / c.gestures.size()),
+                            Num(b / c.gestures.size()),
+                            c.has_anova[q] ? fmt::format("F({:g}, {:g}) = {}", e.df_num, e.df_den,
+                                                         std::isfinite(e.f) ? Num(e.f, 3) : "inf")
+                                           : "–",
+                            c.has_anova[q] ? PValue(e.p) : "–"});
+    }
+    // Fig. 7: Q1-4 pooled per gesture; Fig. 8: each question per gesture, 2 x 2 panels
+    auto spec = [&](const std::string& title) {
+      BarChartSpec s;
+      s.title = title;
+      s.y_label = "score (1-5)";
+      s.series = {"MPC", who};
+      s.colors = {PolicyColor("mpc"), PolicyColor(f)};
+      s.y_max = 5.5;
+      return s;
+    };
+    auto groups = [&](auto pick) {
+      std::vector<BarGroup> gs;
+      for (const auto& g : c.gestures) {
+        const auto [a, b] = pick(g);
+        gs.push_back({g.name, {b.mean, a.mean}, {b.se, a.se}});
+      }
+      return gs;
+    };
+    const std::string fig7 = "paper_fig7_" + f + ".png", fig8 = "paper_fig8_" + f + ".png";
+    WriteBarChart((fig / fig7).string(),
+                  spec(fmt::format("Fig. 7: Q1-4 pooled per participant, {} vs MPC", who)),
+                  groups([](const auto& g) { return std::pair{g.pooled_policy, g.pooled_baseline}; }));
+    Canvas sheet(2 * 720, 2 * 420);
+    sheet.Clear(Color::Rgb(255, 255, 255));
+    for (int q = 0; q < kQuestions; ++q) {
+      const auto panel = DrawBarChart(
+          spec(fmt::format("Fig. 8: Q{} {} ({} vs MPC)", q + 1, qn[q], who)),
+          groups([q](const auto& g) { return std::pair{g.q_policy[q], g.q_baseline[q]}; }));
+      sheet.DrawImage(panel->ToImage(), (q % 2) * 720, (q / 2) * 420, 720, 420);
+    }
+    sheet.SavePng((fig / fig8).string());
+    out.figures.insert(out.figures.end(), {fig7, fig8});
+    const std::string head = fmt::format(
+        "### {} vs MPC\n\nQ1-4 pooled per participant and gesture (Fig. 7), paired t-tests over "
+        "participants:\n\n", who);
+    out.md += head + pooled.Markdown() + "\nRepeated-measures ANOVA per question (one factor: "
+              "policy; a participant's cell is the mean over the gestures):\n\n" + anova.Markdown() +
+              fmt::format("\n![{0}](figures/{0})\n\n![{1}](figures/{1})\n\n", fig7, fig8);
+    out.html += fmt::format("<h3>{} vs MPC</h3>\n", who) + pooled.Html() + anova.Html() +
+                fmt::format("<p><img src=\"figures/{}\"></p><p><img src=\"figures/{}\"></p>\n",
+                            fig7, fig8);
+  }
+  return out;
+}
+
+const char* kQuestionRules =
+    "The paper's four questions, answered by measured proxies on its 1-5 scale (monotone rules, "
+    "constants in `metrics.likert`): Q1 Safe = 1 + 4 clamp(min clearance / 1.2 m, 0, 1), 1 after "
+    "a collision; Q2 Clarity = 5 - 4 clamp(legibility / 10 s, 0, 1), 1 when it never committed; "
+    "Q3 Correct = 1 + 4 x the judge's graded score; Q4 Trust = 5 - 4 clamp(response latency / "
+    "10 s, 0, 1), 1 when it never departed from the straight line. The tests are the paper's: "
+    "per gesture a paired t-test of the participants' Q1-4 means (Fig. 7), and a one-way "
+    "repeated-measures ANOVA per question with policy as the factor.";
+
 }  // namespace
 
 StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& request) {
@@ -178,8 +318,8 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
   Data d;
   for (const auto& [index, t] : results)
     d.trials[t.at("policy").get<std::string>()][t.at("gesture").get<std::string>()].push_back(&t);
-  for (const auto& f : kFamilyOrder)
-    if (d.trials.count(f)) d.families.push_back(f);
+  for (const auto& f : PolicyFamilies())
+    if (d.trials.count(f.name)) d.families.push_back(f.name);
   const fs::path out(request.out_dir), fig = out / "figures";
   MakeDirs(fig.string());
 
@@ -222,6 +362,14 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
       }
       pol[f][g] = j;
     }
+  // each policy's mean duration over the MPC's (the paper's Table I ratios: 1.2-1.6)
+  for (const auto& f : d.families)
+    for (const auto& g : kGestureNames)
+      if (pol[f].contains(g) && f != "mpc") {
+        const double r = DurationMean(pol, f, g) / DurationMean(pol, "mpc", g);
+        pol[f][g]["duration_ratio_vs_mpc"] =
+            std::isfinite(r) ? nlohmann::ordered_json(r) : nlohmann::ordered_json(nullptr);
+      }
   // paired tests against the baseline, per gesture and metric (pairs = participants)
   nlohmann::ordered_json tests = nlohmann::ordered_json::object();
   for (const auto& g : kGestureNames)
@@ -331,17 +479,9 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
     row.push_back(t.is_object() ? PValue(t["p"].get<double>()) : "–");
     headline.rows.push_back(row);
   }
-  Table table1{{"gesture", "Gesture2Path, MPC", "avg duration (s)", "p-value (duration)", "p-value (correct)"}, {}};
-  for (const auto& g : kGestureNames) {
-    auto dur = [&](const std::string& f) {
-      return pol[f].contains(g) ? Num(pol[f][g]["metrics"]["duration_s"]["mean"].is_null() ? std::nan("") : pol[f][g]["metrics"]["duration_s"]["mean"].get<double>(), 0) : "–";
-    };
-    const auto& td = tests[g]["g2p_vs_mpc"]["duration_s"];
-    const auto& tc = tests[g]["g2p_vs_mpc"]["correct"];
-    table1.rows.push_back({g, "Gesture2Path, MPC", dur("g2p") + ", " + dur("mpc"),
-                           td.is_object() ? PValue(td["p"].get<double>()) : "–",
-                           tc.is_object() ? PValue(tc["p"].get<double>()) : "–"});
-  }
+  const Table table1 = TableI(d, pol, tests);
+  const Table policy_table = PolicyTable(d, pol);
+  const PaperSection paper = PaperStatistics(d, config, fig);
   std::vector<std::pair<std::string, Table>> metric_tables;
   for (const auto& m : MetricNames()) {
     Table t{{"gesture"}, {}};
@@ -387,6 +527,7 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
   summary["policies"] = pol;
   summary["paired_tests"] = tests;
   summary["anova"] = anova;
+  summary["paper_statistics"] = paper.json;
   summary["shortfalls"] = notes;
 
   // README.md and index.html
@@ -406,14 +547,19 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
   const std::string who = config.study.pool == "train"
                               ? "participants of the training pool (their looks were demonstrated)"
                               : "held-out participants";
-  md += fmt::format("{} trials, {} {}. Policies: {} (networks: {} of each run).\n\n",
+  md += fmt::format("{} trials, {} {}. Policies: {} (networks: {} of each run; the paper loop: "
+                    "best.pt).\n\n",
                     results.size(), config.study.participants, who, [&] {
                       std::string s;
                       for (const auto& f : d.families) s += (s.empty() ? "" : ", ") + FamilyLabel(f);
                       return s;
                     }(), config.study.checkpoint);
   md += "## Headline: correctness per gesture\n\n" + headline.Markdown() + "\n";
-  md += "## Table I: durations and paired t-tests (Gesture2Path vs MPC)\n\n" + table1.Markdown() + "\n";
+  md += "## Policies per gesture\n\n" + policy_table.Markdown() + "\n";
+  md += fmt::format("## Table I: durations and paired t-tests (Gesture2Path vs MPC)\n\nThe MPC "
+                    "baseline cruises at {:.2f} m/s (the demonstrators' speed); the paper's "
+                    "durations and ratios are beside ours.\n\n", BaselineCruise(config)) +
+        table1.Markdown() + "\n";
   if (!notes.empty()) {
     md += "## Shortfalls\n\n";
     for (const auto& n : notes) md += "- " + n + "\n";
@@ -421,7 +567,8 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
   }
   md += "## Metrics (mean ± standard error over trials)\n\n" + definitions + "\n\n";
   for (const auto& [m, t] : metric_tables) md += "### " + m + "\n\n" + t.Markdown() + "\n";
-  md += "## Repeated-measures ANOVA\n\n" + anova_table.Markdown() + "\n";
+  md += "## The paper's statistics\n\n" + std::string(kQuestionRules) + "\n\n" + paper.md;
+  md += "## Repeated-measures ANOVA (policy x gesture, per metric)\n\n" + anova_table.Markdown() + "\n";
   md += "## Figures\n\n";
   for (const auto& f : figures) md += fmt::format("![{}](figures/{})\n\n", f, f);
   for (const auto& g : kGestureNames)
@@ -438,6 +585,7 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
   html += fmt::format("<p>{} trials, {} {}; networks: {} of each run.</p>\n", results.size(),
                       config.study.participants, who, config.study.checkpoint);
   html += "<h2>Headline: correctness per gesture</h2>\n" + headline.Html();
+  html += "<h2>Policies per gesture</h2>\n" + policy_table.Html();
   html += "<h2>Table I: durations and paired t-tests</h2>\n" + table1.Html();
   if (!notes.empty()) {
     html += "<h2>Shortfalls</h2><ul>";
@@ -446,7 +594,8 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
   }
   html += "<h2>Metrics (mean ± SE)</h2><p>" + definitions + "</p>\n";
   for (const auto& [m, t] : metric_tables) html += "<h3>" + m + "</h3>\n" + t.Html();
-  html += "<h2>Repeated-measures ANOVA</h2>\n" + anova_table.Html();
+  html += "<h2>The paper's statistics</h2><p>" + std::string(kQuestionRules) + "</p>\n" + paper.html;
+  html += "<h2>Repeated-measures ANOVA (policy x gesture, per metric)</h2>\n" + anova_table.Html();
   html += "<h2>Figures</h2>\n";
   for (const auto& f : figures) html += fmt::format("<p><img src=\"figures/{}\"></p>\n", f);
   for (const auto& g : kGestureNames)

@@ -22,9 +22,8 @@
 #include "g2p/core/percentile.h"
 #include "g2p/core/progress.h"
 #include "g2p/core/rng.h"
+#include "g2p/eval/policies.h"
 #include "g2p/policy/episode.h"
-#include "g2p/policy/expert_policy.h"
-#include "g2p/policy/mpc_policy.h"
 
 namespace g2p::eval {
 namespace fs = std::filesystem;
@@ -33,6 +32,7 @@ namespace {
 constexpr sim::Gesture kGestures[] = {sim::Gesture::kCircle, sim::Gesture::kFollow,
                                       sim::Gesture::kLeft, sim::Gesture::kRight};
 
+// Gesture2Path families (trained) share g2p_trials
 const TrialCounts& CountsFor(const StudySection& s, const std::string& policy) {
   if (policy == "mpc") return s.mpc_trials;
   if (policy == "expert") return s.expert_trials;
@@ -70,10 +70,10 @@ std::map<int, nlohmann::json> ReadTrialResults(const std::string& out_dir) {
 
 namespace {
 
-// the checkpoint a Gesture2Path policy loads: <models_dir>/<model>/<study.checkpoint>
+// the checkpoint a Gesture2Path family loads: <models_dir>/<model>/<best.pt | study.checkpoint>
 std::string CheckpointPath(const std::string& models_dir, const std::string& model,
-                           const ProjectConfig& config) {
-  return (fs::path(models_dir) / model / config.study.checkpoint).string();
+                           const PolicyFamily& family, const ProjectConfig& config) {
+  return (fs::path(models_dir) / model / CheckpointFile(family, config)).string();
 }
 
 std::map<int, nlohmann::json> ReadFinished(const std::string& out_dir) {
@@ -102,21 +102,15 @@ class PolicyCache {
     const std::string key = spec.policy + "/" + spec.model;
     auto it = policies_.find(key);
     if (it != policies_.end()) return *it->second;
-    std::unique_ptr<policy::Policy> p;
-    if (spec.policy == "mpc") {
-      p = std::make_unique<policy::MpcPolicy>(config_.policy.mpc);
-    } else if (spec.policy == "expert") {
-      p = std::make_unique<policy::ExpertPolicy>(config_.expert);
-    } else {
-      const std::string path = CheckpointPath(models_dir_, spec.model, config_);
+    const PolicyFamily& family = FindPolicyFamily(spec.policy);
+    std::string path;
+    if (family.trained) {
+      path = CheckpointPath(models_dir_, spec.model, family, config_);
       Require(fs::exists(path), "study: policy '{}' needs the checkpoint '{}' (train it with "
               "`gesture2path train --gestures ... --out {}`)", spec.policy, path,
               (fs::path(models_dir_) / spec.model).string());
-      p = std::make_unique<policy::Gesture2PathPolicy>(
-          policy::LoadDeltaPredictor(path, config_.policy.net_threads), config_.policy.g2p,
-          config_.policy.mpc, spec.policy);
     }
-    return *(policies_[key] = std::move(p));
+    return *(policies_[key] = MakePolicy(config_, spec.policy, path));
   }
 
  private:
@@ -230,16 +224,15 @@ int TrialCounts::For(sim::Gesture g) const {
 }
 
 std::string ModelFor(const std::string& policy, sim::Gesture gesture) {
-  if (policy == "g2p_all") return "all";
-  if (policy != "g2p") return "";
+  const PolicyFamily& family = FindPolicyFamily(policy);
+  if (family.multi_model) return "all";
+  if (!family.trained) return "";
   if (gesture == sim::Gesture::kLeft || gesture == sim::Gesture::kRight) return "left_right";
   return std::string(sim::GestureName(gesture));
 }
 
 std::vector<TrialSpec> MakeTrials(const StudySection& study, const std::vector<std::string>& policies) {
-  for (const auto& p : policies)
-    Require(p == "mpc" || p == "g2p" || p == "g2p_all" || p == "expert",
-            "study: unknown policy '{}' (expected mpc, g2p, g2p_all, expert)", p);
+  for (const auto& p : policies) FindPolicyFamily(p);  // throws naming the known ones
   std::vector<TrialSpec> out;
   for (int participant = 0; participant < study.participants; ++participant) {
     // counterbalancing: each participant meets the policy blocks in their own order
@@ -276,13 +269,14 @@ StudyOutcome RunStudy(const ProjectConfig& config, const StudyRequest& request) 
   const auto start = std::chrono::steady_clock::now();
   const std::vector<TrialSpec> trials = MakeTrials(config.study, request.policies);
   // the checkpoints must exist before anything runs
-  std::set<std::string> models;
+  std::set<std::string> checkpoints;
   for (const auto& t : trials)
-    if (!t.model.empty()) models.insert(t.model);
-  for (const auto& m : models) {
-    const std::string path = CheckpointPath(request.models_dir, m, config);
-    Require(fs::exists(path), "study: missing checkpoint '{}' for the '{}' policy", path, m);
-  }
+    if (!t.model.empty())
+      checkpoints.insert(
+          CheckpointPath(request.models_dir, t.model, FindPolicyFamily(t.policy), config));
+  for (const auto& path : checkpoints)
+    Require(fs::exists(path), "study: missing checkpoint '{}' for the '{}' policy", path,
+            fs::path(path).parent_path().filename().string());
   MakeDirs((fs::path(request.out_dir) / "figures").string());
   MakeDirs((fs::path(request.out_dir) / "trials").string());
   if (!request.config_yaml.empty())

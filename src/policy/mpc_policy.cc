@@ -26,7 +26,8 @@ Twist MpcDriver::Drive(const sim::Observation& obs, const Eigen::Vector2d& targe
   return r.command;
 }
 
-MpcPolicy::MpcPolicy(const mpc::MpcConfig& config) : driver_(config) {}
+MpcPolicy::MpcPolicy(const mpc::MpcConfig& config, double cruise_mps)
+    : driver_(config), cruise_mps_(cruise_mps) {}
 
 void MpcPolicy::Reset(const Eigen::Vector2d& goal_W, uint64_t) {
   goal_W_ = goal_W;
@@ -36,7 +37,7 @@ void MpcPolicy::Reset(const Eigen::Vector2d& goal_W, uint64_t) {
 
 Twist MpcPolicy::Act(const sim::Observation& obs) {
   record_.t = obs.t;
-  const Twist cmd = driver_.Drive(obs, goal_W_, &record_);
+  const Twist cmd = driver_.Drive(obs, goal_W_, &record_, cruise_mps_);
   record_.cycle_ms = record_.mpc_ms;
   return cmd;
 }

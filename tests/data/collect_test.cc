@@ -32,18 +32,22 @@ std::string TempDir(const std::string& name) {
   return dir.string();
 }
 
-// The collection part of a project config file (configs/*.yaml also hold the later stages'
-// sections, eval::ProjectConfig); keep collect's.
-CollectConfig LoadCollectPart(const std::string& name) {
-  const std::string path = std::string(G2P_SOURCE_DIR) + "/configs/" + name;
-  YAML::Node node = YAML::LoadFile(path);
+// The collection part of project config files (configs/*.yaml also hold the later stages'
+// sections, eval::ProjectConfig), later files overlaid on the first; keep collect's.
+CollectConfig LoadCollectPart(const std::string& name, const std::string& overlay = "") {
+  const std::string dir = std::string(G2P_SOURCE_DIR) + "/configs/";
+  config_internal::Source source{dir + name, {}, {}};
+  YAML::Node node = YAML::LoadFile(dir + name);
+  if (!overlay.empty())
+    config_internal::MergeOverlay(node, YAML::LoadFile(dir + overlay), "", dir + overlay, &source);
   for (const char* later : {"train", "policy", "study", "metrics"}) node.remove(later);
-  return ParseConfig<CollectConfig>(node, path);
+  return ParseConfig<CollectConfig>(node, source);
 }
 
-// configs/demo.yaml with tiny images and few demos, so a collection takes a few seconds
+// the demo's config (configs/demo.yaml + configs/tuned.yaml) with tiny images and few demos, so
+// a collection takes a few seconds
 CollectConfig SmallConfig() {
-  CollectConfig c = LoadCollectPart("demo.yaml");
+  CollectConfig c = LoadCollectPart("demo.yaml", "tuned.yaml");
   c.sim.camera.resolution = 16;
   c.sim.occupancy.size = 32;
   c.sim.occupancy.resolution = 0.4;
@@ -119,7 +123,7 @@ CollectSummary* CollectTest::summary_ = nullptr;
 // the same first episode (same seed, same participant) drives a different path.
 TEST_F(CollectTest, ActuationNoiseActsWhileDemonstrating) {
   CollectConfig c = SmallConfig();
-  ASSERT_GT(c.collect.actuation_noise[1], 0.0) << "configs/demo.yaml demonstrates with noise";
+  ASSERT_GT(c.collect.actuation_noise[1], 0.0) << "configs/tuned.yaml demonstrates with noise";
   c.collect.actuation_noise = {0.0, 0.0};
   c.collect.counts = {1, 0, 0, 0, 0};
   const std::string dir = TempDir("clean");

@@ -63,6 +63,7 @@ concept HasValidate = requires(const T t) { t.Validate(); };
 /// Where a key came from, for error messages.
 struct Source {
   std::string file;                               // "" when there is no file
+  std::map<std::string, std::string> layers;     // dotted key -> the overlay file that set it
   std::map<std::string, std::string> overrides;  // dotted key -> "key=value" as typed
   std::string Where(const std::string& key, const YAML::Node& node) const;
 };
@@ -229,6 +230,12 @@ class JsonWriter {
   nlohmann::ordered_json& out_;
 };
 
+/// Merges the overlay file's tree into `base`, key by key (maps recurse, anything else replaces),
+/// recording in `source->layers` which keys the overlay set so errors name its file. The nodes
+/// are shared, not copied, so the overlay's line numbers survive.
+void MergeOverlay(YAML::Node& base, const YAML::Node& overlay, const std::string& prefix,
+                  const std::string& file, Source* source);
+
 /// Parses the "a.b=value" overrides into the tree (values are parsed as YAML, so lists work).
 void ApplyOverrides(YAML::Node& root, const std::vector<std::string>& overrides, Source* source);
 YAML::Node LoadYamlFile(const std::string& path);
@@ -239,9 +246,8 @@ YAML::Node LoadYamlFile(const std::string& path);
 /// The overrides are written into `node` itself (YAML nodes share their data; cloning would lose
 /// the line numbers that errors report).
 template <config_internal::ConfigStruct T>
-T ParseConfig(YAML::Node node, const std::string& source_name,
+T ParseConfig(YAML::Node node, config_internal::Source source,
               const std::vector<std::string>& overrides = {}) {
-  config_internal::Source source{source_name, {}};
   YAML::Node root;
   if (node.IsDefined() && !node.IsNull()) root.reset(node);
   config_internal::ApplyOverrides(root, overrides, &source);
@@ -249,6 +255,11 @@ T ParseConfig(YAML::Node node, const std::string& source_name,
   if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   config_internal::Reader::Decode(root, source, "", value);
   return value;
+}
+template <config_internal::ConfigStruct T>
+T ParseConfig(YAML::Node node, const std::string& source_name,
+              const std::vector<std::string>& overrides = {}) {
+  return ParseConfig<T>(std::move(node), config_internal::Source{source_name, {}, {}}, overrides);
 }
 
 /// Loads a config file (or only defaults when `path` is empty) and applies "a.b=value" overrides.
@@ -258,6 +269,27 @@ T LoadConfig(const std::string& path, const std::vector<std::string>& overrides 
   YAML::Node node;
   if (!path.empty()) node = config_internal::LoadYamlFile(path);
   return ParseConfig<T>(node, path, overrides);
+}
+
+/// Loads a base config and overlays: later files override earlier ones key by key (a map merges,
+/// a scalar or a list replaces), then the overrides apply. Errors name the file (and line) that
+/// set the offending key. No paths: only defaults and overrides.
+template <config_internal::ConfigStruct T>
+T LoadConfig(const std::vector<std::string>& paths,
+             const std::vector<std::string>& overrides = {}) {
+  config_internal::Source source;
+  YAML::Node node;
+  for (size_t i = 0; i < paths.size(); ++i) {
+    YAML::Node layer = config_internal::LoadYamlFile(paths[i]);
+    if (i == 0) {
+      source.file = paths[i];
+      node = layer;
+      continue;
+    }
+    if (!node.IsDefined() || node.IsNull()) node = YAML::Node(YAML::NodeType::Map);
+    config_internal::MergeOverlay(node, layer, "", paths[i], &source);
+  }
+  return ParseConfig<T>(node, source, overrides);
 }
 
 /// Parses YAML text (used by tests and for configs embedded in files).

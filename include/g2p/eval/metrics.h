@@ -32,12 +32,27 @@
 
 namespace g2p::eval {
 
+/// Constants of the proxy-to-Likert rules (the `metrics.likert` config section).
+struct LikertConfig {
+  double safe_full_m = 1.2;       // clearance that earns a full Safe score (Hall's personal zone)
+  double clarity_worst_s = 10.0;  // commitment this late (or never) earns Clarity 1
+  double trust_worst_s = 10.0;    // departure this late (or never) earns Trust 1
+  template <class V>
+  void Visit(V& v) {
+    v("safe_full_m", safe_full_m, "Q1 Safe: min clearance scored 5 (m); 0 m scores 1");
+    v("clarity_worst_s", clarity_worst_s, "Q2 Clarity: commitment this late after onset scores 1 (s)");
+    v("trust_worst_s", trust_worst_s, "Q4 Trust: departure this late after onset scores 1 (s)");
+  }
+  void Validate() const;
+};
+
 struct MetricsConfig {
   double commit_offset_m = 0.5;   // left/right: lateral offset that counts as committed
   double commit_turn_rad = 1.57;  // circle: net CCW turn that counts as committed
   double departure_m = 0.5;       // latency: distance from the straight line that counts
   double intimate_m = 0.45;       // Safe: clearance of the intimate zone
   double personal_m = 1.2;        // Safe: clearance of the personal zone
+  LikertConfig likert;            // the paper's four questions on 1-5 (g2p/eval/paper_stats.h)
 
   template <class V>
   void Visit(V& v) {
@@ -46,6 +61,7 @@ struct MetricsConfig {
     v("departure_m", departure_m, "latency: distance from the straight line (m)");
     v("intimate_m", intimate_m, "clearance of the intimate zone (m)");
     v("personal_m", personal_m, "clearance of the personal zone (m)");
+    v("likert", likert, "rules mapping the measured proxies to the paper's 1-5 questions");
   }
 };
 

@@ -4,6 +4,8 @@
 /// the sensors, the network and the controller. Each stage reads the sections it needs; the file
 /// is parsed strictly as a whole (an unknown key anywhere is an error naming file and line).
 
+#include <cmath>
+
 #include "g2p/data/collect.h"
 #include "g2p/eval/metrics.h"
 #include "g2p/model/config.h"
@@ -34,12 +36,23 @@ struct PolicySection {
   mpc::MpcConfig mpc;            // the controller of the baseline and of Gesture2Path
   double max_episode_s = 75.0;   // an episode that has not finished by then times out
   int net_threads = 1;           // torch threads of the network at inference
+  // The MPC baseline's nominal forward speed (the same controller and limits as Gesture2Path's,
+  // capped at this speed as a nav stack's max speed): the demonstrators cruise at
+  // expert.speed_mps, so durations differ by path, as the paper explains its Table I.
+  // 0: the middle of expert.speed_mps.
+  double baseline_cruise_mps = 0.0;
   template <class V>
   void Visit(V& v) {
     v("g2p", g2p, "Gesture2Path planning loop");
     v("mpc", mpc, "the iLQR MPC of the baseline and of Gesture2Path");
     v("max_episode_s", max_episode_s, "episode time limit, s");
     v("net_threads", net_threads, "torch intra-op threads at inference");
+    v("baseline_cruise_mps", baseline_cruise_mps,
+      "MPC baseline's nominal speed, m/s (0: the demonstrators' mean, expert.speed_mps)");
+  }
+  void Validate() const {
+    Require(std::isfinite(baseline_cruise_mps) && baseline_cruise_mps >= 0,
+            "baseline_cruise_mps must be finite and >= 0, got {}", baseline_cruise_mps);
   }
 };
 
@@ -51,6 +64,9 @@ struct StudySection {
   TrialCounts mpc_trials = {10, 10, 5, 5};
   TrialCounts expert_trials = {10, 10, 10, 10};
   bool multi = true;         // also evaluate the single multi-gesture policy (runs/all)
+  // also run the Gesture2Path networks with the paper's loop (g2p_paper: period k, no lead, no
+  // speed cap, best.pt) on the same paired trials as policy.g2p's loop
+  bool paper_loop = true;
   int workers = 2;           // processes running trials in parallel
   int strip_frames = 6;      // camera frames in the example strips (Fig. 10)
   // which file of each run folder the Gesture2Path policies load: best.pt (the lowest validation
@@ -68,6 +84,7 @@ struct StudySection {
     v("mpc_trials", mpc_trials, "trials per gesture of the MPC baseline");
     v("expert_trials", expert_trials, "trials per gesture of the expert oracle");
     v("multi", multi, "also evaluate the multi-gesture policy (models/all)");
+    v("paper_loop", paper_loop, "also run the networks with the paper's loop (g2p_paper, best.pt)");
     v("workers", workers, "parallel worker processes");
     v("strip_frames", strip_frames, "frames in the example camera strips");
     v("checkpoint", checkpoint, "checkpoint of each run folder the policies load: best.pt or last.pt");

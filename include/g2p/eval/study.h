@@ -5,10 +5,11 @@
 ///
 ///   gesture2path study --config configs/demo.yaml --models runs/ --out report/
 ///
-/// Policies: "mpc" (the baseline), "g2p" (the paper's three Gesture2Path policies: models
-/// left_right/ for left and right, circle/ and follow/), "g2p_all" (one multi-gesture policy,
-/// models all/, the paper's future work) and "expert" (the scripted teleoperator, the upper
-/// bound). Trial t of participant p and gesture g uses the same scenario seed
+/// Policies (g2p/eval/policies.h): "mpc" (the baseline), "g2p" (the paper's three Gesture2Path
+/// policies: models left_right/ for left and right, circle/ and follow/, with policy.g2p's loop),
+/// "g2p_paper" (the same networks with the paper's loop and best.pt), "g2p_all" (one
+/// multi-gesture policy, models all/, the paper's future work) and "expert" (the scripted
+/// teleoperator, the upper bound). Trial t of participant p and gesture g uses the same scenario seed
 /// Rng::Stream(study.seed, "trial", (p * 8 + g) * 1000 + t) for every policy, so comparisons
 /// are paired; the order of the policy blocks is shuffled per participant (recorded, as in the
 /// paper's counterbalancing; in simulation it cannot matter).
@@ -41,7 +42,7 @@ MeasuredEpisode MeasureEpisode(const policy::EpisodeLog& log, const sim::World& 
 
 struct TrialSpec {
   int index = 0;             // position in the full trial list
-  std::string policy;        // mpc | g2p | g2p_all | expert
+  std::string policy;        // mpc | g2p | g2p_paper | g2p_all | expert
   std::string model;         // model folder under --models ("" for mpc and expert)
   sim::Gesture gesture = sim::Gesture::kLeft;
   int participant = 0;       // evaluation pool id
@@ -54,13 +55,13 @@ struct TrialSpec {
 std::vector<TrialSpec> MakeTrials(const StudySection& study, const std::vector<std::string>& policies);
 
 /// The model folder a Gesture2Path family uses for a gesture ("left_right", "circle", "follow",
-/// "all").
+/// "all"; "" for mpc and expert).
 std::string ModelFor(const std::string& policy, sim::Gesture gesture);
 
 struct StudyRequest {
   std::string models_dir;               // holds <model>/best.pt
   std::string out_dir;
-  std::vector<std::string> policies = {"mpc", "g2p", "g2p_all", "expert"};
+  std::vector<std::string> policies = {"mpc", "g2p", "g2p_paper", "g2p_all", "expert"};
   int shard = 0, num_shards = 1;        // run only trials with index % n == shard (0/1: all,
                                         // forked over study.workers processes)
   bool report = true;                   // write the report after the trials

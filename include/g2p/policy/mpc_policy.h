@@ -28,7 +28,9 @@ class MpcDriver {
 
 class MpcPolicy : public Policy {
  public:
-  explicit MpcPolicy(const mpc::MpcConfig& config = {});
+  /// `cruise_mps`: the nominal forward speed (a cap below the MPC's v_max; +inf: none).
+  explicit MpcPolicy(const mpc::MpcConfig& config = {},
+                     double cruise_mps = std::numeric_limits<double>::infinity());
   std::string name() const override { return "mpc"; }
   void Reset(const Eigen::Vector2d& goal_W, uint64_t seed) override;
   Twist Act(const sim::Observation& obs) override;
@@ -36,6 +38,7 @@ class MpcPolicy : public Policy {
 
  private:
   MpcDriver driver_;
+  double cruise_mps_;
   Eigen::Vector2d goal_W_ = Eigen::Vector2d::Zero();
   StepRecord record_;
 };
