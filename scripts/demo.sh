@@ -13,13 +13,10 @@ scripts/build.sh release gesture2path
 cli=build/release/src/apps/gesture2path
 mkdir -p "$out"
 cfg=(--config configs/demo.yaml --config configs/tuned.yaml)
-# G2P_DEMO_FAST=1: a smoke run of the same pipeline (few demos, 2 epochs, 3 participants)
-fast=()
-if [[ "${G2P_DEMO_FAST:-0}" == 1 ]]; then
-  fast=(--set collect.counts.left=4 --set collect.counts.right=4 --set collect.counts.circle=3
-        --set collect.counts.follow=3 --set train.epochs=2 --set train.batches_per_epoch=10
-        --set study.participants=3)
-fi
+# G2P_DEMO_FAST=1: a smoke run of the same pipeline (configs/smoke.yaml: few demos, 2 epochs,
+# 3 participants)
+fast=0
+[[ "${G2P_DEMO_FAST:-0}" == 1 ]] && fast=1 && cfg+=(--config configs/smoke.yaml)
 has() { "$cli" "$@" --help >/dev/null 2>&1; }
 missing=()
 stage() { printf '\n=== %s ===\n' "$*"; }
@@ -44,7 +41,7 @@ else missing+=("sim (sim)"); fi
 stage "collect: expert demonstrations (configs/demo.yaml + configs/tuned.yaml)"
 if has collect; then
   resume=(); [[ -d "$out/demos.h5.parts" ]] && resume=(--resume)
-  [[ -f "$out/demos.h5" ]] || "$cli" collect "${cfg[@]}" "${fast[@]}" \
+  [[ -f "$out/demos.h5" ]] || "$cli" collect "${cfg[@]}" \
     --out "$out/demos.h5" --plot "$out/demos.png" "${resume[@]}"
 else missing+=("collect (judge, expert, data)"); fi
 
@@ -55,8 +52,8 @@ if has train && [[ -f "$out/demos.h5" ]]; then
     resume=(); [[ -f "$run/last.pt" ]] && resume=(--resume)
     # the multi-gesture policy learns four answers: twice the epochs (training pool, 24 trials per
     # gesture: circle / follow / right 79 / 79 / 67 % -> 88 / 88 / 88 %; docs/BENCHMARKS.md)
-    more=(); [[ "$g" == all ]] && more=(--set train.epochs=60)
-    "$cli" train "${cfg[@]}" "${more[@]}" "${fast[@]}" --data "$out/demos.h5" \
+    more=(); [[ "$g" == all && $fast == 0 ]] && more=(--set train.epochs=60)
+    "$cli" train "${cfg[@]}" "${more[@]}" --data "$out/demos.h5" \
       --gestures "$g" --out "$run" "${resume[@]}"
   done
 else missing+=("train (model)"); fi
@@ -65,13 +62,13 @@ stage "train: the blind ablation of the left/right policy (sees tau only: the ga
 if has train && [[ -f "$out/demos.h5" ]]; then
   run="$out/runs/left_right_blind"
   resume=(); [[ -f "$run/last.pt" ]] && resume=(--resume)
-  "$cli" train "${cfg[@]}" "${fast[@]}" --data "$out/demos.h5" --gestures left,right \
+  "$cli" train "${cfg[@]}" --data "$out/demos.h5" --gestures left,right \
     --blind --out "$run" "${resume[@]}"
 fi
 
 stage "study: paired evaluation and report"
 if has study && [[ -d "$out/runs" ]]; then
-  "$cli" study "${cfg[@]}" "${fast[@]}" --models "$out/runs" --out "$out/report"
+  "$cli" study "${cfg[@]}" --models "$out/runs" --out "$out/report"
 else missing+=("study (policy, eval)"); fi
 
 printf '\n=== summary ===\n'

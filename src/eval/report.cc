@@ -165,6 +165,18 @@ void TrajectoryFigure(const Data& d, const sim::SceneLayout& layout, const std::
 }
 
 
+// j[a][b]... or null when a key is missing (operator[] of a const json must not miss)
+const nlohmann::ordered_json& Get(const nlohmann::ordered_json& j,
+                                  std::initializer_list<std::string> keys) {
+  static const nlohmann::ordered_json null;
+  const nlohmann::ordered_json* at = &j;
+  for (const auto& k : keys) {
+    if (!at->is_object() || !at->contains(k)) return null;
+    at = &(*at)[k];
+  }
+  return *at;
+}
+
 double DurationMean(const nlohmann::ordered_json& pol, const std::string& f, const std::string& g) {
   if (!pol.contains(f) || !pol[f].contains(g)) return std::nan("");
   const auto& m = pol[f][g]["metrics"]["duration_s"]["mean"];
@@ -181,8 +193,8 @@ Table TableI(const Data& d, const nlohmann::ordered_json& pol, const nlohmann::o
     for (const auto& g : kGestureNames) {
       const double a = DurationMean(pol, f, g), b = DurationMean(pol, "mpc", g);
       const auto& paper = PaperTableIDurations().at(g);
-      const auto& td = tests[g][f + "_vs_mpc"]["duration_s"];
-      const auto& tc = tests[g][f + "_vs_mpc"]["correct"];
+      const auto& td = Get(tests, {g, f + "_vs_mpc", "duration_s"});
+      const auto& tc = Get(tests, {g, f + "_vs_mpc", "correct"});
       t.rows.push_back({g, FamilyLabel(f) + ", MPC", Num(a, 0) + ", " + Num(b, 0),
                         Num(a / b, 2), fmt::format("{:.0f}, {:.0f}", paper[0], paper[1]),
                         Num(paper[0] / paper[1], 2),
@@ -199,8 +211,8 @@ Table PolicyTable(const Data& d, const nlohmann::ordered_json& pol) {
            "duration / MPC", "paper: G2P / MPC"}, {}};
   for (const auto& f : d.families)
     for (const auto& g : kGestureNames) {
-      if (!pol[f].contains(g)) continue;
-      const auto& j = pol[f][g];
+      const auto& j = Get(pol, {f, g});
+      if (j.is_null()) continue;
       const double ratio = DurationMean(pol, f, g) / DurationMean(pol, "mpc", g);
       const auto& paper = PaperTableIDurations().at(g);
       t.rows.push_back({FamilyLabel(f), g, std::to_string(j["trials"].get<int>()),

@@ -1,6 +1,7 @@
 #include "g2p/data/dataset.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <cmath>
@@ -21,7 +22,10 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string TempDir(const std::string& name) {
-  const fs::path dir = fs::path(G2P_BINARY_DIR) / "test_tmp" / "data" / name;
+  // per process: ctest runs the tests of this file in parallel processes, and two suites'
+  // SetUpTestSuite must not clear each other's files
+  const fs::path dir = fs::path(G2P_BINARY_DIR) / "test_tmp" / "data" /
+                       (name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <set>
 #include <string>
 
 #include "g2p/core/config.h"
@@ -66,6 +67,32 @@ TEST(Study, LoadsTheConfiguredCheckpointOfEachRun) {
   EXPECT_NE(ErrorOf([&] { c.study.Validate(); }).find("pool must be eval or train"),
             std::string::npos);
   c.study.pool = "eval";
+
+  // the paper loop loads best.pt whatever study.checkpoint says, on the same paired trials
+  r.out_dir = (dir / "report_paper").string();
+  r.policies = {"g2p", "g2p_paper", "mpc"};
+  c.study.mpc_trials = {0, 0, 1, 0};
+  EXPECT_NE(ErrorOf([&] { RunStudy(c, r); }).find("left_right/best.pt"), std::string::npos);
+  fs::copy_file(dir / "runs" / "left_right" / "last.pt", dir / "runs" / "left_right" / "best.pt");
+  const StudyOutcome paper = RunStudy(c, r);
+  EXPECT_EQ(paper.trials, 6);
+  const auto& pol = paper.summary["policies"];
+  ASSERT_TRUE(pol.contains("g2p_paper")) << pol.dump();
+  EXPECT_EQ(pol["g2p_paper"]["left"]["trials"].get<int>(), 2);
+  EXPECT_TRUE(pol["g2p_paper"]["left"].contains("correct_rate"));
+  EXPECT_TRUE(pol["g2p_paper"]["left"].contains("duration_ratio_vs_mpc"));
+  EXPECT_TRUE(paper.summary["paper_statistics"].contains("g2p_paper_vs_mpc"));
+  std::set<uint64_t> seeds_g2p, seeds_paper;
+  for (const auto& [i, t] : ReadTrialResults(r.out_dir))
+    (t["policy"] == "g2p" ? seeds_g2p : t["policy"] == "g2p_paper" ? seeds_paper : seeds_g2p)
+        .insert(t["seed"].get<uint64_t>());
+  EXPECT_EQ(seeds_g2p, seeds_paper) << "paired: the same scenario seeds";
+  const std::string paper_readme = ReadFile((dir / "report_paper" / "README.md").string());
+  EXPECT_NE(paper_readme.find("G2P (paper loop)"), std::string::npos);
+  EXPECT_NE(paper_readme.find("The paper's statistics"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "report_paper" / "figures" / "paper_fig7_g2p.png"));
+  EXPECT_NE(ErrorOf([&] { MakeTrials(c.study, {"g2p", "rl"}); }).find("unknown policy 'rl'"),
+            std::string::npos);
 
   c.study.checkpoint = "epoch_003.pt";
   EXPECT_NE(ErrorOf([&] { c.study.Validate(); }).find("checkpoint must be best.pt or last.pt"),

@@ -60,6 +60,27 @@ TEST_F(PolicyTest, BaselineReachesTheGoalWithoutCollision) {
   ExpectCommandsWithinLimits(log, mpc::MpcConfig{});
 }
 
+// The baseline's nominal speed: the same controller and limits, its forward speed held to the
+// cruise speed (the demonstrators'), so it still reaches the goal, only later.
+TEST_F(PolicyTest, BaselineCruisesAtItsNominalSpeed) {
+  mpc::MpcConfig mpc;
+  mpc.limits.v_max = 1.4;
+  MpcPolicy racing(mpc), cruising(mpc, 0.35);
+  const auto scenario = ScenarioFor(sim::Gesture::kNone);
+  const auto fast = RunEpisode(*world_, racing, scenario, 5);
+  const auto slow = RunEpisode(*world_, cruising, scenario, 5);
+  double fast_max = 0, slow_max = 0;
+  for (const auto& s : fast.steps) fast_max = std::max(fast_max, s.command.v);
+  for (const auto& s : slow.steps) slow_max = std::max(slow_max, s.command.v);
+  EXPECT_GT(fast_max, 0.8);
+  EXPECT_LE(slow_max, 0.35 + 1e-6);
+  EXPECT_GT(slow_max, 0.3);
+  const auto fv = judge::Judge(JudgeInputOf(fast, *world_));
+  const auto sv = judge::Judge(JudgeInputOf(slow, *world_));
+  ASSERT_TRUE(fv.goal_reached && sv.goal_reached) << fv.reason << " / " << sv.reason;
+  EXPECT_GT(sv.time_to_goal_s, 2.0 * fv.time_to_goal_s);
+}
+
 TEST_F(PolicyTest, ExpertPassesItsJudgeForEveryGesture) {
   ExpertPolicy expert;
   for (auto g : {sim::Gesture::kLeft, sim::Gesture::kRight, sim::Gesture::kCircle,
