@@ -47,7 +47,8 @@ train:
 policy:
   max_episode_s: 75          # paper: unspecified; as the demo
   baseline_cruise_mps: 0     # the MPC baseline cruises at the demonstrators' mean speed (0.35 m/s)
-  mpc:
+  mpc:                       # costs, weights, horizon (30 x 0.1 s), other limits: paper: unspecified,
+                             # the library defaults, as the demo
     limits: {v_max: 1.4}     # paper: unspecified; the robot's limit, shared by both policies
   g2p:
     period: 0                # paper III-A-2: a new prediction every k steps (0 = k)

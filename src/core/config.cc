@@ -17,13 +17,26 @@ std::string Source::Where(const std::string& key, const YAML::Node& node) const 
   size_t longest = 0;
   for (const auto& [k, layer] : layers) {
     if ((key == k || key.starts_with(k + ".") || key.starts_with(k + "[")) && k.size() >= longest) {
-      name = layer;
+      name = layer.substr(0, layer.rfind(':'));  // the node's own mark gives the line
       longest = k.size();
     }
   }
+
   const YAML::Mark mark = node.Mark();
   if (mark.is_null() || mark.line < 0) return name;
   return fmt::format("{}:{}", name, mark.line + 1);
+}
+
+std::string Source::SetWithin(const std::string& key) const {
+  std::string out;
+  auto within = [&](const std::string& k) {
+    return key.empty() || k.starts_with(key + ".") || k.starts_with(key + "[");
+  };
+  for (const auto& [k, layer] : layers)
+    if (within(k)) out += (out.empty() ? "" : ", ") + fmt::format("{} from {}", k, layer);
+  for (const auto& [k, text] : overrides)
+    if (within(k)) out += (out.empty() ? "" : ", ") + fmt::format("{} from --set '{}'", k, text);
+  return out.empty() ? out : " (" + out + ")";
 }
 
 std::string Join(const std::string& prefix, const std::string& key) {
@@ -54,7 +67,7 @@ void Reader::CheckUnknown() const {
     std::string known;
     for (const auto& k : seen_) known += (known.empty() ? "" : ", ") + k;
     // a key merged in from an overlay has no mark of its own; its value has the overlay's line
-    const YAML::Node& at = it->first.Mark().is_null() ? it->second : it->first;
+    const YAML::Node at = it->first.Mark().is_null() ? it->second : it->first;
     Fail("{}: unknown key '{}' (known keys here: {})", source_.Where(Join(prefix_, key), at),
          Join(prefix_, key), known.empty() ? "none" : known);
   }
@@ -125,7 +138,8 @@ void MergeOverlay(YAML::Node& base, const YAML::Node& overlay, const std::string
     // this key and everything under it now come from the overlay
     for (auto l = source->layers.begin(); l != source->layers.end();)
       l = l->first.starts_with(path + ".") ? source->layers.erase(l) : std::next(l);
-    source->layers[path] = file;
+    const YAML::Mark mark = value.Mark().is_null() ? it->first.Mark() : value.Mark();
+    source->layers[path] = fmt::format("{}:{}", file, mark.is_null() ? 0 : mark.line + 1);
   }
 }
 
@@ -169,12 +183,35 @@ void ApplyOverrides(YAML::Node& root, const std::vector<std::string>& overrides,
   }
 }
 
+void RejectDuplicateKeys(const YAML::Node& node, const std::string& prefix,
+                         const std::string& name) {
+  if (node.IsSequence()) {
+    for (size_t i = 0; i < node.size(); ++i)
+      RejectDuplicateKeys(node[i], prefix + "[" + std::to_string(i) + "]", name);
+    return;
+  }
+  if (!node.IsMap()) return;
+  // yaml-cpp keeps both entries of a repeated key and lookups see only the first: a second
+  // `sim:` block would be ignored without a word
+  std::map<std::string, int> first_line;
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string key = it->first.as<std::string>();
+    const std::string path = Join(prefix, key);
+    const int line = it->first.Mark().line + 1;
+    const auto [seen, inserted] = first_line.emplace(key, line);
+    if (!inserted)
+      Fail("{}:{}: duplicate key '{}' (first set on line {})", name, line, path, seen->second);
+    RejectDuplicateKeys(it->second, path, name);
+  }
+}
+
 YAML::Node LoadYamlFile(const std::string& path) {
   if (!std::filesystem::exists(path)) Fail("config file '{}' does not exist", path);
   try {
     YAML::Node node = YAML::LoadFile(path);
     if (node.IsDefined() && !node.IsNull() && !node.IsMap())
       Fail("{}: a config file must be a map of keys, got {}", path, TypeName(node));
+    RejectDuplicateKeys(node, "", path);
     return node;
   } catch (const YAML::ParserException& e) {
     Fail("{}:{}: malformed YAML: {}", path, e.mark.line + 1, e.msg);

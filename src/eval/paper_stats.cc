@@ -20,22 +20,6 @@ double EarlierIsBetter(double seconds, double worst) {
   return 5.0 - 4.0 * std::clamp(seconds / worst, 0.0, 1.0);
 }
 
-// participant -> mean of value(trial) over that participant's trials (NaN values skipped)
-template <class F>
-std::map<int, double> PerParticipant(const TrialList& trials, F value) {
-  std::map<int, std::pair<double, int>> acc;
-  for (const auto* t : trials) {
-    const double v = value(*t);
-    if (!std::isfinite(v)) continue;
-    auto& a = acc[t->at("participant").get<int>()];
-    a.first += v;
-    a.second += 1;
-  }
-  std::map<int, double> out;
-  for (const auto& [p, a] : acc) out[p] = a.first / a.second;
-  return out;
-}
-
 Summary SummarizeMap(const std::map<int, double>& m) {
   std::vector<double> v;
   for (const auto& [p, x] : m) v.push_back(x);
@@ -78,6 +62,21 @@ nlohmann::ordered_json ToJson(const TTestResult& t) {
 }
 
 }  // namespace
+
+std::map<int, double> ParticipantMeans(const TrialList& trials,
+                                       const std::function<double(const nlohmann::json&)>& value) {
+  std::map<int, std::pair<double, int>> acc;
+  for (const auto* t : trials) {
+    const double v = value(*t);
+    if (!std::isfinite(v)) continue;
+    auto& a = acc[t->at("participant").get<int>()];
+    a.first += v;
+    a.second += 1;
+  }
+  std::map<int, double> out;
+  for (const auto& [p, a] : acc) out[p] = a.first / a.second;
+  return out;
+}
 
 void LikertConfig::Validate() const {
   Require(safe_full_m > 0 && std::isfinite(safe_full_m), "safe_full_m must be > 0, got {}",
@@ -136,12 +135,12 @@ PaperComparison ComparePaperStyle(
     r.name = g;
     // pooled per participant: the mean of the four questions' participant means (the questions
     // are defined for every trial, so this equals the participant mean of the pooled score)
-    const auto pa = PerParticipant(*a, pooled), pb = PerParticipant(*b, pooled);
+    const auto pa = ParticipantMeans(*a, pooled), pb = ParticipantMeans(*b, pooled);
     r.pooled_policy = SummarizeMap(pa);
     r.pooled_baseline = SummarizeMap(pb);
     r.has_pooled_test = Paired(pa, pb, &r.pooled_test);
     for (int q = 0; q < kQuestions; ++q) {
-      const auto qa = PerParticipant(*a, question(q)), qb = PerParticipant(*b, question(q));
+      const auto qa = ParticipantMeans(*a, question(q)), qb = ParticipantMeans(*b, question(q));
       r.q_policy[q] = SummarizeMap(qa);
       r.q_baseline[q] = SummarizeMap(qb);
       for (const auto& [p, v] : qa)
@@ -151,7 +150,7 @@ PaperComparison ComparePaperStyle(
     r.duration_baseline = MeanDuration(*b);
     r.ratio = r.duration_baseline > 0 ? r.duration_policy / r.duration_baseline : std::nan("");
     r.has_duration_test =
-        Paired(PerParticipant(*a, duration), PerParticipant(*b, duration), &r.duration_test);
+        Paired(ParticipantMeans(*a, duration), ParticipantMeans(*b, duration), &r.duration_test);
     out.gestures.push_back(r);
   }
   for (int q = 0; q < kQuestions; ++q) {

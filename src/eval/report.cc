@@ -86,20 +86,11 @@ struct Data {
 // participant -> mean of a metric over that participant's trials (censored values at `limit`)
 std::map<int, double> ParticipantMeans(const std::vector<const nlohmann::json*>& trials,
                                        const std::string& metric, double limit) {
-  std::map<int, std::pair<double, int>> acc;
-  for (const auto* t : trials) {
-    double v = Value(*t, metric);
-    if (!std::isfinite(v)) {
-      if (!kCensored.count(metric)) continue;
-      v = limit;
-    }
-    auto& a = acc[t->at("participant").get<int>()];
-    a.first += v;
-    a.second += 1;
-  }
-  std::map<int, double> out;
-  for (const auto& [p, a] : acc) out[p] = a.first / a.second;
-  return out;
+  const bool censored = kCensored.count(metric) > 0;
+  return eval::ParticipantMeans(trials, [&](const nlohmann::json& t) {
+    const double v = Value(t, metric);
+    return std::isfinite(v) || !censored ? v : limit;
+  });
 }
 
 std::optional<TTestResult> PairedVsMpc(const Data& d, const std::string& family,
@@ -233,8 +224,9 @@ struct PaperSection {
 };
 
 std::string TestCell(const TTestResult& t) {
-  return fmt::format("t({:g}) = {}, p = {}", t.df, std::isfinite(t.t) ? Num(t.t, 2) : "inf",
-                     PValue(t.p));
+  const std::string p = PValue(t.p);
+  return fmt::format("t({:g}) = {}, p {}", t.df, std::isfinite(t.t) ? Num(t.t, 2) : "inf",
+                     p.starts_with("<") ? p : "= " + p);
 }
 
 PaperSection PaperStatistics(const Data& d, const ProjectConfig& config, const fs::path& fig) {

@@ -1,6 +1,7 @@
 #include "g2p/core/config.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -56,10 +57,11 @@ std::string ErrorOf(const std::function<void()>& f) {
 
 class ConfigFileTest : public ::testing::Test {
  protected:
-  std::string Write(const std::string& text) {
-    const auto dir = std::filesystem::temp_directory_path() / "g2p_config_test";
+  std::string Write(const std::string& text, const std::string& suffix = "") {
+    const auto dir = std::filesystem::temp_directory_path() /
+                     ("g2p_config_test_" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir);
-    const std::string path = (dir / (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".yaml")).string();
+    const std::string path = (dir / (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + suffix + ".yaml")).string();
     WriteFileAtomic(path, text);
     return path;
   }
@@ -141,6 +143,55 @@ TEST_F(ConfigFileTest, OverridesApplyAndAreNamedInErrors) {
   EXPECT_NE(e.find("expected key.sub=value"), std::string::npos) << e;
   // defaults only, plus overrides
   EXPECT_EQ(LoadConfig<TestConfig>("", {"name=x"}).name, "x");
+}
+
+// Overlays: later files override earlier ones key by key (maps merge, scalars and lists
+// replace, an empty section keeps the base's), --set wins over every file, and an error names the
+// file and line that set the offending key.
+TEST_F(ConfigFileTest, OverlaysMergeKeyByKeyAndNameTheirFileInErrors) {
+  const auto base = Write("name: base\nhorizon: 40\nlimits: [1, 2, 3]\ngoal:\n  weight: 2\n  enabled: false\n");
+  const auto over = Write("horizon: 50\nlimits: [9]\ngoal:\n  weight: 3\n", "_over");
+  const auto empty = Write("goal:\n", "_empty");
+  const auto c = LoadConfig<TestConfig>(std::vector<std::string>{base, over, empty});
+  EXPECT_EQ(c.name, "base");
+  EXPECT_EQ(c.horizon, 50);
+  EXPECT_EQ(c.limits, (std::vector<double>{9}));
+  EXPECT_DOUBLE_EQ(c.goal.weight, 3.0);
+  EXPECT_FALSE(c.goal.enabled) << "the base's key of a merged map survives";
+  EXPECT_EQ(LoadConfig<TestConfig>(std::vector<std::string>{base, over}, {"horizon=7"}).horizon, 7);
+  // the order matters: the last file wins
+  EXPECT_EQ(LoadConfig<TestConfig>(std::vector<std::string>{over, base}).horizon, 40);
+
+  const auto bad = Write("goal:\n  weight: -1\n", "_bad");
+  // a section's check fails where the section is, naming what the overlay set inside it
+  std::string e = ErrorOf([&] { LoadConfig<TestConfig>(std::vector<std::string>{base, bad}); });
+  EXPECT_NE(e.find("goal.weight from " + bad + ":2"), std::string::npos) << e;
+  EXPECT_NE(e.find("weight must be >= 0"), std::string::npos) << e;
+  e = ErrorOf([&] { LoadConfig<TestConfig>(std::vector<std::string>{base}, {"goal.weight=-2"}); });
+  EXPECT_NE(e.find("goal.weight from --set 'goal.weight=-2'"), std::string::npos) << e;
+  const auto typo = Write("horizon: 5\ngoal:\n  wieght: 1\n", "_typo");
+  e = ErrorOf([&] { LoadConfig<TestConfig>(std::vector<std::string>{base, typo}); });
+  EXPECT_NE(e.find(typo + ":3"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key 'goal.wieght'"), std::string::npos) << e;
+  // a bad key the base set is still blamed on the base
+  const auto base_typo = Write("name: b\nhorizn: 3\n", "_base_typo");
+  e = ErrorOf([&] { LoadConfig<TestConfig>(std::vector<std::string>{base_typo, over}); });
+  EXPECT_NE(e.find(base_typo + ":2"), std::string::npos) << e;
+  // a missing overlay names itself
+  e = ErrorOf([&] { LoadConfig<TestConfig>(std::vector<std::string>{base, "/nonexistent/o.yaml"}); });
+  EXPECT_NE(e.find("'/nonexistent/o.yaml' does not exist"), std::string::npos) << e;
+}
+
+// A repeated key is an error (yaml-cpp would keep the first and ignore the second silently).
+TEST_F(ConfigFileTest, RepeatedKeyIsAnError) {
+  const auto top = Write("name: a\nhorizon: 3\nname: b\n");
+  std::string e = ErrorOf([&] { LoadConfig<TestConfig>(top); });
+  EXPECT_NE(e.find(top + ":3: duplicate key 'name' (first set on line 1)"), std::string::npos) << e;
+  const auto nested = Write("name: a\ngoal:\n  weight: 1\n  weight: 2\n", "_nested");
+  e = ErrorOf([&] { LoadConfig<TestConfig>(nested); });
+  EXPECT_NE(e.find(nested + ":4: duplicate key 'goal.weight'"), std::string::npos) << e;
+  e = ErrorOf([&] { ParseConfigString<TestConfig>("name: a\nextra:\n  - {weight: 1, weight: 2}\n", "s.yaml"); });
+  EXPECT_NE(e.find("duplicate key 'extra[0].weight'"), std::string::npos) << e;
 }
 
 TEST_F(ConfigFileTest, ResolvedYamlRoundTrips) {

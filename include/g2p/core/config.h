@@ -16,9 +16,10 @@
 /// The same list drives reading (ParseConfig / LoadConfig), writing (ToYaml / WriteConfig) and
 /// JSON (ToJson). Supported field types: bool, integers, double, std::string, std::vector<T>,
 /// std::array<T, N> and nested config structs. `v.Required("key", field)` marks a key that must
-/// be present. Reading is strict: an unknown key, a value of the wrong type, a missing required
-/// key or a failed Validate() throws g2p::Error naming the dotted key, the file and the line
-/// (or the command-line override that set it).
+/// be present. Reading is strict: an unknown key, a repeated key, a value of the wrong type, a
+/// missing required key or a failed Validate() throws g2p::Error naming the dotted key, the file
+/// and the line (or the command-line override that set it). LoadConfig takes several files: a
+/// base and overlays, merged key by key, each error naming the file that set the key.
 
 #include <yaml-cpp/yaml.h>
 
@@ -63,9 +64,12 @@ concept HasValidate = requires(const T t) { t.Validate(); };
 /// Where a key came from, for error messages.
 struct Source {
   std::string file;                               // "" when there is no file
-  std::map<std::string, std::string> layers;     // dotted key -> the overlay file that set it
+  std::map<std::string, std::string> layers;     // dotted key -> "file:line" of the overlay that set it
   std::map<std::string, std::string> overrides;  // dotted key -> "key=value" as typed
   std::string Where(const std::string& key, const YAML::Node& node) const;
+  /// " (goal.weight from over.yaml:2, ...)" for the keys under `key` that overlays or overrides
+  /// set; "" when none did (a section's Validate() failure names them beside the section).
+  std::string SetWithin(const std::string& key) const;
 };
 
 std::string Join(const std::string& prefix, const std::string& key);
@@ -102,7 +106,8 @@ class Reader {
         try {
           value.Validate();
         } catch (const Error& e) {
-          Fail("{}: invalid '{}': {}", source.Where(path, node), path, e.what());
+          Fail("{}: invalid '{}': {}{}", source.Where(path, node), path, e.what(),
+               source.SetWithin(path));
         }
       }
     } else if constexpr (IsVector<T>::value) {
@@ -238,6 +243,9 @@ void MergeOverlay(YAML::Node& base, const YAML::Node& overlay, const std::string
 
 /// Parses the "a.b=value" overrides into the tree (values are parsed as YAML, so lists work).
 void ApplyOverrides(YAML::Node& root, const std::vector<std::string>& overrides, Source* source);
+/// Throws g2p::Error naming `name`, the line and the dotted key when a map repeats a key.
+void RejectDuplicateKeys(const YAML::Node& node, const std::string& prefix, const std::string& name);
+/// Loads a config file: a map of keys, no key repeated. Throws g2p::Error naming the file.
 YAML::Node LoadYamlFile(const std::string& path);
 
 }  // namespace config_internal
@@ -301,6 +309,7 @@ T ParseConfigString(const std::string& yaml, const std::string& source_name = "<
   } catch (const YAML::Exception& e) {
     Fail("{}:{}: malformed YAML: {}", source_name, e.mark.line + 1, e.msg);
   }
+  config_internal::RejectDuplicateKeys(node, "", source_name);
   return ParseConfig<T>(node, source_name);
 }
 

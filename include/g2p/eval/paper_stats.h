@@ -26,6 +26,7 @@
 ///   mean durations (a goal not reached counts as the episode limit).
 
 #include <array>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -55,6 +56,11 @@ inline const std::map<std::string, std::array<double, 2>>& PaperTableIDurations(
 
 /// One policy's finished trials of one gesture (trial JSON lines as the study writes them).
 using TrialList = std::vector<const nlohmann::json*>;
+
+/// participant -> the mean of value(trial) over that participant's trials (NaN values skipped):
+/// the paper's unit of analysis, a participant's mean rating.
+std::map<int, double> ParticipantMeans(const TrialList& trials,
+                                       const std::function<double(const nlohmann::json&)>& value);
 
 struct PaperComparison {
   std::string policy, baseline;  // e.g. "g2p" vs "mpc"
