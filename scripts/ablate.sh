@@ -6,7 +6,7 @@
 #   data additions (DART noise, reaction delay, one cruise speed, follow distance): the demo's 480
 #   demonstrations recollected with one setting reverted, one net retrained
 # Usage: scripts/ablate.sh [DEMO_OUT]   (default out/demo; run scripts/demo.sh DEMO_OUT first).
-# Each step resumes; the table at the end is read from the reports' summary.json. ~45 min on 2 cores.
+# Each step resumes; the table at the end is read from the reports' summary.json. ~55 min on 2 cores.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 demo=${1:-out/demo}

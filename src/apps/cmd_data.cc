@@ -89,6 +89,18 @@ void AddDataCommands(CLI::App& app, CLI::App& bench) {
 #else
     plot->callback([=] { Fail("data plot needs the expert module (built without it)"); });
 #endif
+    auto merge = cmd->add_subcommand(
+        "merge", "merge the shards of one collection (collect --shard i/n) into one file");
+    auto merge_files = std::make_shared<std::vector<std::string>>();
+    auto merge_out = std::make_shared<std::string>();
+    merge->add_option("files", *merge_files, "shard files")->required();
+    merge->add_option("--out", *merge_out, "merged dataset file")->required();
+    merge->callback([=] {
+      const data::MergeSummary m = data::MergeDatasets(*merge_files, *merge_out);
+      std::printf("merged %zu files: %lld demos, %lld samples into %s\n", merge_files->size(),
+                  static_cast<long long>(m.demos), static_cast<long long>(m.samples),
+                  merge_out->c_str());
+    });
     auto info = cmd->add_subcommand("info", "list the demos of dataset files (validates them)");
     auto info_files = std::make_shared<std::vector<std::string>>();
     info->add_option("files", *info_files, "dataset files")->required();

@@ -42,6 +42,7 @@ void AddEvalCommands(CLI::App& app, CLI::App& bench) {
   auto shard = std::make_shared<std::string>("0/1");
   auto policies = std::make_shared<std::string>("mpc,g2p,g2p_paper,g2p_all,expert");
   auto report_only = std::make_shared<bool>(false);
+  auto merge = std::make_shared<std::vector<std::string>>();
   AddConfigOptions(cmd, cargs.get(), kDemoConfigs);
   cmd->add_option("--models", req->models_dir, "folder of trained policies: left_right/, circle/, "
                   "follow/, all/ each with best.pt")->required();
@@ -53,6 +54,9 @@ void AddEvalCommands(CLI::App& app, CLI::App& bench) {
   cmd->add_option("--shard", *shard, "run trials i, i+n, ... only (i/n), no report")
       ->capture_default_str();
   cmd->add_flag("--report-only", *report_only, "only rewrite the report from finished trials");
+  cmd->add_option("--merge", *merge,
+                  "gather the trials of shard folders (each run with --shard i/n --out DIR_i) "
+                  "into --out and write the report (repeatable or several folders)");
   cmd->callback([=] {
     auto cfg = LoadConfig<eval::ProjectConfig>(cargs->configs, cargs->overrides);
     req->policies.clear();
@@ -67,6 +71,15 @@ void AddEvalCommands(CLI::App& app, CLI::App& bench) {
     req->num_shards = std::stoi(shard->substr(slash + 1));
     req->report = req->num_shards == 1;
     req->config_yaml = ToYaml(cfg);
+    if (!merge->empty()) {
+      req->report = true;
+      const eval::StudyOutcome o = eval::MergeStudy(cfg, *merge, *req);
+      std::printf("study --merge: %d trials from %zu folders\n\n%s\n", o.trials, merge->size(),
+                  o.headline.c_str());
+      std::printf("report: %s/index.html (also README.md, summary.json, figures/)\n",
+                  req->out_dir.c_str());
+      return;
+    }
     const eval::StudyOutcome o =
         *report_only ? eval::WriteReport(cfg, *req) : eval::RunStudy(cfg, *req);
     if (!*report_only)

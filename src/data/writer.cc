@@ -159,4 +159,23 @@ void WriteDataset(const std::string& path, const std::vector<Episode>& episodes,
   w.Finish(config_json);
 }
 
+MergeSummary MergeDatasets(const std::vector<std::string>& inputs, const std::string& out) {
+  Require(!inputs.empty(), "data merge: no input files");
+  for (const auto& in : inputs)
+    Require(std::filesystem::absolute(in) != std::filesystem::absolute(out),
+            "data merge: --out '{}' is also an input", out);
+  // the shards of one collection share its resolved config; anything else is not one dataset
+  const std::string config = ReadConfigJson(inputs.front());
+  for (size_t i = 1; i < inputs.size(); ++i)
+    Require(ReadConfigJson(inputs[i]) == config,
+            "data merge: '{}' was collected with another config than '{}' (the /data attribute "
+            "'config' differs); only shards of one collection merge",
+            inputs[i], inputs.front());
+  DatasetWriter w(out);
+  for (const auto& in : inputs) w.CopyDemosFrom(in);  // throws on a demo name seen twice
+  MergeSummary summary{w.num_demos(), w.total_samples()};
+  w.Finish(config);
+  return summary;
+}
+
 }  // namespace g2p::data

@@ -337,4 +337,49 @@ StudyOutcome RunStudy(const ProjectConfig& config, const StudyRequest& request) 
   return outcome;
 }
 
+StudyOutcome MergeStudy(const ProjectConfig& config, const std::vector<std::string>& shard_dirs,
+                        const StudyRequest& request) {
+  Require(!shard_dirs.empty(), "study --merge: no shard folders");
+  Require(!request.out_dir.empty(), "study --merge: --out is required");
+  const std::vector<TrialSpec> plan = MakeTrials(config.study, request.policies);
+  std::map<int, nlohmann::json> merged;
+  for (const auto& dir : shard_dirs) {
+    const fs::path cfg = fs::path(dir) / "config.yaml";
+    Require(fs::exists(cfg), "study --merge: '{}' has no config.yaml (not a study folder?)", dir);
+    Require(request.config_yaml.empty() || ReadFile(cfg.string()) == request.config_yaml,
+            "study --merge: '{}' was run with another config than this command's (compare its "
+            "config.yaml with `gesture2path config ...`)", dir);
+    for (auto& [index, trial] : ReadTrialResults(dir)) {
+      const auto [it, inserted] = merged.emplace(index, trial);
+      Require(inserted || it->second == trial,
+              "study --merge: trial {} differs between '{}' and an earlier folder", index, dir);
+    }
+  }
+  int missing = 0;
+  for (const auto& t : plan) missing += merged.count(t.index) ? 0 : 1;
+  Require(missing == 0, "study --merge: {} of the plan's {} trials are in none of the folders "
+          "(a shard not finished? rerun it with the same --shard and --out)", missing, plan.size());
+  Require(merged.size() == plan.size(), "study --merge: the folders hold {} trials, the plan {} "
+          "(another --policies or config?)", merged.size(), plan.size());
+  MakeDirs((fs::path(request.out_dir) / "trials").string());
+  MakeDirs((fs::path(request.out_dir) / "figures").string());
+  std::string lines;
+  for (const auto& [index, trial] : merged) lines += trial.dump() + "\n";
+  WriteFileAtomic((fs::path(request.out_dir) / "trials" / "merged.jsonl").string(), lines);
+  if (!request.config_yaml.empty())
+    WriteFileAtomic((fs::path(request.out_dir) / "config.yaml").string(), request.config_yaml);
+  // the example figures of a trial are written where the trial ran: copy the shards' figures
+  for (const auto& dir : shard_dirs)
+    if (fs::exists(fs::path(dir) / "figures"))
+      for (const auto& e : fs::directory_iterator(fs::path(dir) / "figures"))
+        if (e.path().filename().string().starts_with("episode_") ||
+            e.path().filename().string().starts_with("strip_"))
+          fs::copy_file(e.path(), fs::path(request.out_dir) / "figures" / e.path().filename(),
+                        fs::copy_options::overwrite_existing);
+  StudyOutcome outcome = WriteReport(config, request);
+  outcome.trials = static_cast<int>(plan.size());
+  outcome.resumed = static_cast<int>(plan.size());
+  return outcome;
+}
+
 }  // namespace g2p::eval

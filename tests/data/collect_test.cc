@@ -276,6 +276,42 @@ TEST_F(CollectTest, ShardsTogetherHoldTheWholeCollection) {
   WindowOptions o;
   o.split = "all";
   EXPECT_EQ(Hdf5Windows::Open(files, o)->size(), summary_->samples);
+
+  // data merge: the shards merged equal the single-process collection demo by demo
+  const std::string merged = dir + "/merged.h5";
+  const MergeSummary m = MergeDatasets({files[1], files[0]}, merged);
+  EXPECT_EQ(m.samples, summary_->samples);
+  EXPECT_EQ(ReadConfigJson(merged), ReadConfigJson(*dir_ + "/a.h5"));
+  const auto got = ListDemos({merged}), want = ListDemos({*dir_ + "/a.h5"});
+  ASSERT_EQ(got.size(), want.size());
+  for (size_t i = 0; i < want.size(); ++i) {
+    EXPECT_EQ(got[i].name, want[i].name);  // numbered in episode order, whatever the file order
+    EXPECT_EQ(got[i].split, want[i].split);
+    EXPECT_EQ(got[i].gesture, want[i].gesture);
+    EXPECT_EQ(got[i].participant, want[i].participant);
+    EXPECT_EQ(got[i].length, want[i].length);
+    EXPECT_EQ(got[i].judge_score, want[i].judge_score);
+    const Episode a = ReadEpisode(merged, got[i].name), b = ReadEpisode(*dir_ + "/a.h5", want[i].name);
+    EXPECT_EQ(a.rgb, b.rgb) << got[i].name;
+    EXPECT_EQ(a.occupancy, b.occupancy) << got[i].name;
+    EXPECT_EQ(a.actions, b.actions) << got[i].name;
+  }
+  // a shard merged twice, a file of another collection, or the output among the inputs: errors
+  EXPECT_NE(ErrorOf([&] { MergeDatasets({files[0], files[0]}, dir + "/twice.h5"); }).find("demo_"),
+            std::string::npos);
+  EXPECT_FALSE(fs::exists(dir + "/twice.h5"));
+  CollectConfig other = SmallConfig();
+  other.collect.seed = 2;
+  CollectRequest r;
+  r.out = dir + "/other.h5";
+  r.progress = false;
+  other.collect.counts = {1, 0, 0, 0, 0};
+  Collect(other, r);
+  const std::string e = ErrorOf([&] { MergeDatasets({files[0], r.out}, dir + "/mixed.h5"); });
+  EXPECT_NE(e.find("collected with another config"), std::string::npos) << e;
+  EXPECT_NE(e.find(r.out), std::string::npos) << e;
+  EXPECT_NE(ErrorOf([&] { MergeDatasets({merged}, merged); }).find("is also an input"),
+            std::string::npos);
 }
 
 // `train --data` and `score` on collected demos: with the paper's subsequences (train.pad_end

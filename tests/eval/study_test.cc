@@ -94,6 +94,37 @@ TEST(Study, LoadsTheConfiguredCheckpointOfEachRun) {
   EXPECT_NE(ErrorOf([&] { MakeTrials(c.study, {"g2p", "rl"}); }).find("unknown policy 'rl'"),
             std::string::npos);
 
+  // shards in separate folders (one per machine), merged: the same report as one process
+  {
+    StudyRequest shard = r;
+    shard.num_shards = 2;
+    shard.report = false;
+    shard.config_yaml = ToYaml(c);
+    for (int i = 0; i < 2; ++i) {
+      shard.shard = i;
+      shard.out_dir = (dir / ("shard" + std::to_string(i))).string();
+      RunStudy(c, shard);
+    }
+    StudyRequest m = r;
+    m.out_dir = (dir / "merged").string();
+    m.config_yaml = shard.config_yaml;
+    const std::vector<std::string> parts = {(dir / "shard0").string(), (dir / "shard1").string()};
+    const StudyOutcome merged = MergeStudy(c, parts, m);
+    // (as text: a NaN standard error is written as null but compares unequal to itself)
+    EXPECT_EQ(merged.summary["policies"].dump(), paper.summary["policies"].dump());
+    EXPECT_EQ(merged.summary["paper_statistics"].dump(), paper.summary["paper_statistics"].dump());
+    EXPECT_EQ(merged.headline, paper.headline);
+    // one shard alone is not the whole study; another config is not this study
+    m.out_dir = (dir / "merged_half").string();
+    EXPECT_NE(ErrorOf([&] { MergeStudy(c, {parts[0]}, m); }).find("trials are in none of"),
+              std::string::npos);
+    ProjectConfig other = c;
+    other.policy.g2p.lead_steps = 1;
+    m.config_yaml = ToYaml(other);
+    EXPECT_NE(ErrorOf([&] { MergeStudy(other, parts, m); }).find("another config"),
+              std::string::npos);
+  }
+
   c.study.checkpoint = "epoch_003.pt";
   EXPECT_NE(ErrorOf([&] { c.study.Validate(); }).find("checkpoint must be best.pt or last.pt"),
             std::string::npos);

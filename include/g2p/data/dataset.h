@@ -69,6 +69,15 @@ class DatasetWriter {
   bool finished_ = false;
 };
 
+/// `gesture2path data merge A.h5 B.h5 ... --out all.h5`: the demos of every input (the shards of
+/// one collection) into one file, numbering, masks and per-demo attributes kept, the common
+/// config stored. Throws g2p::Error naming the file when the inputs' configs differ, a demo name
+/// appears twice, an input is unreadable or `out` is an input; `out` appears only when complete.
+struct MergeSummary {
+  int64_t demos = 0, samples = 0;
+};
+MergeSummary MergeDatasets(const std::vector<std::string>& inputs, const std::string& out);
+
 /// Writes `episodes` to `path` in one go (DatasetWriter Add + Finish).
 void WriteDataset(const std::string& path, const std::vector<Episode>& episodes,
                   const std::string& config_json = "{}", WriterOptions options = {});

@@ -80,6 +80,13 @@ struct StudyOutcome {
 /// model, a checkpoint whose image size differs from sim.camera.resolution, ...).
 StudyOutcome RunStudy(const ProjectConfig& config, const StudyRequest& request);
 
+/// `study --merge DIR ...`: the trials of studies run as shards in separate folders (`--shard i/n
+/// --out DIR_i`, e.g. one per machine) gathered into request.out_dir/trials and reported, as one
+/// process would have. Throws g2p::Error naming the folder when its config.yaml differs from
+/// `config`, when two folders disagree on a trial, or when trials of the plan are missing.
+StudyOutcome MergeStudy(const ProjectConfig& config, const std::vector<std::string>& shard_dirs,
+                        const StudyRequest& request);
+
 /// Every finished trial under out_dir/trials/*.jsonl, by trial index (a torn last line of a killed
 /// run is skipped with a warning).
 std::map<int, nlohmann::json> ReadTrialResults(const std::string& out_dir);
