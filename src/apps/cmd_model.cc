@@ -63,12 +63,20 @@ std::vector<std::string> GestureList(const std::string& text) {
 // a project config (configs/demo.yaml, paper.yaml, tuned.yaml) holds the training config in
 // `train:` beside the other stages' sections; a training-only file (configs/model.yaml) holds it
 // at the top level
+// the keys a config struct lists in its Visit (a project config's sections)
+struct KeyList {
+  std::vector<std::string> names;
+  template <class T>
+  void operator()(const char* key, T&, const char* = "") { names.push_back(key); }
+};
+
 bool IsProjectConfig(const std::vector<std::string>& paths) {
+  KeyList sections;
+  eval::ProjectConfig().Visit(sections);
   for (const auto& path : paths) {
     const YAML::Node root = config_internal::LoadYamlFile(path);
     if (!root.IsMap()) continue;
-    for (const char* section : {"sim", "scenario", "expert", "judge", "collect", "train", "policy",
-                                "study", "metrics"})
+    for (const auto& section : sections.names)
       if (root[section].IsDefined()) return true;
   }
   return false;

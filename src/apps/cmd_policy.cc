@@ -33,9 +33,6 @@ struct RunArgs {
 
 void RunOne(const ConfigArgs& cargs, const RunArgs& a) {
   const auto cfg = LoadConfig<eval::ProjectConfig>(cargs.configs, cargs.overrides);
-  const eval::PolicyFamily& family = eval::FindPolicyFamily(a.policy);
-  Require(!family.trained || !a.model.empty(), "run --policy {} needs --model CHECKPOINT.pt",
-          a.policy);
   const std::unique_ptr<policy::Policy> pol = eval::MakePolicy(cfg, a.policy, a.model);
   const sim::Gesture gesture = sim::ParseGesture(a.scenario);
   const sim::Pool pool = sim::ParsePool(a.pool);

@@ -14,8 +14,6 @@ namespace g2p::apps {
 struct ConfigArgs {
   std::vector<std::string> configs;
   std::vector<std::string> overrides;
-  /// The first file ("" when none): the base config.
-  std::string base() const { return configs.empty() ? std::string() : configs.front(); }
 };
 /// The demo's config, the default of collect, run and study (paths relative to the repository).
 inline const std::vector<std::string> kDemoConfigs = {"configs/demo.yaml", "configs/tuned.yaml"};

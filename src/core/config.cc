@@ -6,17 +6,22 @@
 
 namespace g2p::config_internal {
 
+namespace {
+// `key` is `k` itself or lies inside it ("a.b" and "a[0]" lie inside "a")
+bool Under(const std::string& key, const std::string& k) {
+  return key == k || key.starts_with(k + ".") || key.starts_with(k + "[");
+}
+}  // namespace
+
 std::string Source::Where(const std::string& key, const YAML::Node& node) const {
   // a value set on the command line is reported as such (its own or an enclosing key)
-  for (const auto& [k, text] : overrides) {
-    if (key == k || key.starts_with(k + ".") || key.starts_with(k + "["))
-      return fmt::format("command-line override '{}'", text);
-  }
+  for (const auto& [k, text] : overrides)
+    if (Under(key, k)) return fmt::format("command-line override '{}'", text);
   // else the last overlay that set it (or an enclosing map), else the base file
   std::string name = file.empty() ? "<defaults>" : file;
   size_t longest = 0;
   for (const auto& [k, layer] : layers) {
-    if ((key == k || key.starts_with(k + ".") || key.starts_with(k + "[")) && k.size() >= longest) {
+    if (Under(key, k) && k.size() >= longest) {
       name = layer.substr(0, layer.rfind(':'));  // the node's own mark gives the line
       longest = k.size();
     }
@@ -29,9 +34,7 @@ std::string Source::Where(const std::string& key, const YAML::Node& node) const 
 
 std::string Source::SetWithin(const std::string& key) const {
   std::string out;
-  auto within = [&](const std::string& k) {
-    return key.empty() || k.starts_with(key + ".") || k.starts_with(key + "[");
-  };
+  auto within = [&](const std::string& k) { return key.empty() || (k != key && Under(k, key)); };
   for (const auto& [k, layer] : layers)
     if (within(k)) out += (out.empty() ? "" : ", ") + fmt::format("{} from {}", k, layer);
   for (const auto& [k, text] : overrides)
@@ -137,7 +140,7 @@ void MergeOverlay(YAML::Node& base, const YAML::Node& overlay, const std::string
     base[key] = value;
     // this key and everything under it now come from the overlay
     for (auto l = source->layers.begin(); l != source->layers.end();)
-      l = l->first.starts_with(path + ".") ? source->layers.erase(l) : std::next(l);
+      l = Under(l->first, path) ? source->layers.erase(l) : std::next(l);
     const YAML::Mark mark = value.Mark().is_null() ? it->first.Mark() : value.Mark();
     source->layers[path] = fmt::format("{}:{}", file, mark.is_null() ? 0 : mark.line + 1);
   }

@@ -27,8 +27,6 @@ const std::vector<std::string> kGestureNames = {"circle", "follow", "left", "rig
 // metrics where "never" is censored at the episode time limit in participant means
 const std::set<std::string> kCensored = {"legibility_s", "response_latency_s", "duration_s"};
 
-std::string FamilyLabel(const std::string& f) { return PolicyLabel(f); }
-
 double Value(const nlohmann::json& trial, const std::string& metric) {
   const auto& v = trial.at("metrics").at(metric);
   return v.is_null() ? std::nan("") : v.get<double>();
@@ -149,7 +147,7 @@ void TrajectoryFigure(const Data& d, const sim::SceneLayout& layout, const std::
         const auto& g = first->at("goal");
         c.WorldCircle({g[0].get<double>(), g[1].get<double>()}, 0.2, Color::Rgb(40, 80, 230));
       }
-      c.Text(x0 + 8, y0 + 16, fmt::format("{} / {}: {}/{} answered", FamilyLabel(fam),
+      c.Text(x0 + 8, y0 + 16, fmt::format("{} / {}: {}/{} answered", PolicyLabel(fam),
                                            kGestureNames[col], ok, n), 12, {}, true);
     }
   c.SavePng(path);
@@ -169,9 +167,14 @@ const nlohmann::ordered_json& Get(const nlohmann::ordered_json& j,
 }
 
 double DurationMean(const nlohmann::ordered_json& pol, const std::string& f, const std::string& g) {
-  if (!pol.contains(f) || !pol[f].contains(g)) return std::nan("");
-  const auto& m = pol[f][g]["metrics"]["duration_s"]["mean"];
+  const auto& m = Get(pol, {f, g, "metrics", "duration_s", "mean"});
   return m.is_null() ? std::nan("") : m.get<double>();
+}
+
+// the families the paper's tables compare with the MPC: its per-gesture Gesture2Path policies
+bool InPaperTables(const std::string& family) {
+  const PolicyFamily& f = FindPolicyFamily(family);
+  return f.trained && !f.multi_model;
 }
 
 // Table I (paper): per trained family and gesture, mean durations, our ratio to the MPC beside
@@ -180,13 +183,13 @@ Table TableI(const Data& d, const nlohmann::ordered_json& pol, const nlohmann::o
   Table t{{"gesture", "policies", "avg duration (s)", "ratio", "paper: avg duration (s)",
            "paper: ratio", "p-value (duration)", "p-value (correct)"}, {}};
   for (const auto& f : d.families) {
-    if (!FindPolicyFamily(f).trained || f == "g2p_all") continue;
+    if (!InPaperTables(f)) continue;
     for (const auto& g : kGestureNames) {
       const double a = DurationMean(pol, f, g), b = DurationMean(pol, "mpc", g);
       const auto& paper = PaperTableIDurations().at(g);
       const auto& td = Get(tests, {g, f + "_vs_mpc", "duration_s"});
       const auto& tc = Get(tests, {g, f + "_vs_mpc", "correct"});
-      t.rows.push_back({g, FamilyLabel(f) + ", MPC", Num(a, 0) + ", " + Num(b, 0),
+      t.rows.push_back({g, PolicyLabel(f) + ", MPC", Num(a, 0) + ", " + Num(b, 0),
                         Num(a / b, 2), fmt::format("{:.0f}, {:.0f}", paper[0], paper[1]),
                         Num(paper[0] / paper[1], 2),
                         td.is_object() ? PValue(td["p"].get<double>()) : "–",
@@ -206,7 +209,7 @@ Table PolicyTable(const Data& d, const nlohmann::ordered_json& pol) {
       if (j.is_null()) continue;
       const double ratio = DurationMean(pol, f, g) / DurationMean(pol, "mpc", g);
       const auto& paper = PaperTableIDurations().at(g);
-      t.rows.push_back({FamilyLabel(f), g, std::to_string(j["trials"].get<int>()),
+      t.rows.push_back({PolicyLabel(f), g, std::to_string(j["trials"].get<int>()),
                         fmt::format("{:.0f}%", 100 * j["correct_rate"].get<double>()),
                         std::to_string(j["collisions"].get<int>()),
                         Num(DurationMean(pol, f, g), 1), f == "mpc" ? "1" : Num(ratio, 2),
@@ -220,7 +223,6 @@ Table PolicyTable(const Data& d, const nlohmann::ordered_json& pol) {
 struct PaperSection {
   nlohmann::ordered_json json = nlohmann::ordered_json::object();
   std::string md, html;
-  std::vector<std::string> figures;
 };
 
 std::string TestCell(const TTestResult& t) {
@@ -232,17 +234,14 @@ std::string TestCell(const TTestResult& t) {
 PaperSection PaperStatistics(const Data& d, const ProjectConfig& config, const fs::path& fig) {
   PaperSection out;
   if (!d.trials.count("mpc")) return out;
-  std::map<std::string, std::map<std::string, TrialList>> trials;
-  for (const auto& [f, byg] : d.trials)
-    for (const auto& [g, ts] : byg) trials[f][g] = ts;
   const auto& qn = QuestionNames();
   for (const auto& f : d.families) {
-    if (!FindPolicyFamily(f).trained || f == "g2p_all") continue;
-    const PaperComparison c = ComparePaperStyle(trials, f, "mpc", kGestureNames,
+    if (!InPaperTables(f)) continue;
+    const PaperComparison c = ComparePaperStyle(d.trials, f, "mpc", kGestureNames,
                                                 config.metrics.likert, config.policy.max_episode_s);
     if (c.gestures.empty()) continue;
     out.json[f + "_vs_mpc"] = ToJson(c);
-    const std::string who = FamilyLabel(f);
+    const std::string who = PolicyLabel(f);
     Table pooled{{"gesture", who + " Q1-4", "MPC Q1-4", "paired t-test"}, {}};
     for (const auto& g : c.gestures)
       pooled.rows.push_back({g.name, MeanSe(g.pooled_policy), MeanSe(g.pooled_baseline),
@@ -290,7 +289,6 @@ PaperSection PaperStatistics(const Data& d, const ProjectConfig& config, const f
       sheet.DrawImage(panel->ToImage(), (q % 2) * 720, (q / 2) * 420, 720, 420);
     }
     sheet.SavePng((fig / fig8).string());
-    out.figures.insert(out.figures.end(), {fig7, fig8});
     const std::string head = fmt::format(
         "### {} vs MPC\n\nQ1-4 pooled per participant and gesture (Fig. 7), paired t-tests over "
         "participants:\n\n", who);
@@ -304,14 +302,17 @@ PaperSection PaperStatistics(const Data& d, const ProjectConfig& config, const f
   return out;
 }
 
-const char* kQuestionRules =
-    "The paper's four questions, answered by measured proxies on its 1-5 scale (monotone rules, "
-    "constants in `metrics.likert`): Q1 Safe = 1 + 4 clamp(min clearance / 1.2 m, 0, 1), 1 after "
-    "a collision; Q2 Clarity = 5 - 4 clamp(legibility / 10 s, 0, 1), 1 when it never committed; "
-    "Q3 Correct = 1 + 4 x the judge's graded score; Q4 Trust = 5 - 4 clamp(response latency / "
-    "10 s, 0, 1), 1 when it never departed from the straight line. The tests are the paper's: "
-    "per gesture a paired t-test of the participants' Q1-4 means (Fig. 7), and a one-way "
-    "repeated-measures ANOVA per question with policy as the factor.";
+std::string QuestionRules(const LikertConfig& c) {
+  return fmt::format(
+      "The paper's four questions, answered by measured proxies on its 1-5 scale (monotone rules, "
+      "constants in `metrics.likert`): Q1 Safe = 1 + 4 clamp(min clearance / {:g} m, 0, 1), 1 "
+      "after a collision; Q2 Clarity = 5 - 4 clamp(legibility / {:g} s, 0, 1), 1 when it never "
+      "committed; Q3 Correct = 1 + 4 x the judge's graded score; Q4 Trust = 5 - 4 clamp(response "
+      "latency / {:g} s, 0, 1), 1 when it never departed from the straight line. The tests are "
+      "the paper's: per gesture a paired t-test of the participants' Q1-4 means (Fig. 7), and a "
+      "one-way repeated-measures ANOVA per question with policy as the factor.",
+      c.safe_full_m, c.clarity_worst_s, c.trust_worst_s);
+}
 
 }  // namespace
 
@@ -440,7 +441,7 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
     spec.title = b.title;
     spec.y_label = b.unit;
     for (const auto& f : d.families) {
-      spec.series.push_back(FamilyLabel(f));
+      spec.series.push_back(PolicyLabel(f));
       spec.colors.push_back(PolicyColor(f));
     }
     if (b.metric == "correct") spec.y_max = 1.05;
@@ -471,7 +472,7 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
 
   // tables
   Table headline{{"gesture"}, {}};
-  for (const auto& f : d.families) headline.header.push_back(FamilyLabel(f) + " correct");
+  for (const auto& f : d.families) headline.header.push_back(PolicyLabel(f) + " correct");
   headline.header.push_back("G2P vs MPC correct p");
   for (const auto& g : kGestureNames) {
     std::vector<std::string> row = {g};
@@ -489,7 +490,7 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
   std::vector<std::pair<std::string, Table>> metric_tables;
   for (const auto& m : MetricNames()) {
     Table t{{"gesture"}, {}};
-    for (const auto& f : d.families) t.header.push_back(FamilyLabel(f));
+    for (const auto& f : d.families) t.header.push_back(PolicyLabel(f));
     t.header.push_back("p (G2P vs MPC)");
     for (const auto& g : kGestureNames) {
       std::vector<std::string> row = {g};
@@ -521,7 +522,7 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
       const int col = pol[f][g]["collisions"].get<int>();
       if (rate < 0.9 || col > 0)
         notes.push_back(fmt::format("{} on {} falls short: {:.0f}% correct, {} collisions (target "
-                                    ">= 90%, 0).", FamilyLabel(f), g, 100 * rate, col));
+                                    ">= 90%, 0).", PolicyLabel(f), g, 100 * rate, col));
     }
     if (pol.contains("expert") && pol["expert"].contains(g) &&
         pol["expert"][g]["correct_rate"].get<double>() < 1.0)
@@ -555,7 +556,7 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
                     "best.pt).\n\n",
                     results.size(), config.study.participants, who, [&] {
                       std::string s;
-                      for (const auto& f : d.families) s += (s.empty() ? "" : ", ") + FamilyLabel(f);
+                      for (const auto& f : d.families) s += (s.empty() ? "" : ", ") + PolicyLabel(f);
                       return s;
                     }(), config.study.checkpoint);
   md += "## Headline: correctness per gesture\n\n" + headline.Markdown() + "\n";
@@ -571,14 +572,14 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
   }
   md += "## Metrics (mean ± standard error over trials)\n\n" + definitions + "\n\n";
   for (const auto& [m, t] : metric_tables) md += "### " + m + "\n\n" + t.Markdown() + "\n";
-  md += "## The paper's statistics\n\n" + std::string(kQuestionRules) + "\n\n" + paper.md;
+  md += "## The paper's statistics\n\n" + QuestionRules(config.metrics.likert) + "\n\n" + paper.md;
   md += "## Repeated-measures ANOVA (policy x gesture, per metric)\n\n" + anova_table.Markdown() + "\n";
   md += "## Figures\n\n";
   for (const auto& f : figures) md += fmt::format("![{}](figures/{})\n\n", f, f);
   for (const auto& g : kGestureNames)
     for (const auto& f : d.families) {
       const std::string strip = fmt::format("strip_{}_{}.png", f, g);
-      if (fs::exists(fig / strip)) md += fmt::format("Camera strip, {} / {}:\n\n![{}](figures/{})\n\n", FamilyLabel(f), g, strip, strip);
+      if (fs::exists(fig / strip)) md += fmt::format("Camera strip, {} / {}:\n\n![{}](figures/{})\n\n", PolicyLabel(f), g, strip, strip);
     }
   for (const auto& c : curves) md += fmt::format("Training curve:\n\n![{}](figures/{})\n\n", c, c);
 
@@ -598,14 +599,14 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
   }
   html += "<h2>Metrics (mean ± SE)</h2><p>" + definitions + "</p>\n";
   for (const auto& [m, t] : metric_tables) html += "<h3>" + m + "</h3>\n" + t.Html();
-  html += "<h2>The paper's statistics</h2><p>" + std::string(kQuestionRules) + "</p>\n" + paper.html;
+  html += "<h2>The paper's statistics</h2><p>" + QuestionRules(config.metrics.likert) + "</p>\n" + paper.html;
   html += "<h2>Repeated-measures ANOVA (policy x gesture, per metric)</h2>\n" + anova_table.Html();
   html += "<h2>Figures</h2>\n";
   for (const auto& f : figures) html += fmt::format("<p><img src=\"figures/{}\"></p>\n", f);
   for (const auto& g : kGestureNames)
     for (const auto& f : d.families) {
       const std::string strip = fmt::format("strip_{}_{}.png", f, g);
-      if (fs::exists(fig / strip)) html += fmt::format("<p>{} / {}<br><img src=\"figures/{}\"></p>\n", FamilyLabel(f), g, strip);
+      if (fs::exists(fig / strip)) html += fmt::format("<p>{} / {}<br><img src=\"figures/{}\"></p>\n", PolicyLabel(f), g, strip);
     }
   for (const auto& c : curves) html += fmt::format("<p><img src=\"figures/{}\"></p>\n", c);
   html += "</body></html>\n";

@@ -273,18 +273,18 @@ T ParseConfig(YAML::Node node, const std::string& source_name,
 /// Loads a config file (or only defaults when `path` is empty) and applies "a.b=value" overrides.
 /// Throws g2p::Error naming the file, the line and the key on any problem.
 template <config_internal::ConfigStruct T>
+T LoadConfig(const std::vector<std::string>& paths, const std::vector<std::string>& overrides = {});
+template <config_internal::ConfigStruct T>
 T LoadConfig(const std::string& path, const std::vector<std::string>& overrides = {}) {
-  YAML::Node node;
-  if (!path.empty()) node = config_internal::LoadYamlFile(path);
-  return ParseConfig<T>(node, path, overrides);
+  return LoadConfig<T>(path.empty() ? std::vector<std::string>{} : std::vector<std::string>{path},
+                       overrides);
 }
 
 /// Loads a base config and overlays: later files override earlier ones key by key (a map merges,
 /// a scalar or a list replaces), then the overrides apply. Errors name the file (and line) that
 /// set the offending key. No paths: only defaults and overrides.
 template <config_internal::ConfigStruct T>
-T LoadConfig(const std::vector<std::string>& paths,
-             const std::vector<std::string>& overrides = {}) {
+T LoadConfig(const std::vector<std::string>& paths, const std::vector<std::string>& overrides) {
   config_internal::Source source;
   YAML::Node node;
   for (size_t i = 0; i < paths.size(); ++i) {
