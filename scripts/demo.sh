@@ -5,18 +5,20 @@
 #   (Gesture2Path with the tuned loop and with the paper's loop vs the MPC baseline vs the expert
 #   on held-out participants) -> write the report.
 # Stages whose commands are not built yet are reported and skipped.
-# Usage: scripts/demo.sh [OUT_DIR]   (default out/demo). Set G2P_DEMO_FAST=1 for a smoke run.
+# Usage: scripts/demo.sh [OUT_DIR]   (default out/demo). Set G2P_DEMO_FAST=1 for a smoke run, and
+# G2P_DEMO_OVERLAY=FILE.yaml to apply one more config last (configs/res256.yaml: at 256x256).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-out/demo}
 scripts/build.sh release gesture2path
-cli=build/release/src/apps/gesture2path
+cli=${G2P_CLI:-build/release/src/apps/gesture2path}
 mkdir -p "$out"
 cfg=(--config configs/demo.yaml --config configs/tuned.yaml)
 # G2P_DEMO_FAST=1: a smoke run of the same pipeline (configs/smoke.yaml: few demos, 2 epochs,
 # 3 participants)
 fast=0
 [[ "${G2P_DEMO_FAST:-0}" == 1 ]] && fast=1 && cfg+=(--config configs/smoke.yaml)
+[[ -n "${G2P_DEMO_OVERLAY:-}" ]] && cfg+=(--config "$G2P_DEMO_OVERLAY")
 has() { "$cli" "$@" --help >/dev/null 2>&1; }
 missing=()
 stage() { printf '\n=== %s ===\n' "$*"; }

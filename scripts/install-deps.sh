@@ -8,7 +8,7 @@ packages=(
   libeigen3-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libboost-math-dev libcairo2-dev libhdf5-dev
   libmujoco-dev libegl-dev libegl-mesa0 libgl1-mesa-dri
-  libtorch-dev
+  libtorch-dev libgloo-dev
   coinor-libipopt-dev
   googletest libgtest-dev libgmock-dev libbenchmark-dev
   python3-h5py python3-scipy python3-statsmodels python3-pandas python3-numpy

@@ -15,6 +15,7 @@
 #include "g2p/core/log.h"
 #include "g2p/model/bench.h"
 #include "g2p/model/config.h"
+#include "g2p/model/distributed.h"
 #include "g2p/model/predictor.h"
 #include "g2p/model/score.h"
 #include "g2p/model/synthetic.h"
@@ -41,6 +42,7 @@ struct TrainArgs {
   int synthetic = 0;
   int synthetic_val = 0;
   uint64_t synthetic_seed = 1;
+  double dist_timeout_s = 120;
 };
 
 // "left,right" -> {"left", "right"}; "" -> {} (all gestures)
@@ -95,6 +97,8 @@ void RunTrain(const TrainArgs& a) {
   if (a.blind) config.net.blind = true;
   run.out_dir = a.out;
   run.resume = a.resume;
+  // one rank of a data-parallel job when torchrun's variables are set
+  if (const auto job = model::DistributedFromEnv(a.dist_timeout_s)) run.distributed = *job;
   if (a.synthetic > 0) {
     // left/right blob windows of the configured shape (net.k, net.l, net.image_size, ...)
     Require(a.data.empty(), "--synthetic and --data exclude each other");
@@ -228,6 +232,10 @@ void AddModelCommands(CLI::App& app, CLI::App& bench) {
   train->add_option("--out", targs->out, "run folder (config.yaml, metrics.csv, curve.png, *.pt)")
       ->required();
   train->add_flag("--resume", targs->resume, "continue from OUT/last.pt");
+  train->add_option("--dist-timeout", targs->dist_timeout_s,
+                    "data-parallel jobs (RANK, WORLD_SIZE, MASTER_ADDR, MASTER_PORT set): seconds "
+                    "the rendezvous and each collective wait for a peer before failing")
+      ->capture_default_str();
   train->add_flag("--blind", targs->blind,
                   "ablation: the network sees tau but blank images and grids (= net.blind=true)");
   train->add_option("--synthetic", targs->synthetic,
@@ -289,6 +297,64 @@ void AddModelCommands(CLI::App& app, CLI::App& bench) {
                   r.infer_cpu_ms_p50, r.infer_cpu_ms_p99);
       std::printf("  training: %.1f samples/s\n", r.train_samples_per_s);
     }
+  });
+
+  // gesture2path bench train
+  auto topts = std::make_shared<model::TrainBenchOptions>();
+  auto tdata = std::make_shared<std::vector<std::string>>();
+  auto tjson = std::make_shared<bool>(false);
+  auto no_baseline = std::make_shared<bool>(false);
+  CLI::App* t = bench.add_subcommand(
+      "train", "training throughput, per-phase times and the speed-up over the baseline path");
+  t->add_flag("--json", *tjson, "print one JSON object");
+  t->add_option("--resolution", topts->resolution, "image and grid side (synthetic windows)")
+      ->capture_default_str();
+  t->add_option("--k", topts->k, "history length")->capture_default_str();
+  t->add_option("--l", topts->l, "prediction length")->capture_default_str();
+  t->add_option("--threads", topts->threads, "torch intra-op threads")->capture_default_str();
+  t->add_option("--batch-size", topts->batch_size, "training batch size")->capture_default_str();
+  t->add_option("--steps", topts->steps, "timed steps per path")->capture_default_str();
+  t->add_option("--warmup", topts->warmup, "untimed steps first")->capture_default_str();
+  t->add_option("--precision", topts->precision, "fp32 or bf16 (CPU autocast)")
+      ->capture_default_str();
+  t->add_flag("--no-baseline", *no_baseline, "skip the baseline path");
+  t->add_option("--data", *tdata, "HDF5 demonstrations (training split) instead of synthetic");
+  t->callback([topts, tdata, tjson, no_baseline] {
+    topts->baseline = !*no_baseline;
+    model::TrainBenchResult r;
+    if (!tdata->empty()) {
+#ifdef G2P_MODEL_HAVE_HDF5
+      data::WindowOptions options;
+      options.k = topts->k;
+      options.l = topts->l;
+      options.pad_end = false;
+      const auto windows = data::Hdf5Windows::Open(*tdata, options);
+      r = model::BenchTrain(*topts, windows.get());
+      r.data = (*tdata)[0];
+#else
+      Fail("--data needs the data module's HDF5 reader, which this build lacks");
+#endif
+    } else {
+      r = model::BenchTrain(*topts);
+    }
+    if (*tjson) {
+      std::printf("%s\n", model::ToJsonString(r).c_str());
+      return;
+    }
+    std::printf("training %dx%d k=%d l=%d, batch %d, %d threads, %s on %s, %s windows\n",
+                r.resolution, r.resolution, r.k, r.l, r.batch_size, r.threads,
+                r.precision.c_str(), r.isa.c_str(), r.data.empty() ? "synthetic" : r.data.c_str());
+    std::printf("  %-10s %9s %9s %9s %9s %9s %9s %11s\n", "path", "data", "normalize",
+                "forward", "backward", "optimizer", "sum ms", "samples/s");
+    auto row = [](const char* name, const model::TrainPhases& p, double rate) {
+      std::printf("  %-10s %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f %11.1f\n", name, p.data_ms,
+                  p.normalize_ms, p.forward_ms, p.backward_ms, p.optimizer_ms, p.total_ms(), rate);
+    };
+    if (r.baseline_samples_per_s > 0) row("baseline", r.baseline_phases, r.baseline_samples_per_s);
+    row("now", r.phases, r.samples_per_s);
+    if (r.speedup > 0) std::printf("  speed-up %.2fx", r.speedup);
+    std::printf("  %.1f GFLOP/s (%.2f GFLOP per sample), peak RSS %.0f MB\n", r.gflops_achieved,
+                r.gflop_per_sample, r.peak_rss_mb);
   });
 }
 

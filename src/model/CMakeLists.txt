@@ -2,6 +2,9 @@
 # imported targets stay local to this folder (and tests/model, which finds it again).
 find_package(Torch REQUIRED)
 g2p_module(NAME model
-  SOURCES net.cc train.cc predictor.cc curve.cc synthetic.cc augment.cc score.cc
+  SOURCES net.cc convert.cc train_bench.cc data_parallel.cc train.cc predictor.cc curve.cc synthetic.cc augment.cc score.cc
   DEPS g2p::core
   PRIVATE_DEPS ${TORCH_LIBRARIES})
+# c10d's Gloo process group is compiled into Debian's LibTorch; its header needs these defines
+# and the gloo headers of libgloo-dev
+target_compile_definitions(g2p_model PRIVATE USE_C10D_GLOO USE_DISTRIBUTED USE_C10D)

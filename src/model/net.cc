@@ -8,9 +8,12 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include <ATen/Parallel.h>
+
 #include "g2p/core/config.h"
 #include "g2p/core/error.h"
 #include "g2p/core/fileio.h"
+#include "convert.h"
 
 namespace g2p::model {
 
@@ -162,11 +165,45 @@ Gesture2PathNetImpl::Gesture2PathNetImpl(const NetConfig& config) : config_(conf
   delta_std = register_buffer("delta_std", torch::ones({1, config.l * 2}));
 }
 
-torch::Tensor Gesture2PathNetImpl::NormalizeRgb(const torch::Tensor& rgb) const {
+void Gesture2PathNetImpl::CheckRgb(const torch::Tensor& rgb) const {
   const auto& c = config_;
   Require(rgb.dim() == 5 && rgb.size(1) == c.k && rgb.size(2) == c.image_size &&
               rgb.size(3) == c.image_size && rgb.size(4) == 3 && rgb.scalar_type() == torch::kUInt8,
           "rgb must be uint8 (B, {}, {}, {}, 3)", c.k, c.image_size, c.image_size);
+}
+
+void Gesture2PathNetImpl::CheckGrid(const torch::Tensor& grid) const {
+  const auto& c = config_;
+  Require(grid.dim() == 4 && grid.size(1) == c.k && grid.size(2) == c.grid_size &&
+              grid.size(3) == c.grid_size && grid.scalar_type() == torch::kInt8,
+          "grid must be int8 (B, {}, {}, {})", c.k, c.grid_size, c.grid_size);
+}
+
+torch::Tensor Gesture2PathNetImpl::NormalizeRgb(const torch::Tensor& rgb_in) const {
+  CheckRgb(rgb_in);
+  if (reference_normalization_) return NormalizeRgbReference(rgb_in);
+  // one pass per frame from HWC bytes to the three planes of (B, 3, k, H, W)
+  const torch::Tensor rgb = rgb_in.contiguous();
+  const int64_t b = rgb.size(0), k = config_.k, hw = int64_t(config_.image_size) * config_.image_size;
+  torch::Tensor out = torch::empty({b, 3, k, config_.image_size, config_.image_size});
+  float a[3], o[3];
+  for (int ch = 0; ch < 3; ++ch) {
+    a[ch] = rgb_scale.view(-1)[ch].item<float>();
+    o[ch] = rgb_offset.view(-1)[ch].item<float>();
+  }
+  const uint8_t* src = rgb.data_ptr<uint8_t>();
+  float* dst = out.data_ptr<float>();
+  at::parallel_for(0, b * k, 1, [&](int64_t lo, int64_t hi) {
+    for (int64_t f = lo; f < hi; ++f) {
+      float* plane = dst + ((f / k) * 3 * k + f % k) * hw;  // channel 0 of frame f % k
+      internal::ConvertFrame(src + f * hw * 3, size_t(hw), a, o, plane, plane + k * hw,
+                             plane + 2 * k * hw);
+    }
+  });
+  return out;
+}
+
+torch::Tensor Gesture2PathNetImpl::NormalizeRgbReference(const torch::Tensor& rgb) const {
   // per-channel affine map in HWC layout, then to (B, 3, k, H, W)
   const auto scale = rgb_scale.view({1, 1, 1, 1, 3}), offset = rgb_offset.view({1, 1, 1, 1, 3});
   torch::Tensor x = rgb.to(torch::kFloat);
@@ -174,11 +211,25 @@ torch::Tensor Gesture2PathNetImpl::NormalizeRgb(const torch::Tensor& rgb) const 
   return x.permute({0, 4, 1, 2, 3}).contiguous();
 }
 
-torch::Tensor Gesture2PathNetImpl::NormalizeGrid(const torch::Tensor& grid) const {
-  const auto& c = config_;
-  Require(grid.dim() == 4 && grid.size(1) == c.k && grid.size(2) == c.grid_size &&
-              grid.size(3) == c.grid_size && grid.scalar_type() == torch::kInt8,
-          "grid must be int8 (B, {}, {}, {})", c.k, c.grid_size, c.grid_size);
+torch::Tensor Gesture2PathNetImpl::NormalizeGrid(const torch::Tensor& grid_in) const {
+  CheckGrid(grid_in);
+  if (reference_normalization_) return NormalizeGridReference(grid_in);
+  const torch::Tensor grid = grid_in.contiguous();
+  const int64_t b = grid.size(0), gg = int64_t(config_.grid_size) * config_.grid_size;
+  torch::Tensor out = torch::empty({b, 1, config_.k, config_.grid_size, config_.grid_size});
+  const float gm = grid_mean.item<float>(), gs = grid_std.item<float>();
+  const float free_v = (GridValue(0) - gm) / gs, occupied_v = (GridValue(100) - gm) / gs,
+              unknown_v = (GridValue(-1) - gm) / gs;
+  const int8_t* src = grid.data_ptr<int8_t>();
+  float* dst = out.data_ptr<float>();
+  at::parallel_for(0, b * config_.k, 1, [&](int64_t lo, int64_t hi) {
+    for (int64_t f = lo; f < hi; ++f)
+      internal::ConvertGrid(src + f * gg, size_t(gg), free_v, occupied_v, unknown_v, dst + f * gg);
+  });
+  return out;
+}
+
+torch::Tensor Gesture2PathNetImpl::NormalizeGridReference(const torch::Tensor& grid) const {
   // free 0, occupied 1, unknown 0.5 (GridValue), then standardize
   const auto v = (grid >= 50).to(torch::kFloat) + (grid < 0).to(torch::kFloat) * 0.5f;
   return ((v - grid_mean) / grid_std).unsqueeze(1);
@@ -381,14 +432,13 @@ bool LoadOptimizerState(const std::string& path, torch::optim::Optimizer* optimi
   return true;
 }
 
-void TuneMalloc() {
-  // keep freed blocks up to 32 MB (the glibc maximum) in the heap and never trim it below 512 MB
-  static const bool done = [] {
-    mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
-    mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
-    return true;
-  }();
-  (void)done;
+void TuneMalloc(MallocMode mode) {
+  // keep freed blocks in the heap and never trim it below 512 MB; with kHeapOnly no block is
+  // mmapped, so the 100+ MB input tensors of a 256x256 batch reuse pages that are already mapped
+  // instead of faulting in fresh ones (~1.5 ms per MB here: 10x the cost of the step's kernels)
+  mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
+  mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
+  mallopt(M_MMAP_MAX, mode == MallocMode::kHeapOnly ? 0 : 65536);
 }
 
 Batch AssembleBatch(const data::WindowSource& source, const std::vector<int64_t>& indices) {

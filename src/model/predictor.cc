@@ -12,36 +12,12 @@
 #include "g2p/core/error.h"
 #include "g2p/model/bench.h"
 #include "g2p/model/net.h"
+#include "convert.h"
 
 namespace g2p::model {
 
-namespace {
-
-// HWC uint8 pixels -> three normalized float planes (x * a + b). Cloned for AVX2 so the
-// de-interleave vectorizes where the CPU has it (the conversion is ~1/3 of a 256x256 prediction).
-__attribute__((target_clones("avx2", "default"))) void ConvertFrame(const uint8_t* src,
-                                                                    size_t pixels, const float* a,
-                                                                    const float* b, float* r,
-                                                                    float* g, float* bl) {
-  const float a0 = a[0], a1 = a[1], a2 = a[2], b0 = b[0], b1 = b[1], b2 = b[2];
-  for (size_t p = 0; p < pixels; ++p) {
-    r[p] = float(src[3 * p]) * a0 + b0;
-    g[p] = float(src[3 * p + 1]) * a1 + b1;
-    bl[p] = float(src[3 * p + 2]) * a2 + b2;
-  }
-}
-
-// int8 occupancy -> normalized float: the values for free, occupied and unknown cells
-__attribute__((target_clones("avx2", "default"))) void ConvertGrid(const int8_t* src, size_t cells,
-                                                                   float free_v, float occupied_v,
-                                                                   float unknown_v, float* out) {
-  for (size_t p = 0; p < cells; ++p) {
-    const int8_t v = src[p];
-    out[p] = v < 0 ? unknown_v : (v >= 50 ? occupied_v : free_v);
-  }
-}
-
-}  // namespace
+using internal::ConvertFrame;
+using internal::ConvertGrid;
 
 struct Predictor::Impl {
   Gesture2PathNet net{nullptr};
@@ -159,6 +135,7 @@ BenchResult BenchModel(const BenchOptions& o) {
   r.k = o.k;
   r.l = o.l;
   r.threads = o.threads;
+  r.train_threads = o.train_threads;
   NetConfig net = o.net;
   net.k = o.k;
   net.l = o.l;
@@ -261,6 +238,7 @@ std::string ToJsonString(const BenchResult& r) {
   j["k"] = r.k;
   j["l"] = r.l;
   j["threads"] = r.threads;
+  j["train_threads"] = r.train_threads;
   j["infer_ms_p50"] = r.infer_ms_p50;
   j["infer_ms_p99"] = r.infer_ms_p99;
   j["infer_ms_mean"] = r.infer_ms_mean;

@@ -10,6 +10,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <unistd.h>
 
 #include "g2p/core/config.h"
 #include "g2p/core/error.h"
@@ -19,6 +20,7 @@
 #include "g2p/core/rng.h"
 #include "g2p/model/augment.h"
 #include "g2p/model/net.h"
+#include "data_parallel.h"
 
 namespace g2p::model {
 
@@ -84,10 +86,11 @@ struct ValidationL2 {
   double gesture = std::nan("");    // ... over the gesture-phase windows among them
 };
 
-// mean per-window L2 of `net` over the windows `indices` (and over those in the gesture phase)
-ValidationL2 Evaluate(Gesture2PathNetImpl& net, const data::WindowSource& source,
-                      const std::vector<int64_t>& indices, int batch_size,
-                      const TrainConfig& config) {
+// the per-window L2 sums of `net` over the windows `indices`: {sum, count, gesture-phase sum,
+// gesture-phase count}
+std::vector<double> ValidationSums(Gesture2PathNetImpl& net, const data::WindowSource& source,
+                                   const std::vector<int64_t>& indices, int batch_size,
+                                   const TrainConfig& config) {
   const std::vector<std::array<double, 2>> l2 = WindowL2(net, source, indices, batch_size);
   double sum = 0, sum_gesture = 0;
   int64_t n_gesture = 0;
@@ -99,9 +102,13 @@ ValidationL2 Evaluate(Gesture2PathNetImpl& net, const data::WindowSource& source
       ++n_gesture;
     }
   }
+  return {sum, double(indices.size()), sum_gesture, double(n_gesture)};
+}
+
+ValidationL2 ValidationMeans(const std::vector<double>& sums) {
   ValidationL2 out;
-  out.all = sum / double(indices.size());
-  if (n_gesture > 0) out.gesture = sum_gesture / double(n_gesture);
+  out.all = sums[0] / sums[1];
+  if (sums[3] > 0) out.gesture = sums[2] / sums[3];
   return out;
 }
 
@@ -243,14 +250,24 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train_
 
   TuneMalloc();
   torch::set_num_threads(config.threads);
-  MakeDirs(run.out_dir);
+  // a rank of a data-parallel job: rendezvous first, so a missing rank fails before any work
+  std::optional<internal::DataParallel> dp;
+  if (run.distributed.enabled()) {
+    Require(config.batch_size % run.distributed.world_size == 0,
+            "data-parallel training: batch_size {} is not divisible by WORLD_SIZE {} (every rank "
+            "trains on batch_size / WORLD_SIZE windows of each batch)",
+            config.batch_size, run.distributed.world_size);
+    dp.emplace(run.distributed);
+  }
+  const bool root = !dp || dp->rank() == 0;
+  if (root) MakeDirs(run.out_dir);
   const std::filesystem::path dir(run.out_dir);
   TrainResult result;
   result.best_path = (dir / "best.pt").string();
   result.last_path = (dir / "last.pt").string();
   const std::string metrics_path = (dir / "metrics.csv").string();
   const std::string curve_path = (dir / "curve.png").string();
-  WriteConfig(config, (dir / "config.yaml").string());
+  if (root) WriteConfig(config, (dir / "config.yaml").string());
   const std::string run_config =
       run.run_config_json.empty() ? ToJson(config).dump() : run.run_config_json;
 
@@ -258,8 +275,19 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train_
   Gesture2PathNet net{nullptr};
   int start_epoch = 0;
   result.best_val_l2 = std::numeric_limits<double>::infinity();
+  // the other ranks of a job resume from rank 0's last.pt, sent over the process group
+  std::string resume_path = result.last_path;
+  if (run.resume && dp) {
+    const std::string bytes = dp->BroadcastBytes(root ? ReadFile(result.last_path) : "");
+    if (!root) {
+      resume_path = (std::filesystem::temp_directory_path() /
+                     fmt::format("g2p_rank{}_{}_last.pt", dp->rank(), ::getpid()))
+                        .string();
+      WriteFileAtomic(resume_path, bytes);
+    }
+  }
   if (run.resume) {
-    LoadedCheckpoint loaded = LoadCheckpoint(result.last_path, &config.net);
+    LoadedCheckpoint loaded = LoadCheckpoint(resume_path, &config.net);
     net = loaded.net;
     start_epoch = loaded.info.epoch;
     result.history = HistoryFromJson(loaded.train_state_json, result.last_path, &result.best_epoch);
@@ -274,22 +302,35 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train_
   net->train();
   torch::optim::Adam optimizer(
       net->parameters(), torch::optim::AdamOptions(config.lr).weight_decay(config.weight_decay));
-  if (run.resume) LoadOptimizerState(result.last_path, &optimizer);
+  if (run.resume) LoadOptimizerState(resume_path, &optimizer);
+  if (resume_path != result.last_path) std::filesystem::remove(resume_path);
+  const std::vector<torch::Tensor> parameters = net->parameters();
+  if (dp) {
+    // every rank starts from rank 0's weights and normalization buffers
+    std::vector<torch::Tensor> state = parameters;
+    for (const auto& b : net->buffers()) state.push_back(b);
+    dp->Broadcast(state);
+  }
 
   // a fixed validation subset (evenly spaced) or every validation window
   std::vector<int64_t> val_indices;
   const int64_t val_n = config.val_max_windows > 0
                             ? std::min<int64_t>(val.size(), config.val_max_windows)
                             : val.size();
-  for (int64_t i = 0; i < val_n; ++i) val_indices.push_back(i * val.size() / val_n);
+  for (int64_t i = 0; i < val_n; ++i)
+    if (!dp || i % dp->world_size() == dp->rank()) val_indices.push_back(i * val.size() / val_n);
 
   const int64_t batches = config.batches_per_epoch > 0
                               ? config.batches_per_epoch
                               : (train.size() + config.batch_size - 1) / config.batch_size;
   const int64_t bs = config.batch_size;
+  // this rank's slice of every global batch
+  const int64_t rank_bs = dp ? bs / dp->world_size() : bs;
+  const int64_t rank_offset = dp ? dp->rank() * rank_bs : 0;
   const std::vector<int64_t> pool = SamplingPool(train, config);
 
   auto save = [&](const std::string& path, int epoch, bool with_optimizer) {
+    if (!root) return;
     CheckpointMeta meta;
     meta.epoch = epoch;
     meta.best_val_l2 = result.best_val_l2;
@@ -301,7 +342,7 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train_
   SigintScope sigint(run.handle_sigint);
   auto stop_requested = [&] { return g_sigint.load() || (run.stop && run.stop->load()); };
   std::optional<Progress> progress;
-  if (run.show_progress)
+  if (run.show_progress && root)
     progress.emplace("train", int64_t(config.epochs - start_epoch) * batches, "batches",
                      config.progress_period_s);
   int64_t done = 0;
@@ -318,7 +359,8 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train_
       static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
     const std::vector<int64_t> order = EpochOrder(config.seed, epoch, pool, batches * bs);
     auto indices_of = [&](int64_t b) {
-      return std::vector<int64_t>(order.begin() + long(b * bs), order.begin() + long((b + 1) * bs));
+      const long first = long(b * bs + rank_offset);
+      return std::vector<int64_t>(order.begin() + first, order.begin() + first + long(rank_bs));
     };
     // the next batch is assembled in a second thread while this one trains
     auto assemble = [&train](std::vector<int64_t> idx) { return AssembleBatch(train, idx); };
@@ -327,7 +369,7 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train_
     double loss_sum = 0;
     int64_t batches_done = 0;
     for (int64_t b = 0; b < batches; ++b) {
-      if (stop_requested()) {
+      if (!dp && stop_requested()) {
         result.interrupted = true;
         break;
       }
@@ -339,8 +381,18 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train_
       optimizer.zero_grad();
       const auto loss = DeltaL2(net->forward(batch.rgb, batch.grid, batch.tau), batch.deltas);
       loss.backward();
+      bool stop_now = false;
+      if (dp) {
+        // the reducer: every rank steps with the mean gradient of the global batch; the losses
+        // and the stop requests are summed in the same round
+        dp->AverageGradients(parameters);
+        const std::vector<double> sums = dp->Sum({loss.item<double>(), stop_requested() ? 1.0 : 0.0});
+        last_train = sums[0] / dp->world_size();
+        stop_now = sums[1] > 0;
+      } else {
+        last_train = loss.item<double>();
+      }
       optimizer.step();
-      last_train = loss.item<double>();
       loss_sum += last_train;
       ++batches_done;
       ++done;
@@ -351,6 +403,10 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train_
           val_text += fmt::format(" (gesture phase {:.4g})", last_gesture);
         progress->Update(done, fmt::format("epoch {}/{} | {:.2f} batch/s | train {:.4g} | val {}",
                                            epoch, config.epochs, rate, last_train, val_text));
+      }
+      if (stop_now) {  // after a completed step, on every rank at once
+        result.interrupted = true;
+        break;
       }
     }
     if (next.valid()) next.wait();
@@ -366,7 +422,9 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train_
     EpochMetrics m;
     m.epoch = epoch;
     m.train_l2 = loss_sum / double(std::max<int64_t>(1, batches_done));
-    const ValidationL2 v = Evaluate(*net, val, val_indices, int(bs), config);
+    std::vector<double> sums = ValidationSums(*net, val, val_indices, int(bs), config);
+    if (dp) sums = dp->Sum(sums);
+    const ValidationL2 v = ValidationMeans(sums);
     m.val_l2 = v.all;
     m.val_l2_gesture = v.gesture;
     m.lr = lr;
@@ -382,17 +440,25 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train_
     save(result.last_path, epoch, true);
     if (config.save_every > 0 && epoch % config.save_every == 0)
       save(fmt::format("{}/epoch_{:03d}.pt", run.out_dir, epoch), epoch, false);
-    WriteMetricsCsv(result.history, metrics_path);
-    DrawTrainingCurve(result.history, curve_path, run.out_dir);
+    if (root) {
+      WriteMetricsCsv(result.history, metrics_path);
+      DrawTrainingCurve(result.history, curve_path, run.out_dir);
+    }
     log::debug("epoch {}: train {:.6g} val {:.6g} lr {:.3g} {:.1f}s", epoch, m.train_l2, m.val_l2,
                m.lr, m.seconds);
     if (run.on_epoch) run.on_epoch(m);
-    if (stop_requested() && epoch < config.epochs) {
+    const bool stop_after_epoch =
+        dp ? dp->Sum({stop_requested() ? 1.0 : 0.0})[0] > 0 : stop_requested();
+    if (stop_after_epoch && epoch < config.epochs) {
       result.interrupted = true;
       log::warn("interrupted after epoch {}: {} is up to date (resume with --resume)", epoch,
                 result.last_path);
     }
   }
+  if (dp && dp->reduce_calls() > 0)
+    log::info("data-parallel rank {} of {}: gradient all-reduce {:.2f} ms per step ({} steps)",
+              dp->rank(), dp->world_size(), dp->reduce_ms() / double(dp->reduce_calls()),
+              dp->reduce_calls());
   if (progress)
     progress->Finish(fmt::format("train {:.4g} | val {:.4g} | best {:.4g} (epoch {})", last_train,
                                  last_val, result.best_val_l2, result.best_epoch));
@@ -405,7 +471,10 @@ TrainResult TrainFromSources(const TrainConfig& config, const data::WindowSource
   log::info("training on {} windows, validating on {} (k={}, l={}, image {}, grid {}) -> {}",
             train.size(), val.size(), s.k, s.l, s.image_size, s.grid_size, run.out_dir);
   TrainResult result = Train(config, train, val, run);
-  if (result.best_epoch > 0)
+  if (run.distributed.rank > 0)
+    log::info("rank {} of {} done (rank 0 wrote {})", run.distributed.rank,
+              run.distributed.world_size, run.out_dir);
+  else if (result.best_epoch > 0)
     log::info("best validation L2 {:.6g} m^2 at epoch {}: {}", result.best_val_l2,
               result.best_epoch, result.best_path);
   return result;

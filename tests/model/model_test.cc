@@ -134,6 +134,28 @@ TEST(ModelNet, NormalizesRawInputsWithStoredStatistics) {
   EXPECT_NEAR(back.delta_std[1], 0.03f, 1e-7);
 }
 
+// the one-pass normalization gives the reference torch ops' values bit for bit (training
+// results do not change with it)
+TEST(ModelNet, FastNormalizationEqualsTheReferenceBitForBit) {
+  Gesture2PathNet net(TinyNet(3, 2, 32, 16));
+  NormStats s;
+  s.rgb_mean = {0.31f, 0.47f, 0.52f};
+  s.rgb_std = {0.17f, 0.23f, 0.29f};
+  s.grid_mean = 0.13f;
+  s.grid_std = 0.37f;
+  net->SetStats(s);
+  torch::manual_seed(3);
+  const auto rgb = torch::randint(0, 256, {2, 3, 32, 32, 3}).to(torch::kUInt8);
+  const auto grid = (torch::randint(-1, 101, {2, 3, 16, 16})).to(torch::kInt8);
+  EXPECT_TRUE(torch::equal(net->NormalizeRgb(rgb), net->NormalizeRgbReference(rgb)));
+  EXPECT_TRUE(torch::equal(net->NormalizeGrid(grid), net->NormalizeGridReference(grid)));
+  net->UseReferenceNormalization(true);
+  const auto tau = torch::randn({2, 2});
+  const auto reference = net->forward(rgb, grid, tau);
+  net->UseReferenceNormalization(false);
+  EXPECT_TRUE(torch::equal(net->forward(rgb, grid, tau), reference));
+}
+
 TEST(ModelNet, NormStatsOfSyntheticWindows) {
   const auto windows = MakeSyntheticWindows({2, 3, 16, 16}, 20, 1);
   const NormStats s = ComputeNormStats(windows, 100);
@@ -438,6 +460,24 @@ TEST(ModelCli, TrainSyntheticAndBench) {
   EXPECT_GT(j.at("infer_ms_p50").get<double>(), 0);
   EXPECT_GE(j.at("infer_ms_p99").get<double>(), j.at("infer_ms_p50").get<double>());
   EXPECT_GT(j.at("train_samples_per_s").get<double>(), 0);
+  // bench train: both paths on the same batches give the same loss, and every field is there
+  const std::string train_json = dir + "/bench_train.json";
+  ASSERT_EQ(std::system((std::string(cli) +
+                         " bench train --json --resolution 32 --k 2 --l 3 --batch-size 4 --steps 2"
+                         " --warmup 1 --threads 1 > " + train_json)
+                            .c_str()),
+            0);
+  const auto t = nlohmann::json::parse(ReadFile(train_json));
+  for (const char* key : {"samples_per_s", "baseline_samples_per_s", "speedup", "gflops_achieved",
+                          "peak_rss_mb"})
+    EXPECT_GT(t.at(key).get<double>(), 0) << key;
+  EXPECT_EQ(t.at("threads").get<int>(), 1);
+  EXPECT_EQ(t.at("precision").get<std::string>(), "fp32");
+  EXPECT_FALSE(t.at("isa").get<std::string>().empty());
+  EXPECT_EQ(t.at("loss").get<double>(), t.at("baseline_loss").get<double>());
+  EXPECT_GT(t.at("phases").at("forward_ms").get<double>(), 0);
+  EXPECT_NE(std::system((std::string(cli) + " bench train --precision fp16 2>/dev/null").c_str()),
+            0);
 }
 
 }  // namespace

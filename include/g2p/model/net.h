@@ -42,11 +42,18 @@ struct Gesture2PathNetImpl : torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& rgb, const torch::Tensor& grid,
                         const torch::Tensor& tau);
 
-  /// rgb uint8 (B, k, H, W, 3) -> normalized float (B, 3, k, H, W), contiguous.
+  /// rgb uint8 (B, k, H, W, 3) -> normalized float (B, 3, k, H, W), contiguous: one parallel
+  /// pass per frame.
   torch::Tensor NormalizeRgb(const torch::Tensor& rgb) const;
   /// grid int8 (B, k, G, G) -> normalized float (B, 1, k, G, G): free 0, occupied 1, unknown 0.5,
   /// then (x - grid_mean) / grid_std.
   torch::Tensor NormalizeGrid(const torch::Tensor& grid) const;
+  /// The same maps as a chain of torch ops (the project's path before `bench train`'s work; bit
+  /// for bit the same values, 2-5x slower). `bench train` measures its baseline with them.
+  torch::Tensor NormalizeRgbReference(const torch::Tensor& rgb) const;
+  torch::Tensor NormalizeGridReference(const torch::Tensor& grid) const;
+  /// forward() normalizes with the reference ops (for the baseline of `bench train`).
+  void UseReferenceNormalization(bool on) { reference_normalization_ = on; }
   /// The part after normalization: rgb_n (B, 3, k, H, W) and grid_n (B, 1, k, G, G) normalized
   /// float, tau float (B, 2) raw metres -> (B, l, 2) metres. Blind nets ignore rgb_n and grid_n.
   torch::Tensor ForwardNormalized(const torch::Tensor& rgb_n, const torch::Tensor& grid_n,
@@ -65,6 +72,11 @@ struct Gesture2PathNetImpl : torch::nn::Module {
   torch::Tensor grid_mean, grid_std;    // (1)
   torch::Tensor tau_mean, tau_std;      // (1, 2)
   torch::Tensor delta_mean, delta_std;  // (1, l*2)
+
+ private:
+  void CheckRgb(const torch::Tensor& rgb) const;
+  void CheckGrid(const torch::Tensor& grid) const;
+  bool reference_normalization_ = false;
 };
 TORCH_MODULE(Gesture2PathNet);
 
@@ -101,10 +113,15 @@ LoadedCheckpoint LoadCheckpoint(const std::string& path, const NetConfig* expect
 /// Loads the optimizer state stored in `path` into `optimizer` (false when it holds none).
 bool LoadOptimizerState(const std::string& path, torch::optim::Optimizer* optimizer);
 
+/// How glibc malloc serves torch's large blocks. kHeapOnly: every block from the heap, freed ones
+/// reused (the default of training, scoring and the policy); kMmapLarge: blocks over 32 MB are
+/// mmapped and unmapped on every allocation (the project's setting before `bench train`'s work,
+/// kept to measure the baseline).
+enum class MallocMode { kHeapOnly, kMmapLarge };
+
 /// mallopt for torch's allocation pattern: large activation buffers stay in the heap instead of
-/// being mmapped and unmapped every forward pass (5x faster for one net, see NOTES.md). Process-
-/// wide and idempotent.
-void TuneMalloc();
+/// being mmapped and unmapped every forward pass (see docs/BENCHMARKS.md). Process-wide.
+void TuneMalloc(MallocMode mode = MallocMode::kHeapOnly);
 
 /// A batch in tensor form (raw values; the net normalizes).
 struct Batch {

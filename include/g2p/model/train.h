@@ -19,6 +19,7 @@
 
 #include "g2p/data/window.h"
 #include "g2p/model/config.h"
+#include "g2p/model/distributed.h"
 
 namespace g2p::model {
 
@@ -45,6 +46,8 @@ struct TrainRun {
   std::function<void(const EpochMetrics&)> on_epoch;
   /// Training stops at the next batch boundary (saving last.pt) when this becomes true.
   std::atomic<bool>* stop = nullptr;
+  /// This process's rank in a data-parallel job (world_size 1: train alone). See distributed.h.
+  DistributedConfig distributed;
 };
 
 struct TrainResult {
