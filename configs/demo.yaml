@@ -32,7 +32,7 @@ train:
   lr: 0.001
   lr_final_fraction: 1.0     # constant (paper: no schedule given)
   weight_decay: 0.0          # 1e-4 collapsed the left/right net to a constant
-  threads: 2
+  threads: 2                 # the demo's results were made with 2 (1 is as fast; BENCHMARKS.md)
   val_max_windows: 2000      # a fixed, evenly spaced validation subset (keeps epochs short)
   gesture_phase_s: [0.6, 1.6]  # arm up, operator not yet turning: scored as val_l2_gesture
 # --- the closed loop and the study

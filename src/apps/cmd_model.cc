@@ -117,6 +117,7 @@ void RunTrain(const TrainArgs& a) {
   options.k = config.net.k;
   options.l = config.net.l;
   options.pad_end = config.pad_end;
+  options.frame_cache_mb = config.frame_cache_mb;
   options.gestures = GestureList(a.gestures);
   options.split = "train";
   const auto train = data::Hdf5Windows::Open(a.data, options);
@@ -283,6 +284,8 @@ void AddModelCommands(CLI::App& app, CLI::App& bench) {
       ->capture_default_str();
   b->add_option("--train-batch-size", bopts->train_batch_size, "training batch size")
       ->capture_default_str();
+  b->add_option("--precision", bopts->precision, "inference precision: fp32 or bf16 (autocast)")
+      ->capture_default_str();
   b->callback([bopts, json] {
     const model::BenchResult r = model::BenchModel(*bopts);
     if (*json) {
@@ -319,7 +322,13 @@ void AddModelCommands(CLI::App& app, CLI::App& bench) {
       ->capture_default_str();
   t->add_flag("--no-baseline", *no_baseline, "skip the baseline path");
   t->add_option("--data", *tdata, "HDF5 demonstrations (training split) instead of synthetic");
-  t->callback([topts, tdata, tjson, no_baseline] {
+  auto cache_mb = std::make_shared<int>(0);
+  t->add_option("--shuffle-demos", topts->shuffle_demos,
+                "batch order: 0 random, N demo-major (train.shuffle_demos)")
+      ->capture_default_str();
+  t->add_option("--frame-cache-mb", *cache_mb, "--data: inflated frames kept per loader thread")
+      ->capture_default_str();
+  t->callback([topts, tdata, tjson, no_baseline, cache_mb] {
     topts->baseline = !*no_baseline;
     model::TrainBenchResult r;
     if (!tdata->empty()) {
@@ -328,6 +337,7 @@ void AddModelCommands(CLI::App& app, CLI::App& bench) {
       options.k = topts->k;
       options.l = topts->l;
       options.pad_end = false;
+      options.frame_cache_mb = *cache_mb;
       const auto windows = data::Hdf5Windows::Open(*tdata, options);
       r = model::BenchTrain(*topts, windows.get());
       r.data = (*tdata)[0];

@@ -426,7 +426,11 @@ void Hdf5Windows::Get(int64_t index, Window* out) const {
       // room for two windows' chunks of both streams
       const size_t need =
           size_t(2 * (k / std::max<hsize_t>(1, std::min(o.rgb.chunk_t, o.occupancy.chunk_t)) + 2));
-      if (cache.size() < 2 * need) cache.resize(2 * need);
+      // or as many chunks as frame_cache_mb holds (a demo-major order inflates each about once)
+      const size_t chunk_bytes = size_t(o.rgb.chunk_t) * frame_rgb;
+      const size_t room = std::max(
+          2 * need, size_t(options_.frame_cache_mb) * (size_t(1) << 20) / std::max<size_t>(1, chunk_bytes));
+      if (cache.size() < room) cache.resize(room);
       // the compressed chunks holding samples lo..n that this thread has not inflated yet
       int which = 0;
       for (const Impl::Stream* st : {&o.rgb, &o.occupancy}) {

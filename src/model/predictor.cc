@@ -1,5 +1,6 @@
 #include "g2p/model/predictor.h"
 
+#include <ATen/autocast_mode.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -175,6 +176,11 @@ BenchResult BenchModel(const BenchOptions& o) {
   std::vector<float> out(size_t(o.l) * 2);
 
   // cold call, warm-up, then timed batch-1 predictions
+  Require(o.precision == "fp32" || o.precision == "bf16",
+          "bench model: precision must be fp32 or bf16, got '{}'", o.precision);
+  r.precision = o.precision;
+  at::autocast::set_cpu_enabled(o.precision == "bf16");
+  at::autocast::set_autocast_cpu_dtype(at::kBFloat16);
   auto t0 = Clock::now();
   predictor.Predict(frames.data(), grids.data(), {3.f, 0.5f}, out.data());
   r.first_call_ms = ms_since(t0);
@@ -206,6 +212,8 @@ BenchResult BenchModel(const BenchOptions& o) {
   double sum = 0;
   for (double v : ms) sum += v;
   r.infer_ms_mean = sum / double(ms.size());
+  at::autocast::set_cpu_enabled(false);
+  at::autocast::clear_cache();
 
   // training throughput: Adam steps on random batches
   if (o.train_batches > 0) {
@@ -239,6 +247,7 @@ std::string ToJsonString(const BenchResult& r) {
   j["l"] = r.l;
   j["threads"] = r.threads;
   j["train_threads"] = r.train_threads;
+  j["precision"] = r.precision;
   j["infer_ms_p50"] = r.infer_ms_p50;
   j["infer_ms_p99"] = r.infer_ms_p99;
   j["infer_ms_mean"] = r.infer_ms_mean;

@@ -65,6 +65,31 @@ double LearningRate(const TrainConfig& c, int epoch) {
   return c.lr * (c.lr_final_fraction + (1 - c.lr_final_fraction) * 0.5 * (1 + std::cos(M_PI * t)));
 }
 
+// the demo-major order: the pool's demos in a seeded order, `group` demos at a time, the pool
+// entries of each group shuffled together; as many passes as `count` needs
+std::vector<int64_t> DemoMajorOrder(uint64_t seed, int epoch, const data::WindowSource& source,
+                                    const std::vector<int64_t>& pool, int64_t count, int group) {
+  Rng rng = Rng::Stream(seed, "model.demo_order", uint64_t(epoch));
+  std::map<int64_t, std::vector<int64_t>> by_demo;
+  for (int64_t w : pool) by_demo[source.DemoOf(w)].push_back(w);
+  std::vector<const std::vector<int64_t>*> demos;
+  for (const auto& [d, windows] : by_demo) demos.push_back(&windows);
+  std::vector<int64_t> order;
+  order.reserve(size_t(count));
+  while (int64_t(order.size()) < count) {
+    rng.Shuffle(demos.begin(), demos.end());
+    for (size_t g = 0; g < demos.size() && int64_t(order.size()) < count; g += size_t(group)) {
+      std::vector<int64_t> buffer;
+      for (size_t d = g; d < std::min(demos.size(), g + size_t(group)); ++d)
+        buffer.insert(buffer.end(), demos[d]->begin(), demos[d]->end());
+      rng.Shuffle(buffer.begin(), buffer.end());
+      for (size_t i = 0; i < buffer.size() && int64_t(order.size()) < count; ++i)
+        order.push_back(buffer[i]);
+    }
+  }
+  return order;
+}
+
 // the epoch's window order: seeded permutations of the pool, as many as needed
 std::vector<int64_t> EpochOrder(uint64_t seed, int epoch, const std::vector<int64_t>& pool,
                                 int64_t count) {
@@ -152,6 +177,13 @@ void WriteMetricsCsv(const std::vector<EpochMetrics>& history, const std::string
 }
 
 }  // namespace
+
+std::vector<int64_t> EpochWindowOrder(const TrainConfig& config, const data::WindowSource& source,
+                                      const std::vector<int64_t>& pool, int epoch, int64_t count) {
+  return config.shuffle_demos > 0
+             ? DemoMajorOrder(config.seed, epoch, source, pool, count, config.shuffle_demos)
+             : EpochOrder(config.seed, epoch, pool, count);
+}
 
 bool InGesturePhase(const data::WindowSource& source, int64_t index, const TrainConfig& c) {
   const double s = source.SinceOnset(index);
@@ -357,7 +389,7 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train_
     const double lr = LearningRate(config, epoch);
     for (auto& group : optimizer.param_groups())
       static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
-    const std::vector<int64_t> order = EpochOrder(config.seed, epoch, pool, batches * bs);
+    const std::vector<int64_t> order = EpochWindowOrder(config, train, pool, epoch, batches * bs);
     auto indices_of = [&](int64_t b) {
       const long first = long(b * bs + rank_offset);
       return std::vector<int64_t>(order.begin() + first, order.begin() + first + long(rank_bs));

@@ -12,6 +12,7 @@
 #include "g2p/model/bench.h"
 #include "g2p/model/net.h"
 #include "g2p/model/synthetic.h"
+#include "g2p/model/train.h"
 
 namespace g2p::model {
 
@@ -56,18 +57,20 @@ double PeakRssMb() {
   return double(u.ru_maxrss) / 1024.0;
 }
 
-// the batches of one path: the same seeded draw for both paths
-std::vector<std::vector<int64_t>> DrawBatches(int64_t windows, int count, int batch_size) {
+// the batches of one path, in the order training draws them (the same for both paths)
+std::vector<std::vector<int64_t>> DrawBatches(const data::WindowSource& source, int count,
+                                              int batch_size, int shuffle_demos) {
+  TrainConfig c;
+  c.seed = 1;
+  c.shuffle_demos = shuffle_demos;
+  std::vector<int64_t> pool(size_t(source.size()));
+  for (int64_t i = 0; i < source.size(); ++i) pool[size_t(i)] = i;
+  const std::vector<int64_t> order =
+      EpochWindowOrder(c, source, pool, 1, int64_t(count) * batch_size);
   std::vector<std::vector<int64_t>> batches;
-  uint64_t state = 0x9e3779b97f4a7c15ull;
-  for (int b = 0; b < count; ++b) {
-    std::vector<int64_t> idx;
-    for (int i = 0; i < batch_size; ++i) {
-      state = state * 6364136223846793005ull + 1442695040888963407ull;
-      idx.push_back(int64_t((state >> 33) % uint64_t(windows)));
-    }
-    batches.push_back(std::move(idx));
-  }
+  for (int b = 0; b < count; ++b)
+    batches.emplace_back(order.begin() + long(b) * batch_size,
+                         order.begin() + long(b + 1) * batch_size);
   return batches;
 }
 
@@ -97,7 +100,12 @@ PathResult RunPath(const TrainBenchOptions& o, const NetConfig& net_config,
     at::autocast::clear_cache();
     return loss;
   };
-  const auto batches = DrawBatches(source.size(), o.warmup + o.steps, o.batch_size);
+  // the loop's batches, then as many new ones for the phase-by-phase pass (fresh windows, so a
+  // frame cache does not meet the same windows twice)
+  const int n = o.warmup + o.steps;
+  const auto drawn = DrawBatches(source, 2 * n, o.batch_size, o.shuffle_demos);
+  const std::vector<std::vector<int64_t>> batches(drawn.begin(), drawn.begin() + n);
+  const std::vector<std::vector<int64_t>> phase_batches(drawn.begin() + n, drawn.end());
   auto assemble = [&source](const std::vector<int64_t>& idx) { return AssembleBatch(source, idx); };
 
   // the loop as Train() runs it
@@ -121,14 +129,14 @@ PathResult RunPath(const TrainBenchOptions& o, const NetConfig& net_config,
   r.samples_per_s = double(o.steps) * o.batch_size / (MsSince(t0) / 1000.0);
   r.loss = loss_sum / o.steps;
 
-  // the same steps once more, each phase timed on its own (data in this thread)
-  for (size_t b = 0; b < batches.size(); ++b) {
+  // as many steps again, each phase timed on its own (data in this thread)
+  for (size_t b = 0; b < phase_batches.size(); ++b) {
     const bool timed = int(b) >= o.warmup;
     auto tick = [&](double* into, Clock::time_point since) {
       if (timed) *into += MsSince(since);
     };
     Clock::time_point t = Clock::now();
-    const Batch batch = assemble(batches[b]);
+    const Batch batch = assemble(phase_batches[b]);
     tick(&r.phases.data_ms, t);
     t = Clock::now();
     const torch::Tensor rgb_n = net->NormalizeRgb(batch.rgb), grid_n = net->NormalizeGrid(batch.grid);

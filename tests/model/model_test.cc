@@ -1,6 +1,8 @@
 // Tests of the Gesture2Path network, its checkpoints, the Predictor and training.
 
 #include <gtest/gtest.h>
+
+#include <set>
 #include <torch/torch.h>
 #include <unistd.h>
 
@@ -154,6 +156,38 @@ TEST(ModelNet, FastNormalizationEqualsTheReferenceBitForBit) {
   const auto reference = net->forward(rgb, grid, tau);
   net->UseReferenceNormalization(false);
   EXPECT_TRUE(torch::equal(net->forward(rgb, grid, tau), reference));
+}
+
+// windows 0..59 of 6 demos (10 each): the demo-major order is a permutation of the pool whose
+// consecutive 20 entries come from 2 demos, seeded; the default order mixes all demos
+TEST(ModelTrain, DemoMajorOrderKeepsTheShuffleBufferToItsDemos) {
+  struct TenPerDemo : data::InMemoryWindows {
+    TenPerDemo() : data::InMemoryWindows({2, 3, 16, 16}) {}
+    int64_t size() const override { return 60; }
+    int64_t DemoOf(int64_t index) const override { return index / 10; }
+  } source;
+  std::vector<int64_t> pool(60);
+  for (int64_t i = 0; i < 60; ++i) pool[size_t(i)] = i;
+  TrainConfig c;
+  c.shuffle_demos = 2;
+  const auto order = EpochWindowOrder(c, source, pool, 1, 60);
+  auto sorted = order;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(sorted, pool);
+  for (size_t block = 0; block < 3; ++block) {
+    std::set<int64_t> demos;
+    for (size_t i = block * 20; i < block * 20 + 20; ++i) demos.insert(order[i] / 10);
+    EXPECT_EQ(demos.size(), 2u) << "block " << block;
+  }
+  EXPECT_EQ(EpochWindowOrder(c, source, pool, 1, 60), order);
+  EXPECT_NE(EpochWindowOrder(c, source, pool, 2, 60), order);
+  // more entries than the pool: another pass, still whole groups
+  EXPECT_EQ(EpochWindowOrder(c, source, pool, 1, 130).size(), 130u);
+  c.shuffle_demos = 0;
+  const auto global = EpochWindowOrder(c, source, pool, 1, 60);
+  std::set<int64_t> first_demos;
+  for (size_t i = 0; i < 20; ++i) first_demos.insert(global[i] / 10);
+  EXPECT_GT(first_demos.size(), 2u);
 }
 
 TEST(ModelNet, NormStatsOfSyntheticWindows) {

@@ -121,6 +121,7 @@ struct WindowOptions {
   bool pad_end = true;                  // see sampler.h
   int cache_demos = 8;                  // open demos kept (HDF5 handles + chunk cache)
   int64_t chunk_cache_bytes = 8 << 20;  // HDF5 chunk cache per open dataset (fallback reads)
+  int frame_cache_mb = 0;  // inflated frames kept per reading thread (LRU); 0: two windows' worth
 };
 
 /// Every window of the selected demos of `files`, streamed from disk (poses and goals of all
@@ -145,6 +146,7 @@ class Hdf5Windows : public WindowSource {
   void Get(int64_t index, Window* out) const override;
   double SinceOnset(int64_t index) const override;
   std::string GestureOf(int64_t index) const override;
+  int64_t DemoOf(int64_t index) const override { return Locate(index).first; }
 
   /// The selected demos, in window order.
   const std::vector<DemoInfo>& demos() const { return demos_; }

@@ -54,6 +54,9 @@ class WindowSource {
     (void)index;
     return {};
   }
+  /// The demonstration the window belongs to (windows of one demo share their frames); the
+  /// demo-major batch order groups by it. Default: every window its own group.
+  virtual int64_t DemoOf(int64_t index) const { return index; }
 };
 
 /// Windows held in memory (tests, small datasets).

@@ -32,6 +32,7 @@ class MirroredWindows : public data::WindowSource {
   void Get(int64_t index, data::Window* out) const override;
   double SinceOnset(int64_t index) const override { return base_.SinceOnset(BaseIndex(index)); }
   std::string GestureOf(int64_t index) const override;
+  int64_t DemoOf(int64_t index) const override { return base_.DemoOf(BaseIndex(index)); }
   /// The base window behind `index` (itself or the window it mirrors).
   int64_t BaseIndex(int64_t index) const;
 

@@ -16,11 +16,13 @@ struct BenchOptions {
   int iterations = 200;   // timed batch-1 forward passes
   int train_batches = 3;  // timed training steps (batch train_batch_size)
   int train_batch_size = 32;
+  std::string precision = "fp32";  // inference: "fp32" or "bf16" (CPU autocast)
   NetConfig net;  // layer widths (shape fields are replaced by the ones above)
 };
 
 struct BenchResult {
   int resolution = 0, k = 0, l = 0, threads = 0, train_threads = 0;
+  std::string precision;
   double infer_ms_p50 = 0, infer_ms_p99 = 0, infer_ms_mean = 0;
   // CPU time of the calling thread per prediction: with threads = 1 this is what the call takes
   // on an idle core (the wall-clock figures above grow with the machine's load)
@@ -59,10 +61,12 @@ struct TrainBenchOptions {
   int warmup = 2;
   bool baseline = true;   // also time the baseline path (false: baseline fields are 0)
   std::string precision = "fp32";  // "fp32" or "bf16" (CPU autocast around forward and loss)
+  int shuffle_demos = 0;  // the batch order (TrainConfig::shuffle_demos): 0 random, N demo-major
   NetConfig net;          // layer widths (shape fields come from above or from the data)
 };
 
-/// Mean milliseconds per step of each phase, timed one after another in the calling thread.
+/// Mean milliseconds per step of each phase, timed one after another in the calling thread (on
+/// the batches that follow the loop's in the same order).
 struct TrainPhases {
   double data_ms = 0;       // AssembleBatch: windows -> uint8/int8 batch tensors
   double normalize_ms = 0;  // bytes -> normalized float inputs

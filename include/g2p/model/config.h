@@ -92,7 +92,8 @@ struct TrainConfig {
   double weight_decay = 0.0;     // Adam L2 weight decay
   int val_max_windows = 0;       // 0: every validation window each epoch; else a fixed subset
   int norm_max_windows = 2000;   // windows sampled to compute the normalization statistics
-  int threads = 2;               // torch intra-op threads
+  int threads = 1;               // torch intra-op threads (1 + the loader thread fill 2 cores and
+                                 // degrade gracefully beside another process; BENCHMARKS.md)
   bool prefetch = true;          // assemble the next batch in a second thread
   uint64_t seed = 0;             // initial weights and batch order
   double progress_period_s = 5;  // progress line period when stderr is not a terminal
@@ -116,6 +117,13 @@ struct TrainConfig {
   // the mean L2 and made up a third of the validation L2).
   bool pad_end = false;
   int save_every = 0;  // also keep the weights of every n-th epoch as epoch_<e>.pt (0: none)
+  // The batch order. 0: every epoch a seeded permutation of all windows (each window reads its k
+  // frames from disk, so every frame is inflated ~k times per epoch). N > 0: demo-major, a
+  // shuffle buffer of N demos: the demos in a seeded random order, N at a time, the windows of
+  // those N shuffled together; with frame_cache_mb large enough for N demos' frames each frame
+  // is inflated about once per epoch. Batches then mix N demos instead of all.
+  int shuffle_demos = 0;
+  int frame_cache_mb = 0;  // `train --data`: inflated frames kept per loader thread (0: 2 windows)
 
   template <class V>
   void Visit(V& v) {
@@ -142,6 +150,10 @@ struct TrainConfig {
     v("pad_end", pad_end,
       "train --data: also the windows whose future runs past the demo's end (zero deltas there)");
     v("save_every", save_every, "also write epoch_<e>.pt every n epochs (0: none)");
+    v("shuffle_demos", shuffle_demos,
+      "0: windows in a global random order; N: demo-major, N demos' windows shuffled together");
+    v("frame_cache_mb", frame_cache_mb,
+      "train --data: MB of inflated frames kept per loader thread (0: two windows' worth)");
   }
   void Validate() const {
     net.Validate();
@@ -157,6 +169,9 @@ struct TrainConfig {
     Require(gesture_phase_s[0] <= gesture_phase_s[1], "gesture_phase_s must be [from, to] with "
             "from <= to, got [{}, {}]", gesture_phase_s[0], gesture_phase_s[1]);
     Require(gesture_weight >= 1, "gesture_weight must be >= 1, got {}", gesture_weight);
+    Require(shuffle_demos >= 0, "shuffle_demos must be >= 0, got {}", shuffle_demos);
+    Require(frame_cache_mb >= 0 && frame_cache_mb <= (1 << 20),
+            "frame_cache_mb must be in [0, 1048576], got {}", frame_cache_mb);
   }
 };
 

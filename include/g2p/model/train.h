@@ -77,6 +77,11 @@ bool InGesturePhase(const data::WindowSource& source, int64_t index, const Train
 /// round(largest gesture's count / its count) times as well. Epochs draw seeded permutations.
 std::vector<int64_t> SamplingPool(const data::WindowSource& source, const TrainConfig& config);
 
+/// The window order of epoch `epoch` (1-based): `count` entries drawn from `pool`, as seeded
+/// permutations of the whole pool, or demo-major with config.shuffle_demos (see TrainConfig).
+std::vector<int64_t> EpochWindowOrder(const TrainConfig& config, const data::WindowSource& source,
+                                      const std::vector<int64_t>& pool, int epoch, int64_t count);
+
 /// Reads metrics.csv back (for tests and reports). Throws g2p::Error naming the file.
 std::vector<EpochMetrics> ReadMetricsCsv(const std::string& path);
 
