@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <thread>
 
 #include "g2p/core/fileio.h"
 #include "g2p/model/distributed.h"
@@ -135,20 +136,30 @@ TEST(DataParallel, MissingRankTimesOut) {
 }
 
 // a rank that dies in the middle of training: the survivor stops with an error naming the
-// collective, and rank 0's last complete checkpoint stays for --resume
+// collective, and rank 0's last complete checkpoint stays for --resume. Rank 1 is SIGKILLed once
+// rank 0 has written its first last.pt (so the job is surely under way, however loaded the host).
 TEST(DataParallel, RankThatDiesStopsTheOthers) {
   ASSERT_FALSE(Cli().empty());
   const std::string dir = TempDir("dies");
   const int port = FreePort();
   const std::string env = fmt::format("MASTER_ADDR=127.0.0.1 MASTER_PORT={} WORLD_SIZE=2 ", port);
-  // rank 1 is killed (SIGKILL) 4 s after it starts; the job would take minutes
-  Shell(env + "RANK=1 timeout -s KILL 4 " + Train(dir + "/r1", 1000, 64) +
-      " >/dev/null 2>&1 &");
-  const auto t0 = std::chrono::steady_clock::now();
-  const int status = Shell(env + "RANK=0 " + Train(dir + "/run", 1000, 64) +
-                         " --dist-timeout 20 2>" + dir + "/err.log");
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_EQ(status, 1);
+  Shell(env + "RANK=1 " + Train(dir + "/r1", 100000, 64) + " >/dev/null 2>&1 & echo $! > " + dir +
+        "/r1.pid");
+  Shell("(" + env + "RANK=0 " + Train(dir + "/run", 100000, 64) + " --dist-timeout 20 2>" + dir +
+        "/err.log; echo $? > " + dir + "/r0.status) &");
+  using Clock = std::chrono::steady_clock;
+  const auto started = Clock::now();
+  while (!fs::exists(dir + "/run/last.pt") && Clock::now() - started < std::chrono::seconds(180))
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_TRUE(fs::exists(dir + "/run/last.pt")) << ReadFile(dir + "/err.log");
+  const auto killed = Clock::now();
+  Shell("kill -9 $(cat " + dir + "/r1.pid)");
+  while (!fs::exists(dir + "/r0.status") && Clock::now() - killed < std::chrono::seconds(60))
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const double s = std::chrono::duration<double>(Clock::now() - killed).count();
+  ASSERT_TRUE(fs::exists(dir + "/r0.status")) << "rank 0 still running " << s << " s after";
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the status line is complete
+  EXPECT_EQ(ReadFile(dir + "/r0.status"), "1\n");
   EXPECT_LT(s, 40);
   const std::string err = ReadFile(dir + "/err.log");
   EXPECT_NE(err.find("rank 0 of 2"), std::string::npos) << err;
