@@ -1,5 +1,6 @@
 #include "g2p/model/net.h"
 
+#include <ATen/Parallel.h>
 #include <malloc.h>
 
 #include <algorithm>
@@ -8,12 +9,10 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include <ATen/Parallel.h>
-
+#include "convert.h"
 #include "g2p/core/config.h"
 #include "g2p/core/error.h"
 #include "g2p/core/fileio.h"
-#include "convert.h"
 
 namespace g2p::model {
 
@@ -184,20 +183,17 @@ torch::Tensor Gesture2PathNetImpl::NormalizeRgb(const torch::Tensor& rgb_in) con
   if (reference_normalization_) return NormalizeRgbReference(rgb_in);
   // one pass per frame from HWC bytes to the three planes of (B, 3, k, H, W)
   const torch::Tensor rgb = rgb_in.contiguous();
-  const int64_t b = rgb.size(0), k = config_.k, hw = int64_t(config_.image_size) * config_.image_size;
+  const int64_t b = rgb.size(0), k = config_.k,
+                hw = int64_t(config_.image_size) * config_.image_size;
   torch::Tensor out = torch::empty({b, 3, k, config_.image_size, config_.image_size});
-  float a[3], o[3];
-  for (int ch = 0; ch < 3; ++ch) {
-    a[ch] = rgb_scale.view(-1)[ch].item<float>();
-    o[ch] = rgb_offset.view(-1)[ch].item<float>();
-  }
+  const InputMaps maps = Maps();
   const uint8_t* src = rgb.data_ptr<uint8_t>();
   float* dst = out.data_ptr<float>();
   at::parallel_for(0, b * k, 1, [&](int64_t lo, int64_t hi) {
     for (int64_t f = lo; f < hi; ++f) {
       float* plane = dst + ((f / k) * 3 * k + f % k) * hw;  // channel 0 of frame f % k
-      internal::ConvertFrame(src + f * hw * 3, size_t(hw), a, o, plane, plane + k * hw,
-                             plane + 2 * k * hw);
+      internal::ConvertFrame(src + f * hw * 3, size_t(hw), maps.rgb_scale, maps.rgb_offset, plane,
+                             plane + k * hw, plane + 2 * k * hw);
     }
   });
   return out;
@@ -217,14 +213,13 @@ torch::Tensor Gesture2PathNetImpl::NormalizeGrid(const torch::Tensor& grid_in) c
   const torch::Tensor grid = grid_in.contiguous();
   const int64_t b = grid.size(0), gg = int64_t(config_.grid_size) * config_.grid_size;
   torch::Tensor out = torch::empty({b, 1, config_.k, config_.grid_size, config_.grid_size});
-  const float gm = grid_mean.item<float>(), gs = grid_std.item<float>();
-  const float free_v = (GridValue(0) - gm) / gs, occupied_v = (GridValue(100) - gm) / gs,
-              unknown_v = (GridValue(-1) - gm) / gs;
+  const InputMaps maps = Maps();
   const int8_t* src = grid.data_ptr<int8_t>();
   float* dst = out.data_ptr<float>();
   at::parallel_for(0, b * config_.k, 1, [&](int64_t lo, int64_t hi) {
     for (int64_t f = lo; f < hi; ++f)
-      internal::ConvertGrid(src + f * gg, size_t(gg), free_v, occupied_v, unknown_v, dst + f * gg);
+      internal::ConvertGrid(src + f * gg, size_t(gg), maps.grid_free, maps.grid_occupied,
+                            maps.grid_unknown, dst + f * gg);
   });
   return out;
 }
@@ -302,6 +297,21 @@ NormStats Gesture2PathNetImpl::GetStats() const {
   s.delta_mean.assign(dm.data_ptr<float>(), dm.data_ptr<float>() + dm.numel());
   s.delta_std.assign(ds.data_ptr<float>(), ds.data_ptr<float>() + ds.numel());
   return s;
+}
+
+InputMaps Gesture2PathNetImpl::Maps() const {
+  InputMaps m;
+  const auto scale = rgb_scale.view(-1), offset = rgb_offset.view(-1);
+  for (int c = 0; c < 3; ++c) {
+    m.rgb_scale[c] = scale[c].item<float>();
+    m.rgb_offset[c] = offset[c].item<float>();
+  }
+  // (value - mean) / std in float, as the reference ops compute it
+  const float gm = grid_mean.item<float>(), gs = grid_std.item<float>();
+  m.grid_free = (GridValue(0) - gm) / gs;
+  m.grid_occupied = (GridValue(100) - gm) / gs;
+  m.grid_unknown = (GridValue(-1) - gm) / gs;
+  return m;
 }
 
 int64_t Gesture2PathNetImpl::ParameterCount() const {

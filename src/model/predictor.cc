@@ -10,10 +10,10 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "convert.h"
 #include "g2p/core/error.h"
 #include "g2p/model/bench.h"
 #include "g2p/model/net.h"
-#include "convert.h"
 
 namespace g2p::model {
 
@@ -25,9 +25,7 @@ struct Predictor::Impl {
   CheckpointInfo info;
   // preallocated, already-normalized network inputs (batch 1)
   torch::Tensor rgb_n, grid_n, tau;
-  // raw value -> normalized value: x * rgb_a[c] + rgb_b[c]; grid free / occupied / unknown
-  float rgb_a[3], rgb_b[3];
-  float grid_free, grid_occupied, grid_unknown;
+  InputMaps maps;  // raw value -> normalized value
 };
 
 Predictor::Predictor(const std::string& checkpoint_path, const PredictorOptions& options,
@@ -45,16 +43,7 @@ Predictor::Predictor(const std::string& checkpoint_path, const PredictorOptions&
   m.rgb_n = torch::zeros({1, 3, c.k, c.image_size, c.image_size});
   m.grid_n = torch::zeros({1, 1, c.k, c.grid_size, c.grid_size});
   m.tau = torch::zeros({1, 2});
-  // the same affine maps as Gesture2PathNetImpl::NormalizeRgb / NormalizeGrid
-  const auto scale = m.net->rgb_scale.view(-1), offset = m.net->rgb_offset.view(-1);
-  for (int ch = 0; ch < 3; ++ch) {
-    m.rgb_a[ch] = scale[ch].item<float>();
-    m.rgb_b[ch] = offset[ch].item<float>();
-  }
-  const float gm = m.net->grid_mean.item<float>(), gs = m.net->grid_std.item<float>();
-  m.grid_free = (GridValue(0) - gm) / gs;
-  m.grid_occupied = (GridValue(100) - gm) / gs;
-  m.grid_unknown = (GridValue(-1) - gm) / gs;
+  m.maps = m.net->Maps();  // the maps of NormalizeRgb / NormalizeGrid
   if (options.warm_up) {
     c10::InferenceMode guard;
     m.net->ForwardNormalized(m.rgb_n, m.grid_n, m.tau);
@@ -83,13 +72,14 @@ void Predictor::Predict(const uint8_t* const* rgb_frames, const int8_t* const* g
     const size_t hw = size_t(c.image_size) * c.image_size;
     float* dst = m.rgb_n.data_ptr<float>();
     for (int t = 0; t < c.k; ++t)
-      ConvertFrame(rgb_frames[t], hw, m.rgb_a, m.rgb_b, dst + (size_t(0) * c.k + t) * hw,
-                   dst + (size_t(1) * c.k + t) * hw, dst + (size_t(2) * c.k + t) * hw);
+      ConvertFrame(rgb_frames[t], hw, m.maps.rgb_scale, m.maps.rgb_offset,
+                   dst + (size_t(0) * c.k + t) * hw, dst + (size_t(1) * c.k + t) * hw,
+                   dst + (size_t(2) * c.k + t) * hw);
     // int8 grids -> normalized (1, k, G, G)
     const size_t gg = size_t(c.grid_size) * c.grid_size;
     float* gdst = m.grid_n.data_ptr<float>();
     for (int t = 0; t < c.k; ++t)
-      ConvertGrid(grids[t], gg, m.grid_free, m.grid_occupied, m.grid_unknown,
+      ConvertGrid(grids[t], gg, m.maps.grid_free, m.maps.grid_occupied, m.maps.grid_unknown,
                   gdst + size_t(t) * gg);
   }
   float* tau_p = m.tau.data_ptr<float>();

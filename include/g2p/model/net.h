@@ -30,6 +30,13 @@ struct ConvBranchImpl : torch::nn::Module {
 };
 TORCH_MODULE(ConvBranch);
 
+/// The scalar maps from raw sensor bytes to the network's normalized inputs (from its buffers):
+/// pixel * rgb_scale[c] + rgb_offset[c]; the normalized value of a free, occupied, unknown cell.
+struct InputMaps {
+  float rgb_scale[3], rgb_offset[3];
+  float grid_free, grid_occupied, grid_unknown;
+};
+
 /// The network of paper Fig. 3: RGB branch + occupancy branch + Linear(tau), summed, then three
 /// dense layers (ReLU, ReLU, linear) to l*2 outputs. The normalization statistics are buffers
 /// (saved with the weights) and are applied inside forward().
@@ -61,6 +68,8 @@ struct Gesture2PathNetImpl : torch::nn::Module {
 
   void SetStats(const NormStats& stats);
   NormStats GetStats() const;
+  /// The normalization as scalars (what NormalizeRgb / NormalizeGrid and Predictor apply).
+  InputMaps Maps() const;
   const NetConfig& config() const { return config_; }
   int64_t ParameterCount() const;
 
