@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "g2p/core/error.h"
+#include "g2p/eval/policies.h"
 
 namespace g2p::eval {
 
@@ -14,6 +15,8 @@ Color PolicyColor(const std::string& policy) {
   if (policy == "expert") return Color::Rgb(60, 160, 80);
   if (policy.starts_with("g2p_all") || policy == "multi") return Color::Rgb(110, 80, 180);
   if (policy.starts_with("g2p_paper")) return Color::Rgb(130, 185, 235);
+  for (const auto& f : PolicyFamilies())  // a registered (e.g. Python) policy
+    if (f.factory && f.name == policy) return Color::Rgb(225, 130, 40);
   return Color::Rgb(40, 110, 200);
 }
 

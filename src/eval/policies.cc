@@ -1,5 +1,8 @@
 #include "g2p/eval/policies.h"
 
+#include <algorithm>
+#include <cctype>
+
 #include "g2p/core/error.h"
 #include "g2p/policy/expert_policy.h"
 #include "g2p/policy/gesture2path_policy.h"
@@ -7,15 +10,52 @@
 
 namespace g2p::eval {
 
-const std::vector<PolicyFamily>& PolicyFamilies() {
-  static const std::vector<PolicyFamily> families = {
-      {"mpc", "MPC", false, false, false},
-      {"g2p", "Gesture2Path", true, false, false},
-      {"g2p_paper", "G2P (paper loop)", true, false, true},
-      {"g2p_all", "G2P multi", true, true, false},
-      {"expert", "Expert", false, false, false},
+namespace {
+
+constexpr size_t kBuiltIn = 5;
+
+std::vector<PolicyFamily>& Families() {
+  static std::vector<PolicyFamily> families = {
+      {"mpc", "MPC", false, false, false, {}},
+      {"g2p", "Gesture2Path", true, false, false, {}},
+      {"g2p_paper", "G2P (paper loop)", true, false, true, {}},
+      {"g2p_all", "G2P multi", true, true, false, {}},
+      {"expert", "Expert", false, false, false, {}},
   };
   return families;
+}
+
+}  // namespace
+
+const std::vector<PolicyFamily>& PolicyFamilies() { return Families(); }
+
+void RegisterPolicyFamily(PolicyFamily family) {
+  Require(!family.name.empty() && family.name.size() <= 64 &&
+              std::all_of(family.name.begin(), family.name.end(),
+                          [](char c) { return std::isalnum(static_cast<unsigned char>(c)) ||
+                                              c == '_' || c == '-'; }),
+          "policy name '{}' must be 1-64 characters of [A-Za-z0-9_-]", family.name);
+  Require(bool(family.factory), "policy '{}' needs a factory", family.name);
+  auto& all = Families();
+  for (size_t i = 0; i < kBuiltIn; ++i)
+    Require(all[i].name != family.name, "policy name '{}' is a built-in family's", family.name);
+  family.trained = family.multi_model = family.paper_loop = false;
+  if (family.label.empty()) family.label = family.name;
+  for (auto& f : all)
+    if (f.name == family.name) {
+      f = std::move(family);
+      return;
+    }
+  all.push_back(std::move(family));
+}
+
+void UnregisterPolicyFamily(const std::string& name) {
+  auto& all = Families();
+  for (size_t i = kBuiltIn; i < all.size(); ++i)
+    if (all[i].name == name) {
+      all.erase(all.begin() + std::ptrdiff_t(i));
+      return;
+    }
 }
 
 const PolicyFamily& FindPolicyFamily(const std::string& name) {
@@ -53,6 +93,11 @@ double BaselineCruise(const ProjectConfig& config) {
 std::unique_ptr<policy::Policy> MakePolicy(const ProjectConfig& config, const std::string& name,
                                            const std::string& checkpoint) {
   const PolicyFamily& family = FindPolicyFamily(name);
+  if (family.factory) {
+    std::unique_ptr<policy::Policy> p = family.factory(config);
+    Require(p != nullptr, "policy '{}': its factory returned no policy", name);
+    return p;
+  }
   if (name == "mpc")
     return std::make_unique<policy::MpcPolicy>(config.policy.mpc, BaselineCruise(config));
   if (name == "expert") return std::make_unique<policy::ExpertPolicy>(config.expert);

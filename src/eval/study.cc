@@ -283,7 +283,12 @@ StudyOutcome RunStudy(const ProjectConfig& config, const StudyRequest& request) 
     WriteFileAtomic((fs::path(request.out_dir) / "config.yaml").string(), request.config_yaml);
   const int resumed = static_cast<int>(ReadFinished(request.out_dir).size());
 
-  const int workers = request.num_shards > 1 ? 1 : config.study.workers;
+  // a registered policy (a Python callable) lives in this process only: no forked workers
+  bool in_process = false;
+  for (const auto& p : request.policies) in_process |= bool(FindPolicyFamily(p).factory);
+  if (in_process && config.study.workers > 1 && request.num_shards <= 1)
+    log::info("study: one worker (a registered policy runs in this process)");
+  const int workers = request.num_shards > 1 || in_process ? 1 : config.study.workers;
   if (workers <= 1) {
     RunShard(config, request, trials, request.shard, request.num_shards, request.progress);
   } else {

@@ -8,9 +8,14 @@
 #include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <nlohmann/json.hpp>
 
+#include <caffe2/serialize/inline_container.h>
+#include <torch/script.h>
+
 #include "convert.h"
+#include "g2p/core/config.h"
 #include "g2p/core/error.h"
 #include "g2p/model/bench.h"
 #include "g2p/model/net.h"
@@ -26,7 +31,98 @@ struct Predictor::Impl {
   // preallocated, already-normalized network inputs (batch 1)
   torch::Tensor rgb_n, grid_n, tau;
   InputMaps maps;  // raw value -> normalized value
+  // a TorchScript module instead of `net`: it takes the raw inputs (batch 1), preallocated
+  std::optional<torch::jit::Module> script;
+  torch::Tensor rgb_raw, grid_raw;
 };
+
+namespace {
+
+constexpr const char* kScriptMeta = "g2p_meta.json";
+constexpr const char* kScriptFormat = "gesture2path-torchscript-v1";
+
+// a TorchScript archive carries extra/g2p_meta.json; a project checkpoint does not
+bool HasScriptMeta(const std::string& path) {
+  if (!std::filesystem::exists(path)) return false;
+  try {
+    caffe2::serialize::PyTorchStreamReader reader(path);
+    return reader.hasRecord(std::string("extra/") + kScriptMeta);
+  } catch (const std::exception&) {
+    return false;  // not a zip archive: LoadCheckpoint reports it
+  }
+}
+
+}  // namespace
+
+bool IsTorchScriptModel(const std::string& path) { return HasScriptMeta(path); }
+
+void Predictor::LoadScript(const std::string& path, const NetConfig* expected) {
+  Impl& m = *impl_;
+  torch::jit::ExtraFilesMap extra{{kScriptMeta, ""}};
+  try {
+    m.script = torch::jit::load(path, c10::nullopt, extra);
+  } catch (const std::exception& e) {
+    const std::string what = e.what();
+    Fail("TorchScript model '{}' cannot be loaded: {}", path, what.substr(0, what.find('\n')));
+  }
+  nlohmann::json meta;
+  try {
+    meta = nlohmann::json::parse(extra[kScriptMeta]);
+  } catch (const std::exception& e) {
+    Fail("TorchScript model '{}': extra/{} is not JSON: {}", path, kScriptMeta, e.what());
+  }
+  Require(meta.value("format", "") == kScriptFormat,
+          "TorchScript model '{}': extra/{} has format '{}', expected '{}'", path, kScriptMeta,
+          meta.value("format", ""), kScriptFormat);
+  Require(meta.contains("net"), "TorchScript model '{}': extra/{} has no 'net'", path, kScriptMeta);
+  m.info.net = ParseConfigString<NetConfig>(meta["net"].dump(), path + ": extra/g2p_meta.json net");
+  m.info.net.Validate();
+  if (meta.contains("epoch")) m.info.epoch = meta["epoch"].get<int>();
+  if (meta.contains("best_val_l2")) m.info.best_val_l2 = meta["best_val_l2"].get<double>();
+  if (expected)
+    Require(m.info.net == *expected, "TorchScript model '{}' was exported for a different network",
+            path);
+  m.script->eval();
+  const NetConfig& c = m.info.net;
+  m.rgb_raw = torch::zeros({1, c.k, c.image_size, c.image_size, 3}, torch::kUInt8);
+  m.grid_raw = torch::zeros({1, c.k, c.grid_size, c.grid_size}, torch::kInt8);
+  m.tau = torch::zeros({1, 2});
+  // one call checks the module's signature and output shape now, not at the first step
+  torch::Tensor out;
+  try {
+    c10::InferenceMode guard;
+    out = m.script->forward({m.rgb_raw, m.grid_raw, m.tau}).toTensor();
+  } catch (const std::exception& e) {
+    const std::string what = e.what();
+    Fail("TorchScript model '{}': forward(rgb uint8 (1, {}, {}, {}, 3), grid int8 (1, {}, {}, {}), "
+         "tau float (1, 2)) failed: {}", path, c.k, c.image_size, c.image_size, c.k, c.grid_size,
+         c.grid_size, what.substr(0, what.find('\n')));
+  }
+  Require(out.numel() == int64_t(c.l) * 2 && out.scalar_type() == torch::kFloat,
+          "TorchScript model '{}': forward must return float (1, {}, 2) deltas, got {} values of {}",
+          path, c.l, out.numel(), std::string(c10::toString(out.scalar_type())));
+}
+
+void Predictor::PredictScript(const uint8_t* const* rgb_frames, const int8_t* const* grids,
+                              std::array<float, 2> tau, float* deltas_out) {
+  Impl& m = *impl_;
+  const NetConfig& c = m.info.net;
+  c10::InferenceMode guard;
+  const size_t frame = size_t(c.image_size) * c.image_size * 3;
+  const size_t cells = size_t(c.grid_size) * c.grid_size;
+  uint8_t* rgb = m.rgb_raw.data_ptr<uint8_t>();
+  int8_t* grid = m.grid_raw.data_ptr<int8_t>();
+  for (int t = 0; t < c.k; ++t) {
+    std::memcpy(rgb + size_t(t) * frame, rgb_frames[t], frame);
+    std::memcpy(grid + size_t(t) * cells, grids[t], cells);
+  }
+  float* tau_p = m.tau.data_ptr<float>();
+  tau_p[0] = tau[0];
+  tau_p[1] = tau[1];
+  const torch::Tensor out =
+      m.script->forward({m.rgb_raw, m.grid_raw, m.tau}).toTensor().to(torch::kFloat).contiguous();
+  std::memcpy(deltas_out, out.data_ptr<float>(), sizeof(float) * size_t(c.l) * 2);
+}
 
 Predictor::Predictor(const std::string& checkpoint_path, const PredictorOptions& options,
                      const NetConfig* expected)
@@ -34,6 +130,10 @@ Predictor::Predictor(const std::string& checkpoint_path, const PredictorOptions&
   if (options.tune_malloc) TuneMalloc();
   at::globalContext().setFlushDenormal(true);  // denormals are very slow on the CPU
   torch::set_num_threads(std::max(1, options.threads));
+  if (HasScriptMeta(checkpoint_path)) {
+    LoadScript(checkpoint_path, expected);
+    return;
+  }
   LoadedCheckpoint loaded = LoadCheckpoint(checkpoint_path, expected);
   Impl& m = *impl_;
   m.net = loaded.net;
@@ -65,6 +165,7 @@ data::WindowShape Predictor::shape() const {
 void Predictor::Predict(const uint8_t* const* rgb_frames, const int8_t* const* grids,
                         std::array<float, 2> tau, float* deltas_out) {
   Impl& m = *impl_;
+  if (m.script) return PredictScript(rgb_frames, grids, tau, deltas_out);
   const NetConfig& c = m.info.net;
   c10::InferenceMode guard;
   if (!c.blind) {

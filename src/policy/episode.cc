@@ -10,70 +10,95 @@
 #include "g2p/sim/figures.h"
 
 namespace g2p::policy {
+EpisodeRecorder::EpisodeRecorder(sim::World& world, const sim::Scenario& scenario, uint64_t seed,
+                                 const EpisodeOptions& options, std::string policy_name)
+    : world_(world), options_(options) {
+  log_.policy = std::move(policy_name);
+  log_.scenario = scenario;
+  log_.seed = seed;
+  const double dt = world.config().dt;
+  max_steps_ = static_cast<size_t>(std::ceil(options.max_time_s / dt));
+  log_.steps.reserve(max_steps_ + 1);
+  log_.truth.Reserve(max_steps_ + 1);
+  obs_ = &world.Reset(scenario, seed);
+  log_.truth.Add(world.info());
+  gesture_free_ =
+      scenario.gesture == sim::Gesture::kNone && scenario.distractor == sim::Distractor::kNone;
+  done_ = max_steps_ == 0;
+}
+
+void EpisodeRecorder::Step(const Twist& cmd, const StepRecord* r) {
+  Require(!done_, "episode: Step after the episode ended (reset first)");
+  const sim::Observation& obs = *obs_;
+  if (options_.frame_stride > 0 && step_ % options_.frame_stride == 0 && obs.image_size > 0) {
+    log_.frames.push_back(sim::CameraImage(obs));
+    log_.frame_t.push_back(obs.t);
+  }
+  EpisodeStep s;
+  s.t = obs.t;
+  s.X_WR = obs.pose;
+  s.command = cmd;
+  s.velocity = obs.velocity;
+  if (r) {
+    s.target_W = r->target_W;
+    s.predicted = r->predicted;
+    s.fallback = r->fallback;
+    s.mpc_status = r->mpc_status;
+    s.net_ms = r->net_ms;
+    s.mpc_ms = r->mpc_ms;
+    s.cycle_ms = r->cycle_ms;
+    if (r->predicted && !r->predicted_path_W.empty())
+      log_.predictions.push_back({obs.t, r->predicted_path_W});
+    if (!r->reason.empty()) reasons_.insert(r->reason);
+  }
+  log_.steps.push_back(s);
+
+  sim::StepInfo info;
+  obs_ = &world_.Step(cmd, &info);
+  log_.truth.Add(info);
+  if (info.gesture_onset_t >= 0) log_.gesture_onset_t = info.gesture_onset_t;
+  ++step_;
+  if (options_.stop_on_collision && info.collision) {
+    done_ = true;
+    return;
+  }
+  // done at the goal once the gesture has played out (and the person is no longer walking)
+  const bool gesture_seen = gesture_free_ || info.gesture_onset_t >= 0;
+  if (options_.stop_at_goal && info.at_goal && gesture_seen &&
+      info.phase != sim::GesturePhase::kWalking) {
+    done_ = true;
+    return;
+  }
+  if (step_ == max_steps_) {
+    log_.timed_out = true;
+    done_ = true;
+  }
+}
+
+EpisodeLog EpisodeRecorder::Finish() {
+  // the final pose as a last step with a zero command, so paths end where the robot stopped
+  EpisodeStep last;
+  last.t = obs_->t;
+  last.X_WR = obs_->pose;
+  last.velocity = obs_->velocity;
+  log_.steps.push_back(last);
+  log_.fallback_reasons.assign(reasons_.begin(), reasons_.end());
+  done_ = true;
+  return std::move(log_);
+}
+
 EpisodeLog RunEpisode(sim::World& world, Policy& policy, const sim::Scenario& scenario,
                       uint64_t seed, const EpisodeOptions& options) {
-  EpisodeLog log;
-  log.policy = policy.name();
-  log.scenario = scenario;
-  log.seed = seed;
-  const double dt = world.config().dt;
-  const size_t max_steps = static_cast<size_t>(std::ceil(options.max_time_s / dt));
-  log.steps.reserve(max_steps + 1);
-  log.truth.Reserve(max_steps + 1);
-
-  const sim::Observation* obs = &world.Reset(scenario, seed);
-  log.truth.Add(world.info());
+  EpisodeRecorder run(world, scenario, seed, options, policy.name());
   policy.Reset(scenario.goal, seed);
   auto* privileged = dynamic_cast<PrivilegedPolicy*>(&policy);
   if (privileged) privileged->ResetWithScenario(scenario, seed);
-  std::set<std::string> reasons;
-  const bool gesture_free =
-      scenario.gesture == sim::Gesture::kNone && scenario.distractor == sim::Distractor::kNone;
-
-  for (size_t step = 0; step < max_steps; ++step) {
+  while (!run.done()) {
     if (privileged) privileged->Observe(world.info());
-    if (options.frame_stride > 0 && step % options.frame_stride == 0 && obs->image_size > 0) {
-      log.frames.push_back(sim::CameraImage(*obs));
-      log.frame_t.push_back(obs->t);
-    }
-    const Twist cmd = policy.Act(*obs);
-    const StepRecord& r = policy.record();
-    EpisodeStep s;
-    s.t = obs->t;
-    s.X_WR = obs->pose;
-    s.command = cmd;
-    s.velocity = obs->velocity;
-    s.target_W = r.target_W;
-    s.predicted = r.predicted;
-    s.fallback = r.fallback;
-    s.mpc_status = r.mpc_status;
-    s.net_ms = r.net_ms;
-    s.mpc_ms = r.mpc_ms;
-    s.cycle_ms = r.cycle_ms;
-    log.steps.push_back(s);
-    if (r.predicted && !r.predicted_path_W.empty()) log.predictions.push_back({obs->t, r.predicted_path_W});
-    if (!r.reason.empty()) reasons.insert(r.reason);
-
-    sim::StepInfo info;
-    obs = &world.Step(cmd, &info);
-    log.truth.Add(info);
-    if (info.gesture_onset_t >= 0) log.gesture_onset_t = info.gesture_onset_t;
-    if (options.stop_on_collision && info.collision) break;
-    // done at the goal once the gesture has played out (and the person is no longer walking)
-    const bool gesture_seen = gesture_free || info.gesture_onset_t >= 0;
-    if (options.stop_at_goal && info.at_goal && gesture_seen &&
-        info.phase != sim::GesturePhase::kWalking)
-      break;
-    if (step + 1 == max_steps) log.timed_out = true;
+    const Twist cmd = policy.Act(run.observation());
+    run.Step(cmd, &policy.record());
   }
-  // the final pose as a last step with a zero command, so paths end where the robot stopped
-  EpisodeStep last;
-  last.t = obs->t;
-  last.X_WR = obs->pose;
-  last.velocity = obs->velocity;
-  log.steps.push_back(last);
-  log.fallback_reasons.assign(reasons.begin(), reasons.end());
-  return log;
+  return run.Finish();
 }
 
 judge::JudgeInput JudgeInputOf(const EpisodeLog& log, const sim::World& world,

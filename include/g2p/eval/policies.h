@@ -12,6 +12,7 @@
 ///   g2p_all    the multi-gesture network (models all/), policy.g2p's loop
 ///   expert     the scripted teleoperator (privileged, the upper bound)
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -21,16 +22,28 @@
 
 namespace g2p::eval {
 
+/// Builds a policy of a family registered from outside (RegisterPolicyFamily).
+using PolicyFactory = std::function<std::unique_ptr<policy::Policy>(const ProjectConfig&)>;
+
 struct PolicyFamily {
   std::string name;   // as in --policies, trial JSON and summary.json
   std::string label;  // in the report's tables and figures
   bool trained = false;       // needs a Gesture2Path checkpoint
   bool multi_model = false;   // one model for every gesture (models all/)
   bool paper_loop = false;    // runs the paper's planning loop instead of policy.g2p
+  // set for families registered at run time (e.g. a Python callable): MakePolicy calls it, the
+  // study runs it in-process (one worker) with study.g2p_trials per gesture
+  PolicyFactory factory;
 };
 
-/// Every family, in report order: mpc, g2p, g2p_paper, g2p_all, expert.
+/// Every family, in report order: mpc, g2p, g2p_paper, g2p_all, expert, then the registered ones.
 const std::vector<PolicyFamily>& PolicyFamilies();
+/// Adds a family built by `family.factory` (not trained: no checkpoint, no model folder), or
+/// replaces a registered one of the same name. Throws g2p::Error when the name is empty, has
+/// characters other than [A-Za-z0-9_-], is a built-in family's, or the factory is empty.
+void RegisterPolicyFamily(PolicyFamily family);
+/// Removes a registered family (no-op when there is none of that name; built-ins stay).
+void UnregisterPolicyFamily(const std::string& name);
 /// Throws g2p::Error naming the known families when `name` is not one.
 const PolicyFamily& FindPolicyFamily(const std::string& name);
 /// The label of a family, or the name itself when it is not in the table.

@@ -37,11 +37,19 @@ struct PredictorOptions {
   bool tune_malloc = true;  // mallopt: keep freed activation buffers instead of unmapping them
 };
 
+/// True when `path` is a TorchScript archive exported by gesture2path/torch_net.py (it carries
+/// extra/g2p_meta.json with the network config); Predictor loads those too.
+bool IsTorchScriptModel(const std::string& path);
+
 /// A loaded network that predicts l deltas from the last k frames. Loads once; each Predict() at
 /// batch 1 reuses preallocated input tensors. Not thread-safe (one Predictor per thread).
 class Predictor {
  public:
-  /// Loads `checkpoint_path`; throws g2p::Error as ReadCheckpointInfo does (and for `expected`).
+  /// Loads `checkpoint_path`: a checkpoint written by Train(), or a TorchScript module exported
+  /// from Python (torch.jit.save with extra/g2p_meta.json; forward(rgb uint8 (B, k, H, W, 3),
+  /// grid int8 (B, k, G, G), tau float (B, 2)) -> float (B, l, 2) metres, as the C++ net's).
+  /// Throws g2p::Error as ReadCheckpointInfo does (and for `expected`), or naming the file when a
+  /// TorchScript module cannot be loaded, has a bad meta file or the wrong signature.
   explicit Predictor(const std::string& checkpoint_path, const PredictorOptions& options = {},
                      const NetConfig* expected = nullptr);
   ~Predictor();
@@ -65,6 +73,9 @@ class Predictor {
   std::vector<float> Predict(const data::Window& window);
 
  private:
+  void LoadScript(const std::string& path, const NetConfig* expected);
+  void PredictScript(const uint8_t* const* rgb_frames, const int8_t* const* grids,
+                     std::array<float, 2> tau, float* deltas_out);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

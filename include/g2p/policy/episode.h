@@ -3,6 +3,7 @@
 /// goal (and, for follow, the person has finished walking), times out, or collides (optional).
 
 #include <cstdint>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,43 @@ struct EpisodeLog {
   std::vector<double> frame_t;
   double gesture_onset_t = -1.0;
   bool timed_out = false;
+};
+
+/// One episode step by step: the loop of RunEpisode with the command coming from outside (the
+/// Python environment drives it one step per call). Reset the world on construction, record each
+/// step, apply the stopping rule of `options`, and hand over the log at the end.
+///
+///   EpisodeRecorder run(world, scenario, seed, options, "mine");
+///   while (!run.done()) run.Step(MyCommand(run.observation()), nullptr);
+///   EpisodeLog log = run.Finish();
+class EpisodeRecorder {
+ public:
+  /// Resets `world` to the scenario (g2p::Error on a bad one). `world` must outlive this.
+  EpisodeRecorder(sim::World& world, const sim::Scenario& scenario, uint64_t seed,
+                  const EpisodeOptions& options, std::string policy_name);
+  /// The observation the next command answers.
+  const sim::Observation& observation() const { return *obs_; }
+  /// Records the step (the command and the policy's `record`, when given), advances the world
+  /// and applies the stopping rule. Must not be called once done().
+  void Step(const Twist& command, const StepRecord* record);
+  /// Ended by the goal, a collision (when stopping on one) or the time limit.
+  bool done() const { return done_; }
+  bool timed_out() const { return log_.timed_out; }
+  /// Steps taken so far.
+  size_t steps() const { return step_; }
+  /// The log so far (without the final pose step that Finish appends).
+  const EpisodeLog& log() const { return log_; }
+  /// Appends the final pose as a last step with a zero command and returns the log. Call once.
+  EpisodeLog Finish();
+
+ private:
+  sim::World& world_;
+  EpisodeOptions options_;
+  EpisodeLog log_;
+  const sim::Observation* obs_ = nullptr;
+  std::set<std::string> reasons_;
+  size_t step_ = 0, max_steps_ = 0;
+  bool gesture_free_ = false, done_ = false;
 };
 
 /// Runs one episode. A PrivilegedPolicy also gets ResetWithScenario and Observe(StepInfo).

@@ -1,0 +1,580 @@
+// gesture2path._core: the C++ simulator, policies, judge, dataset and study for Python (pybind11).
+// The Python package (python/gesture2path/__init__.py) wraps these in a Gymnasium-style API; this
+// file only converts between numpy and the C++ types. Every g2p::Error becomes a Python
+// exception with the C++ message (RuntimeError; ValueError for bad arguments).
+
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+#include "g2p/core/config.h"
+#include "g2p/core/error.h"
+#include "g2p/data/dataset.h"
+#include "g2p/eval/env.h"
+#include "g2p/eval/policies.h"
+#include "g2p/eval/study.h"
+#include "g2p/expert/truth.h"
+#include "g2p/model/predictor.h"
+#include "g2p/policy/gesture2path_policy.h"
+#include "g2p/sim/scene.h"
+
+namespace py = pybind11;
+using namespace g2p;
+
+namespace {
+
+// ---- numpy helpers (one copy each way) ----
+
+template <class T>
+py::array_t<T> Array(std::vector<py::ssize_t> shape, const T* data) {
+  py::array_t<T> a(shape);
+  if (a.size() > 0) std::memcpy(a.mutable_data(), data, sizeof(T) * size_t(a.size()));
+  return a;
+}
+
+py::array_t<double> Vec(std::initializer_list<double> v) {
+  return Array<double>({py::ssize_t(v.size())}, std::data(v));
+}
+
+template <class T>
+py::array_t<T, py::array::c_style | py::array::forcecast> Input(const py::handle& h,
+                                                               const char* what) {
+  try {
+    return py::array_t<T, py::array::c_style | py::array::forcecast>::ensure(h);
+  } catch (const py::error_already_set&) {
+    throw py::value_error(fmt::format("{}: not convertible to an array", what));
+  }
+}
+
+std::array<double, 2> Pair(const py::handle& h, const char* what) {
+  auto a = Input<double>(h, what);
+  if (!a || a.size() != 2) {
+    std::string shape;
+    for (py::ssize_t i = 0; a && i < a.ndim(); ++i) shape += (i ? ", " : "") + std::to_string(a.shape(i));
+    throw py::value_error(fmt::format("{} must have 2 values, got shape ({})", what, shape));
+  }
+  return {a.data()[0], a.data()[1]};
+}
+
+py::dict ObsToDict(const sim::Observation& o) {
+  py::dict d;
+  d["rgb"] = Array<uint8_t>({o.image_size, o.image_size, 3}, o.rgb.data());
+  d["occupancy"] = Array<int8_t>({o.occupancy.height(), o.occupancy.width()},
+                                 o.occupancy.data().data());
+  d["pose"] = Vec({o.pose.x, o.pose.y, o.pose.theta});
+  d["goal"] = Vec({o.goal.x(), o.goal.y()});
+  d["velocity"] = Vec({o.velocity.v, o.velocity.w});
+  d["t"] = o.t;
+  d["step"] = o.step;
+  return d;
+}
+
+// numpy observation -> the C++ Observation, with the grid geometry of the sim config
+void DictToObs(const py::dict& d, const sim::SimConfig& sim, sim::Observation* o) {
+  for (const char* key : {"rgb", "occupancy", "pose", "goal"})
+    if (!d.contains(key)) throw py::value_error(fmt::format("observation has no '{}'", key));
+  auto rgb = Input<uint8_t>(d["rgb"], "observation 'rgb'");
+  if (rgb.ndim() != 3 || rgb.shape(0) != rgb.shape(1) || rgb.shape(2) != 3)
+    throw py::value_error("observation 'rgb' must be (H, H, 3) uint8");
+  o->image_size = int(rgb.shape(0));
+  o->rgb.assign(rgb.data(), rgb.data() + rgb.size());
+  auto grid = Input<int8_t>(d["occupancy"], "observation 'occupancy'");
+  if (grid.ndim() != 2 || grid.shape(0) != grid.shape(1))
+    throw py::value_error("observation 'occupancy' must be (G, G) int8 (0 free, 100 occupied, -1 unknown)");
+  const int g = int(grid.shape(0));
+  const double res = sim.occupancy.resolution;
+  if (o->occupancy.width() != g)
+    o->occupancy = grid::OccupancyGrid(g, g, res, Pose2(-g * res / 2, g * res / 2, -M_PI / 2));
+  std::memcpy(o->occupancy.mutable_data().data(), grid.data(), size_t(grid.size()));
+  auto pose = Input<double>(d["pose"], "observation 'pose'");
+  if (pose.size() != 3) throw py::value_error("observation 'pose' must be (x, y, theta)");
+  o->pose = Pose2(pose.data()[0], pose.data()[1], pose.data()[2]);
+  const auto goal = Pair(d["goal"], "observation 'goal'");
+  o->goal = {goal[0], goal[1]};
+  if (d.contains("velocity")) {
+    const auto v = Pair(d["velocity"], "observation 'velocity'");
+    o->velocity = {v[0], v[1]};
+  }
+  o->t = d.contains("t") ? d["t"].cast<double>() : 0.0;
+  o->step = d.contains("step") ? d["step"].cast<int64_t>() : 0;
+}
+
+py::array_t<double> Points(const std::vector<Eigen::Vector2d>& pts) {
+  py::array_t<double> a({py::ssize_t(pts.size()), py::ssize_t(2)});
+  auto m = a.mutable_unchecked<2>();
+  for (size_t i = 0; i < pts.size(); ++i) {
+    m(i, 0) = pts[i].x();
+    m(i, 1) = pts[i].y();
+  }
+  return a;
+}
+
+py::dict RecordToDict(const policy::StepRecord& r) {
+  py::dict d;
+  d["command"] = Vec({r.command.v, r.command.w});
+  d["mpc_status"] = std::string(mpc::ToString(r.mpc_status));
+  d["target"] = Vec({r.target_W.x(), r.target_W.y()});
+  d["predicted"] = r.predicted;
+  d["fallback"] = r.fallback;
+  d["reason"] = r.reason;
+  d["predicted_path"] = Points(r.predicted_path_W);
+  d["planned"] = Points(r.planned_W);
+  d["net_ms"] = r.net_ms;
+  d["mpc_ms"] = r.mpc_ms;
+  return d;
+}
+
+py::dict InfoToDict(const sim::StepInfo& i) {
+  py::dict d;
+  d["person_pose"] = Vec({i.X_WH.x, i.X_WH.y, i.X_WH.theta});
+  d["person_velocity"] = Vec({i.person_velocity_W.x(), i.person_velocity_W.y()});
+  py::array_t<double> kp({py::ssize_t(i.keypoints_W.size()), py::ssize_t(3)});
+  auto m = kp.mutable_unchecked<2>();
+  for (size_t k = 0; k < i.keypoints_W.size(); ++k)
+    for (int c = 0; c < 3; ++c) m(k, c) = i.keypoints_W[k][c];
+  d["keypoints"] = kp;
+  std::vector<std::string> names;
+  for (int k = 0; k < sim::kNumKeypoints; ++k) names.emplace_back(sim::KeypointName(k));
+  d["keypoint_names"] = names;
+  d["gesture"] = std::string(GestureName(i.gesture));
+  d["distractor"] = std::string(sim::DistractorName(i.distractor));
+  d["phase"] = std::string(sim::PhaseName(i.phase));
+  d["gesture_onset_s"] = i.gesture_onset_t;
+  d["person_clearance"] = i.person_clearance;
+  d["static_clearance"] = i.static_clearance;
+  d["collision"] = i.collision;
+  d["ever_collided"] = i.ever_collided;
+  d["goal_distance"] = i.goal_distance;
+  d["at_goal"] = i.at_goal;
+  d["end_region"] = Vec({i.end_region_centre.x(), i.end_region_centre.y(), i.end_region_radius});
+  return d;
+}
+
+py::object Json(const nlohmann::ordered_json& j) {
+  return py::module_::import("json").attr("loads")(j.dump());
+}
+
+py::array_t<uint8_t> ImageArray(const Image& img) {
+  return Array<uint8_t>({img.height, img.width, img.channels}, img.pixels.data());
+}
+
+// ---- config ----
+
+struct Config {
+  eval::ProjectConfig cfg;
+  std::vector<std::string> files, overrides;
+};
+
+Config LoadProject(const std::vector<std::string>& files, const std::vector<std::string>& overrides) {
+  return {LoadConfig<eval::ProjectConfig>(files, overrides), files, overrides};
+}
+
+// ---- policies ----
+
+// a C++ policy for Python; the expert is bound to an Env (it reads the simulator's truth)
+struct PyPolicy {
+  std::unique_ptr<policy::Policy> p;
+  sim::SimConfig sim;
+  sim::Observation obs;  // reused conversion buffer
+  eval::Env* env = nullptr;  // privileged policies only
+
+  void Reset(const py::handle& goal, uint64_t seed) {
+    if (auto* priv = dynamic_cast<policy::PrivilegedPolicy*>(p.get())) {
+      Require(env != nullptr && env->started(), "{}: needs the Env it was made with, reset first",
+              p->name());
+      p->Reset(env->scenario().goal, env->seed());
+      priv->ResetWithScenario(env->scenario(), env->seed());
+      return;
+    }
+    const auto g = Pair(goal, "goal");
+    p->Reset({g[0], g[1]}, seed);
+  }
+  py::array_t<double> Act(const py::object& observation) {
+    Twist cmd;
+    if (auto* priv = dynamic_cast<policy::PrivilegedPolicy*>(p.get())) {
+      Require(env != nullptr && env->started() && !env->done(),
+              "{}: acts on its Env's running episode", p->name());
+      priv->Observe(env->info());
+      cmd = p->Act(env->observation());
+    } else {
+      if (!py::isinstance<py::dict>(observation))
+        throw py::value_error("act(obs): obs must be the observation dict of Env.step/reset");
+      DictToObs(observation.cast<py::dict>(), sim, &obs);
+      cmd = p->Act(obs);
+    }
+    return Vec({cmd.v, cmd.w});
+  }
+};
+
+// a Python callable as a study policy: fn(obs) -> (v, w); optional fn.reset(goal, seed)
+class CallablePolicy : public policy::Policy {
+ public:
+  CallablePolicy(std::string name, py::object fn, sim::SimConfig sim)
+      : name_(std::move(name)), fn_(std::move(fn)), sim_(std::move(sim)) {}
+  ~CallablePolicy() override {
+    py::gil_scoped_acquire gil;
+    fn_ = py::object();
+  }
+  std::string name() const override { return name_; }
+  void Reset(const Eigen::Vector2d& goal_W, uint64_t seed) override {
+    record_ = {};
+    py::gil_scoped_acquire gil;
+    if (py::hasattr(fn_, "reset")) fn_.attr("reset")(Vec({goal_W.x(), goal_W.y()}), seed);
+  }
+  Twist Act(const sim::Observation& obs) override {
+    py::gil_scoped_acquire gil;
+    const py::object out = fn_(ObsToDict(obs));
+    const auto a = Pair(out, fmt::format("policy '{}' returned an action that", name_).c_str());
+    record_.t = obs.t;
+    record_.command = {a[0], a[1]};
+    record_.target_W = obs.goal;
+    return record_.command;
+  }
+  const policy::StepRecord& record() const override { return record_; }
+
+ private:
+  std::string name_;
+  py::object fn_;
+  sim::SimConfig sim_;
+  policy::StepRecord record_;
+};
+
+// ---- judge from a trajectory dict ----
+
+py::dict JudgeTrajectory(const py::dict& tr, const Config& config) {
+  auto need = [&](const char* key) {
+    if (!tr.contains(key)) throw py::value_error(fmt::format("trajectory has no '{}'", key));
+    return tr[key];
+  };
+  judge::JudgeInput in;
+  in.gesture = ParseGesture(need("gesture").cast<std::string>());
+  auto t = Input<double>(need("t"), "trajectory 't'");
+  auto robot = Input<double>(need("robot"), "trajectory 'robot'");
+  auto person = Input<double>(need("person"), "trajectory 'person'");
+  const py::ssize_t n = t.size();
+  if (robot.ndim() != 2 || robot.shape(0) != n || robot.shape(1) != 3)
+    throw py::value_error("trajectory 'robot' must be (N, 3) poses for the N times 't'");
+  if (person.ndim() != 2 || person.shape(0) != n || person.shape(1) != 3)
+    throw py::value_error("trajectory 'person' must be (N, 3) poses for the N times 't'");
+  for (py::ssize_t i = 0; i < n; ++i) {
+    in.robot.t.push_back(t.data()[i]);
+    in.robot.X_WR.emplace_back(robot.at(i, 0), robot.at(i, 1), robot.at(i, 2));
+    in.person.X_WH.emplace_back(person.at(i, 0), person.at(i, 1), person.at(i, 2));
+  }
+  in.person.t = in.robot.t;
+  auto start = Input<double>(need("start"), "trajectory 'start'");
+  if (start.size() != 3) throw py::value_error("trajectory 'start' must be (x, y, theta)");
+  in.start = Pose2(start.data()[0], start.data()[1], start.data()[2]);
+  const auto goal = Pair(need("goal"), "trajectory 'goal'");
+  in.goal = {goal[0], goal[1]};
+  in.gesture_start_s = tr.contains("gesture_start_s") ? tr["gesture_start_s"].cast<double>() : 0.0;
+  const auto& cfg = config.cfg;
+  in.robot_radius_m = 0.5 * std::hypot(cfg.sim.robot.length, cfg.sim.robot.width);
+  in.person_radius_m = 0.25;
+  const sim::SceneLayout layout = sim::MakeLayout(cfg.sim.room);
+  in.room = judge::Box{layout.x_min, layout.y_min, layout.x_max, layout.y_max};
+  for (const auto& o : layout.obstacles)
+    if (o.kind == sim::StaticObstacle::Kind::kCircle) in.obstacles.push_back({o.centre, o.radius});
+  std::vector<double> speeds;
+  if (tr.contains("speeds")) {
+    auto s = Input<double>(tr["speeds"], "trajectory 'speeds'");
+    speeds.assign(s.data(), s.data() + s.size());
+  }
+  speeds.resize(in.robot.t.size(), speeds.empty() ? 0.0 : speeds.back());
+  const judge::Verdict verdict = judge::Judge(in, cfg.judge);
+  const eval::EpisodeMetrics m = eval::ComputeMetrics(in, verdict, speeds, cfg.metrics, cfg.judge);
+  py::dict out;
+  out["verdict"] = Json(judge::ToJson(verdict));
+  out["metrics"] = Json(eval::ToJson(m));
+  return out;
+}
+
+// the Env's finished episode in the judge's trajectory form
+py::dict Trajectory(const eval::Env& env) {
+  const judge::JudgeInput& in = env.Measured().input;
+  const size_t n = in.robot.t.size();
+  py::array_t<double> robot({py::ssize_t(n), py::ssize_t(3)}), person({py::ssize_t(n), py::ssize_t(3)});
+  auto r = robot.mutable_unchecked<2>();
+  auto p = person.mutable_unchecked<2>();
+  for (size_t i = 0; i < n; ++i) {
+    r(i, 0) = in.robot.X_WR[i].x, r(i, 1) = in.robot.X_WR[i].y, r(i, 2) = in.robot.X_WR[i].theta;
+    p(i, 0) = in.person.X_WH[i].x, p(i, 1) = in.person.X_WH[i].y, p(i, 2) = in.person.X_WH[i].theta;
+  }
+  std::vector<double> speeds;
+  for (const auto& s : env.log().steps) speeds.push_back(s.velocity.v);
+  py::dict d;
+  d["t"] = Array<double>({py::ssize_t(n)}, in.robot.t.data());
+  d["robot"] = robot;
+  d["person"] = person;
+  d["speeds"] = Array<double>({py::ssize_t(speeds.size())}, speeds.data());
+  d["start"] = Vec({in.start.x, in.start.y, in.start.theta});
+  d["goal"] = Vec({in.goal.x(), in.goal.y()});
+  d["gesture"] = std::string(GestureName(in.gesture));
+  d["gesture_start_s"] = in.gesture_start_s;
+  return d;
+}
+
+// ---- dataset ----
+
+py::dict WindowToDict(const data::Window& w, const data::WindowShape& s) {
+  py::dict d;
+  d["rgb"] = Array<uint8_t>({s.k, s.image_size, s.image_size, 3}, w.rgb.data());
+  d["occupancy"] = Array<int8_t>({s.k, s.grid_size, s.grid_size}, w.occupancy.data());
+  d["tau"] = Array<float>({2}, w.tau.data());
+  d["deltas"] = Array<float>({s.l, 2}, w.deltas.data());
+  d["gesture"] = w.gesture;
+  d["since_onset_s"] = w.since_onset_s;
+  return d;
+}
+
+// ---- the C++ step loop, for the overhead benchmark ----
+
+py::dict BenchWorldSteps(eval::Env& env, int steps, double v, double w) {
+  using Clock = std::chrono::steady_clock;
+  sim::World& world = env.world();
+  const auto t0 = Clock::now();
+  for (int i = 0; i < steps; ++i) world.Step({v, w});
+  const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+  py::dict d;
+  d["steps"] = steps;
+  d["seconds"] = s;
+  return d;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "gesture2path C++ core (see the gesture2path package for the Python API)";
+  // g2p::Error -> gesture2path.Error (a RuntimeError) with the C++ message
+  py::register_exception<g2p::Error>(m, "Error", PyExc_RuntimeError);
+
+  py::class_<Config>(m, "Config")
+      .def_property_readonly("yaml", [](const Config& c) { return ToYaml(c.cfg); })
+      .def_property_readonly("files", [](const Config& c) { return c.files; })
+      .def_property_readonly("overrides", [](const Config& c) { return c.overrides; })
+      .def_property_readonly("image_size", [](const Config& c) { return c.cfg.sim.camera.resolution; })
+      .def_property_readonly("camera_enabled", [](const Config& c) { return c.cfg.sim.camera.enabled; })
+      .def_property_readonly("grid_size", [](const Config& c) { return c.cfg.sim.occupancy.size; })
+      .def_property_readonly("grid_resolution", [](const Config& c) { return c.cfg.sim.occupancy.resolution; })
+      .def_property_readonly("dt", [](const Config& c) { return c.cfg.sim.dt; })
+      .def_property_readonly("max_episode_s", [](const Config& c) { return c.cfg.policy.max_episode_s; })
+      .def_property_readonly("v_min", [](const Config& c) { return c.cfg.sim.robot.v_min; })
+      .def_property_readonly("v_max", [](const Config& c) { return c.cfg.sim.robot.v_max; })
+      .def_property_readonly("w_max", [](const Config& c) { return c.cfg.sim.robot.w_max; })
+      .def_property_readonly("room", [](const Config& c) {
+        const sim::SceneLayout l = sim::MakeLayout(c.cfg.sim.room);
+        return std::vector<double>{l.x_min, l.y_min, l.x_max, l.y_max};
+      })
+      .def_property_readonly("eval_participants", [](const Config& c) { return c.cfg.study.participants; })
+      .def_property_readonly("train_participants", [](const Config& c) { return c.cfg.collect.participants; });
+  m.def("load_config", &LoadProject, py::arg("files"), py::arg("overrides"));
+
+  py::class_<eval::Env>(m, "Env")
+      .def(py::init([](const Config& c, const std::string& action, double collision_penalty,
+                       double intrusion_penalty, double goal_bonus, bool stop_on_collision) {
+             eval::EnvOptions o;
+             o.action = eval::ParseActionMode(action);
+             o.collision_penalty = collision_penalty;
+             o.intrusion_penalty = intrusion_penalty;
+             o.goal_bonus = goal_bonus;
+             o.stop_on_collision = stop_on_collision;
+             return std::make_unique<eval::Env>(c.cfg, o);
+           }),
+           py::arg("config"), py::arg("action"), py::arg("collision_penalty"),
+           py::arg("intrusion_penalty"), py::arg("goal_bonus"), py::arg("stop_on_collision"))
+      .def("reset",
+           [](eval::Env& e, const std::string& gesture, int participant, const std::string& pool,
+              uint64_t seed) {
+             e.Reset(ParseGesture(gesture), participant, sim::ParsePool(pool), seed);
+             return ObsToDict(e.observation());
+           },
+           py::arg("gesture"), py::arg("participant"), py::arg("pool"), py::arg("seed"))
+      .def("step",
+           [](eval::Env& e, const py::handle& action) {
+             const auto a = Pair(action, "action");
+             const eval::EnvStep s = e.Step(a[0], a[1]);
+             return py::make_tuple(ObsToDict(e.observation()), s.reward, s.terminated, s.truncated);
+           })
+      .def("info", [](const eval::Env& e) {
+        py::dict d = InfoToDict(e.info());
+        const sim::Scenario& sc = e.scenario();
+        d["seed"] = e.seed();
+        d["participant"] = sc.participant_id;
+        d["pool"] = std::string(sim::PoolName(sc.pool));
+        d["start"] = Vec({sc.start.x, sc.start.y, sc.start.theta});
+        d["steps"] = e.steps();
+        if (e.options().action == eval::ActionMode::kWaypoint && e.steps() > 0)
+          d["mpc"] = RecordToDict(e.waypoint_record());
+        return d;
+      })
+      .def("result", [](const eval::Env& e) { return Json(e.Result()); })
+      .def("trajectory", &Trajectory)
+      .def("render", [](const eval::Env& e, const std::string& title) { return ImageArray(e.Render(title)); },
+           py::arg("title") = "")
+      .def_property_readonly("done", &eval::Env::done)
+      .def_property_readonly("started", &eval::Env::started)
+      .def("bench_world_steps", &BenchWorldSteps, py::arg("steps"), py::arg("v"), py::arg("w"));
+
+  py::class_<PyPolicy>(m, "Policy")
+      .def_property_readonly("name", [](const PyPolicy& p) { return p.p->name(); })
+      .def("reset", &PyPolicy::Reset, py::arg("goal"), py::arg("seed") = 0)
+      .def("act", &PyPolicy::Act, py::arg("obs"))
+      .def("record", [](const PyPolicy& p) { return RecordToDict(p.p->record()); });
+  m.def("make_policy",
+        [](const Config& c, const std::string& family, const std::string& checkpoint) {
+          auto out = std::make_unique<PyPolicy>();
+          out->p = eval::MakePolicy(c.cfg, family, checkpoint);
+          out->sim = c.cfg.sim;
+          return out;
+        },
+        py::arg("config"), py::arg("family"), py::arg("checkpoint") = "");
+  m.def("make_expert",
+        [](eval::Env& env) {
+          auto out = std::make_unique<PyPolicy>();
+          out->p = eval::MakePolicy(env.config(), "expert");
+          out->sim = env.config().sim;
+          out->env = &env;
+          return out;
+        },
+        py::arg("env"), py::keep_alive<0, 1>());
+  m.def("is_torchscript_model", &model::IsTorchScriptModel, py::arg("path"));
+  // an untrained, seeded C++ checkpoint (tests and examples of the weights' round trip)
+  m.def("write_random_checkpoint",
+        [](const std::string& path, const std::string& net_json, uint64_t seed) {
+          model::WriteRandomCheckpoint(path, ParseConfigString<model::NetConfig>(net_json, "net"),
+                                       seed);
+        },
+        py::arg("path"), py::arg("net_json") = "{}", py::arg("seed") = 0);
+
+  m.def("judge", &JudgeTrajectory, py::arg("trajectory"), py::arg("config"));
+
+  m.def("study",
+        [](const Config& c, const std::vector<std::string>& builtin, const py::dict& extra,
+           const std::string& models_dir, const std::string& out_dir, bool progress) {
+          std::vector<std::string> names = builtin;
+          for (const auto& [k, v] : extra) {
+            const std::string name = py::str(k);
+            py::object fn = py::reinterpret_borrow<py::object>(v);
+            if (!py::hasattr(fn, "__call__"))
+              throw py::value_error(fmt::format("policy '{}' is not callable", name));
+            const sim::SimConfig sim = c.cfg.sim;
+            eval::PolicyFamily f;
+            f.name = name;
+            f.label = name;
+            f.factory = [name, fn, sim](const eval::ProjectConfig&) {
+              py::gil_scoped_acquire gil;
+              return std::make_unique<CallablePolicy>(name, fn, sim);
+            };
+            eval::RegisterPolicyFamily(std::move(f));
+            names.push_back(name);
+          }
+          eval::StudyRequest req;
+          req.models_dir = models_dir;
+          req.out_dir = out_dir;
+          req.policies = names;
+          req.progress = progress;
+          req.config_yaml = ToYaml(c.cfg);
+          eval::StudyOutcome outcome;
+          try {
+            py::gil_scoped_release release;
+            outcome = eval::RunStudy(c.cfg, req);
+          } catch (...) {
+            for (const auto& [k, v] : extra) eval::UnregisterPolicyFamily(py::str(k));
+            throw;
+          }
+          for (const auto& [k, v] : extra) eval::UnregisterPolicyFamily(py::str(k));
+          py::dict d;
+          d["trials"] = outcome.trials;
+          d["run_now"] = outcome.run_now;
+          d["resumed"] = outcome.resumed;
+          d["seconds"] = outcome.seconds;
+          d["summary"] = Json(outcome.summary);
+          d["headline"] = outcome.headline;
+          return d;
+        },
+        py::arg("config"), py::arg("builtin"), py::arg("extra"), py::arg("models_dir"),
+        py::arg("out_dir"), py::arg("progress"));
+
+  py::class_<data::Hdf5Windows>(m, "Windows")
+      .def(py::init([](const std::vector<std::string>& files, const std::string& split,
+                       const std::vector<std::string>& gestures, int k, int l, bool pad_end) {
+             data::WindowOptions o;
+             o.split = split;
+             o.gestures = gestures;
+             o.k = k;
+             o.l = l;
+             o.pad_end = pad_end;
+             return data::Hdf5Windows::Open(files, o);
+           }),
+           py::arg("files"), py::arg("split"), py::arg("gestures"), py::arg("k"), py::arg("l"),
+           py::arg("pad_end"))
+      .def("__len__", &data::Hdf5Windows::size)
+      .def("get",
+           [](const data::Hdf5Windows& w, int64_t i) {
+             if (i < 0) i += w.size();
+             if (i < 0 || i >= w.size())
+               throw py::index_error(fmt::format("window {} outside [0, {})", i, w.size()));
+             data::Window win;
+             {
+               py::gil_scoped_release release;
+               w.Get(i, &win);
+             }
+             return WindowToDict(win, w.shape());
+           })
+      .def("locate",
+           [](const data::Hdf5Windows& w, int64_t i) {
+             const auto [d, n] = w.Locate(i);
+             return py::make_tuple(w.demos()[size_t(d)].name, n);
+           })
+      .def("demo_of", &data::Hdf5Windows::DemoOf)
+      .def("gesture_of", &data::Hdf5Windows::GestureOf)
+      .def_property_readonly("shape", [](const data::Hdf5Windows& w) {
+        const auto s = w.shape();
+        py::dict d;
+        d["k"] = s.k, d["l"] = s.l, d["image_size"] = s.image_size, d["grid_size"] = s.grid_size;
+        return d;
+      })
+      .def_property_readonly("demos", [](const data::Hdf5Windows& w) {
+        std::vector<std::string> names;
+        for (const auto& d : w.demos()) names.push_back(d.name);
+        return names;
+      });
+
+  // a C++ network (checkpoint or TorchScript) from Python: same outputs as in the closed loop
+  py::class_<policy::DeltaPredictor>(m, "Predictor")
+      .def(py::init([](const std::string& path, int threads) {
+             return policy::LoadDeltaPredictor(path, threads);
+           }),
+           py::arg("path"), py::arg("threads") = 1)
+      .def_property_readonly("shape", [](const policy::DeltaPredictor& p) {
+        const auto s = p.shape();
+        py::dict d;
+        d["k"] = s.k, d["l"] = s.l, d["image_size"] = s.image_size, d["grid_size"] = s.grid_size;
+        return d;
+      })
+      .def("predict", [](policy::DeltaPredictor& p, const py::handle& rgb_h, const py::handle& grid_h,
+                         const py::handle& tau_h) {
+        const auto s = p.shape();
+        auto rgb = Input<uint8_t>(rgb_h, "rgb");
+        auto grid = Input<int8_t>(grid_h, "occupancy");
+        const auto tau = Pair(tau_h, "tau");
+        if (rgb.size() != py::ssize_t(s.k) * s.image_size * s.image_size * 3)
+          throw py::value_error(fmt::format("rgb must be ({}, {}, {}, 3) uint8", s.k, s.image_size, s.image_size));
+        if (grid.size() != py::ssize_t(s.k) * s.grid_size * s.grid_size)
+          throw py::value_error(fmt::format("occupancy must be ({}, {}, {}) int8", s.k, s.grid_size, s.grid_size));
+        std::vector<const uint8_t*> frames(size_t(s.k));
+        std::vector<const int8_t*> grids(size_t(s.k));
+        for (int t = 0; t < s.k; ++t) {
+          frames[size_t(t)] = rgb.data() + size_t(t) * s.image_size * s.image_size * 3;
+          grids[size_t(t)] = grid.data() + size_t(t) * s.grid_size * s.grid_size;
+        }
+        std::vector<float> out(size_t(s.l) * 2);
+        p.Predict(frames.data(), grids.data(), {float(tau[0]), float(tau[1])}, out.data());
+        return Array<float>({s.l, 2}, out.data());
+      });
+}

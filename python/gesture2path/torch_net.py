@@ -1,0 +1,205 @@
+"""The Gesture2Path network in PyTorch, layer for layer the C++ one (src/model/net.cc, paper
+Fig. 3), so that weights cross the language boundary both ways:
+
+    net = from_checkpoint("runs/circle/best.pt")      # a C++ checkpoint's weights, in Python
+    net = Gesture2PathNet(k=10, l=10, image_size=64, grid_size=64)   # or a new one
+    ... train it on gesture2path.Dataset(...).torch() ...
+    export(net, "mine.ts")    # TorchScript; the C++ Gesture2PathPolicy and `study` load it
+
+forward(rgb uint8 (B, k, H, W, 3), grid int8 (B, k, G, G), tau float (B, 2)) -> float (B, l, 2)
+deltas in metres, in the robot frame at the newest frame: the same signature and normalization
+buffers as the C++ net (pixel * rgb_scale + rgb_offset per channel; grid free 0 / occupied 1 /
+unknown 0.5, then (x - grid_mean) / grid_std; (tau - tau_mean) / tau_std; outputs
+z * delta_std + delta_mean). Equivalence with the C++ net on the same weights and inputs is
+tested (tests/python/test_torch_net.py).
+"""
+
+import json
+
+import torch
+from torch import nn
+import torch.nn.functional as F
+
+FORMAT = "gesture2path-torchscript-v1"
+META_FILE = "g2p_meta.json"
+
+#: The C++ NetConfig's fields and defaults (g2p/model/config.h).
+NET_DEFAULTS = {
+    "k": 10, "l": 10, "image_size": 64, "grid_size": 64,
+    "rgb_channels": [16, 32, 48], "grid_channels": [8, 16, 32],
+    "rgb_patch": 0, "grid_patch": 0, "pool_depth": 2, "pool_size": 4,
+    "embed_dim": 64, "hidden": 256, "blind": False,
+}
+
+
+def resolved_patch(patch, size):
+    """The stem patch the C++ net uses (ResolvedPatch): `patch`, or the largest power of two
+    >= 4 that is <= max(4, size / 32) and divides size."""
+    if patch > 0:
+        return patch
+    p = 4
+    while p * 2 <= size // 32 and size % (p * 2) == 0:
+        p *= 2
+    return p
+
+
+class ConvBranch(nn.Module):
+    """A 1xPxP stride-P patch stem, then 3x4x4 stride-2 convolutions (ReLU after each), adaptive
+    average pooling to pool_depth x pool_size x pool_size, flatten, Linear to embed_dim."""
+
+    def __init__(self, in_channels, channels, patch, size, pool_depth, pool_size, embed_dim):
+        super().__init__()
+        if size % patch != 0:
+            raise ValueError(f"patch {patch} does not divide input size {size}")
+        convs = [nn.Conv3d(in_channels, channels[0], (1, patch, patch), stride=(1, patch, patch))]
+        for i in range(1, len(channels)):
+            convs.append(nn.Conv3d(channels[i - 1], channels[i], (3, 4, 4), stride=(2, 2, 2),
+                                   padding=(1, 1, 1)))
+        self.convs = nn.ModuleList(convs)
+        self.pool = (pool_depth, pool_size, pool_size)
+        self.proj = nn.Linear(channels[-1] * pool_depth * pool_size * pool_size, embed_dim)
+
+    def forward(self, x):
+        for conv in self.convs:
+            x = F.relu(conv(x))
+        x = F.adaptive_avg_pool3d(x, self.pool)
+        return self.proj(x.flatten(1))
+
+
+class Gesture2PathNet(nn.Module):
+    def __init__(self, **config):
+        super().__init__()
+        unknown = set(config) - set(NET_DEFAULTS)
+        if unknown:
+            raise ValueError(f"unknown network settings {sorted(unknown)}")
+        c = dict(NET_DEFAULTS, **config)
+        self.config = c
+        self.k, self.l, self.blind = int(c["k"]), int(c["l"]), bool(c["blind"])
+        common = dict(pool_depth=c["pool_depth"], pool_size=c["pool_size"],
+                      embed_dim=c["embed_dim"])
+        self.rgb_branch = ConvBranch(3, c["rgb_channels"],
+                                     resolved_patch(c["rgb_patch"], c["image_size"]),
+                                     c["image_size"], **common)
+        self.grid_branch = ConvBranch(1, c["grid_channels"],
+                                      resolved_patch(c["grid_patch"], c["grid_size"]),
+                                      c["grid_size"], **common)
+        self.tau_proj = nn.Linear(2, c["embed_dim"])
+        self.fc1 = nn.Linear(c["embed_dim"], c["hidden"])
+        self.fc2 = nn.Linear(c["hidden"], c["hidden"])
+        self.fc3 = nn.Linear(c["hidden"], self.l * 2)
+        self.register_buffer("rgb_scale", torch.full((1, 3, 1, 1, 1), 1.0 / 255.0))
+        self.register_buffer("rgb_offset", torch.zeros(1, 3, 1, 1, 1))
+        self.register_buffer("grid_mean", torch.zeros(1))
+        self.register_buffer("grid_std", torch.ones(1))
+        self.register_buffer("tau_mean", torch.zeros(1, 2))
+        self.register_buffer("tau_std", torch.ones(1, 2))
+        self.register_buffer("delta_mean", torch.zeros(1, self.l * 2))
+        self.register_buffer("delta_std", torch.ones(1, self.l * 2))
+
+    def normalize_rgb(self, rgb):
+        # multiply, then add, in float, per channel (the C++ net's order: the same values)
+        x = rgb.to(torch.float32) * self.rgb_scale.view(1, 1, 1, 1, 3)
+        x = x + self.rgb_offset.view(1, 1, 1, 1, 3)
+        return x.permute(0, 4, 1, 2, 3).contiguous()
+
+    def normalize_grid(self, grid):
+        v = (grid >= 50).to(torch.float32) + (grid < 0).to(torch.float32) * 0.5
+        return ((v - self.grid_mean) / self.grid_std).unsqueeze(1)
+
+    def forward(self, rgb, grid, tau):
+        rgb_n = self.normalize_rgb(rgb)
+        grid_n = self.normalize_grid(grid)
+        if self.blind:
+            rgb_n = torch.zeros_like(rgb_n)
+            grid_n = torch.zeros_like(grid_n)
+        z = (self.rgb_branch(rgb_n) + self.grid_branch(grid_n)
+             + self.tau_proj((tau.to(torch.float32) - self.tau_mean) / self.tau_std))
+        z = F.relu(self.fc1(z))
+        z = F.relu(self.fc2(z))
+        z = self.fc3(z)
+        return (z * self.delta_std + self.delta_mean).view(-1, self.l, 2)
+
+    def set_stats(self, rgb_mean, rgb_std, grid_mean, grid_std, tau_mean, tau_std,
+                  delta_mean=None, delta_std=None):
+        """The normalization from data statistics, as the C++ SetStats computes it (rgb in
+        [0, 1] units)."""
+        with torch.no_grad():
+            for ch in range(3):
+                self.rgb_scale.view(-1)[ch] = 1.0 / (255.0 * float(rgb_std[ch]))
+                self.rgb_offset.view(-1)[ch] = -float(rgb_mean[ch]) / float(rgb_std[ch])
+            self.grid_mean.fill_(float(grid_mean))
+            self.grid_std.fill_(float(grid_std))
+            self.tau_mean.copy_(torch.as_tensor(tau_mean, dtype=torch.float32).view(1, 2))
+            self.tau_std.copy_(torch.as_tensor(tau_std, dtype=torch.float32).view(1, 2))
+            if delta_mean is not None:
+                self.delta_mean.copy_(torch.as_tensor(delta_mean, dtype=torch.float32).view(1, -1))
+            if delta_std is not None:
+                self.delta_std.copy_(torch.as_tensor(delta_std, dtype=torch.float32).view(1, -1))
+
+
+def _cpp_name(name):
+    # C++ registers the branch convolutions as conv0, conv1, ...; here they are convs.0, ...
+    parts = name.split(".")
+    out = []
+    for p in parts:
+        if p.startswith("conv") and p[4:].isdigit():
+            out += ["convs", p[4:]]
+        else:
+            out.append(p)
+    return ".".join(out)
+
+
+def from_checkpoint(path):
+    """A C++ checkpoint (`gesture2path train`'s best.pt / last.pt) as a Python Gesture2PathNet,
+    weights and normalization buffers included, in eval mode."""
+    archive = torch.jit.load(path, map_location="cpu")
+    try:
+        fmt = bytes(archive.g2p_format.numpy()).decode()
+        config = json.loads(bytes(archive.g2p_net_config.numpy()).decode())
+    except AttributeError as e:
+        raise ValueError(f"'{path}' is not a gesture2path checkpoint (no g2p_format entry)") from e
+    if fmt != "gesture2path-checkpoint-v1":
+        raise ValueError(f"'{path}' has format '{fmt}', expected gesture2path-checkpoint-v1")
+    net = Gesture2PathNet(**config)
+    state = {}
+    for name, t in list(archive.net.named_parameters()) + list(archive.net.named_buffers()):
+        state[_cpp_name(name)] = t.detach().clone()
+    net.load_state_dict(state, strict=True)
+    return net.eval()
+
+
+def export(net, path, epoch=0, best_val_l2=0.0):
+    """Saves `net` as TorchScript with the meta file the C++ Predictor reads (its NetConfig).
+    The file loads in the C++ Gesture2PathPolicy (`gesture2path run --model`, `study`)."""
+    was_training = net.training
+    net.eval()
+    scripted = torch.jit.script(net)
+    meta = {"format": FORMAT, "net": dict(net.config), "epoch": int(epoch),
+            "best_val_l2": float(best_val_l2)}
+    torch.jit.save(scripted, path, _extra_files={META_FILE: json.dumps(meta)})
+    net.train(was_training)
+    return path
+
+
+def load_exported(path):
+    """A TorchScript file written by export() (a ScriptModule) and its meta dict."""
+    extra = {META_FILE: ""}
+    module = torch.jit.load(path, map_location="cpu", _extra_files=extra)
+    return module, json.loads(extra[META_FILE])
+
+
+class WindowDataset(torch.utils.data.Dataset):
+    """gesture2path.Dataset as tensors for a DataLoader: (rgb uint8 (k, H, W, 3), grid int8
+    (k, G, G), tau float32 (2,), deltas float32 (l, 2)) — batches feed Gesture2PathNet.forward
+    directly. Workers reopen the HDF5 files, so num_workers > 0 works."""
+
+    def __init__(self, windows):
+        self.windows = windows
+
+    def __len__(self):
+        return len(self.windows)
+
+    def __getitem__(self, i):
+        w = self.windows[i]
+        return (torch.from_numpy(w["rgb"]), torch.from_numpy(w["occupancy"]),
+                torch.from_numpy(w["tau"]), torch.from_numpy(w["deltas"]))
