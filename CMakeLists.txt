@@ -12,7 +12,7 @@ endif()
 option(G2P_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(G2P_BUILD_TESTS "Build the unit tests" ON)
 option(G2P_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
-option(G2P_BUILD_PYTHON "Build the Python package (pybind11, /usr/bin/python3)" ON)
+option(G2P_BUILD_PYTHON "Build the Python package (pybind11, /usr/bin/python3; off under asan: the interpreter is not sanitized)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(G2pModule)

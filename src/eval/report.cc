@@ -473,14 +473,25 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
   // tables
   Table headline{{"gesture"}, {}};
   for (const auto& f : d.families) headline.header.push_back(PolicyLabel(f) + " correct");
-  headline.header.push_back("G2P vs MPC correct p");
+  // the p-values compare Gesture2Path with the MPC; a study without it (e.g. a Python policy
+  // against the MPC) compares its first registered policy
+  std::string versus = "g2p", versus_label = "G2P";
+  if (!d.trials.count("g2p"))
+    for (const auto& f : d.families)
+      if (FindPolicyFamily(f).factory) {
+        versus = f;
+        versus_label = PolicyLabel(f);
+        break;
+      }
+  const std::string versus_key = versus + "_vs_mpc";
+  headline.header.push_back(versus_label + " vs MPC correct p");
   for (const auto& g : kGestureNames) {
     std::vector<std::string> row = {g};
     for (const auto& f : d.families)
       row.push_back(pol[f].contains(g) ? fmt::format("{:.0f}% ({})", 100 * pol[f][g]["correct_rate"].get<double>(),
                                                      pol[f][g]["trials"].get<int>())
                                        : "–");
-    const auto& t = tests[g]["g2p_vs_mpc"]["correct"];
+    const auto& t = tests[g][versus_key]["correct"];
     row.push_back(t.is_object() ? PValue(t["p"].get<double>()) : "–");
     headline.rows.push_back(row);
   }
@@ -491,7 +502,7 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
   for (const auto& m : MetricNames()) {
     Table t{{"gesture"}, {}};
     for (const auto& f : d.families) t.header.push_back(PolicyLabel(f));
-    t.header.push_back("p (G2P vs MPC)");
+    t.header.push_back("p (" + versus_label + " vs MPC)");
     for (const auto& g : kGestureNames) {
       std::vector<std::string> row = {g};
       for (const auto& f : d.families) {
@@ -500,7 +511,7 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
         if (j.is_object() && !j["mean"].is_null()) s = {j["n"].get<int>(), j["mean"].get<double>(), 0, j["se"].get<double>()};
         row.push_back(MeanSe(s));
       }
-      const auto& tt = tests[g]["g2p_vs_mpc"][m];
+      const auto& tt = tests[g][versus_key][m];
       row.push_back(tt.is_object() ? PValue(tt["p"].get<double>()) : "–");
       t.rows.push_back(row);
     }

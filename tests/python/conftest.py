@@ -17,17 +17,6 @@ def run_cli(*args):
     return p
 
 
-@pytest.fixture(scope="session")
-def tiny_dataset(tmp_path_factory):
-    """A dataset of four expert demonstrations at 64x64 (one per gesture), made by the CLI."""
-    path = tmp_path_factory.mktemp("data") / "tiny.h5"
-    run_cli("collect", "--out", str(path), "--set", "collect.counts.left=1",
-            "--set", "collect.counts.right=1", "--set", "collect.counts.circle=1",
-            "--set", "collect.counts.follow=1", "--set", "collect.counts.none=0",
-            "--set", "collect.valid_fraction=0.5")
-    return str(path)
-
-
 @pytest.fixture(scope="module")
 def env():
     e = g2p.Env()
