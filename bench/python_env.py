@@ -21,13 +21,17 @@ import gesture2path as g2p
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--steps", type=int, default=300)
-    ap.add_argument("--reps", type=int, default=5)
+    ap.add_argument("--reps", type=int, default=9)
     ap.add_argument("--resolution", type=int, default=64)
     args = ap.parse_args()
     env = g2p.Env(overrides={"policy.max_episode_s": 1e5,
                              "sim.camera.resolution": args.resolution})
     action = np.array([0.0, 0.3])
     cpp, py = [], []
+    env.reset(seed=0, options={"gesture": "left", "participant": 0})
+    env._env.bench_world_steps(50, 0.0, 0.3)  # warm-up: renderer, caches
+    for _ in range(50):
+        env.step(action)
     for rep in range(args.reps):
         env.reset(seed=rep, options={"gesture": "left", "participant": 0})
         r = env._env.bench_world_steps(args.steps, 0.0, 0.3)
@@ -41,7 +45,9 @@ def main():
     print(json.dumps({"resolution": args.resolution, "steps": args.steps, "reps": args.reps,
                       "world_step_ms": round(1e3 * c, 4), "env_step_ms": round(1e3 * p, 4),
                       "overhead_ms": round(1e3 * (p - c), 4),
-                      "overhead_pct": round(100 * (p / c - 1), 2)}))
+                      "overhead_pct": round(100 * (p / c - 1), 2),
+                      "world_step_ms_range": [round(1e3 * min(cpp), 4), round(1e3 * max(cpp), 4)],
+                      "env_step_ms_range": [round(1e3 * min(py), 4), round(1e3 * max(py), 4)]}))
 
 
 if __name__ == "__main__":

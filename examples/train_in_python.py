@@ -75,13 +75,13 @@ def main():
                                     grid_size=shape["grid_size"])
     net.set_stats(**norm_stats(train))
     opt = torch.optim.Adam(net.parameters(), lr=1e-3)
-    loader = torch.utils.data.DataLoader(train.torch(), batch_size=32, shuffle=True,
-                                         num_workers=1, drop_last=True,
-                                         generator=torch.Generator().manual_seed(0))
-    start, last_print, steps = time.time(), 0.0, 0
+    start, last_print, steps, epoch = time.time(), 0.0, 0, 0
     net.train()
     while time.time() - start < 60 * args.minutes:
-        for rgb, grid, tau, deltas in loader:
+        epoch += 1
+        # batches read in C++ threads, the next one while this one trains (a DataLoader over
+        # train.torch() works too, ~0.6x as fast here)
+        for rgb, grid, tau, deltas in train.torch_batches(32, seed=epoch):
             loss = ((net(rgb, grid, tau) - deltas) ** 2).sum((1, 2)).mean()
             opt.zero_grad()
             loss.backward()
@@ -95,8 +95,8 @@ def main():
                 break
     net.eval()
     with torch.no_grad():
-        vl = torch.utils.data.DataLoader(valid.torch(), batch_size=64)
-        l2 = [((net(r, g, t) - d) ** 2).sum((1, 2)) for r, g, t, d in vl]
+        l2 = [((net(r, g, t) - d) ** 2).sum((1, 2))
+              for r, g, t, d in valid.torch_batches(64, shuffle=False, drop_last=False)]
     val = torch.cat(l2).mean().item()
     path = torch_net.export(net, os.path.join(args.out, "python_net.ts"), best_val_l2=val)
     print(f"trained {steps} steps in {time.time() - start:.0f} s; validation L2 {val:.5f} m^2; "

@@ -8,7 +8,10 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
 #include <chrono>
+#include <mutex>
+#include <thread>
 #include <cmath>
 #include <cstring>
 
@@ -332,6 +335,56 @@ py::dict WindowToDict(const data::Window& w, const data::WindowShape& s) {
   return d;
 }
 
+// windows `indices` stacked into (B, ...) arrays, read by `threads` threads without the GIL
+py::dict WindowBatch(const data::Hdf5Windows& w, const std::vector<int64_t>& indices, int threads) {
+  const auto s = w.shape();
+  const py::ssize_t b = py::ssize_t(indices.size());
+  for (const int64_t i : indices)
+    if (i < 0 || i >= w.size())
+      throw py::index_error(fmt::format("window {} outside [0, {})", i, w.size()));
+  py::array_t<uint8_t> rgb({b, py::ssize_t(s.k), py::ssize_t(s.image_size), py::ssize_t(s.image_size), py::ssize_t(3)});
+  py::array_t<int8_t> grid({b, py::ssize_t(s.k), py::ssize_t(s.grid_size), py::ssize_t(s.grid_size)});
+  py::array_t<float> tau({b, py::ssize_t(2)}), deltas({b, py::ssize_t(s.l), py::ssize_t(2)});
+  uint8_t* rgb_p = rgb.mutable_data();
+  int8_t* grid_p = grid.mutable_data();
+  float* tau_p = tau.mutable_data();
+  float* d_p = deltas.mutable_data();
+  const size_t rgb_n = size_t(s.k) * s.image_size * s.image_size * 3;
+  const size_t grid_n = size_t(s.k) * s.grid_size * s.grid_size;
+  const size_t d_n = size_t(s.l) * 2;
+  {
+    py::gil_scoped_release release;
+    std::atomic<size_t> next{0};
+    std::exception_ptr error;
+    std::mutex error_mutex;
+    auto work = [&] {
+      data::Window win;
+      for (size_t j; (j = next++) < indices.size();) {
+        try {
+          w.Get(indices[j], &win);
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(error_mutex);
+          if (!error) error = std::current_exception();
+          return;
+        }
+        std::memcpy(rgb_p + j * rgb_n, win.rgb.data(), rgb_n);
+        std::memcpy(grid_p + j * grid_n, win.occupancy.data(), grid_n);
+        tau_p[2 * j] = win.tau[0];
+        tau_p[2 * j + 1] = win.tau[1];
+        std::memcpy(d_p + j * d_n, win.deltas.data(), d_n * sizeof(float));
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < std::max(1, threads); ++t) pool.emplace_back(work);
+    work();
+    for (auto& t : pool) t.join();
+    if (error) std::rethrow_exception(error);
+  }
+  py::dict d;
+  d["rgb"] = rgb, d["occupancy"] = grid, d["tau"] = tau, d["deltas"] = deltas;
+  return d;
+}
+
 // ---- the C++ step loop, for the overhead benchmark ----
 
 py::dict BenchWorldSteps(eval::Env& env, int steps, double v, double w) {
@@ -442,6 +495,7 @@ PYBIND11_MODULE(_core, m) {
           return out;
         },
         py::arg("env"), py::keep_alive<0, 1>());
+  m.def("tune_malloc", [] { model::TuneMalloc(model::MallocMode::kHeapOnly); });
   m.def("is_torchscript_model", &model::IsTorchScriptModel, py::arg("path"));
   // an untrained, seeded C++ checkpoint (tests and examples of the weights' round trip)
   m.def("write_random_checkpoint",
@@ -526,6 +580,7 @@ PYBIND11_MODULE(_core, m) {
              }
              return WindowToDict(win, w.shape());
            })
+      .def("get_batch", &WindowBatch, py::arg("indices"), py::arg("threads") = 2)
       .def("locate",
            [](const data::Hdf5Windows& w, int64_t i) {
              const auto [d, n] = w.Locate(i);

@@ -380,6 +380,31 @@ class Dataset:
     def demos(self):
         return self._open().demos
 
+    def batch(self, indices, threads=2):
+        """Windows `indices` stacked: rgb (B, k, H, W, 3), occupancy (B, k, G, G), tau (B, 2),
+        deltas (B, l, 2), read in C++ by `threads` threads (the fast way to feed training)."""
+        return self._open().get_batch([int(i) for i in indices], int(threads))
+
+    def batches(self, batch_size=32, shuffle=True, seed=0, drop_last=True, threads=2):
+        """One epoch of batches (dicts as batch()) in a seeded random order (or in order); the
+        next batch is read in the background (the C++ reader releases the GIL) while the caller
+        trains on this one."""
+        from concurrent.futures import ThreadPoolExecutor
+        n = len(self)
+        order = np.random.default_rng(seed).permutation(n) if shuffle else np.arange(n)
+        stop = n - n % batch_size if drop_last else n
+        starts = list(range(0, stop, batch_size))
+        if not starts:
+            return
+        with ThreadPoolExecutor(1) as pool:
+            pending = pool.submit(self.batch, order[:batch_size], threads)
+            for k, lo in enumerate(starts):
+                current = pending.result()
+                if k + 1 < len(starts):
+                    nxt = starts[k + 1]
+                    pending = pool.submit(self.batch, order[nxt:nxt + batch_size], threads)
+                yield current
+
     def locate(self, i):
         """(demo name, step n) of window i."""
         return self._open().locate(int(i))
@@ -388,5 +413,14 @@ class Dataset:
         return self._open().gesture_of(int(i))
 
     def torch(self):
+        """A torch.utils.data.Dataset of single windows (rgb, occupancy, tau, deltas tensors)."""
         from .torch_net import WindowDataset
         return WindowDataset(self)
+
+    def torch_batches(self, batch_size=32, shuffle=True, seed=0, drop_last=True, threads=2):
+        """One epoch of (rgb, occupancy, tau, deltas) tensor batches from batch(): what a
+        training loop iterates (several times faster than a DataLoader over torch())."""
+        import torch
+        for b in self.batches(batch_size, shuffle, seed, drop_last, threads):
+            yield (torch.from_numpy(b["rgb"]), torch.from_numpy(b["occupancy"]),
+                   torch.from_numpy(b["tau"]), torch.from_numpy(b["deltas"]))

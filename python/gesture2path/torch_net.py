@@ -15,10 +15,20 @@ tested (tests/python/test_torch_net.py).
 """
 
 import json
+import os
 
 import torch
 from torch import nn
 import torch.nn.functional as F
+
+from . import _core
+
+# glibc mmaps every block over its threshold and unmaps it on free, so each training step's large
+# activations get fresh, page-faulted memory; keeping them in the heap (what the C++ trainer
+# does, docs/BENCHMARKS.md) makes a 64x64 training step 2.3x faster here. Process-wide; set
+# G2P_NO_TUNE_MALLOC=1 before importing to keep glibc's defaults.
+if not os.environ.get("G2P_NO_TUNE_MALLOC"):
+    _core.tune_malloc()
 
 FORMAT = "gesture2path-torchscript-v1"
 META_FILE = "g2p_meta.json"

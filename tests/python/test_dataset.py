@@ -97,6 +97,29 @@ def test_torch_adapter_batches_feed_the_network(split_dataset):
     assert torch.isfinite(loss)
 
 
+def test_batches_stack_the_single_windows(split_dataset):
+    ds = g2p.Dataset(split_dataset, split="train", k=4, l=5)
+    idx = [5, 0, len(ds) - 1, 17]
+    b = ds.batch(idx, threads=2)
+    assert b["rgb"].shape == (4, 4, 64, 64, 3) and b["deltas"].shape == (4, 5, 2)
+    for j, i in enumerate(idx):
+        w = ds[i]
+        np.testing.assert_array_equal(b["rgb"][j], w["rgb"])
+        np.testing.assert_array_equal(b["occupancy"][j], w["occupancy"])
+        np.testing.assert_array_equal(b["tau"][j], w["tau"])
+        np.testing.assert_array_equal(b["deltas"][j], w["deltas"])
+    # one epoch: every window once (drop_last off), in a seeded order
+    seen = []
+    for rgb, grid, tau, deltas in ds.torch_batches(64, seed=3, drop_last=False):
+        assert rgb.dtype == torch.uint8 and rgb.shape[1:] == (4, 64, 64, 3)
+        seen.append(tau)
+    assert sum(len(t) for t in seen) == len(ds)
+    again = torch.cat([t for _, _, t, _ in ds.torch_batches(64, seed=3, drop_last=False)])
+    assert torch.equal(torch.cat(seen), again)
+    with pytest.raises(IndexError):
+        ds.batch([0, len(ds)])
+
+
 def test_missing_and_corrupt_files_are_clear_errors(tmp_path):
     with pytest.raises(g2p.Error, match="nothere.h5"):
         g2p.Dataset(str(tmp_path / "nothere.h5"))

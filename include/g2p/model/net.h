@@ -122,15 +122,7 @@ LoadedCheckpoint LoadCheckpoint(const std::string& path, const NetConfig* expect
 /// Loads the optimizer state stored in `path` into `optimizer` (false when it holds none).
 bool LoadOptimizerState(const std::string& path, torch::optim::Optimizer* optimizer);
 
-/// How glibc malloc serves torch's large blocks. kHeapOnly: every block from the heap, freed ones
-/// reused (the default of training, scoring and the policy); kMmapLarge: blocks over 32 MB are
-/// mmapped and unmapped on every allocation (the project's setting before `bench train`'s work,
-/// kept to measure the baseline).
-enum class MallocMode { kHeapOnly, kMmapLarge };
-
-/// mallopt for torch's allocation pattern: large activation buffers stay in the heap instead of
-/// being mmapped and unmapped every forward pass (see docs/BENCHMARKS.md). Process-wide.
-void TuneMalloc(MallocMode mode = MallocMode::kHeapOnly);
+/// (MallocMode and TuneMalloc are declared in g2p/model/predictor.h, torch-free.)
 
 /// A batch in tensor form (raw values; the net normalizes).
 struct Batch {

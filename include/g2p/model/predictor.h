@@ -37,6 +37,16 @@ struct PredictorOptions {
   bool tune_malloc = true;  // mallopt: keep freed activation buffers instead of unmapping them
 };
 
+/// How glibc malloc serves torch's large blocks. kHeapOnly: every block from the heap, freed ones
+/// reused (the default of training, scoring and the policy); kMmapLarge: blocks over 32 MB are
+/// mmapped and unmapped on every allocation (the project's setting before `bench train`'s work,
+/// kept to measure the baseline).
+enum class MallocMode { kHeapOnly, kMmapLarge };
+
+/// mallopt for torch's allocation pattern: large activation buffers stay in the heap instead of
+/// being mmapped and unmapped every forward pass (see docs/BENCHMARKS.md). Process-wide.
+void TuneMalloc(MallocMode mode = MallocMode::kHeapOnly);
+
 /// True when `path` is a TorchScript archive exported by gesture2path/torch_net.py (it carries
 /// extra/g2p_meta.json with the network config); Predictor loads those too.
 bool IsTorchScriptModel(const std::string& path);
