@@ -12,7 +12,7 @@ packages=(
   coinor-libipopt-dev
   googletest libgtest-dev libgmock-dev libbenchmark-dev
   python3-h5py python3-scipy python3-statsmodels python3-pandas python3-numpy
-  pybind11-dev python3-torch python3-pytest
+  pybind11-dev python3-dev python3-torch python3-pytest
 )
 
 missing=()
