@@ -35,7 +35,7 @@ if(G2P_BUILD_BENCHMARKS)
 endif()
 
 # modules in dependency order (ARCHITECTURE.md): a module is built once its folder exists
-set(G2P_MODULES core grid mpc sim judge expert data model policy eval)
+set(G2P_MODULES core grid mpc sim judge expert data model policy collect eval)
 # -DG2P_ONLY=core;grid builds just those modules (handy while others are half-written)
 set(G2P_ONLY "" CACHE STRING "build only these modules (empty: every module present)")
 foreach(module IN LISTS G2P_MODULES)

@@ -11,8 +11,8 @@
 #include "g2p/core/config.h"
 #include "g2p/core/error.h"
 #include "g2p/core/fileio.h"
-#ifdef G2P_DATA_HAVE_COLLECT
-#include "g2p/data/collect.h"
+#ifdef G2P_HAVE_COLLECT
+#include "g2p/collect/collect.h"
 #endif
 #include "g2p/data/dataset.h"
 #include "g2p/eval/project_config.h"
@@ -21,7 +21,7 @@ namespace g2p::apps {
 
 namespace {
 
-#ifdef G2P_DATA_HAVE_COLLECT
+#ifdef G2P_HAVE_COLLECT
 // "i/n" -> (i, n)
 void ParseShard(const std::string& s, int* shard, int* num) {
   const auto slash = s.find('/');
@@ -41,14 +41,14 @@ void ParseShard(const std::string& s, int* shard, int* num) {
 }  // namespace
 
 void AddDataCommands(CLI::App& app, CLI::App& bench) {
-#ifdef G2P_DATA_HAVE_COLLECT
+#ifdef G2P_HAVE_COLLECT
   {
     auto cmd = app.add_subcommand(
         "collect",
         "drive every planned scenario with the scripted expert, keep the demos that "
         "pass their judge, write them as an HDF5 dataset (robomimic layout)");
     auto args = std::make_shared<ConfigArgs>();
-    auto req = std::make_shared<data::CollectRequest>();
+    auto req = std::make_shared<collect::CollectRequest>();
     auto shard = std::make_shared<std::string>("0/1");
     auto plot = std::make_shared<std::string>();
     auto json = std::make_shared<std::string>();
@@ -64,12 +64,12 @@ void AddDataCommands(CLI::App& app, CLI::App& bench) {
     cmd->callback([=] {
       // the project config (all stages); collect uses its sim/scenario/expert/judge/collect
       const auto project = LoadConfig<eval::ProjectConfig>(args->configs, args->overrides);
-      const data::CollectConfig cfg = project.Collect();
+      const collect::CollectConfig cfg = project.Collect();
       ParseShard(*shard, &req->shard, &req->num_shards);
-      const data::CollectSummary s = data::Collect(cfg, *req);
+      const collect::CollectSummary s = collect::Collect(cfg, *req);
       std::fputs(s.Text().c_str(), stdout);
       if (!plot->empty()) {
-        data::PlotDemos({req->out}, *plot);
+        collect::PlotDemos({req->out}, *plot);
         std::printf("  figure %s\n", plot->c_str());
       }
       if (!json->empty()) WriteFileAtomic(*json, s.Json().dump(2) + "\n");
@@ -84,10 +84,10 @@ void AddDataCommands(CLI::App& app, CLI::App& bench) {
     auto out = std::make_shared<std::string>();
     plot->add_option("files", *files, "dataset files")->required();
     plot->add_option("--out", *out, "PNG file")->required();
-#ifdef G2P_DATA_HAVE_COLLECT
-    plot->callback([=] { data::PlotDemos(*files, *out); });
+#ifdef G2P_HAVE_COLLECT
+    plot->callback([=] { collect::PlotDemos(*files, *out); });
 #else
-    plot->callback([=] { Fail("data plot needs the expert module (built without it)"); });
+    plot->callback([=] { Fail("data plot needs the collect module (built without it)"); });
 #endif
     auto merge = cmd->add_subcommand(
         "merge", "merge the shards of one collection (collect --shard i/n) into one file");

@@ -53,7 +53,7 @@ const sim::Observation& Env::Reset(const sim::Scenario& scenario, uint64_t seed)
   measured_.reset();
   policy::EpisodeOptions eo;
   eo.max_time_s = config_.policy.max_episode_s;
-  eo.stop_on_collision = options_.stop_on_collision;
+  eo.stop.on_collision = options_.stop_on_collision;
   eo.frame_stride = options_.frame_stride;
   recorder_ = std::make_unique<policy::EpisodeRecorder>(world_, scenario, seed, eo,
                                                         ActionModeName(options_.action));

@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <memory>
 
 #include <nlohmann/json.hpp>
 
 #include "g2p/core/fileio.h"
 #include "g2p/core/percentile.h"
 #include "g2p/model/predictor.h"
+#include "g2p/policy/episode.h"
 #include "g2p/policy/gesture2path_policy.h"
 
 namespace g2p::policy {
@@ -48,18 +50,22 @@ PolicyBenchResult BenchPolicy(const PolicyBenchOptions& o) {
   std::filesystem::remove(ckpt);
   const sim::Scenario scenario = sim::MakeScenario(sim::ScenarioConfig{}, sc.room, sim::Gesture::kLeft,
                                                    0, sim::Pool::kEval, 1);
-  const sim::Observation* obs = &world.Reset(scenario, 1);
+  // the episode runner with the first-reach rule: a new episode whenever the goal is reached
+  EpisodeOptions eo;
+  eo.max_time_s = 1e9;
+  eo.stop.at_goal = StopRule::AtGoal::kFirstReach;
+  auto run = std::make_unique<EpisodeRecorder>(world, scenario, 1, eo, policy.name());
   policy.Reset(scenario.goal, 1);
   std::vector<double> cycle, netms, mpcms;
   for (int i = 0; i < o.steps + 10; ++i) {
-    const Twist cmd = policy.Act(*obs);
+    const Twist cmd = policy.Act(run->observation());
     if (i >= 10) {
       cycle.push_back(policy.record().cycle_ms);
       netms.push_back(policy.record().net_ms);
       mpcms.push_back(policy.record().mpc_ms);
     }
-    obs = &world.Step(cmd);
-    if (world.info().at_goal) obs = &world.Reset(scenario, 1);
+    run->Step(cmd, &policy.record());
+    if (run->done()) run = std::make_unique<EpisodeRecorder>(world, scenario, 1, eo, policy.name());
   }
   PolicyBenchResult r;
   r.resolution = o.resolution;

@@ -24,11 +24,14 @@ EpisodeRecorder::EpisodeRecorder(sim::World& world, const sim::Scenario& scenari
   log_.truth.Add(world.info());
   gesture_free_ =
       scenario.gesture == sim::Gesture::kNone && scenario.distractor == sim::Distractor::kNone;
-  done_ = max_steps_ == 0;
+  if (options.stop.at_goal == StopRule::AtGoal::kFirstReach && world.info().at_goal)
+    end_ = EpisodeEnd::kGoal;
+  else if (max_steps_ == 0)
+    end_ = EpisodeEnd::kTimeLimit;
 }
 
 void EpisodeRecorder::Step(const Twist& cmd, const StepRecord* r) {
-  Require(!done_, "episode: Step after the episode ended (reset first)");
+  Require(!done(), "episode: Step after the episode ended (reset first)");
   const sim::Observation& obs = *obs_;
   if (options_.frame_stride > 0 && step_ % options_.frame_stride == 0 && obs.image_size > 0) {
     log_.frames.push_back(sim::CameraImage(obs));
@@ -58,20 +61,27 @@ void EpisodeRecorder::Step(const Twist& cmd, const StepRecord* r) {
   log_.truth.Add(info);
   if (info.gesture_onset_t >= 0) log_.gesture_onset_t = info.gesture_onset_t;
   ++step_;
-  if (options_.stop_on_collision && info.collision) {
-    done_ = true;
+  if (options_.stop.on_collision && info.collision) {
+    end_ = EpisodeEnd::kCollision;
     return;
   }
-  // done at the goal once the gesture has played out (and the person is no longer walking)
-  const bool gesture_seen = gesture_free_ || info.gesture_onset_t >= 0;
-  if (options_.stop_at_goal && info.at_goal && gesture_seen &&
-      info.phase != sim::GesturePhase::kWalking) {
-    done_ = true;
-    return;
+  switch (options_.stop.at_goal) {
+    case StopRule::AtGoal::kNever:
+      break;
+    case StopRule::AtGoal::kFirstReach:
+      if (info.at_goal) end_ = EpisodeEnd::kGoal;
+      break;
+    case StopRule::AtGoal::kAfterGesture: {
+      // at the goal once the gesture has played out (and the person is no longer walking)
+      const bool gesture_seen = gesture_free_ || info.gesture_onset_t >= 0;
+      if (info.at_goal && gesture_seen && info.phase != sim::GesturePhase::kWalking)
+        end_ = EpisodeEnd::kGoal;
+      break;
+    }
   }
-  if (step_ == max_steps_) {
+  if (end_ == EpisodeEnd::kRunning && step_ == max_steps_) {
     log_.timed_out = true;
-    done_ = true;
+    end_ = EpisodeEnd::kTimeLimit;
   }
 }
 
@@ -83,7 +93,6 @@ EpisodeLog EpisodeRecorder::Finish() {
   last.velocity = obs_->velocity;
   log_.steps.push_back(last);
   log_.fallback_reasons.assign(reasons_.begin(), reasons_.end());
-  done_ = true;
   return std::move(log_);
 }
 

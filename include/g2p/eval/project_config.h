@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "g2p/data/collect.h"
+#include "g2p/collect/collect.h"
 #include "g2p/eval/metrics.h"
 #include "g2p/model/config.h"
 #include "g2p/policy/gesture2path_policy.h"
@@ -100,21 +100,21 @@ struct StudySection {
 };
 
 /// The collect stage's sections (sim, scenario, expert, judge, collect) plus the later stages'.
-struct ProjectConfig : data::CollectConfig {
+struct ProjectConfig : collect::CollectConfig {
   model::TrainConfig train;
   PolicySection policy;
   StudySection study;
   MetricsConfig metrics;
   template <class V>
   void Visit(V& v) {
-    data::CollectConfig::Visit(v);
+    collect::CollectConfig::Visit(v);
     v("train", train, "network and training");
     v("policy", policy, "policies in the closed loop");
     v("study", study, "the paired evaluation");
     v("metrics", metrics, "metric thresholds");
   }
   /// The `collect` stage's view.
-  const data::CollectConfig& Collect() const { return *this; }
+  const collect::CollectConfig& Collect() const { return *this; }
 };
 
 }  // namespace g2p::eval

@@ -16,10 +16,28 @@
 
 namespace g2p::policy {
 
+/// When an episode ends before its time limit: the one stopping rule of evaluations and
+/// demonstrations, chosen per use.
+struct StopRule {
+  enum class AtGoal {
+    kNever,         // drive on until the time limit
+    kFirstReach,    // the first sample at the goal, also at reset (a demonstration ends there)
+    kAfterGesture,  // at the goal once the gesture has played out and the person no longer walks
+  };
+  AtGoal at_goal = AtGoal::kAfterGesture;
+  bool on_collision = false;  // end at the first contact
+  /// The study, `run` and the Python Env: at the goal after the gesture, collisions drive on.
+  static StopRule Evaluation() { return {}; }
+  /// Collection: the first time at the goal, and at any contact (a demo must be clean).
+  static StopRule Demonstration() { return {AtGoal::kFirstReach, true}; }
+};
+
+/// How an episode ended.
+enum class EpisodeEnd { kRunning, kGoal, kCollision, kTimeLimit };
+
 struct EpisodeOptions {
   double max_time_s = 75.0;        // give up after this long
-  bool stop_at_goal = true;        // end when at the goal (after the gesture finished)
-  bool stop_on_collision = false;  // end at the first collision
+  StopRule stop;                   // when it ends before that
   int frame_stride = 0;            // keep every n-th camera frame (0: none)
   double person_radius_m = 0.25;   // judge's person disc
 };
@@ -72,8 +90,9 @@ class EpisodeRecorder {
   /// and applies the stopping rule. Must not be called once done().
   void Step(const Twist& command, const StepRecord* record);
   /// Ended by the goal, a collision (when stopping on one) or the time limit.
-  bool done() const { return done_; }
-  bool timed_out() const { return log_.timed_out; }
+  bool done() const { return end_ != EpisodeEnd::kRunning; }
+  EpisodeEnd end() const { return end_; }
+  bool timed_out() const { return end_ == EpisodeEnd::kTimeLimit; }
   /// Steps taken so far.
   size_t steps() const { return step_; }
   /// The log so far (without the final pose step that Finish appends).
@@ -88,7 +107,8 @@ class EpisodeRecorder {
   const sim::Observation* obs_ = nullptr;
   std::set<std::string> reasons_;
   size_t step_ = 0, max_steps_ = 0;
-  bool gesture_free_ = false, done_ = false;
+  bool gesture_free_ = false;
+  EpisodeEnd end_ = EpisodeEnd::kRunning;
 };
 
 /// Runs one episode. A PrivilegedPolicy also gets ResetWithScenario and Observe(StepInfo).

@@ -20,6 +20,8 @@ class ExpertPolicy : public PrivilegedPolicy {
   /// Throws g2p::Error when called before ResetWithScenario.
   Twist Act(const sim::Observation& obs) override;
   const StepRecord& record() const override { return record_; }
+  /// The operator of the current episode (null before ResetWithScenario).
+  const expert::Teleoperator* teleoperator() const { return op_.get(); }
 
  private:
   expert::ExpertConfig config_;

@@ -31,7 +31,9 @@
 #include "g2p/sim/config.h"
 #include "g2p/sim/world.h"
 
-namespace g2p::data {
+namespace g2p::collect {
+
+using data::Episode;
 
 struct GestureCounts {
   int left = 10, right = 10, circle = 10, follow = 10, none = 0;
@@ -115,16 +117,31 @@ struct PlannedEpisode {
 /// The whole plan (all shards), in episode order.
 std::vector<PlannedEpisode> MakePlan(const CollectOptions& options);
 
-/// One attempt: the episode recorded, its verdict, and why it was not kept ("" when kept).
+/// Why an attempt was not kept (in the order they are checked).
+enum class AttemptFailure {
+  kNone,
+  kTimeout,          // not at the goal within collect.max_episode_s
+  kCollisionPerson,  // the run ended in contact with the person
+  kCollisionRoom,    // ... with a wall or an obstacle
+  kCollision,        // a contact earlier in the run
+  kJudge,            // the judge says the gesture was not answered (or no goal)
+  kDuration,         // outside [min_duration_s, max_duration_s]
+};
+/// "timeout", "collision with the person", ... (the keys of CollectSummary::retry_reasons).
+const char* AttemptFailureName(AttemptFailure failure);
+
+/// One attempt: the episode recorded, its verdict, and why it was not kept.
 struct AttemptResult {
   Episode episode;
   judge::Verdict verdict;
   bool kept = false;
-  std::string reason;
+  AttemptFailure failure = AttemptFailure::kNone;
+  std::string reason;  // the failure with its numbers ("" when kept)
   int steps = 0;
 };
 
-/// Runs one attempt with the expert in `world` (at 10 Hz, dt from the sim config) and judges it.
+/// Runs one attempt: the expert (policy::ExpertPolicy) in `world` through
+/// policy::EpisodeRecorder with StopRule::Demonstration(), recorded sample by sample, judged.
 AttemptResult RunAttempt(sim::World& world, const CollectConfig& config,
                          const PlannedEpisode& planned, uint64_t seed);
 
@@ -152,7 +169,7 @@ struct CollectSummary {
   std::map<std::string, GestureSummary> per_gesture;
   int demos = 0, train = 0, valid = 0;
   int retries = 0;                           // failed attempts over all kept episodes
-  std::map<std::string, int> retry_reasons;  // first words of the failure reasons (this run)
+  std::map<std::string, int> retry_reasons;  // "<gesture> <AttemptFailureName>" (this run)
   int resumed = 0;                           // episodes found done from an earlier run
   int64_t samples = 0;
   int64_t bytes = 0;
@@ -172,4 +189,4 @@ CollectSummary Collect(const CollectConfig& config, const CollectRequest& reques
 /// their walks (dashed grey). Throws g2p::Error naming a bad file.
 void PlotDemos(const std::vector<std::string>& files, const std::string& png_path);
 
-}  // namespace g2p::data
+}  // namespace g2p::collect

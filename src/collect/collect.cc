@@ -1,4 +1,4 @@
-#include "g2p/data/collect.h"
+#include "g2p/collect/collect.h"
 
 #include <fmt/format.h>
 
@@ -15,8 +15,17 @@
 #include "g2p/core/progress.h"
 #include "g2p/core/rng.h"
 #include "g2p/expert/truth.h"
+#include "g2p/policy/episode.h"
+#include "g2p/policy/expert_policy.h"
 
-namespace g2p::data {
+namespace g2p::collect {
+
+using data::DatasetWriter;
+using data::DemoInfo;
+using data::Episode;
+using data::ListDemos;
+using data::ReadEpisode;
+using data::WriteDataset;
 
 namespace fs = std::filesystem;
 
@@ -115,18 +124,33 @@ std::vector<PlannedEpisode> MakePlan(const CollectOptions& o) {
   return plan;
 }
 
+const char* AttemptFailureName(AttemptFailure f) {
+  switch (f) {
+    case AttemptFailure::kNone: return "none";
+    case AttemptFailure::kTimeout: return "timeout";
+    case AttemptFailure::kCollisionPerson: return "collision with the person";
+    case AttemptFailure::kCollisionRoom: return "collision with the room";
+    case AttemptFailure::kCollision: return "collision";
+    case AttemptFailure::kJudge: return "judge";
+    case AttemptFailure::kDuration: return "duration";
+  }
+  return "?";
+}
+
 AttemptResult RunAttempt(sim::World& world, const CollectConfig& config,
                          const PlannedEpisode& planned, uint64_t seed) {
   AttemptResult res;
   const sim::Scenario sc = sim::MakeScenario(config.scenario, config.sim.room, planned.gesture,
                                              planned.participant, sim::Pool::kTrain, seed);
-  const sim::Observation* obs = &world.Reset(sc, seed);
-  sim::StepInfo info = world.info();
-  expert::Teleoperator op(config.expert, sc, seed);
-  expert::TruthRecorder truth;
-  const double dt = config.sim.dt;
-  const int max_steps = int(std::ceil(config.collect.max_episode_s / dt));
-  truth.Reserve(size_t(max_steps + 2));
+  // the expert through the one episode runner, with the demonstration's stopping rule
+  policy::EpisodeOptions options;
+  options.max_time_s = config.collect.max_episode_s;
+  options.stop = policy::StopRule::Demonstration();
+  policy::EpisodeRecorder run(world, sc, seed, options, "expert");
+  policy::ExpertPolicy expert(config.expert);
+  expert.Reset(sc.goal, seed);
+  expert.ResetWithScenario(sc, seed);
+  const sim::Observation& first = run.observation();
 
   Episode& e = res.episode;
   e.index = planned.index;
@@ -134,14 +158,18 @@ AttemptResult RunAttempt(sim::World& world, const CollectConfig& config,
   e.participant = fmt::format("train-{}", planned.participant);
   e.split = planned.split;
   e.seed = seed;
-  e.dt = dt;
-  e.image_size = obs->image_size;
-  e.grid_size = obs->occupancy.width();
+  e.dt = config.sim.dt;
+  e.image_size = first.image_size;
+  e.grid_size = first.occupancy.width();
   Require(e.image_size > 0, "collect needs the head camera: set sim.camera.enabled: true");
-  Require(obs->occupancy.width() == obs->occupancy.height(), "collect needs square grids");
+  Require(first.occupancy.width() == first.occupancy.height(), "collect needs square grids");
 
-  // one sample: the observation, the command sent after it, and the truth
+  // one sample: the observation, the command sent after it, and the truth (the judge sees the
+  // demo's samples: a timeout's track ends before the runner's last step)
+  expert::TruthRecorder truth;
+  truth.Reserve(size_t(std::ceil(config.collect.max_episode_s / config.sim.dt)) + 2);
   auto record = [&](const sim::Observation& o, const Twist& cmd, const sim::StepInfo& in) {
+    truth.Add(in);
     e.rgb.insert(e.rgb.end(), o.rgb.begin(), o.rgb.end());
     const auto cells = o.occupancy.data();
     e.occupancy.insert(e.occupancy.end(), cells.begin(), cells.end());
@@ -149,28 +177,20 @@ AttemptResult RunAttempt(sim::World& world, const CollectConfig& config,
     e.goal.insert(e.goal.end(), {o.goal.x(), o.goal.y()});
     e.actions.insert(e.actions.end(), {cmd.v, cmd.w});
     e.person.insert(e.person.end(), {in.X_WH.x, in.X_WH.y, in.X_WH.theta});
-    truth.Add(in);
   };
-
-  std::string failure;
-  for (int step = 0;; ++step) {
-    if (info.at_goal) {
-      record(*obs, Twist{}, info);
-      break;
-    }
-    if (step >= max_steps) {
-      failure = fmt::format("timeout: goal not reached in {:.0f} s", config.collect.max_episode_s);
-      break;
-    }
-    const Twist cmd = op.Act(*obs, info);
-    record(*obs, cmd, info);
-    obs = &world.Step(cmd, &info);
-    if (info.collision) {
-      record(*obs, Twist{}, info);
-      failure = info.collision_person ? "collision with the person" : "collision with the room";
-      break;
-    }
+  while (!run.done()) {
+    expert.Observe(world.info());
+    const Twist cmd = expert.Act(run.observation());
+    record(run.observation(), cmd, world.info());
+    run.Step(cmd, &expert.record());
   }
+  // the sample where it ended (at the goal or in contact) closes the demo; a timeout has none
+  if (!run.timed_out()) record(run.observation(), Twist{}, world.info());
+  const sim::StepInfo& info = world.info();
+  if (run.end() == policy::EpisodeEnd::kCollision)
+    res.failure = info.collision_person ? AttemptFailure::kCollisionPerson
+                                        : AttemptFailure::kCollisionRoom;
+  if (run.timed_out()) res.failure = AttemptFailure::kTimeout;
   res.steps = int(e.length());
   e.gesture_onset_s = info.gesture_onset_t;  // sim time starts at 0 with the first sample
 
@@ -180,16 +200,34 @@ AttemptResult RunAttempt(sim::World& world, const CollectConfig& config,
   e.judge_passed = res.verdict.passed;
   e.judge_score = res.verdict.score;
   e.verdict_json = judge::ToJson(res.verdict).dump();
-  e.scenario_json = ScenarioJson(sc, op.draw(), seed);
+  e.scenario_json = ScenarioJson(sc, expert.teleoperator()->draw(), seed);
   const double dur = e.duration_s();
-  if (failure.empty() && truth.ever_collided()) failure = "collision";
-  if (failure.empty() && !res.verdict.passed) failure = "judge: " + res.verdict.reason;
-  if (failure.empty() &&
+  if (res.failure == AttemptFailure::kNone && truth.ever_collided())
+    res.failure = AttemptFailure::kCollision;
+  if (res.failure == AttemptFailure::kNone && !res.verdict.passed)
+    res.failure = AttemptFailure::kJudge;
+  if (res.failure == AttemptFailure::kNone &&
       (dur < config.collect.min_duration_s || dur > config.collect.max_duration_s))
-    failure = fmt::format("duration {:.1f} s outside [{:.0f}, {:.0f}] s", dur,
-                          config.collect.min_duration_s, config.collect.max_duration_s);
-  res.kept = failure.empty();
-  res.reason = failure;
+    res.failure = AttemptFailure::kDuration;
+  switch (res.failure) {
+    case AttemptFailure::kNone: break;
+    case AttemptFailure::kTimeout:
+      res.reason = fmt::format("timeout: goal not reached in {:.0f} s", config.collect.max_episode_s);
+      break;
+    case AttemptFailure::kCollisionPerson:
+    case AttemptFailure::kCollisionRoom:
+    case AttemptFailure::kCollision:
+      res.reason = AttemptFailureName(res.failure);
+      break;
+    case AttemptFailure::kJudge:
+      res.reason = "judge: " + res.verdict.reason;
+      break;
+    case AttemptFailure::kDuration:
+      res.reason = fmt::format("duration {:.1f} s outside [{:.0f}, {:.0f}] s", dur,
+                               config.collect.min_duration_s, config.collect.max_duration_s);
+      break;
+  }
+  res.kept = res.failure == AttemptFailure::kNone;
   return res;
 }
 
@@ -312,8 +350,8 @@ CollectSummary Collect(const CollectConfig& config, const CollectRequest& reques
       AttemptResult r = RunAttempt(world, config, p, seed);
       if (!r.kept) {
         last_reason = r.reason;
-        const std::string key = r.reason.substr(0, r.reason.find_first_of(":(0123456789"));
-        ++sum.retry_reasons[fmt::format("{} {}", sim::GestureName(p.gesture), key)];
+        ++sum.retry_reasons[fmt::format("{} {}", sim::GestureName(p.gesture),
+                                        AttemptFailureName(r.failure))];
         log::debug("episode {} attempt {} not kept: {}", p.index, a, r.reason);
         if (!request.failed_dir.empty())
           WriteDataset(fmt::format("{}/demo_{}_attempt_{}.h5", request.failed_dir, p.index, a),
@@ -439,4 +477,4 @@ void PlotDemos(const std::vector<std::string>& files, const std::string& png_pat
   canvas.SavePng(png_path);
 }
 
-}  // namespace g2p::data
+}  // namespace g2p::collect

@@ -1,6 +1,6 @@
 #include <unistd.h>
 
-#include "g2p/data/collect.h"
+#include "g2p/collect/collect.h"
 
 #include <gtest/gtest.h>
 
@@ -18,7 +18,9 @@
 #include "g2p_test_support.h"
 #include <nlohmann/json.hpp>
 
-namespace g2p::data {
+namespace g2p::collect {
+
+using namespace g2p::data;
 namespace {
 
 namespace fs = std::filesystem;
@@ -408,4 +410,4 @@ TEST(CollectErrorsTest, BadRequests) {
 }
 
 }  // namespace
-}  // namespace g2p::data
+}  // namespace g2p::collect
