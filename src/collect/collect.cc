@@ -124,6 +124,18 @@ std::vector<PlannedEpisode> MakePlan(const CollectOptions& o) {
   return plan;
 }
 
+uint64_t AttemptSeed(uint64_t collect_seed, int64_t episode, int attempt) {
+  Require(episode >= 0 && attempt >= 0, "attempt seed: negative episode {} or attempt {}", episode,
+          attempt);
+  // the first 64 attempts keep the streams every dataset so far was collected with; later ones
+  // draw from a stream of their own, so no two (episode, attempt) pairs share a seed
+  if (attempt < 64)
+    return Rng::Stream(collect_seed, "episode", uint64_t(episode) * 64 + uint64_t(attempt)).NextU64();
+  Rng r = Rng::Stream(collect_seed, "episode_attempt", uint64_t(episode));
+  for (int i = 64; i < attempt; ++i) r.NextU64();
+  return r.NextU64();
+}
+
 const char* AttemptFailureName(AttemptFailure f) {
   switch (f) {
     case AttemptFailure::kNone: return "none";
@@ -344,9 +356,7 @@ CollectSummary Collect(const CollectConfig& config, const CollectRequest& reques
     std::string last_reason;
     bool kept = false;
     for (int a = 0; a < config.collect.max_attempts && !kept; ++a) {
-      const uint64_t seed =
-          Rng::Stream(config.collect.seed, "episode", uint64_t(p.index) * 64 + uint64_t(a))
-              .NextU64();
+      const uint64_t seed = AttemptSeed(config.collect.seed, p.index, a);
       AttemptResult r = RunAttempt(world, config, p, seed);
       if (!r.kept) {
         last_reason = r.reason;

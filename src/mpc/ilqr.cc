@@ -219,14 +219,14 @@ IlqrResult IlqrSolver::Solve(const IlqrOptions& options, const Problem& problem,
 
     // backward pass, raising the regularization until Q_uu is positive definite
     while (!BackwardPass(problem, mu + options.regularization_min)) {
-      mu = std::max(10.0 * mu, 1e-6);
+      mu = std::max(options.regularization_increase * mu, options.regularization_start);
       if (mu > options.regularization_max) break;
     }
     if (mu > options.regularization_max) {
       result.termination = Termination::kBackwardPassFailed;
       break;
     }
-    mu = mu > 1e-6 ? 0.1 * mu : 0.0;
+    mu = mu > options.regularization_start ? options.regularization_decrease * mu : 0.0;
 
     // forward pass: halve alpha until the cost strictly decreases (NaN is no decrease)
     double alpha = options.alpha_0;
@@ -234,7 +234,7 @@ IlqrResult IlqrSolver::Solve(const IlqrOptions& options, const Problem& problem,
     bool improved = false;
     while (true) {
       const double trial = ForwardRollout(problem, alpha);
-      alpha *= 0.5;
+      alpha *= options.line_search_decrease;
       if (std::isfinite(trial) && trial < cost) {
         new_cost = trial;
         improved = true;

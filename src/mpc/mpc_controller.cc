@@ -1,5 +1,7 @@
 #include "g2p/mpc/mpc_controller.h"
 
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -183,9 +185,20 @@ const MpcResult& MpcController::Solve(const Pose2& X_PR, const Twist& velocity,
   return result_;
 }
 
+namespace {
+
+double ThreadCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+}  // namespace
+
 ClosedLoopResult RunClosedLoop(MpcController& controller, const Pose2& start,
                                const Eigen::Vector2d& p_PG, const grid::DistanceField& field,
-                               const ClosedLoopOptions& options) {
+                               const ClosedLoopOptions& options,
+                               const ClosedLoopObserver& observer) {
   controller.Reset();
   ClosedLoopResult out;
   out.poses.reserve(options.max_steps + 1);
@@ -204,7 +217,12 @@ ClosedLoopResult RunClosedLoop(MpcController& controller, const Pose2& start,
       break;
     }
     // one cycle: solve, then the kinematic robot executes the command for dt
+    const double c0 = observer ? ThreadCpuMs() : 0.0;
+    const auto t0 = std::chrono::steady_clock::now();
     const MpcResult& r = controller.Solve(pose, velocity, p_PG, field);
+    bool go_on = true;
+    if (observer)
+      go_on = observer({step, &pose, &velocity, &r, MillisecondsSince(t0), ThreadCpuMs() - c0});
     out.commands.push_back(r.command);
     out.statuses.push_back(r.status);
     out.solve_ms_max = std::max(out.solve_ms_max, r.solve_ms);
@@ -214,6 +232,7 @@ ClosedLoopResult RunClosedLoop(MpcController& controller, const Pose2& start,
     velocity = r.command;
     out.poses.push_back(pose);
     out.min_clearance = std::min(out.min_clearance, collision.Clearance(next, ctx));
+    if (!go_on) break;
   }
   out.final_distance = (pose.translation() - p_PG).norm();
   out.reached = out.reached || out.final_distance <= options.goal_tolerance;

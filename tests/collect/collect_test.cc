@@ -14,6 +14,7 @@
 #include "g2p/core/config.h"
 #include "g2p/core/error.h"
 #include "g2p/core/fileio.h"
+#include "g2p/core/rng.h"
 #include "g2p/data/dataset.h"
 #include "g2p_test_support.h"
 #include <nlohmann/json.hpp>
@@ -390,6 +391,17 @@ TEST_F(CollectTest, FigureOfAllDemos) {
   const std::string bytes = ReadFile(png);
   ASSERT_GT(bytes.size(), 1000u);
   EXPECT_EQ(bytes.substr(1, 3), "PNG");
+}
+
+TEST(CollectPlanTest, AttemptSeedsNeverCollide) {
+  // the old i * 64 + a gave episode 1 attempt 0 the seed of episode 0 attempt 64
+  std::set<uint64_t> seen;
+  for (int64_t episode = 0; episode < 20; ++episode)
+    for (int a = 0; a < 200; ++a)
+      EXPECT_TRUE(seen.insert(AttemptSeed(1, episode, a)).second) << episode << " " << a;
+  // attempts below 64 keep the seeds of every dataset collected before
+  EXPECT_EQ(AttemptSeed(7, 3, 5), Rng::Stream(7, "episode", 3 * 64 + 5).NextU64());
+  EXPECT_NE(AttemptSeed(7, 0, 64), AttemptSeed(7, 1, 0));
 }
 
 TEST(CollectErrorsTest, BadRequests) {

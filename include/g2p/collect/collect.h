@@ -6,7 +6,7 @@
 ///
 /// The plan: `collect.counts` episodes per gesture, episode i (gestures in the order left, right,
 /// circle, follow, none) with participant i % participants from the training pool. Attempt a of
-/// episode i uses seed Rng::Stream(collect.seed, "episode", i * 64 + a); an attempt that fails
+/// episode i uses seed AttemptSeed(collect.seed, i, a); an attempt that fails
 /// its judge (or collides, or times out, or is shorter/longer than the duration bounds) is
 /// retried with the next attempt's seed, up to `max_attempts`. The 90/10 split is by trajectory,
 /// stratified by gesture, from Rng::Stream(collect.seed, "split"): the same for every shard.
@@ -116,6 +116,12 @@ struct PlannedEpisode {
 };
 /// The whole plan (all shards), in episode order.
 std::vector<PlannedEpisode> MakePlan(const CollectOptions& options);
+
+/// The scenario seed of attempt `attempt` of episode `episode`: Rng::Stream(collect_seed,
+/// "episode", episode * 64 + attempt) for attempts 0..63 (the seeds of every collection so far),
+/// the attempt-th draw of Rng::Stream(collect_seed, "episode_attempt", episode) from 64 on, so
+/// no two pairs collide whatever collect.max_attempts is (i * 64 + a alone repeats once a > 63).
+uint64_t AttemptSeed(uint64_t collect_seed, int64_t episode, int attempt);
 
 /// Why an attempt was not kept (in the order they are checked).
 enum class AttemptFailure {

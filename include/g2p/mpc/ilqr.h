@@ -49,6 +49,14 @@ struct IlqrOptions {
   double alpha_min = 5e-5;                   // trajax default: smallest line-search step
   double regularization_min = 1e-9;          // always on Q_uu's diagonal (degenerate boxes)
   double regularization_max = 1e8;           // give up the backward pass above this
+  // Levenberg-Marquardt schedule of the backward pass: when Q_uu is not positive definite, mu
+  // goes to max(increase * mu, start); after a successful pass it shrinks by `decrease` (to 0
+  // once it is at or below `start`). These four are set in code only, not in the YAML: adding
+  // keys would change the config stored in every dataset and checkpoint.
+  double regularization_start = 1e-6;
+  double regularization_increase = 10.0;
+  double regularization_decrease = 0.1;
+  double line_search_decrease = 0.5;         // the forward pass's step alpha shrinks by this
 
   template <class V>
   void Visit(V& v) {
@@ -68,6 +76,14 @@ struct IlqrOptions {
     Require(alpha_0 > 0 && alpha_min > 0 && alpha_min < alpha_0, "need 0 < alpha_min < alpha_0");
     Require(regularization_min >= 0 && regularization_max > regularization_min,
             "need 0 <= regularization_min < regularization_max");
+    Require(regularization_start > 0 && regularization_start < regularization_max,
+            "need 0 < regularization_start < regularization_max, got {}", regularization_start);
+    Require(regularization_increase > 1, "regularization_increase must be > 1, got {}",
+            regularization_increase);
+    Require(regularization_decrease > 0 && regularization_decrease < 1,
+            "regularization_decrease must be in (0, 1), got {}", regularization_decrease);
+    Require(line_search_decrease > 0 && line_search_decrease < 1,
+            "line_search_decrease must be in (0, 1), got {}", line_search_decrease);
   }
 };
 

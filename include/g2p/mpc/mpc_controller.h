@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <span>
 #include <string_view>
@@ -183,10 +184,24 @@ struct ClosedLoopResult {
   double solve_ms_max = 0.0;
 };
 
-/// Runs the controller from `start` towards `p_PG` until within tolerance or max_steps.
-/// Calls controller.Reset() first.
+/// One cycle of the closed loop as the observer sees it: after Solve, before the robot moves.
+struct ClosedLoopCycle {
+  int cycle = 0;
+  const Pose2* pose = nullptr;      // where the robot is
+  const Twist* velocity = nullptr;  // its current velocity (the last command)
+  const MpcResult* result = nullptr;
+  double wall_ms = 0.0, cpu_ms = 0.0;  // this Solve's wall time and the thread's CPU time
+};
+/// Called once per cycle; returning false ends the loop after this cycle's step.
+using ClosedLoopObserver = std::function<bool(const ClosedLoopCycle&)>;
+
+/// The one MPC closed loop (the controller tests, `mpc plan`, `bench mpc` and the IPOPT
+/// comparison): from `start` towards `p_PG` until within tolerance or max_steps, the kinematic
+/// robot executing each command for dt. Calls controller.Reset() first. `observer`, when given,
+/// sees every cycle (and may stop the loop).
 ClosedLoopResult RunClosedLoop(MpcController& controller, const Pose2& start,
                                const Eigen::Vector2d& p_PG, const grid::DistanceField& field,
-                               const ClosedLoopOptions& options = {});
+                               const ClosedLoopOptions& options = {},
+                               const ClosedLoopObserver& observer = {});
 
 }  // namespace g2p::mpc

@@ -18,19 +18,12 @@ SceneComparison CompareOnScene(const Scene& scene, const MpcConfig& config, int 
   const Footprint footprint = Footprint::FromConfig(config.footprint);
   SceneComparison out;
   out.gap_pct_max = -std::numeric_limits<double>::infinity();
-  out.exact_min_clearance = std::numeric_limits<double>::infinity();
-  Pose2 pose = scene.start;
-  Twist velocity;
-  out.closed_loop.poses.push_back(pose);
-  out.closed_loop.min_clearance = std::numeric_limits<double>::infinity();
-  for (int cycle = 0; cycle < loop.max_steps; ++cycle) {
-    if ((pose.translation() - scene.goal).norm() <= loop.goal_tolerance) break;
-    if (max_samples > 0 && int(out.cycles.size()) >= max_samples) break;
-    const MpcResult& r = mpc.Solve(pose, velocity, scene.goal, field);
-    // the same problem from the same warm start, by both solvers
-    if (cycle % sample_every == 0 && r.status != MpcStatus::kInvalidInput) {
+  // the same problem from the same warm start, by both solvers, every sample_every cycles
+  const auto compare = [&](const ClosedLoopCycle& cycle) {
+    const MpcResult& r = *cycle.result;
+    if (cycle.cycle % sample_every == 0 && r.status != MpcStatus::kInvalidInput) {
       CycleComparison c;
-      c.cycle = cycle;
+      c.cycle = cycle.cycle;
       const std::span<const Control> guess = mpc.last_initial_guess();
       std::copy(guess.begin(), guess.end(), traj.u.begin());
       const IlqrResult ir = solver.Solve(config.solver, mpc.last_problem(), &traj);
@@ -51,21 +44,19 @@ SceneComparison CompareOnScene(const Scene& scene, const MpcConfig& config, int 
       out.gap_pct_max = std::max(out.gap_pct_max, c.gap_pct);
       out.cycles.push_back(c);
     }
-    // the kinematic robot executes the command
-    out.closed_loop.commands.push_back(r.command);
-    out.closed_loop.statuses.push_back(r.status);
-    out.closed_loop.solve_ms_max = std::max(out.closed_loop.solve_ms_max, r.solve_ms);
-    const State next = mpc.model().Step(State(pose.x, pose.y, pose.theta),
-                                        Control(r.command.v, r.command.w));
-    pose = Pose2(next[0], next[1], WrapAngle(next[2]));
-    velocity = r.command;
-    out.closed_loop.poses.push_back(pose);
-    out.exact_min_clearance =
-        std::min(out.exact_min_clearance, scene.FootprintClearance(footprint, next));
-  }
-  out.closed_loop.final_distance = (pose.translation() - scene.goal).norm();
-  out.closed_loop.reached = out.closed_loop.final_distance <= loop.goal_tolerance;
+    return max_samples <= 0 || int(out.cycles.size()) < max_samples;
+  };
+  out.closed_loop = RunClosedLoop(mpc, scene.start, scene.goal, field, loop, compare);
+  out.exact_min_clearance = ExactMinClearance(scene, footprint, out.closed_loop.poses);
   return out;
+}
+
+double ExactMinClearance(const Scene& scene, const Footprint& footprint,
+                         const std::vector<Pose2>& poses) {
+  double m = std::numeric_limits<double>::infinity();
+  for (size_t i = 1; i < poses.size(); ++i)
+    m = std::min(m, scene.FootprintClearance(footprint, State(poses[i].x, poses[i].y, poses[i].theta)));
+  return m;
 }
 
 }  // namespace g2p::mpc::reference

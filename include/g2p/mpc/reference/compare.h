@@ -28,7 +28,12 @@ struct SceneComparison {
   double gap_pct_max = 0.0;
 };
 
-/// Runs the comparison (the first cycle is always sampled); with `max_samples` > 0 the closed loop
+/// The smallest clearance of the footprint to the scene's exact geometry over poses[1..] (the
+/// states the robot moved to).
+double ExactMinClearance(const Scene& scene, const Footprint& footprint,
+                         const std::vector<Pose2>& poses);
+
+/// Runs the comparison on the one closed loop (RunClosedLoop; the first cycle is always sampled); with `max_samples` > 0 the closed loop
 /// stops after that many samples. Throws g2p::Error on a bad config.
 SceneComparison CompareOnScene(const Scene& scene, const MpcConfig& config, int sample_every = 10,
                                const IpoptOptions& ipopt = {},
