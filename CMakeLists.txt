@@ -51,6 +51,11 @@ foreach(module IN LISTS G2P_MODULES)
   endif()
 endforeach()
 add_subdirectory(src/apps)
+if(G2P_BUILD_TESTS)
+  # the one-way module rule (scripts/check_modules.py), also run by scripts/test.sh before building
+  add_test(NAME modules_check COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_modules.py
+           ${PROJECT_SOURCE_DIR})
+endif()
 if(G2P_BUILD_PYTHON AND "eval" IN_LIST G2P_BUILT_MODULES)
   # Debian's interpreter: it has numpy and torch (see README, "From Python")
   set(PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python of the gesture2path package")

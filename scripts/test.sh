@@ -4,5 +4,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 preset=${1:-release}
+/usr/bin/python3 scripts/check_modules.py  # the one-way module rule (fails fast, before building)
 scripts/build.sh "$preset"
 ctest --preset "$preset" -j "${G2P_JOBS:-$(nproc)}"

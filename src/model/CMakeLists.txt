@@ -3,7 +3,7 @@
 find_package(Torch REQUIRED)
 g2p_module(NAME model
   SOURCES net.cc convert.cc train_bench.cc data_parallel.cc train.cc predictor.cc curve.cc synthetic.cc augment.cc score.cc
-  DEPS g2p::core
+  DEPS g2p::core g2p::data
   PRIVATE_DEPS ${TORCH_LIBRARIES})
 # c10d's Gloo process group is compiled into Debian's LibTorch; its header needs these defines
 # and the gloo headers of libgloo-dev
