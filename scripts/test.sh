@@ -4,6 +4,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 preset=${1:-release}
-/usr/bin/python3 scripts/check_modules.py  # the one-way module rule (fails fast, before building)
-scripts/build.sh "$preset"
+scripts/build.sh "$preset"  # installs what is missing first (python3 among it)
+/usr/bin/python3 scripts/check_modules.py  # the one-way module rule (also the CTest modules_check)
 ctest --preset "$preset" -j "${G2P_JOBS:-$(nproc)}"

@@ -11,12 +11,8 @@
 namespace g2p::eval {
 
 Color PolicyColor(const std::string& policy) {
-  if (policy == "mpc") return Color::Rgb(150, 150, 150);
-  if (policy == "expert") return Color::Rgb(60, 160, 80);
-  if (policy.starts_with("g2p_all") || policy == "multi") return Color::Rgb(110, 80, 180);
-  if (policy.starts_with("g2p_paper")) return Color::Rgb(130, 185, 235);
-  for (const auto& f : PolicyFamilies())  // a registered (e.g. Python) policy
-    if (f.factory && f.name == policy) return Color::Rgb(225, 130, 40);
+  for (const auto& f : PolicyFamilies())
+    if (f.name == policy) return f.color;
   return Color::Rgb(40, 110, 200);
 }
 

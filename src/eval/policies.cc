@@ -16,11 +16,15 @@ constexpr size_t kBuiltIn = 5;
 
 std::vector<PolicyFamily>& Families() {
   static std::vector<PolicyFamily> families = {
-      {"mpc", "MPC", false, false, false, {}},
-      {"g2p", "Gesture2Path", true, false, false, {}},
-      {"g2p_paper", "G2P (paper loop)", true, false, true, {}},
-      {"g2p_all", "G2P multi", true, true, false, {}},
-      {"expert", "Expert", false, false, false, {}},
+      {"mpc", "MPC", false, false, false, Color::Rgb(150, 150, 150), &StudySection::mpc_trials, {}},
+      {"g2p", "Gesture2Path", true, false, false, Color::Rgb(40, 110, 200),
+       &StudySection::g2p_trials, {}},
+      {"g2p_paper", "G2P (paper loop)", true, false, true, Color::Rgb(130, 185, 235),
+       &StudySection::g2p_trials, {}},
+      {"g2p_all", "G2P multi", true, true, false, Color::Rgb(110, 80, 180),
+       &StudySection::g2p_trials, {}},
+      {"expert", "Expert", false, false, false, Color::Rgb(60, 160, 80),
+       &StudySection::expert_trials, {}},
   };
   return families;
 }
@@ -71,6 +75,10 @@ std::string PolicyLabel(const std::string& name) {
   for (const auto& f : PolicyFamilies())
     if (f.name == name) return f.label;
   return name;
+}
+
+const TrialCounts& TrialsOf(const PolicyFamily& family, const StudySection& study) {
+  return study.*family.trials;
 }
 
 policy::Gesture2PathConfig PaperLoop(const policy::Gesture2PathConfig& tuned) {

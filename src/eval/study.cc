@@ -32,13 +32,6 @@ namespace {
 constexpr sim::Gesture kGestures[] = {sim::Gesture::kCircle, sim::Gesture::kFollow,
                                       sim::Gesture::kLeft, sim::Gesture::kRight};
 
-// Gesture2Path families (trained) share g2p_trials
-const TrialCounts& CountsFor(const StudySection& s, const std::string& policy) {
-  if (policy == "mpc") return s.mpc_trials;
-  if (policy == "expert") return s.expert_trials;
-  return s.g2p_trials;
-}
-
 std::string ShardFile(const std::string& out_dir, int shard) {
   return (fs::path(out_dir) / "trials" / fmt::format("shard_{}.jsonl", shard)).string();
 }
@@ -241,7 +234,7 @@ std::vector<TrialSpec> MakeTrials(const StudySection& study, const std::vector<s
     rng.Shuffle(order.begin(), order.end());
     for (size_t block = 0; block < order.size(); ++block) {
       for (sim::Gesture g : kGestures) {
-        const int n = CountsFor(study, order[block]).For(g);
+        const int n = TrialsOf(FindPolicyFamily(order[block]), study).For(g);
         for (int trial = 0; trial < n; ++trial) {
           TrialSpec t;
           t.index = static_cast<int>(out.size());

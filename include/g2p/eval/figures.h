@@ -31,7 +31,8 @@ std::unique_ptr<Canvas> DrawBarChart(const BarChartSpec& spec, const std::vector
 void WriteBarChart(const std::string& path, const BarChartSpec& spec,
                    const std::vector<BarGroup>& groups);
 
-/// The project's policy colours: MPC grey (as the paper), Gesture2Path blue, expert green.
+/// A family's colour from the policy table (eval/policies.h: MPC grey as in the paper, Gesture2Path
+/// blue, expert green, registered policies orange); blue for a name not in the table.
 Color PolicyColor(const std::string& policy);
 
 }  // namespace g2p::eval

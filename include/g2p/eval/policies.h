@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "g2p/core/canvas.h"
 #include "g2p/eval/project_config.h"
 #include "g2p/policy/policy.h"
 
@@ -31,8 +32,10 @@ struct PolicyFamily {
   bool trained = false;       // needs a Gesture2Path checkpoint
   bool multi_model = false;   // one model for every gesture (models all/)
   bool paper_loop = false;    // runs the paper's planning loop instead of policy.g2p
+  Color color = Color::Rgb(225, 130, 40);                 // in the report's figures
+  TrialCounts StudySection::*trials = &StudySection::g2p_trials;  // its trials per gesture
   // set for families registered at run time (e.g. a Python callable): MakePolicy calls it, the
-  // study runs it in-process (one worker) with study.g2p_trials per gesture
+  // study runs it in-process (one worker)
   PolicyFactory factory;
 };
 
@@ -48,6 +51,8 @@ void UnregisterPolicyFamily(const std::string& name);
 const PolicyFamily& FindPolicyFamily(const std::string& name);
 /// The label of a family, or the name itself when it is not in the table.
 std::string PolicyLabel(const std::string& name);
+/// The study's trial counts of a family (study.mpc_trials, .expert_trials or .g2p_trials).
+const TrialCounts& TrialsOf(const PolicyFamily& family, const StudySection& study);
 
 /// The paper's planning loop on top of `tuned`: period k, no lead, no speed cap (the other
 /// settings, such as the hand-over radius and the late-prediction limit, are kept).
