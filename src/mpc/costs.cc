@@ -163,7 +163,41 @@ double CostSum::Value(const State& x, const Control& u, int t, TermCosts* per_te
     total += parts[i];
     if (per_term) (*per_term)[i] += parts[i];
   }
+  for (const auto& term : added_) total += term->Value(x, u, t, context_);
   return total;
+}
+
+void CostSum::Add(std::unique_ptr<StageCost> term) {
+  Require(term != nullptr, "CostSum::Add: no term");
+  added_.push_back(std::move(term));
+}
+
+double SocialCost::Value(const State& x, const Control&, int t, const CostContext& ctx) const {
+  double l = 0.0;
+  const Eigen::Vector2d p(x[0], x[1]);
+  for (const PersonState& person : ctx.people) {
+    const Eigen::Vector2d q = person.position + person.velocity * (t * ctx.dt);
+    const double inside = config_.zone_m - (p - q).norm();
+    if (inside > 0) l += config_.weight * inside * inside;
+  }
+  return l;
+}
+
+void SocialCost::Accumulate(const State& x, const Control&, int t, const CostContext& ctx,
+                            StageQuadratic* qd) const {
+  const Eigen::Vector2d p(x[0], x[1]);
+  for (const PersonState& person : ctx.people) {
+    const Eigen::Vector2d q = person.position + person.velocity * (t * ctx.dt);
+    const Eigen::Vector2d r = p - q;
+    const double d = r.norm();
+    const double inside = config_.zone_m - d;
+    if (inside <= 0 || d < 1e-9) continue;
+    const Eigen::Vector2d n = r / d;  // away from the person
+    qd->l += config_.weight * inside * inside;
+    qd->lx.head<2>() += -2.0 * config_.weight * inside * n;
+    // Gauss-Newton: the residual's gradient outer product (PSD, as iLQR needs)
+    qd->lxx.topLeftCorner<2, 2>() += 2.0 * config_.weight * n * n.transpose();
+  }
 }
 
 void CostSum::Quadratize(const State& x, const Control& u, int t, StageQuadratic* q) const {
@@ -172,6 +206,7 @@ void CostSum::Quadratize(const State& x, const Control& u, int t, StageQuadratic
   if (collision_.config().enabled) collision_.Accumulate(x, u, t, context_, q);
   if (control_.config().enabled) control_.Accumulate(x, u, t, context_, q);
   if (smoothness_.config().enabled) smoothness_.Accumulate(x, u, t, context_, q);
+  for (const auto& term : added_) term->Accumulate(x, u, t, context_, q);
 }
 
 }  // namespace g2p::mpc

@@ -55,6 +55,7 @@ MpcController::MpcController(const MpcConfig& config)
   problem_.lower = lower_;
   problem_.upper = upper_;
   cost_.context().horizon = config.horizon;
+  cost_.context().dt = config.dt;
   cost_.context().u_ref = u_ref_;
   warm_options_ = config_.solver;
   warm_options_.max_iterations =

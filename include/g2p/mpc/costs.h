@@ -8,6 +8,10 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
+#include <memory>
+#include <string_view>
+#include <vector>
 #include <span>
 #include <string_view>
 
@@ -32,12 +36,59 @@ struct StageQuadratic {
   void SetZero();
 };
 
+/// A person near the robot as the planner sees them: position and velocity in the planning
+/// frame (m, m/s), predicted at constant velocity over the horizon.
+struct PersonState {
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();
+  Eigen::Vector2d velocity = Eigen::Vector2d::Zero();
+};
+
 /// What the terms read besides (x, u, t): changes every control cycle, owned by the caller.
+/// A new kind of per-cycle data is a new member here plus a setter on MpcController (as
+/// SetPeople): callers that do not use it are untouched, and a term reads only what it needs.
 struct CostContext {
   int horizon = 30;                             // T
+  double dt = 0.1;                              // s per step (time along the horizon)
   Eigen::Vector2d goal = Eigen::Vector2d::Zero();  // planning frame, m
   const grid::DistanceField* field = nullptr;   // collision term is skipped while null
   std::span<const Control> u_ref;               // T reference controls (smoothness term)
+  std::span<const PersonState> people;          // MpcController::SetPeople (empty: nobody)
+};
+
+/// A cost term added at run time (CostSum::Add, MpcController::AddTerm), beside the four
+/// built-in ones: a stage cost l_t(x, u) with its gradient and (Gauss-Newton) Hessian.
+class StageCost {
+ public:
+  virtual ~StageCost() = default;
+  virtual std::string_view name() const = 0;
+  virtual double Value(const State& x, const Control& u, int t, const CostContext& ctx) const = 0;
+  /// Adds this term's value, gradient and Hessian (positive semi-definite) into `q`.
+  virtual void Accumulate(const State& x, const Control& u, int t, const CostContext& ctx,
+                          StageQuadratic* q) const = 0;
+};
+
+/// The social term: keeps the robot out of each person's personal zone along the horizon,
+/// weight * max(0, zone_m - |p_t - q_t|)^2 with q_t = position + velocity * t * dt (the person
+/// predicted at constant velocity). Off unless added; it reads CostContext::people only.
+struct SocialCostConfig {
+  double weight = 20.0;  // per m^2 inside the zone
+  double zone_m = 1.2;   // m, centre distance (Hall's personal zone)
+  void Validate() const {
+    Require(std::isfinite(weight) && weight >= 0, "social weight must be finite and >= 0");
+    Require(std::isfinite(zone_m) && zone_m > 0, "social zone_m must be finite and > 0");
+  }
+};
+
+class SocialCost : public StageCost {
+ public:
+  explicit SocialCost(const SocialCostConfig& config) : config_(config) { config_.Validate(); }
+  std::string_view name() const override { return "social"; }
+  double Value(const State& x, const Control& u, int t, const CostContext& ctx) const override;
+  void Accumulate(const State& x, const Control& u, int t, const CostContext& ctx,
+                  StageQuadratic* q) const override;
+
+ private:
+  SocialCostConfig config_;
 };
 
 /// The robot base: a length x width rectangle (x forward), covered by `circles` equal circles
@@ -240,7 +291,12 @@ class CostSum {
   CostContext& context() { return context_; }
   const CostContext& context() const { return context_; }
 
-  /// l_t(x, u); adds each term's part into `per_term` when not null.
+  /// Adds a term after the built-in ones (Crocoddyl's addCost): it is evaluated at every stage
+  /// from then on; its part is not in TermCosts (see added_value).
+  void Add(std::unique_ptr<StageCost> term);
+  const std::vector<std::unique_ptr<StageCost>>& added() const { return added_; }
+
+  /// l_t(x, u); adds each built-in term's part into `per_term` when not null.
   double Value(const State& x, const Control& u, int t, TermCosts* per_term = nullptr) const;
   /// l_t and its exact gradient and Hessian, overwriting `q`.
   void Quadratize(const State& x, const Control& u, int t, StageQuadratic* q) const;
@@ -255,6 +311,7 @@ class CostSum {
   CollisionCost collision_;
   ControlCost control_;
   SmoothnessCost smoothness_;
+  std::vector<std::unique_ptr<StageCost>> added_;
   CostContext context_;
 };
 

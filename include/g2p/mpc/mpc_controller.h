@@ -139,6 +139,14 @@ class MpcController {
 
   /// Forgets the previous plan: the next Solve starts cold (u = 0, clamped into the boxes).
   void Reset();
+  /// Adds a cost term (e.g. SocialCost) to every following Solve.
+  void AddTerm(std::unique_ptr<StageCost> term) { cost_.Add(std::move(term)); }
+  /// The people the following Solves plan around (planning frame; copied; empty: nobody). Terms
+  /// that read CostContext::people see them; the others and their callers are unaffected.
+  void SetPeople(std::span<const PersonState> people) {
+    people_.assign(people.begin(), people.end());
+    cost_.context().people = people_;
+  }
   /// Caps the forward speed of the following Solves below limits.v_max (m/s; +inf: no cap, the
   /// default). A negative or NaN cap counts as 0.
   void SetSpeedCap(double v_cap) { speed_cap_ = std::isnan(v_cap) ? 0.0 : std::max(0.0, v_cap); }
@@ -164,6 +172,7 @@ class MpcController {
   bool has_plan_ = false;
   int cycles_since_candidates_ = 0;
   std::vector<Control> lower_, upper_, u_ref_, initial_guess_;
+  std::vector<PersonState> people_;
   MpcResult result_;
   double speed_cap_ = std::numeric_limits<double>::infinity();
 };
