@@ -520,7 +520,7 @@ PYBIND11_MODULE(_core, m) {
             eval::PolicyFamily f;
             f.name = name;
             f.label = name;
-            f.factory = [name, fn, sim](const eval::ProjectConfig&) {
+            f.factory = [name, fn, sim](const eval::ProjectConfig&, const std::string&) -> std::unique_ptr<policy::Policy> {
               py::gil_scoped_acquire gil;
               return std::make_unique<CallablePolicy>(name, fn, sim);
             };

@@ -14,17 +14,37 @@ namespace {
 
 constexpr size_t kBuiltIn = 5;
 
+std::unique_ptr<policy::Policy> MakeMpc(const ProjectConfig& c, const std::string&) {
+  return std::make_unique<policy::MpcPolicy>(c.policy.mpc, BaselineCruise(c));
+}
+
+std::unique_ptr<policy::Policy> MakeExpert(const ProjectConfig& c, const std::string&) {
+  return std::make_unique<policy::ExpertPolicy>(c.expert);
+}
+
+// Gesture2Path with policy.g2p's loop, or with the paper's loop
+PolicyFactory MakeGesture2Path(std::string name, bool paper_loop) {
+  return [name, paper_loop](const ProjectConfig& c, const std::string& checkpoint) {
+    const policy::Gesture2PathConfig loop = paper_loop ? PaperLoop(c.policy.g2p) : c.policy.g2p;
+    return std::make_unique<policy::Gesture2PathPolicy>(
+        policy::LoadDeltaPredictor(checkpoint, c.policy.net_threads), loop, c.policy.mpc, name);
+  };
+}
+
+// the built-in families, in report order: name, label, trained, multi_model, paper_loop, colour,
+// trial counts, factory
 std::vector<PolicyFamily>& Families() {
   static std::vector<PolicyFamily> families = {
-      {"mpc", "MPC", false, false, false, Color::Rgb(150, 150, 150), &StudySection::mpc_trials, {}},
+      {"mpc", "MPC", false, false, false, Color::Rgb(150, 150, 150), &StudySection::mpc_trials,
+       MakeMpc},
       {"g2p", "Gesture2Path", true, false, false, Color::Rgb(40, 110, 200),
-       &StudySection::g2p_trials, {}},
+       &StudySection::g2p_trials, MakeGesture2Path("g2p", false)},
       {"g2p_paper", "G2P (paper loop)", true, false, true, Color::Rgb(130, 185, 235),
-       &StudySection::g2p_trials, {}},
+       &StudySection::g2p_trials, MakeGesture2Path("g2p_paper", true)},
       {"g2p_all", "G2P multi", true, true, false, Color::Rgb(110, 80, 180),
-       &StudySection::g2p_trials, {}},
+       &StudySection::g2p_trials, MakeGesture2Path("g2p_all", false)},
       {"expert", "Expert", false, false, false, Color::Rgb(60, 160, 80),
-       &StudySection::expert_trials, {}},
+       &StudySection::expert_trials, MakeExpert},
   };
   return families;
 }
@@ -44,6 +64,7 @@ void RegisterPolicyFamily(PolicyFamily family) {
   for (size_t i = 0; i < kBuiltIn; ++i)
     Require(all[i].name != family.name, "policy name '{}' is a built-in family's", family.name);
   family.trained = family.multi_model = family.paper_loop = false;
+  family.registered = true;
   if (family.label.empty()) family.label = family.name;
   for (auto& f : all)
     if (f.name == family.name) {
@@ -101,20 +122,11 @@ double BaselineCruise(const ProjectConfig& config) {
 std::unique_ptr<policy::Policy> MakePolicy(const ProjectConfig& config, const std::string& name,
                                            const std::string& checkpoint) {
   const PolicyFamily& family = FindPolicyFamily(name);
-  if (family.factory) {
-    std::unique_ptr<policy::Policy> p = family.factory(config);
-    Require(p != nullptr, "policy '{}': its factory returned no policy", name);
-    return p;
-  }
-  if (name == "mpc")
-    return std::make_unique<policy::MpcPolicy>(config.policy.mpc, BaselineCruise(config));
-  if (name == "expert") return std::make_unique<policy::ExpertPolicy>(config.expert);
-  Require(!checkpoint.empty(), "policy '{}' needs a trained checkpoint (--model FILE.pt)", name);
-  const policy::Gesture2PathConfig loop =
-      family.paper_loop ? PaperLoop(config.policy.g2p) : config.policy.g2p;
-  return std::make_unique<policy::Gesture2PathPolicy>(
-      policy::LoadDeltaPredictor(checkpoint, config.policy.net_threads), loop, config.policy.mpc,
-      name);
+  Require(!family.trained || !checkpoint.empty(),
+          "policy '{}' needs a trained checkpoint (--model FILE.pt)", name);
+  std::unique_ptr<policy::Policy> p = family.factory(config, checkpoint);
+  Require(p != nullptr, "policy '{}': its factory returned no policy", name);
+  return p;
 }
 
 }  // namespace g2p::eval

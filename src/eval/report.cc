@@ -478,7 +478,7 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
   std::string versus = "g2p", versus_label = "G2P";
   if (!d.trials.count("g2p"))
     for (const auto& f : d.families)
-      if (FindPolicyFamily(f).factory) {
+      if (FindPolicyFamily(f).registered) {
         versus = f;
         versus_label = PolicyLabel(f);
         break;

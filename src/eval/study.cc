@@ -278,7 +278,7 @@ StudyOutcome RunStudy(const ProjectConfig& config, const StudyRequest& request) 
 
   // a registered policy (a Python callable) lives in this process only: no forked workers
   bool in_process = false;
-  for (const auto& p : request.policies) in_process |= bool(FindPolicyFamily(p).factory);
+  for (const auto& p : request.policies) in_process |= FindPolicyFamily(p).registered;
   if (in_process && config.study.workers > 1 && request.num_shards <= 1)
     log::info("study: one worker (a registered policy runs in this process)");
   const int workers = request.num_shards > 1 || in_process ? 1 : config.study.workers;

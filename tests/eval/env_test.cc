@@ -77,11 +77,13 @@ TEST(Env, RejectsMisuseWithAMessage) {
 TEST(PolicyRegistry, RegisteredFamiliesAreBuiltByTheirFactory) {
   PolicyFamily f;
   f.name = "test_stop";
-  f.factory = [](const ProjectConfig& c) {
+  f.factory = [](const ProjectConfig& c, const std::string&) -> std::unique_ptr<policy::Policy> {
     return std::make_unique<policy::MpcPolicy>(c.policy.mpc, 0.1);
   };
   RegisterPolicyFamily(f);
   EXPECT_EQ(FindPolicyFamily("test_stop").label, "test_stop");
+  EXPECT_TRUE(FindPolicyFamily("test_stop").registered);
+  EXPECT_FALSE(FindPolicyFamily("mpc").registered);
   EXPECT_EQ(PolicyFamilies().back().name, "test_stop");
   EXPECT_EQ(MakePolicy(DemoConfig(), "test_stop")->name(), "mpc");
   UnregisterPolicyFamily("test_stop");

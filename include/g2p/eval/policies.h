@@ -23,8 +23,10 @@
 
 namespace g2p::eval {
 
-/// Builds a policy of a family registered from outside (RegisterPolicyFamily).
-using PolicyFactory = std::function<std::unique_ptr<policy::Policy>(const ProjectConfig&)>;
+/// Builds a family's policy from the project config and, for trained families, the checkpoint
+/// (already checked to exist by the study; MakePolicy checks it is not empty).
+using PolicyFactory = std::function<std::unique_ptr<policy::Policy>(const ProjectConfig& config,
+                                                                    const std::string& checkpoint)>;
 
 struct PolicyFamily {
   std::string name;   // as in --policies, trial JSON and summary.json
@@ -34,14 +36,16 @@ struct PolicyFamily {
   bool paper_loop = false;    // runs the paper's planning loop instead of policy.g2p
   Color color = Color::Rgb(225, 130, 40);                 // in the report's figures
   TrialCounts StudySection::*trials = &StudySection::g2p_trials;  // its trials per gesture
-  // set for families registered at run time (e.g. a Python callable): MakePolicy calls it, the
-  // study runs it in-process (one worker)
-  PolicyFactory factory;
+  PolicyFactory factory;  // what MakePolicy calls
+  // registered at run time (RegisterPolicyFamily, e.g. a Python callable): the study runs it in
+  // this process (one worker) and its report compares it with the MPC when there is no g2p
+  bool registered = false;
 };
 
 /// Every family, in report order: mpc, g2p, g2p_paper, g2p_all, expert, then the registered ones.
 const std::vector<PolicyFamily>& PolicyFamilies();
-/// Adds a family built by `family.factory` (not trained: no checkpoint, no model folder), or
+/// Adds a family built by `family.factory` (registered; not trained: no checkpoint, no model
+/// folder), or
 /// replaces a registered one of the same name. Throws g2p::Error when the name is empty, has
 /// characters other than [A-Za-z0-9_-], is a built-in family's, or the factory is empty.
 void RegisterPolicyFamily(PolicyFamily family);
