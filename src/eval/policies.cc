@@ -12,8 +12,6 @@ namespace g2p::eval {
 
 namespace {
 
-constexpr size_t kBuiltIn = 5;
-
 std::unique_ptr<policy::Policy> MakeMpc(const ProjectConfig& c, const std::string&) {
   return std::make_unique<policy::MpcPolicy>(c.policy.mpc, BaselineCruise(c));
 }
@@ -49,6 +47,12 @@ std::vector<PolicyFamily>& Families() {
   return families;
 }
 
+// the built-in rows come first; registered ones are appended after them
+size_t BuiltInCount() {
+  static const size_t n = Families().size();
+  return n;
+}
+
 }  // namespace
 
 const std::vector<PolicyFamily>& PolicyFamilies() { return Families(); }
@@ -61,7 +65,7 @@ void RegisterPolicyFamily(PolicyFamily family) {
           "policy name '{}' must be 1-64 characters of [A-Za-z0-9_-]", family.name);
   Require(bool(family.factory), "policy '{}' needs a factory", family.name);
   auto& all = Families();
-  for (size_t i = 0; i < kBuiltIn; ++i)
+  for (size_t i = 0; i < BuiltInCount(); ++i)
     Require(all[i].name != family.name, "policy name '{}' is a built-in family's", family.name);
   family.trained = family.multi_model = family.paper_loop = false;
   family.registered = true;
@@ -76,7 +80,7 @@ void RegisterPolicyFamily(PolicyFamily family) {
 
 void UnregisterPolicyFamily(const std::string& name) {
   auto& all = Families();
-  for (size_t i = kBuiltIn; i < all.size(); ++i)
+  for (size_t i = BuiltInCount(); i < all.size(); ++i)
     if (all[i].name == name) {
       all.erase(all.begin() + std::ptrdiff_t(i));
       return;
