@@ -4,7 +4,7 @@
 #   collect a demo-size dataset with the scripted expert -> train Gesture2Path -> run the study
 #   (Gesture2Path with the tuned loop and with the paper's loop vs the MPC baseline vs the expert
 #   on held-out participants) -> write the report.
-# Stages whose commands are not built yet are reported and skipped.
+# Each stage resumes when rerun (a finished one is skipped).
 # Usage: scripts/demo.sh [OUT_DIR]   (default out/demo). Set G2P_DEMO_FAST=1 for a smoke run, and
 # G2P_DEMO_OVERLAY=FILE.yaml to apply one more config last (configs/res256.yaml: at 256x256).
 set -euo pipefail
@@ -19,59 +19,42 @@ cfg=(--config configs/demo.yaml --config configs/tuned.yaml)
 fast=0
 [[ "${G2P_DEMO_FAST:-0}" == 1 ]] && fast=1 && cfg+=(--config configs/smoke.yaml)
 [[ -n "${G2P_DEMO_OVERLAY:-}" ]] && cfg+=(--config "$G2P_DEMO_OVERLAY")
-has() { "$cli" "$@" --help >/dev/null 2>&1; }
-missing=()
 stage() { printf '\n=== %s ===\n' "$*"; }
 start=$(date +%s)
 
 stage "map: render the atrium map and its distance field"
-if has map render; then
-  "$cli" map info configs/maps/atrium.yaml
-  "$cli" map render configs/maps/atrium.yaml --out "$out/atrium_map.png"
-else missing+=("map (grid)"); fi
+"$cli" map info configs/maps/atrium.yaml
+"$cli" map render configs/maps/atrium.yaml --out "$out/atrium_map.png"
 
 stage "mpc: closed-loop iLQR MPC across the atrium"
-if has mpc plan; then
-  "$cli" mpc plan --map configs/maps/atrium.yaml --start 1.5,4.5,0 --goal 10.5,4.5 --out "$out/mpc_plan.png"
-else missing+=("mpc plan (mpc)"); fi
+"$cli" mpc plan --map configs/maps/atrium.yaml --start 1.5,4.5,0 --goal 10.5,4.5 --out "$out/mpc_plan.png"
 
 stage "sim: one episode of the simulated study room"
-if has sim; then
-  "$cli" sim --scenario left --participant 3 --out "$out/sim_left"
-else missing+=("sim (sim)"); fi
+"$cli" sim --scenario left --participant 3 --out "$out/sim_left"
 
 stage "collect: expert demonstrations (configs/demo.yaml + configs/tuned.yaml)"
-if has collect; then
-  resume=(); [[ -d "$out/demos.h5.parts" ]] && resume=(--resume)
-  [[ -f "$out/demos.h5" ]] || "$cli" collect "${cfg[@]}" \
-    --out "$out/demos.h5" --plot "$out/demos.png" "${resume[@]}"
-else missing+=("collect (judge, expert, data)"); fi
+resume=(); [[ -d "$out/demos.h5.parts" ]] && resume=(--resume)
+[[ -f "$out/demos.h5" ]] || "$cli" collect "${cfg[@]}" \
+  --out "$out/demos.h5" --plot "$out/demos.png" "${resume[@]}"
 
 stage "train: the Gesture2Path policies"
-if has train && [[ -f "$out/demos.h5" ]]; then
-  for g in left,right circle follow all; do
-    run="$out/runs/${g//,/_}"
-    resume=(); [[ -f "$run/last.pt" ]] && resume=(--resume)
-    # the multi-gesture policy learns four answers: twice the epochs (training pool, 24 trials per
-    # gesture: circle / follow / right 79 / 79 / 67 % -> 88 / 88 / 88 %; docs/BENCHMARKS.md)
-    more=(); [[ "$g" == all && $fast == 0 ]] && more=(--set train.epochs=60)
-    "$cli" train "${cfg[@]}" "${more[@]}" --data "$out/demos.h5" \
-      --gestures "$g" --out "$run" "${resume[@]}"
-  done
-else missing+=("train (model)"); fi
+for g in left,right circle follow all; do
+  run="$out/runs/${g//,/_}"
+  resume=(); [[ -f "$run/last.pt" ]] && resume=(--resume)
+  # the multi-gesture policy learns four answers: twice the epochs (docs/BENCHMARKS.md, session 3)
+  more=(); [[ "$g" == all && $fast == 0 ]] && more=(--set train.epochs=60)
+  "$cli" train "${cfg[@]}" "${more[@]}" --data "$out/demos.h5" \
+    --gestures "$g" --out "$run" "${resume[@]}"
+done
 
 stage "train: the blind ablation of the left/right policy (sees tau only: the gap is the gesture read from pixels)"
-if has train && [[ -f "$out/demos.h5" ]]; then
-  run="$out/runs/left_right_blind"
-  resume=(); [[ -f "$run/last.pt" ]] && resume=(--resume)
-  "$cli" train "${cfg[@]}" --data "$out/demos.h5" --gestures left,right \
-    --blind --out "$run" "${resume[@]}"
-fi
+run="$out/runs/left_right_blind"
+resume=(); [[ -f "$run/last.pt" ]] && resume=(--resume)
+"$cli" train "${cfg[@]}" --data "$out/demos.h5" --gestures left,right \
+  --blind --out "$run" "${resume[@]}"
 
 stage "study: paired evaluation and report"
-if has study && [[ -d "$out/runs" ]]; then
-  "$cli" study "${cfg[@]}" --models "$out/runs" --out "$out/report"
-else missing+=("study (policy, eval)"); fi
+"$cli" study "${cfg[@]}" --models "$out/runs" --out "$out/report"
 
 printf '\n=== summary ===\n'
 echo "outputs in $out/ ($(( $(date +%s) - start )) s)"
@@ -88,8 +71,4 @@ if [[ -f "$out/runs/left_right/metrics.csv" && -f "$out/runs/left_right_blind/me
   "$cli" --log-level warn score --data "$out/demos.h5" --gestures left,right \
     --checkpoint "$out/runs/left_right/best.pt" --checkpoint "$out/runs/left_right_blind/best.pt" \
     2>"$out/score.log" || { echo "score failed: see $out/score.log"; exit 1; }
-fi
-if ((${#missing[@]})); then
-  echo "not built yet (stages skipped):"
-  printf '  - %s\n' "${missing[@]}"
 fi
