@@ -1,0 +1,145 @@
+// The network (g2p/model/net.h): shapes, input checks, normalization, the blind ablation.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <set>
+#include <string>
+
+#include "g2p/core/config.h"
+#include "g2p/core/error.h"
+#include "g2p/core/fileio.h"
+#include "g2p/model/augment.h"
+#include "g2p/model/net.h"
+#include "g2p/model/predictor.h"
+#include "g2p/model/score.h"
+#include "g2p/model/synthetic.h"
+#include "g2p/model/train.h"
+#include "model_test_support.h"
+
+namespace g2p::model {
+namespace {
+
+// (B, l, 2) outputs for several shapes, at batch 1 and 3, through forward and the Predictor
+TEST(ModelNet, OutputShapesForSeveralConfigs) {
+  torch::manual_seed(0);
+  const std::vector<NetConfig> configs = {TinyNet(2, 3, 16, 16), TinyNet(4, 5, 32, 16),
+                                          TinyNet(1, 1, 16, 32), NetConfig{}};
+  for (const NetConfig& c : configs) {
+    Gesture2PathNet net(c);
+    net->eval();
+    for (int64_t b : {1, 3}) {
+      const auto rgb =
+          torch::randint(0, 256, {b, c.k, c.image_size, c.image_size, 3}).to(torch::kUInt8);
+      const auto grid = torch::zeros({b, c.k, c.grid_size, c.grid_size}, torch::kInt8);
+      const auto tau = torch::randn({b, 2});
+      torch::NoGradGuard no_grad;
+      const auto out = net->forward(rgb, grid, tau);
+      ASSERT_EQ(out.dim(), 3);
+      EXPECT_EQ(out.size(0), b);
+      EXPECT_EQ(out.size(1), c.l);
+      EXPECT_EQ(out.size(2), 2);
+      EXPECT_TRUE(torch::isfinite(out).all().item<bool>());
+    }
+  }
+}
+
+TEST(ModelNet, RejectsWrongInputShapes) {
+  Gesture2PathNet net(TinyNet());
+  const auto tau = torch::zeros({1, 2});
+  const auto grid = torch::zeros({1, 2, 16, 16}, torch::kInt8);
+  EXPECT_THROW(net->forward(torch::zeros({1, 3, 16, 16, 3}, torch::kUInt8), grid, tau), Error);
+  EXPECT_THROW(net->forward(torch::zeros({1, 2, 16, 16, 3}, torch::kFloat), grid, tau), Error);
+  EXPECT_THROW(net->forward(torch::zeros({1, 2, 16, 16, 3}, torch::kUInt8),
+                            torch::zeros({1, 2, 8, 8}, torch::kInt8), tau),
+               Error);
+}
+
+// statistics are applied inside the net: raw pixel 255 in channel c becomes (1 - mean) / std
+TEST(ModelNet, NormalizesRawInputsWithStoredStatistics) {
+  Gesture2PathNet net(TinyNet(1, 1, 16, 16));
+  NormStats s;
+  s.rgb_mean = {0.2f, 0.4f, 0.6f};
+  s.rgb_std = {0.1f, 0.2f, 0.3f};
+  s.grid_mean = 0.25f;
+  s.grid_std = 0.5f;
+  s.delta_mean = {0.05f, 0.0f};
+  s.delta_std = {0.01f, 0.03f};
+  net->SetStats(s);
+  auto rgb = torch::full({1, 1, 16, 16, 3}, 255, torch::kUInt8);
+  const auto n = net->NormalizeRgb(rgb);
+  ASSERT_EQ(n.sizes(), (std::vector<int64_t>{1, 3, 1, 16, 16}));
+  EXPECT_NEAR(n[0][0][0][0][0].item<float>(), (1 - 0.2f) / 0.1f, 1e-3);
+  EXPECT_NEAR(n[0][2][0][5][7].item<float>(), (1 - 0.6f) / 0.3f, 1e-3);
+  auto grid = torch::tensor({0, 100, -1, 0}, torch::kInt8).view({1, 1, 2, 2}).repeat({1, 1, 8, 8});
+  const auto g = net->NormalizeGrid(grid);
+  EXPECT_NEAR(g[0][0][0][0][0].item<float>(), (0 - 0.25f) / 0.5f, 1e-6);
+  EXPECT_NEAR(g[0][0][0][0][1].item<float>(), (1 - 0.25f) / 0.5f, 1e-6);
+  EXPECT_NEAR(g[0][0][0][1][0].item<float>(), (0.5f - 0.25f) / 0.5f, 1e-6);
+  const NormStats back = net->GetStats();
+  EXPECT_NEAR(back.rgb_mean[1], 0.4f, 1e-6);
+  EXPECT_NEAR(back.rgb_std[2], 0.3f, 1e-6);
+  EXPECT_NEAR(back.delta_std[1], 0.03f, 1e-7);
+}
+
+// the one-pass normalization gives the reference torch ops' values bit for bit (training
+// results do not change with it)
+TEST(ModelNet, FastNormalizationEqualsTheReferenceBitForBit) {
+  Gesture2PathNet net(TinyNet(3, 2, 32, 16));
+  NormStats s;
+  s.rgb_mean = {0.31f, 0.47f, 0.52f};
+  s.rgb_std = {0.17f, 0.23f, 0.29f};
+  s.grid_mean = 0.13f;
+  s.grid_std = 0.37f;
+  net->SetStats(s);
+  torch::manual_seed(3);
+  const auto rgb = torch::randint(0, 256, {2, 3, 32, 32, 3}).to(torch::kUInt8);
+  const auto grid = (torch::randint(-1, 101, {2, 3, 16, 16})).to(torch::kInt8);
+  EXPECT_TRUE(torch::equal(net->NormalizeRgb(rgb), net->NormalizeRgbReference(rgb)));
+  EXPECT_TRUE(torch::equal(net->NormalizeGrid(grid), net->NormalizeGridReference(grid)));
+  net->UseReferenceNormalization(true);
+  const auto tau = torch::randn({2, 2});
+  const auto reference = net->forward(rgb, grid, tau);
+  net->UseReferenceNormalization(false);
+  EXPECT_TRUE(torch::equal(net->forward(rgb, grid, tau), reference));
+}
+
+TEST(ModelNet, NormStatsOfSyntheticWindows) {
+  const auto windows = MakeSyntheticWindows({2, 3, 16, 16}, 20, 1);
+  const NormStats s = ComputeNormStats(windows, 100);
+  ASSERT_EQ(s.delta_mean.size(), 6u);
+  // half left (+0.03), half right (-0.03): dy mean 0, std 0.03
+  EXPECT_NEAR(s.delta_mean[1], 0.0, 1e-6);
+  EXPECT_NEAR(s.delta_std[1], 0.03, 1e-5);
+  EXPECT_GT(s.delta_mean[0], 0.04);
+  EXPECT_GT(s.tau_mean[0], 1.0);
+  EXPECT_GT(s.rgb_std[0], 0.05);
+}
+
+// the ablation sees only tau: changing the images and grids changes nothing
+TEST(ModelNet, BlindNetIgnoresImagesAndGrids) {
+  NetConfig c = TinyNet();
+  c.blind = true;
+  torch::manual_seed(3);
+  Gesture2PathNet net(c);
+  torch::NoGradGuard no_grad;
+  const auto tau = torch::tensor({{2.f, 0.5f}});
+  const auto a = net->forward(torch::zeros({1, 2, 16, 16, 3}, torch::kUInt8),
+                              torch::zeros({1, 2, 16, 16}, torch::kInt8), tau);
+  const auto b = net->forward(torch::full({1, 2, 16, 16, 3}, 200, torch::kUInt8),
+                              torch::full({1, 2, 16, 16}, 100, torch::kInt8), tau);
+  EXPECT_TRUE(torch::equal(a, b));
+  const auto c2 =
+      net->forward(torch::zeros({1, 2, 16, 16, 3}, torch::kUInt8),
+                   torch::zeros({1, 2, 16, 16}, torch::kInt8), torch::tensor({{-2.f, 1.5f}}));
+  EXPECT_FALSE(torch::equal(a, c2));
+}
+
+}  // namespace
+}  // namespace g2p::model

@@ -1,0 +1,341 @@
+// Training (g2p/model/train.h): overfitting, determinism, resume, SIGINT, sampling, weighting.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <set>
+#include <string>
+
+#include "g2p/core/config.h"
+#include "g2p/core/error.h"
+#include "g2p/core/fileio.h"
+#include "g2p/model/augment.h"
+#include "g2p/model/net.h"
+#include "g2p/model/predictor.h"
+#include "g2p/model/score.h"
+#include "g2p/model/synthetic.h"
+#include "g2p/model/train.h"
+#include "model_test_support.h"
+
+namespace g2p::model {
+namespace {
+
+// windows 0..59 of 6 demos (10 each): the demo-major order is a permutation of the pool whose
+// consecutive 20 entries come from 2 demos, seeded; the default order mixes all demos
+TEST(ModelTrain, DemoMajorOrderKeepsTheShuffleBufferToItsDemos) {
+  struct TenPerDemo : data::InMemoryWindows {
+    TenPerDemo() : data::InMemoryWindows({2, 3, 16, 16}) {}
+    int64_t size() const override { return 60; }
+    int64_t DemoOf(int64_t index) const override { return index / 10; }
+  } source;
+  std::vector<int64_t> pool(60);
+  for (int64_t i = 0; i < 60; ++i) pool[size_t(i)] = i;
+  TrainConfig c;
+  c.shuffle_demos = 2;
+  const auto order = EpochWindowOrder(c, source, pool, 1, 60);
+  auto sorted = order;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(sorted, pool);
+  for (size_t block = 0; block < 3; ++block) {
+    std::set<int64_t> demos;
+    for (size_t i = block * 20; i < block * 20 + 20; ++i) demos.insert(order[i] / 10);
+    EXPECT_EQ(demos.size(), 2u) << "block " << block;
+  }
+  EXPECT_EQ(EpochWindowOrder(c, source, pool, 1, 60), order);
+  EXPECT_NE(EpochWindowOrder(c, source, pool, 2, 60), order);
+  // more entries than the pool: another pass, still whole groups
+  EXPECT_EQ(EpochWindowOrder(c, source, pool, 1, 130).size(), 130u);
+  c.shuffle_demos = 0;
+  const auto global = EpochWindowOrder(c, source, pool, 1, 60);
+  std::set<int64_t> first_demos;
+  for (size_t i = 0; i < 20; ++i) first_demos.insert(global[i] / 10);
+  EXPECT_GT(first_demos.size(), 2u);
+}
+
+// a tiny dataset is learned: training L2 falls by >= 10x and the side is read from the pixels
+TEST(ModelTrain, OverfitsTinyDatasetAndWritesRunFolder) {
+  const std::string dir = TempDir("overfit");
+  TrainConfig config = TinyTrain(40);
+  const auto train = MakeSyntheticWindows(ShapeOf(config.net), 16, 21);
+  const auto val = MakeSyntheticWindows(ShapeOf(config.net), 8, 22);
+  const TrainResult r = Train(config, train, val, QuietRun(dir));
+  ASSERT_EQ(r.history.size(), 40u);
+  EXPECT_FALSE(r.interrupted);
+  const double first = r.history.front().train_l2, last = r.history.back().train_l2;
+  EXPECT_LE(last * 10, first) << "first " << first << " last " << last;
+  // the run folder
+  for (const char* f : {"config.yaml", "metrics.csv", "curve.png", "best.pt", "last.pt"})
+    EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
+  const auto rows = ReadMetricsCsv(dir + "/metrics.csv");
+  ASSERT_EQ(rows.size(), 40u);
+  EXPECT_EQ(rows[39].epoch, 40);
+  EXPECT_NEAR(rows[39].val_l2, r.history[39].val_l2, 1e-6 * r.history[39].val_l2);
+  EXPECT_LT(rows[39].lr, rows[0].lr);  // cosine decay
+  const auto resolved = LoadConfig<TrainConfig>(dir + "/config.yaml");
+  EXPECT_EQ(resolved.net.k, 2);
+  EXPECT_EQ(resolved.epochs, 40);
+  // best.pt holds the lowest validation L2
+  double best = 1e9;
+  for (const auto& m : r.history) best = std::min(best, m.val_l2);
+  EXPECT_DOUBLE_EQ(r.best_val_l2, best);
+  const CheckpointInfo info = ReadCheckpointInfo(r.best_path);
+  EXPECT_EQ(info.epoch, r.best_epoch);
+  EXPECT_DOUBLE_EQ(info.best_val_l2, best);
+  EXPECT_EQ(ReadCheckpointInfo(r.last_path).epoch, 40);
+  // the predicted lateral deltas have the side of the blob
+  Predictor predictor(r.last_path);
+  for (int i = 0; i < 4; ++i) {
+    data::Window w;
+    train.Get(i, &w);
+    const auto p = predictor.Predict(w);
+    const float dy = p[1];
+    EXPECT_EQ(dy > 0, w.gesture == "left") << i << " dy " << dy;
+  }
+}
+
+// same seed, one thread: the same loss curve, number for number
+TEST(ModelTrain, SameSeedGivesSameLossCurve) {
+  TrainConfig config = TinyTrain(3);
+  const auto train = MakeSyntheticWindows(ShapeOf(config.net), 16, 31);
+  const auto val = MakeSyntheticWindows(ShapeOf(config.net), 8, 32);
+  const TrainResult a = Train(config, train, val, QuietRun(TempDir("seed_a")));
+  const TrainResult b = Train(config, train, val, QuietRun(TempDir("seed_b")));
+  ASSERT_EQ(a.history.size(), b.history.size());
+  for (size_t i = 0; i < a.history.size(); ++i) {
+    EXPECT_EQ(a.history[i].train_l2, b.history[i].train_l2) << i;
+    EXPECT_EQ(a.history[i].val_l2, b.history[i].val_l2) << i;
+  }
+  config.seed = 8;
+  const TrainResult c = Train(config, train, val, QuietRun(TempDir("seed_c")));
+  EXPECT_NE(a.history[0].train_l2, c.history[0].train_l2);
+}
+
+// an interrupted run (stop flag after epoch 2) resumed from last.pt ends where an uninterrupted
+// run ends
+TEST(ModelTrain, InterruptAndResumeMatchesUninterruptedRun) {
+  TrainConfig config = TinyTrain(4);
+  const auto train = MakeSyntheticWindows(ShapeOf(config.net), 16, 41);
+  const auto val = MakeSyntheticWindows(ShapeOf(config.net), 8, 42);
+  const TrainResult full = Train(config, train, val, QuietRun(TempDir("full")));
+
+  const std::string dir = TempDir("resume");
+  std::atomic<bool> stop{false};
+  TrainRun run = QuietRun(dir);
+  run.stop = &stop;
+  run.on_epoch = [&](const EpochMetrics& m) {
+    if (m.epoch == 2) stop = true;
+  };
+  const TrainResult first = Train(config, train, val, run);
+  EXPECT_TRUE(first.interrupted);
+  ASSERT_EQ(first.history.size(), 2u);
+  EXPECT_EQ(ReadCheckpointInfo(dir + "/last.pt").epoch, 2);
+
+  TrainRun again = QuietRun(dir);
+  again.resume = true;
+  const TrainResult second = Train(config, train, val, again);
+  EXPECT_FALSE(second.interrupted);
+  ASSERT_EQ(second.history.size(), 4u);
+  for (size_t i = 0; i < 4; ++i) {
+    EXPECT_NEAR(second.history[i].train_l2, full.history[i].train_l2,
+                1e-6 * full.history[i].train_l2)
+        << i;
+    EXPECT_NEAR(second.history[i].val_l2, full.history[i].val_l2, 1e-6 * full.history[i].val_l2)
+        << i;
+  }
+  EXPECT_EQ(ReadMetricsCsv(dir + "/metrics.csv").size(), 4u);
+  // resuming a finished run does nothing more
+  const TrainResult done = Train(config, train, val, again);
+  EXPECT_EQ(done.history.size(), 4u);
+  // resuming with another network is refused, naming last.pt
+  TrainConfig other = config;
+  other.net.hidden = 32;
+  try {
+    Train(other, train, val, again);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("last.pt"), std::string::npos) << e.what();
+  }
+}
+
+// Ctrl-C: SIGINT during training saves last.pt and returns cleanly
+TEST(ModelTrain, SigintSavesLastAndReturns) {
+  TrainConfig config = TinyTrain(5);
+  const auto train = MakeSyntheticWindows(ShapeOf(config.net), 16, 51);
+  const auto val = MakeSyntheticWindows(ShapeOf(config.net), 8, 52);
+  const std::string dir = TempDir("sigint");
+  TrainRun run = QuietRun(dir);
+  run.handle_sigint = true;
+  run.on_epoch = [](const EpochMetrics& m) {
+    if (m.epoch == 1) std::raise(SIGINT);
+  };
+  const TrainResult r = Train(config, train, val, run);
+  EXPECT_TRUE(r.interrupted);
+  EXPECT_EQ(r.history.size(), 1u);
+  EXPECT_EQ(ReadCheckpointInfo(dir + "/last.pt").epoch, 1);
+  // the handler is gone again: a SIGINT now would kill, so only check it was restored
+  EXPECT_EQ(std::signal(SIGINT, SIG_DFL), SIG_DFL);
+}
+
+// the gesture is read from the pixels: a net that sees the images beats the blind ablation
+TEST(ModelTrain, SeeingNetBeatsBlindAblation) {
+  TrainConfig config = TinyTrain(15);
+  const auto train = MakeSyntheticWindows(ShapeOf(config.net), 64, 61);
+  const auto val = MakeSyntheticWindows(ShapeOf(config.net), 32, 62);
+  const TrainResult seeing = Train(config, train, val, QuietRun(TempDir("seeing")));
+  config.net.blind = true;
+  const TrainResult blind = Train(config, train, val, QuietRun(TempDir("blind")));
+  // the blind net cannot know the side: its L2 stays near l * 0.03^2 = 0.0027
+  EXPECT_GT(blind.best_val_l2, 0.0015);
+  EXPECT_LT(seeing.best_val_l2 * 4, blind.best_val_l2)
+      << "seeing " << seeing.best_val_l2 << " blind " << blind.best_val_l2;
+}
+
+TEST(ModelTrain, RejectsBadInput) {
+  TrainConfig config = TinyTrain(1);
+  const auto train = MakeSyntheticWindows({2, 3, 16, 16}, 4, 1);
+  const auto val = MakeSyntheticWindows({3, 3, 16, 16}, 4, 2);
+  EXPECT_THROW(Train(config, train, val, QuietRun(TempDir("bad"))), Error);
+  data::InMemoryWindows empty({2, 3, 16, 16});
+  EXPECT_THROW(Train(config, empty, train, QuietRun(TempDir("bad2"))), Error);
+  TrainRun resume = QuietRun(TempDir("bad3"));
+  resume.resume = true;
+  EXPECT_THROW(Train(config, train, train, resume), Error);  // no last.pt
+}
+
+// balance_gestures: each gesture's windows appear round(largest count / its count) times.
+TEST(ModelTrain, BalancesTheGesturesOfAMultiGesturePool) {
+  TrainConfig config = TinyTrain(1);
+  data::InMemoryWindows src = MakeSyntheticWindows(ShapeOf(config.net), 14, 41);
+  data::InMemoryWindows marked(src.shape());
+  for (int64_t i = 0; i < src.size(); ++i) {
+    data::Window w;
+    src.Get(i, &w);
+    w.gesture = i < 8 ? "left" : (i < 10 ? "circle" : "follow");  // 8, 2 and 4 windows
+    marked.Add(std::move(w));
+  }
+  EXPECT_EQ(SamplingPool(marked, config).size(), 14u) << "off by default: every window once";
+  config.balance_gestures = true;
+  const std::vector<int64_t> pool = SamplingPool(marked, config);
+  EXPECT_EQ(pool.size(), 8u + 2u * 4u + 4u * 2u);
+  EXPECT_EQ(std::count(pool.begin(), pool.end(), 0), 1);
+  EXPECT_EQ(std::count(pool.begin(), pool.end(), 9), 4) << "circle: 8 / 2";
+  EXPECT_EQ(std::count(pool.begin(), pool.end(), 13), 2) << "follow: 8 / 4";
+}
+
+// mirror: the mirrored left/right windows join the training windows (the normalization
+// statistics, computed over every training window, see tau's y symmetric about 0).
+TEST(ModelTrain, MirrorAddsTheMirroredWindowsToTraining) {
+  TrainConfig config = TinyTrain(1);
+  config.norm_max_windows = 1000;
+  data::InMemoryWindows src = MakeSyntheticWindows(ShapeOf(config.net), 8, 42);
+  data::InMemoryWindows left(src.shape());
+  for (int64_t i = 0; i < src.size(); ++i) {
+    data::Window w;
+    src.Get(i, &w);
+    w.gesture = "left";
+    w.tau[1] = 0.7f;
+    left.Add(std::move(w));
+  }
+  float tau_y[2];
+  for (const bool mirror : {false, true}) {
+    config.mirror = mirror;
+    const std::string dir = TempDir(mirror ? "mirror_on" : "mirror_off");
+    const TrainResult r = Train(config, left, left, QuietRun(dir));
+    tau_y[mirror] = LoadCheckpoint(r.last_path, nullptr).net->GetStats().tau_mean[1];
+  }
+  EXPECT_NEAR(tau_y[0], 0.7f, 1e-5);
+  EXPECT_NEAR(tau_y[1], 0.0f, 1e-5);
+}
+
+// The gesture phase: windows within gesture_phase_s of the onset are scored on their own
+// (val_l2_gesture, the L2 of exactly those windows) and appear gesture_weight times in the pool.
+TEST(ModelTrain, ScoresAndWeightsTheGesturePhase) {
+  const std::string dir = TempDir("gesture_phase");
+  TrainConfig config = TinyTrain(2);
+  config.gesture_phase_s = {0.0, 2.0};
+  config.gesture_weight = 4;
+  auto train = MakeSyntheticWindows(ShapeOf(config.net), 16, 31);
+  auto val = MakeSyntheticWindows(ShapeOf(config.net), 8, 32);
+  // windows 0-2 of the training set and 0-3 of the validation set are in the phase; 3 is just
+  // after it, 4 has no onset at all
+  auto mark = [](data::InMemoryWindows* src, int in_phase) {
+    data::InMemoryWindows out(src->shape());
+    for (int64_t i = 0; i < src->size(); ++i) {
+      data::Window w;
+      src->Get(i, &w);
+      w.since_onset_s = i < in_phase ? 0.5 * double(i) : (i % 2 ? 2.5 : data::kNoOnset);
+      out.Add(std::move(w));
+    }
+    *src = std::move(out);
+  };
+  mark(&train, 3);
+  mark(&val, 4);
+  EXPECT_TRUE(InGesturePhase(train, 0, config));
+  EXPECT_TRUE(InGesturePhase(train, 2, config));
+  EXPECT_FALSE(InGesturePhase(train, 3, config));  // 2.5 s after the onset
+  EXPECT_FALSE(InGesturePhase(train, 4, config));  // no onset
+  const std::vector<int64_t> pool = SamplingPool(train, config);
+  EXPECT_EQ(pool.size(), 16u + 3u * 3u);
+  for (int64_t i = 0; i < 16; ++i)
+    EXPECT_EQ(std::count(pool.begin(), pool.end(), i), i < 3 ? 4 : 1) << "window " << i;
+  config.gesture_weight = 1;
+  EXPECT_EQ(SamplingPool(train, config).size(), 16u);
+  config.gesture_weight = 4;
+
+  const TrainResult r = Train(config, train, val, QuietRun(dir));
+  ASSERT_EQ(r.history.size(), 2u);
+  // val_l2_gesture is the mean L2 of the last net on validation windows 0-3
+  Predictor predictor(r.last_path);
+  double sum = 0;
+  for (int i = 0; i < 4; ++i) {
+    data::Window w;
+    val.Get(i, &w);
+    const auto p = predictor.Predict(w);
+    for (size_t j = 0; j < p.size(); ++j) sum += std::pow(double(p[j]) - w.deltas[j], 2);
+  }
+  EXPECT_NEAR(r.history.back().val_l2_gesture, sum / 4, 1e-4 * sum / 4);
+  EXPECT_NE(r.history.back().val_l2_gesture, r.history.back().val_l2);
+  const auto rows = ReadMetricsCsv(dir + "/metrics.csv");
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_NEAR(rows[1].val_l2_gesture, r.history.back().val_l2_gesture,
+              1e-6 * r.history.back().val_l2_gesture);
+
+  // without onsets the column is empty (NaN), and a metrics.csv from before the column still reads
+  const std::string dir2 = TempDir("gesture_phase_none");
+  config.epochs = 1;
+  const auto plain = MakeSyntheticWindows(ShapeOf(config.net), 8, 33);
+  const TrainResult r2 = Train(config, plain, plain, QuietRun(dir2));
+  EXPECT_TRUE(std::isnan(r2.history.back().val_l2_gesture));
+  EXPECT_TRUE(std::isnan(ReadMetricsCsv(dir2 + "/metrics.csv")[0].val_l2_gesture));
+  WriteFileAtomic(dir2 + "/old.csv", "epoch,train_l2,val_l2,lr,seconds\n1,0.5,0.25,0.001,2.0\n");
+  const auto old = ReadMetricsCsv(dir2 + "/old.csv");
+  ASSERT_EQ(old.size(), 1u);
+  EXPECT_DOUBLE_EQ(old[0].val_l2, 0.25);
+  EXPECT_TRUE(std::isnan(old[0].val_l2_gesture));
+}
+
+// train.save_every keeps every n-th epoch's weights next to best.pt and last.pt
+TEST(ModelTrain, SaveEveryKeepsTheNthEpochs) {
+  const std::string dir = TempDir("save_every");
+  TrainConfig config = TinyTrain(4);
+  config.save_every = 2;
+  const auto train = MakeSyntheticWindows(ShapeOf(config.net), 8, 71);
+  const auto val = MakeSyntheticWindows(ShapeOf(config.net), 4, 72);
+  Train(config, train, val, QuietRun(dir));
+  EXPECT_FALSE(fs::exists(dir + "/epoch_001.pt"));
+  EXPECT_FALSE(fs::exists(dir + "/epoch_003.pt"));
+  EXPECT_EQ(ReadCheckpointInfo(dir + "/epoch_002.pt").epoch, 2);
+  EXPECT_EQ(ReadCheckpointInfo(dir + "/epoch_004.pt").epoch, 4);
+  config.save_every = -1;
+  EXPECT_NE(ErrorOf([&] { config.Validate(); }).find("save_every must be >= 0"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace g2p::model
