@@ -426,6 +426,7 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("eval_participants", [](const Config& c) { return c.cfg.study.participants; })
       .def_property_readonly("train_participants", [](const Config& c) { return c.cfg.collect.participants; });
   m.def("load_config", &LoadProject, py::arg("files"), py::arg("overrides"));
+  m.def("study_gestures", [] { return StudyGestureNames(); });
 
   py::class_<eval::Env>(m, "Env")
       .def(py::init([](const Config& c, const std::string& action, double collision_penalty,

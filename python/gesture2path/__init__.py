@@ -28,8 +28,8 @@ Error = _core.Error
 
 #: The demo's config, the default of every entry point (paths relative to the repository).
 DEMO_CONFIGS = ("configs/demo.yaml", "configs/tuned.yaml")
-#: The study's gestures, in report order.
-GESTURES = ("circle", "follow", "left", "right")
+#: The study's gestures, in report order (the C++ gesture table, g2p/core/gesture.h).
+GESTURES = tuple(_core.study_gestures())
 #: The built-in policy families of the study (g2p/eval/policies.h).
 POLICY_FAMILIES = ("mpc", "g2p", "g2p_paper", "g2p_all", "expert")
 

@@ -31,10 +31,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr sim::Gesture kGestureOrder[] = {sim::Gesture::kLeft, sim::Gesture::kRight,
-                                          sim::Gesture::kCircle, sim::Gesture::kFollow,
-                                          sim::Gesture::kNone};
-
 int CountOf(const GestureCounts& c, sim::Gesture g) {
   switch (g) {
     case sim::Gesture::kLeft:
@@ -101,9 +97,9 @@ std::vector<PlannedEpisode> MakePlan(const CollectOptions& o) {
   // gestures interleaved round by round, so any prefix or shard holds every gesture
   std::vector<PlannedEpisode> plan;
   int most = 0;
-  for (sim::Gesture g : kGestureOrder) most = std::max(most, CountOf(o.counts, g));
+  for (sim::Gesture g : CollectGestures()) most = std::max(most, CountOf(o.counts, g));
   for (int r = 0; r < most; ++r)
-    for (sim::Gesture g : kGestureOrder)
+    for (sim::Gesture g : CollectGestures())
       if (r < CountOf(o.counts, g)) {
         PlannedEpisode p;
         p.index = int64_t(plan.size());
@@ -112,7 +108,7 @@ std::vector<PlannedEpisode> MakePlan(const CollectOptions& o) {
         plan.push_back(p);
       }
   // the split: per gesture, a seeded shuffle puts round(fraction * n) trajectories in valid
-  for (sim::Gesture g : kGestureOrder) {
+  for (sim::Gesture g : CollectGestures()) {
     std::vector<int64_t> idx;
     for (const auto& p : plan)
       if (p.gesture == g) idx.push_back(p.index);
@@ -452,7 +448,7 @@ void PlotDemos(const std::vector<std::string>& files, const std::string& png_pat
   x0 -= 1.0, y0 -= 1.0, x1 += 1.0, y1 += 1.0;
 
   std::vector<std::string> order;
-  for (sim::Gesture g : kGestureOrder)
+  for (sim::Gesture g : CollectGestures())
     if (by_gesture.count(std::string(sim::GestureName(g)))) order.emplace_back(sim::GestureName(g));
   const int panel_w = 420, panel_h = int(420 * (y1 - y0) / (x1 - x0)) + 60;
   Canvas canvas(panel_w * int(order.size()), panel_h);

@@ -23,7 +23,8 @@ namespace g2p::eval {
 namespace fs = std::filesystem;
 namespace {
 
-const std::vector<std::string> kGestureNames = {"circle", "follow", "left", "right"};
+// the studied gestures in table order (g2p/core/gesture.h)
+const std::vector<std::string>& kGestureNames = StudyGestureNames();
 // metrics where "never" is censored at the episode time limit in participant means
 const std::set<std::string> kCensored = {"legibility_s", "response_latency_s", "duration_s"};
 

@@ -29,8 +29,6 @@ namespace g2p::eval {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr sim::Gesture kGestures[] = {sim::Gesture::kCircle, sim::Gesture::kFollow,
-                                      sim::Gesture::kLeft, sim::Gesture::kRight};
 
 std::string ShardFile(const std::string& out_dir, int shard) {
   return (fs::path(out_dir) / "trials" / fmt::format("shard_{}.jsonl", shard)).string();
@@ -212,16 +210,16 @@ int TrialCounts::For(sim::Gesture g) const {
     case sim::Gesture::kFollow: return follow;
     case sim::Gesture::kLeft: return left;
     case sim::Gesture::kRight: return right;
-    default: return 0;
+    case sim::Gesture::kNone: return 0;  // not part of the study
   }
+  return 0;
 }
 
 std::string ModelFor(const std::string& policy, sim::Gesture gesture) {
   const PolicyFamily& family = FindPolicyFamily(policy);
   if (family.multi_model) return "all";
   if (!family.trained) return "";
-  if (gesture == sim::Gesture::kLeft || gesture == sim::Gesture::kRight) return "left_right";
-  return std::string(sim::GestureName(gesture));
+  return std::string(InfoOf(gesture).model);
 }
 
 std::vector<TrialSpec> MakeTrials(const StudySection& study, const std::vector<std::string>& policies) {
@@ -233,7 +231,7 @@ std::vector<TrialSpec> MakeTrials(const StudySection& study, const std::vector<s
     Rng rng = Rng::Stream(study.seed, "order", participant);
     rng.Shuffle(order.begin(), order.end());
     for (size_t block = 0; block < order.size(); ++block) {
-      for (sim::Gesture g : kGestures) {
+      for (sim::Gesture g : StudyGestures()) {
         const int n = TrialsOf(FindPolicyFamily(order[block]), study).For(g);
         for (int trial = 0; trial < n; ++trial) {
           TrialSpec t;

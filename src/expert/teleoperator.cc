@@ -130,7 +130,8 @@ void Teleoperator::BuildReference(const Pose2& X_WR) {
       pass(+c);
       break;
     }
-    default:
+    case sim::Gesture::kFollow:  // straight on until the person walks (then the follow phases)
+    case sim::Gesture::kNone:
       LineTo(&path_P, goal_P, step);
       break;
   }

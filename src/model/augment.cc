@@ -1,5 +1,7 @@
 #include "g2p/model/augment.h"
 
+#include "g2p/core/gesture.h"
+
 #include <algorithm>
 
 #include "g2p/core/error.h"
@@ -20,11 +22,20 @@ void FlipColumns(T* data, size_t rows_total, size_t width, size_t channels) {
 
 }  // namespace
 
+namespace {
+
+// the table row of a gesture name (null for a name that is not a gesture)
+const GestureInfo* RowOf(const std::string& gesture) {
+  for (const auto& info : Gestures())
+    if (info.name == gesture) return &info;
+  return nullptr;
+}
+
+}  // namespace
+
 std::string MirroredGesture(const std::string& gesture) {
-  if (gesture == "left") return "right";
-  if (gesture == "right") return "left";
-  if (gesture == "circle") return "";
-  return gesture;
+  const GestureInfo* row = RowOf(gesture);
+  return row ? std::string(row->mirror) : gesture;
 }
 
 void MirrorWindow(const data::WindowShape& shape, data::Window* w) {
@@ -44,8 +55,9 @@ void MirrorWindow(const data::WindowShape& shape, data::Window* w) {
 
 MirroredWindows::MirroredWindows(const data::WindowSource& base) : base_(base) {
   for (int64_t i = 0; i < base.size(); ++i) {
-    const std::string g = base.GestureOf(i);
-    if (g == "left" || g == "right") mirrored_.push_back(i);
+    // the windows whose mirror image answers another gesture (left and right)
+    const GestureInfo* row = RowOf(base.GestureOf(i));
+    if (row && !row->mirror.empty() && row->mirror != row->name) mirrored_.push_back(i);
   }
 }
 
