@@ -315,26 +315,10 @@ std::string QuestionRules(const LikertConfig& c) {
       c.safe_full_m, c.clarity_worst_s, c.trust_worst_s);
 }
 
-}  // namespace
-
-StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& request) {
-  const auto results = ReadTrialResults(request.out_dir);
-  Require(!results.empty(), "study: no finished trials under '{}/trials'", request.out_dir);
-  const double limit = config.policy.max_episode_s;
-  Data d;
-  for (const auto& [index, t] : results)
-    d.trials[t.at("policy").get<std::string>()][t.at("gesture").get<std::string>()].push_back(&t);
-  for (const auto& f : PolicyFamilies())
-    if (d.trials.count(f.name)) d.families.push_back(f.name);
-  const fs::path out(request.out_dir), fig = out / "figures";
-  MakeDirs(fig.string());
-
-  // per policy and gesture: the summary statistics of every metric
-  nlohmann::ordered_json summary;
-  summary["trials"] = results.size();
-  summary["participants"] = config.study.participants;
-  summary["episode_limit_s"] = limit;
-  // (separate objects: references into an ordered_json go stale when it grows)
+// per policy and gesture: the summary statistics of every metric, and the mean duration over the
+// MPC's (the paper's Table I ratios: 1.2-1.6)
+nlohmann::ordered_json SummarizePolicies(const Data& d) {
+  // (a separate object: references into an ordered_json go stale when it grows)
   nlohmann::ordered_json pol = nlohmann::ordered_json::object();
   for (const auto& f : d.families)
     for (const auto& g : kGestureNames) {
@@ -368,7 +352,6 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
       }
       pol[f][g] = j;
     }
-  // each policy's mean duration over the MPC's (the paper's Table I ratios: 1.2-1.6)
   for (const auto& f : d.families)
     for (const auto& g : kGestureNames)
       if (pol[f].contains(g) && f != "mpc") {
@@ -376,7 +359,11 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
         pol[f][g]["duration_ratio_vs_mpc"] =
             std::isfinite(r) ? nlohmann::ordered_json(r) : nlohmann::ordered_json(nullptr);
       }
-  // paired tests against the baseline, per gesture and metric (pairs = participants)
+  return pol;
+}
+
+// paired tests against the baseline, per gesture and metric (pairs = participants)
+nlohmann::ordered_json PairedTests(const Data& d, double limit) {
   nlohmann::ordered_json tests = nlohmann::ordered_json::object();
   for (const auto& g : kGestureNames)
     for (const auto& f : d.families) {
@@ -389,7 +376,11 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
                                        {"df", r->df}, {"p", r->p}};
       }
     }
-  // repeated-measures ANOVA per metric: policy (MPC, Gesture2Path) x gesture, within participants
+  return tests;
+}
+
+// repeated-measures ANOVA per metric: policy (MPC, Gesture2Path) x gesture, within participants
+nlohmann::ordered_json Anova(const Data& d, const ProjectConfig& config, double limit) {
   nlohmann::ordered_json anova = nlohmann::ordered_json::object();
   if (d.trials.count("mpc") && d.trials.count("g2p")) {
     for (const auto& m : MetricNames()) {
@@ -419,8 +410,12 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
     }
   }
 
-  // figures: paths (Fig. 9), bars with standard errors (Fig. 7/8), camera strips (Fig. 10),
-  // training curves
+  return anova;
+}
+
+// figures: paths (Fig. 9) and bars with standard errors (Fig. 7/8); returns their file names
+std::vector<std::string> WriteFigures(const Data& d, const ProjectConfig& config,
+                                      nlohmann::ordered_json& pol, const fs::path& fig) {
   const sim::SceneLayout layout = sim::MakeLayout(config.sim.room);
   TrajectoryFigure(d, layout, (fig / "trajectories.png").string());
   struct Bar {
@@ -460,6 +455,11 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
     WriteBarChart((fig / name).string(), spec, groups);
     figures.push_back(name);
   }
+  return figures;
+}
+
+// the runs' training curves, copied beside the figures
+std::vector<std::string> CopyCurves(const StudyRequest& request, const fs::path& fig) {
   std::vector<std::string> curves;
   if (!request.models_dir.empty() && fs::exists(request.models_dir))
     for (const auto& e : fs::directory_iterator(request.models_dir)) {
@@ -471,11 +471,15 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
     }
   std::sort(curves.begin(), curves.end());
 
-  // tables
-  Table headline{{"gesture"}, {}};
-  for (const auto& f : d.families) headline.header.push_back(PolicyLabel(f) + " correct");
-  // the p-values compare Gesture2Path with the MPC; a study without it (e.g. a Python policy
-  // against the MPC) compares its first registered policy
+  return curves;
+}
+
+// the family the p-values compare with the MPC: Gesture2Path; a study without it (e.g. a Python
+// policy against the MPC) compares its first registered policy
+struct Versus {
+  std::string key, label;
+};
+Versus ComparedWithMpc(const Data& d) {
   std::string versus = "g2p", versus_label = "G2P";
   if (!d.trials.count("g2p"))
     for (const auto& f : d.families)
@@ -485,25 +489,35 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
         break;
       }
   const std::string versus_key = versus + "_vs_mpc";
-  headline.header.push_back(versus_label + " vs MPC correct p");
+  return {versus + "_vs_mpc", versus_label};
+}
+
+Table HeadlineTable(const Data& d, nlohmann::ordered_json& pol, nlohmann::ordered_json& tests,
+                    const Versus& vs) {
+  Table headline{{"gesture"}, {}};
+  for (const auto& f : d.families) headline.header.push_back(PolicyLabel(f) + " correct");
+  headline.header.push_back(vs.label + " vs MPC correct p");
   for (const auto& g : kGestureNames) {
     std::vector<std::string> row = {g};
     for (const auto& f : d.families)
       row.push_back(pol[f].contains(g) ? fmt::format("{:.0f}% ({})", 100 * pol[f][g]["correct_rate"].get<double>(),
                                                      pol[f][g]["trials"].get<int>())
                                        : "–");
-    const auto& t = tests[g][versus_key]["correct"];
+    const auto& t = tests[g][vs.key]["correct"];
     row.push_back(t.is_object() ? PValue(t["p"].get<double>()) : "–");
     headline.rows.push_back(row);
   }
-  const Table table1 = TableI(d, pol, tests);
-  const Table policy_table = PolicyTable(d, pol);
-  const PaperSection paper = PaperStatistics(d, config, fig);
+  return headline;
+}
+
+std::vector<std::pair<std::string, Table>> MetricTables(const Data& d, nlohmann::ordered_json& pol,
+                                                        nlohmann::ordered_json& tests,
+                                                        const Versus& vs) {
   std::vector<std::pair<std::string, Table>> metric_tables;
   for (const auto& m : MetricNames()) {
     Table t{{"gesture"}, {}};
     for (const auto& f : d.families) t.header.push_back(PolicyLabel(f));
-    t.header.push_back("p (" + versus_label + " vs MPC)");
+    t.header.push_back("p (" + vs.label + " vs MPC)");
     for (const auto& g : kGestureNames) {
       std::vector<std::string> row = {g};
       for (const auto& f : d.families) {
@@ -512,12 +526,16 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
         if (j.is_object() && !j["mean"].is_null()) s = {j["n"].get<int>(), j["mean"].get<double>(), 0, j["se"].get<double>()};
         row.push_back(MeanSe(s));
       }
-      const auto& tt = tests[g][versus_key][m];
+      const auto& tt = tests[g][vs.key][m];
       row.push_back(tt.is_object() ? PValue(tt["p"].get<double>()) : "–");
       t.rows.push_back(row);
     }
     metric_tables.push_back({m, t});
   }
+  return metric_tables;
+}
+
+Table AnovaTable(const nlohmann::ordered_json& anova) {
   Table anova_table{{"metric", "effect", "F", "df", "p"}, {}};
   for (const auto& [m, effects] : anova.items())
     for (const auto& e : effects)
@@ -525,7 +543,11 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
                                   e["F"].is_null() ? "inf" : Num(e["F"].get<double>(), 3),
                                   fmt::format("{:g}, {:g}", e["df_num"].get<double>(), e["df_den"].get<double>()),
                                   PValue(e["p"].get<double>())});
-  // shortfalls against the demo's bar: G2P >= 90% correct with no collisions, expert 100%
+  return anova_table;
+}
+
+// shortfalls against the demo's bar: G2P >= 90% correct with no collisions, expert 100%
+std::vector<std::string> Shortfalls(nlohmann::ordered_json& pol) {
   std::vector<std::string> notes;
   for (const auto& g : kGestureNames) {
     for (const std::string f : {"g2p", "g2p_all"}) {
@@ -541,94 +563,150 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
       notes.push_back(fmt::format("The expert answers {} in {:.0f}% of trials, not 100%.", g,
                                   100 * pol["expert"][g]["correct_rate"].get<double>()));
   }
-  summary["policies"] = pol;
-  summary["paired_tests"] = tests;
-  summary["anova"] = anova;
-  summary["paper_statistics"] = paper.json;
-  summary["shortfalls"] = notes;
+  return notes;
+}
 
-  // README.md and index.html
-  const std::string definitions =
-      "Correct = the judge's verdict (left/right: passed on the side of the outstretched arm; "
-      "circle: a counter-clockwise loop, then a pass on the person's left; follow: stayed behind "
-      "the walking person within the band and reached the end region). Safe = minimum clearance "
-      "(robot disc to person disc), seconds within 0.45 m / 1.2 m, collisions. Clarity = "
-      "legibility (seconds from gesture onset until the robot committed to the right answer and "
-      "stayed committed) and path irregularity. Trust = response latency (seconds from onset to "
-      "the first departure of more than 0.5 m from the straight start-goal line). Duration = time "
-      "to reach the goal. Paired t-tests compare each participant's mean over their trials "
-      "(pairs = participants); 'never' (no commitment, no departure, goal not reached) counts as "
-      "the episode limit in those means. The ANOVA is two-way repeated measures (policy x "
-      "gesture) per metric.";
+// everything the README.md and index.html say
+struct ReportText {
+  size_t trials = 0;
+  std::string who;  // which participants
+  Table headline, policy_table, table1, anova_table;
+  std::vector<std::pair<std::string, Table>> metric_tables;
+  PaperSection paper;
+  std::vector<std::string> notes, figures, curves;
+};
+
+const std::string kDefinitions =
+    "Correct = the judge's verdict (left/right: passed on the side of the outstretched arm; "
+    "circle: a counter-clockwise loop, then a pass on the person's left; follow: stayed behind "
+    "the walking person within the band and reached the end region). Safe = minimum clearance "
+    "(robot disc to person disc), seconds within 0.45 m / 1.2 m, collisions. Clarity = "
+    "legibility (seconds from gesture onset until the robot committed to the right answer and "
+    "stayed committed) and path irregularity. Trust = response latency (seconds from onset to "
+    "the first departure of more than 0.5 m from the straight start-goal line). Duration = time "
+    "to reach the goal. Paired t-tests compare each participant's mean over their trials "
+    "(pairs = participants); 'never' (no commitment, no departure, goal not reached) counts as "
+    "the episode limit in those means. The ANOVA is two-way repeated measures (policy x "
+    "gesture) per metric.";
+
+std::string ReportMarkdown(const ReportText& r, const Data& d, const ProjectConfig& config,
+                           const fs::path& fig) {
   std::string md = "# Gesture2Path study report (simulation)\n\n";
-  const std::string who = config.study.pool == "train"
-                              ? "participants of the training pool (their looks were demonstrated)"
-                              : "held-out participants";
   md += fmt::format("{} trials, {} {}. Policies: {} (networks: {} of each run; the paper loop: "
                     "best.pt).\n\n",
-                    results.size(), config.study.participants, who, [&] {
+                    r.trials, config.study.participants, r.who, [&] {
                       std::string s;
                       for (const auto& f : d.families) s += (s.empty() ? "" : ", ") + PolicyLabel(f);
                       return s;
                     }(), config.study.checkpoint);
-  md += "## Headline: correctness per gesture\n\n" + headline.Markdown() + "\n";
-  md += "## Policies per gesture\n\n" + policy_table.Markdown() + "\n";
+  md += "## Headline: correctness per gesture\n\n" + r.headline.Markdown() + "\n";
+  md += "## Policies per gesture\n\n" + r.policy_table.Markdown() + "\n";
   md += fmt::format("## Table I: durations and paired t-tests (Gesture2Path vs MPC)\n\nThe MPC "
                     "baseline cruises at {:.2f} m/s (the demonstrators' speed); the paper's "
                     "durations and ratios are beside ours.\n\n", BaselineCruise(config)) +
-        table1.Markdown() + "\n";
-  if (!notes.empty()) {
+        r.table1.Markdown() + "\n";
+  if (!r.notes.empty()) {
     md += "## Shortfalls\n\n";
-    for (const auto& n : notes) md += "- " + n + "\n";
+    for (const auto& n : r.notes) md += "- " + n + "\n";
     md += "\n";
   }
-  md += "## Metrics (mean ± standard error over trials)\n\n" + definitions + "\n\n";
-  for (const auto& [m, t] : metric_tables) md += "### " + m + "\n\n" + t.Markdown() + "\n";
-  md += "## The paper's statistics\n\n" + QuestionRules(config.metrics.likert) + "\n\n" + paper.md;
-  md += "## Repeated-measures ANOVA (policy x gesture, per metric)\n\n" + anova_table.Markdown() + "\n";
+  md += "## Metrics (mean ± standard error over trials)\n\n" + kDefinitions + "\n\n";
+  for (const auto& [m, t] : r.metric_tables) md += "### " + m + "\n\n" + t.Markdown() + "\n";
+  md += "## The paper's statistics\n\n" + QuestionRules(config.metrics.likert) + "\n\n" + r.paper.md;
+  md += "## Repeated-measures ANOVA (policy x gesture, per metric)\n\n" + r.anova_table.Markdown() + "\n";
   md += "## Figures\n\n";
-  for (const auto& f : figures) md += fmt::format("![{}](figures/{})\n\n", f, f);
+  for (const auto& f : r.figures) md += fmt::format("![{}](figures/{})\n\n", f, f);
   for (const auto& g : kGestureNames)
     for (const auto& f : d.families) {
       const std::string strip = fmt::format("strip_{}_{}.png", f, g);
       if (fs::exists(fig / strip)) md += fmt::format("Camera strip, {} / {}:\n\n![{}](figures/{})\n\n", PolicyLabel(f), g, strip, strip);
     }
-  for (const auto& c : curves) md += fmt::format("Training curve:\n\n![{}](figures/{})\n\n", c, c);
+  for (const auto& c : r.curves) md += fmt::format("Training curve:\n\n![{}](figures/{})\n\n", c, c);
 
+  return md;
+}
+
+std::string ReportHtml(const ReportText& r, const Data& d, const ProjectConfig& config,
+                       const fs::path& fig) {
   std::string html = "<!doctype html><html><head><meta charset=\"utf-8\"><title>Gesture2Path study</title>"
                      "<style>body{font-family:sans-serif;max-width:1300px;margin:auto}table{border-collapse:collapse;margin:8px 0}"
                      "td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}img{max-width:100%}</style></head><body>\n";
   html += "<h1>Gesture2Path study report (simulation)</h1>\n";
-  html += fmt::format("<p>{} trials, {} {}; networks: {} of each run.</p>\n", results.size(),
-                      config.study.participants, who, config.study.checkpoint);
-  html += "<h2>Headline: correctness per gesture</h2>\n" + headline.Html();
-  html += "<h2>Policies per gesture</h2>\n" + policy_table.Html();
-  html += "<h2>Table I: durations and paired t-tests</h2>\n" + table1.Html();
-  if (!notes.empty()) {
+  html += fmt::format("<p>{} trials, {} {}; networks: {} of each run.</p>\n", r.trials,
+                      config.study.participants, r.who, config.study.checkpoint);
+  html += "<h2>Headline: correctness per gesture</h2>\n" + r.headline.Html();
+  html += "<h2>Policies per gesture</h2>\n" + r.policy_table.Html();
+  html += "<h2>Table I: durations and paired t-tests</h2>\n" + r.table1.Html();
+  if (!r.notes.empty()) {
     html += "<h2>Shortfalls</h2><ul>";
-    for (const auto& n : notes) html += "<li>" + n + "</li>";
+    for (const auto& n : r.notes) html += "<li>" + n + "</li>";
     html += "</ul>\n";
   }
-  html += "<h2>Metrics (mean ± SE)</h2><p>" + definitions + "</p>\n";
-  for (const auto& [m, t] : metric_tables) html += "<h3>" + m + "</h3>\n" + t.Html();
-  html += "<h2>The paper's statistics</h2><p>" + QuestionRules(config.metrics.likert) + "</p>\n" + paper.html;
-  html += "<h2>Repeated-measures ANOVA (policy x gesture, per metric)</h2>\n" + anova_table.Html();
+  html += "<h2>Metrics (mean ± SE)</h2><p>" + kDefinitions + "</p>\n";
+  for (const auto& [m, t] : r.metric_tables) html += "<h3>" + m + "</h3>\n" + t.Html();
+  html += "<h2>The paper's statistics</h2><p>" + QuestionRules(config.metrics.likert) + "</p>\n" + r.paper.html;
+  html += "<h2>Repeated-measures ANOVA (policy x gesture, per metric)</h2>\n" + r.anova_table.Html();
   html += "<h2>Figures</h2>\n";
-  for (const auto& f : figures) html += fmt::format("<p><img src=\"figures/{}\"></p>\n", f);
+  for (const auto& f : r.figures) html += fmt::format("<p><img src=\"figures/{}\"></p>\n", f);
   for (const auto& g : kGestureNames)
     for (const auto& f : d.families) {
       const std::string strip = fmt::format("strip_{}_{}.png", f, g);
       if (fs::exists(fig / strip)) html += fmt::format("<p>{} / {}<br><img src=\"figures/{}\"></p>\n", PolicyLabel(f), g, strip);
     }
-  for (const auto& c : curves) html += fmt::format("<p><img src=\"figures/{}\"></p>\n", c);
+  for (const auto& c : r.curves) html += fmt::format("<p><img src=\"figures/{}\"></p>\n", c);
   html += "</body></html>\n";
 
+  return html;
+}
+
+}  // namespace
+
+StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& request) {
+  const auto results = ReadTrialResults(request.out_dir);
+  Require(!results.empty(), "study: no finished trials under '{}/trials'", request.out_dir);
+  const double limit = config.policy.max_episode_s;
+  Data d;
+  for (const auto& [index, t] : results)
+    d.trials[t.at("policy").get<std::string>()][t.at("gesture").get<std::string>()].push_back(&t);
+  for (const auto& f : PolicyFamilies())
+    if (d.trials.count(f.name)) d.families.push_back(f.name);
+  const fs::path out(request.out_dir), fig = out / "figures";
+  MakeDirs(fig.string());
+
+  nlohmann::ordered_json summary;
+  summary["trials"] = results.size();
+  summary["participants"] = config.study.participants;
+  summary["episode_limit_s"] = limit;
+  nlohmann::ordered_json pol = SummarizePolicies(d);
+  nlohmann::ordered_json tests = PairedTests(d, limit);
+  const nlohmann::ordered_json anova = Anova(d, config, limit);
+  ReportText r;
+  r.figures = WriteFigures(d, config, pol, fig);
+  r.curves = CopyCurves(request, fig);
+  const Versus vs = ComparedWithMpc(d);
+  r.headline = HeadlineTable(d, pol, tests, vs);
+  r.table1 = TableI(d, pol, tests);
+  r.policy_table = PolicyTable(d, pol);
+  r.paper = PaperStatistics(d, config, fig);
+  r.metric_tables = MetricTables(d, pol, tests, vs);
+  r.anova_table = AnovaTable(anova);
+  r.notes = Shortfalls(pol);
+  summary["policies"] = pol;
+  summary["paired_tests"] = tests;
+  summary["anova"] = anova;
+  summary["paper_statistics"] = r.paper.json;
+  summary["shortfalls"] = r.notes;
+
+  r.trials = results.size();
+  r.who = config.study.pool == "train"
+              ? "participants of the training pool (their looks were demonstrated)"
+              : "held-out participants";
   WriteFileAtomic((out / "summary.json").string(), summary.dump(2) + "\n");
-  WriteFileAtomic((out / "README.md").string(), md);
-  WriteFileAtomic((out / "index.html").string(), html);
+  WriteFileAtomic((out / "README.md").string(), ReportMarkdown(r, d, config, fig));
+  WriteFileAtomic((out / "index.html").string(), ReportHtml(r, d, config, fig));
   StudyOutcome outcome;
   outcome.summary = summary;
-  outcome.headline = headline.Markdown() + "\n" + table1.Markdown();
+  outcome.headline = r.headline.Markdown() + "\n" + r.table1.Markdown();
   return outcome;
 }
 
