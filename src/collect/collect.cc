@@ -284,19 +284,12 @@ nlohmann::ordered_json CollectSummary::Json() const {
   return j;
 }
 
-CollectSummary Collect(const CollectConfig& config, const CollectRequest& request) {
-  const auto t0 = std::chrono::steady_clock::now();
-  config.collect.Validate();
-  config.collect.counts.Validate();
-  Require(!request.out.empty(), "collect: --out is required");
-  Require(request.num_shards >= 1 && request.shard >= 0 && request.shard < request.num_shards,
-          "collect: shard must be i/n with 0 <= i < n, got {}/{}", request.shard,
-          request.num_shards);
-  const std::string config_json =
-      request.config_json.empty() ? ToJson(config).dump() : request.config_json;
+namespace {
 
-  // the parts folder holds the finished demos of this collection until the merge
-  const std::string parts = request.out + ".parts";
+// the parts folder holds the finished demos of this collection until the merge; its marker
+// records the config and shard, so that --resume continues only the same collection
+void PrepareParts(const std::string& parts, const std::string& config_json,
+                  const CollectRequest& request) {
   const std::string marker = parts + "/collection.json";
   nlohmann::ordered_json mark;
   mark["config"] = config_json;
@@ -314,13 +307,16 @@ CollectSummary Collect(const CollectConfig& config, const CollectRequest& reques
     MakeDirs(parts);
     WriteFileAtomic(marker, mark.dump());
   }
+}
 
-  // shards take every n-th episode of a seeded permutation of the plan, so that each shard
-  // holds a mix of all gestures (the plan itself is periodic in the gestures)
-  const std::vector<PlannedEpisode> plan = MakePlan(config.collect);
+// shards take every n-th episode of a seeded permutation of the plan, so that each shard holds a
+// mix of all gestures (the plan itself is periodic in the gestures)
+std::vector<PlannedEpisode> ShardOfPlan(const CollectOptions& options,
+                                        const CollectRequest& request) {
+  const std::vector<PlannedEpisode> plan = MakePlan(options);
   std::vector<int64_t> perm(plan.size());
   for (size_t j = 0; j < perm.size(); ++j) perm[j] = int64_t(j);
-  Rng::Stream(config.collect.seed, "shard").Shuffle(perm.begin(), perm.end());
+  Rng::Stream(options.seed, "shard").Shuffle(perm.begin(), perm.end());
   std::vector<bool> is_mine(plan.size(), false);
   for (size_t j = 0; j < perm.size(); ++j)
     is_mine[size_t(perm[j])] = int(j % size_t(request.num_shards)) == request.shard;
@@ -328,59 +324,45 @@ CollectSummary Collect(const CollectConfig& config, const CollectRequest& reques
   for (const auto& p : plan)
     if (is_mine[size_t(p.index)]) mine.push_back(p);
   Require(!mine.empty(), "collect: shard {}/{} has no episodes", request.shard, request.num_shards);
+  return mine;
+}
 
-  CollectSummary sum;
-  sum.out = request.out;
-  // the demonstrating robot: sim.robot's noise plus the collection-only (DART) noise
-  const auto& extra = config.collect.actuation_noise;
-  const double noisy_v = std::hypot(config.sim.robot.noise_v_std, extra[0]);
-  const double noisy_w = std::hypot(config.sim.robot.noise_w_std, extra[1]);
-  sim::World world = sim::World::Create(config.sim);
-  Progress progress("collect", int64_t(mine.size()), "demos", request.progress ? 5.0 : 1e9);
-  int64_t done = 0;
-  for (const PlannedEpisode& p : mine) {
-    const std::string part = fmt::format("{}/demo_{}.h5", parts, p.index);
-    if (fs::exists(part)) {
-      ++sum.resumed;
-      progress.Update(++done, fmt::format("resumed {}", sum.resumed));
-      continue;
-    }
-    // validation demos show the expert without the DART noise (unless asked otherwise)
-    const bool noisy = p.split != "valid" || config.collect.noise_in_validation;
-    world.SetActuationNoise(noisy ? noisy_v : config.sim.robot.noise_v_std,
-                            noisy ? noisy_w : config.sim.robot.noise_w_std);
-    std::string last_reason;
-    bool kept = false;
-    for (int a = 0; a < config.collect.max_attempts && !kept; ++a) {
-      const uint64_t seed = AttemptSeed(config.collect.seed, p.index, a);
-      AttemptResult r = RunAttempt(world, config, p, seed);
-      if (!r.kept) {
-        last_reason = r.reason;
-        ++sum.retry_reasons[fmt::format("{} {}", sim::GestureName(p.gesture),
-                                        AttemptFailureName(r.failure))];
-        log::debug("episode {} attempt {} not kept: {}", p.index, a, r.reason);
-        if (!request.failed_dir.empty())
-          WriteDataset(fmt::format("{}/demo_{}_attempt_{}.h5", request.failed_dir, p.index, a),
-                       {r.episode}, config_json, {1, config.collect.chunk_frames, true});
-        continue;
-      }
+// one planned episode: attempts with fresh seeds until one is kept (written as its part file)
+void CollectEpisode(sim::World& world, const CollectConfig& config, const CollectRequest& request,
+                    const PlannedEpisode& p, const std::string& part,
+                    const std::string& config_json, std::array<double, 2> noisy_vw,
+                    CollectSummary* sum) {
+  // validation demos show the expert without the DART noise (unless asked otherwise)
+  const bool noisy = p.split != "valid" || config.collect.noise_in_validation;
+  world.SetActuationNoise(noisy ? noisy_vw[0] : config.sim.robot.noise_v_std,
+                          noisy ? noisy_vw[1] : config.sim.robot.noise_w_std);
+  std::string last_reason;
+  for (int a = 0; a < config.collect.max_attempts; ++a) {
+    const uint64_t seed = AttemptSeed(config.collect.seed, p.index, a);
+    AttemptResult r = RunAttempt(world, config, p, seed);
+    if (r.kept) {
       r.episode.retries = a;
       WriteDataset(part, {r.episode}, config_json,
                    {config.collect.deflate_level, config.collect.chunk_frames, true});
-      kept = true;
+      return;
     }
-    if (!kept)
-      Fail("collect: episode {} ({}, participant {}) failed all {} attempts; last: {}", p.index,
-           sim::GestureName(p.gesture), p.participant, config.collect.max_attempts, last_reason);
-    progress.Update(++done, fmt::format("retries {}", [&] {
-      int n = 0;
-      for (const auto& [k, v] : sum.retry_reasons) n += v;
-      return n;
-    }()));
+    last_reason = r.reason;
+    ++sum->retry_reasons[fmt::format("{} {}", sim::GestureName(p.gesture),
+                                     AttemptFailureName(r.failure))];
+    log::debug("episode {} attempt {} not kept: {}", p.index, a, r.reason);
+    if (!request.failed_dir.empty())
+      WriteDataset(fmt::format("{}/demo_{}_attempt_{}.h5", request.failed_dir, p.index, a),
+                   {r.episode}, config_json, {1, config.collect.chunk_frames, true});
   }
-  progress.Finish();
+  Fail("collect: episode {} ({}, participant {}) failed all {} attempts; last: {}", p.index,
+       sim::GestureName(p.gesture), p.participant, config.collect.max_attempts, last_reason);
+}
 
-  // merge the parts in episode order into the final file, then drop the parts
+// the parts in episode order into the final file (temporary name, then rename), the config beside
+// it
+void MergeParts(const CollectConfig& config, const CollectRequest& request,
+                const std::vector<PlannedEpisode>& mine, const std::string& parts,
+                const std::string& config_json) {
   {
     DatasetWriter w(request.out, {config.collect.deflate_level, config.collect.chunk_frames, true});
     for (const PlannedEpisode& p : mine)
@@ -388,13 +370,14 @@ CollectSummary Collect(const CollectConfig& config, const CollectRequest& reques
     w.Finish(config_json);
   }
   WriteConfig(config, request.out + ".config.yaml");
-  fs::remove_all(parts);
+}
 
-  // the summary, from the file itself
+// the per-gesture summary, read back from the written file
+void SummarizeFile(const std::string& path, CollectSummary* sum) {
   std::map<std::string, double> duration_sum;
-  for (const DemoInfo& d : ListDemos({request.out})) {
-    GestureSummary& gs = sum.per_gesture[d.gesture];
-    const Episode e = ReadEpisode(request.out, d.name, false);
+  for (const DemoInfo& d : ListDemos({path})) {
+    GestureSummary& gs = sum->per_gesture[d.gesture];
+    const Episode e = ReadEpisode(path, d.name, false);
     const auto v = nlohmann::json::parse(e.verdict_json);
     const double clear = v.at("min_person_clearance_m").get<double>();
     if (gs.demos == 0) {
@@ -408,14 +391,57 @@ CollectSummary Collect(const CollectConfig& config, const CollectRequest& reques
     ++gs.demos;
     gs.retries += d.retries;
     gs.samples += d.length;
-    sum.retries += d.retries;
-    sum.samples += d.length;
-    ++sum.demos;
-    (d.split == "valid" ? sum.valid : sum.train)++;
-    sum.judge_failures_kept += d.judge_passed ? 0 : 1;
-    sum.collisions_kept += v.at("collisions").get<int>() > 0 ? 1 : 0;
+    sum->retries += d.retries;
+    sum->samples += d.length;
+    ++sum->demos;
+    (d.split == "valid" ? sum->valid : sum->train)++;
+    sum->judge_failures_kept += d.judge_passed ? 0 : 1;
+    sum->collisions_kept += v.at("collisions").get<int>() > 0 ? 1 : 0;
   }
-  for (auto& [g, gs] : sum.per_gesture) gs.mean_duration_s = duration_sum[g] / gs.demos;
+  for (auto& [g, gs] : sum->per_gesture) gs.mean_duration_s = duration_sum[g] / gs.demos;
+}
+
+}  // namespace
+
+CollectSummary Collect(const CollectConfig& config, const CollectRequest& request) {
+  const auto t0 = std::chrono::steady_clock::now();
+  config.collect.Validate();
+  config.collect.counts.Validate();
+  Require(!request.out.empty(), "collect: --out is required");
+  Require(request.num_shards >= 1 && request.shard >= 0 && request.shard < request.num_shards,
+          "collect: shard must be i/n with 0 <= i < n, got {}/{}", request.shard,
+          request.num_shards);
+  const std::string config_json =
+      request.config_json.empty() ? ToJson(config).dump() : request.config_json;
+  const std::string parts = request.out + ".parts";
+  PrepareParts(parts, config_json, request);
+  const std::vector<PlannedEpisode> mine = ShardOfPlan(config.collect, request);
+
+  CollectSummary sum;
+  sum.out = request.out;
+  // the demonstrating robot: sim.robot's noise plus the collection-only (DART) noise
+  const auto& extra = config.collect.actuation_noise;
+  const std::array<double, 2> noisy = {std::hypot(config.sim.robot.noise_v_std, extra[0]),
+                                       std::hypot(config.sim.robot.noise_w_std, extra[1])};
+  sim::World world = sim::World::Create(config.sim);
+  Progress progress("collect", int64_t(mine.size()), "demos", request.progress ? 5.0 : 1e9);
+  int64_t done = 0;
+  for (const PlannedEpisode& p : mine) {
+    const std::string part = fmt::format("{}/demo_{}.h5", parts, p.index);
+    if (fs::exists(part)) {
+      ++sum.resumed;
+      progress.Update(++done, fmt::format("resumed {}", sum.resumed));
+      continue;
+    }
+    CollectEpisode(world, config, request, p, part, config_json, noisy, &sum);
+    int retries = 0;
+    for (const auto& [k, v] : sum.retry_reasons) retries += v;
+    progress.Update(++done, fmt::format("retries {}", retries));
+  }
+  progress.Finish();
+  MergeParts(config, request, mine, parts, config_json);
+  fs::remove_all(parts);  // only once the merged file is complete
+  SummarizeFile(request.out, &sum);
   sum.bytes = int64_t(fs::file_size(request.out));
   sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return sum;
