@@ -197,17 +197,12 @@ FollowInfo JudgeFollow(const JudgeInput& in, const JudgeConfig& cfg) {
 
 }  // namespace
 
-Verdict Judge(const JudgeInput& in, const JudgeConfig& cfg) {
-  CheckSeries(in.robot.t, in.robot.X_WR, "robot");
-  CheckSeries(in.person.t, in.person.X_WH, "person");
-  Require(in.robot_radius_m >= 0 && in.person_radius_m >= 0, "judge: radii must be >= 0");
+namespace {
 
-  Verdict v;
-  v.gesture = in.gesture;
+// goal, path length, clearance and collisions, sample by sample
+void MeasureTrack(const JudgeInput& in, const JudgeConfig& cfg, Verdict* out) {
+  Verdict& v = *out;
   const size_t n = in.robot.t.size();
-  v.duration_s = in.robot.t.back() - in.robot.t.front();
-
-  // goal, path length, clearance and collisions, sample by sample
   bool touch_person = false, touch_wall = false, touch_obstacle = false;
   v.min_person_distance_m = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < n; ++i) {
@@ -245,87 +240,110 @@ Verdict Judge(const JudgeInput& in, const JudgeConfig& cfg) {
   const double straight = (in.goal - in.start.translation()).norm();
   v.path_ratio = straight > 1e-9 ? v.path_length_m / straight : 0.0;
 
+}
+
+// a pass on `side`: its score (0 on the wrong side or without a pass) and whether it counts
+double SideScore(const Verdict& v, const JudgeConfig& cfg, Side side) {
+  if (!v.pass.passed || v.pass.side != side) return 0.0;
+  return Clamp01(std::abs(v.pass.lateral_m) / cfg.full_pass_offset_m);
+}
+bool SideOk(const Verdict& v, const JudgeConfig& cfg, Side side) {
+  return v.pass.passed && v.pass.side == side &&
+         std::abs(v.pass.lateral_m) >= cfg.min_pass_offset_m;
+}
+std::string DescribePass(const Verdict& v) {
+  if (!v.pass.passed) return "did not pass the person";
+  return fmt::format("passed on the person's {} at {:.2f} m", SideName(v.pass.side),
+                     std::abs(v.pass.lateral_m));
+}
+
+// the answer to each gesture, one rule each (the module's per-gesture strategies)
+void JudgeSidePass(const JudgeInput& in, const JudgeConfig& cfg, Verdict* out) {
+  Verdict& v = *out;
+  const Side want = in.gesture == Gesture::kLeft ? Side::kLeft : Side::kRight;
+  v.answered = SideOk(v, cfg, want);
+  v.score = SideScore(v, cfg, want);
+  if (!v.answered)
+    v.reason = fmt::format("{} gesture: {} (needs the person's {} by >= {:.2f} m)",
+                           GestureName(in.gesture), DescribePass(v), SideName(want),
+                           cfg.min_pass_offset_m);
+}
+
+void JudgeCircle(const JudgeConfig& cfg, Verdict* out) {
+  Verdict& v = *out;
+  const bool loop_ok = v.loop.max_ccw_turn_rad >= cfg.loop_fraction * kTwoPi &&
+                       v.loop.center_to_person_m <= cfg.loop_center_max_dist_m;
+  v.answered = loop_ok && SideOk(v, cfg, Side::kLeft);
+  v.score =
+      0.5 * Clamp01(v.loop.max_ccw_turn_rad / kTwoPi) + 0.5 * SideScore(v, cfg, Side::kLeft);
+  if (!loop_ok)
+    v.reason = fmt::format(
+        "circle gesture: largest counter-clockwise turn {:.0f} deg (needs {:.0f}) with its "
+        "centre {:.2f} m from the person (at most {:.2f}); largest clockwise turn {:.0f} deg",
+        v.loop.max_ccw_turn_rad * 180 / std::numbers::pi, cfg.loop_fraction * 360.0,
+        v.loop.center_to_person_m, cfg.loop_center_max_dist_m,
+        v.loop.max_cw_turn_rad * 180 / std::numbers::pi);
+  else if (!v.answered)
+    v.reason = fmt::format("circle gesture: looped, but {} (needs the person's left)",
+                           DescribePass(v));
+}
+
+void JudgeFollowing(const JudgeInput& in, const JudgeConfig& cfg, Verdict* out) {
+  Verdict& v = *out;
+  v.follow = JudgeFollow(in, cfg);
+  v.answered = v.follow.walked && v.follow.samples > 0 &&
+               v.follow.fraction_following >= cfg.follow_fraction &&
+               v.follow.reached_end_region;
+  v.score = v.follow.fraction_following * (v.follow.reached_end_region ? 1.0 : 0.5);
+  if (!v.follow.walked)
+    v.reason = "follow gesture: the person never walked";
+  else if (!v.answered)
+    v.reason = fmt::format(
+        "follow gesture: followed {:.0f}% of the walk (needs {:.0f}%; in band {:.0f}%, "
+        "behind {:.0f}%), end region {}",
+        100 * v.follow.fraction_following, 100 * cfg.follow_fraction,
+        100 * v.follow.fraction_in_band, 100 * v.follow.fraction_behind,
+        v.follow.reached_end_region ? "reached" : "not reached");
+}
+
+void JudgeNoGesture(const JudgeConfig& cfg, Verdict* out) {
+  Verdict& v = *out;
+  const bool no_loop = v.loop.max_ccw_turn_rad < cfg.none_max_turn_rad &&
+                       -v.loop.max_cw_turn_rad < cfg.none_max_turn_rad;
+  const bool no_detour = v.path_ratio <= cfg.none_max_path_ratio;
+  v.answered = no_loop && no_detour;
+  v.score =
+      no_loop ? 1.0 - Clamp01((v.path_ratio - 1.0) / (cfg.none_max_path_ratio - 1.0)) : 0.0;
+  if (!no_loop)
+    v.reason = "no gesture: the robot looped";
+  else if (!no_detour)
+    v.reason =
+        fmt::format("no gesture: detour, path {:.2f} x the straight distance (max {:.2f})",
+                    v.path_ratio, cfg.none_max_path_ratio);
+}
+
+}  // namespace
+
+Verdict Judge(const JudgeInput& in, const JudgeConfig& cfg) {
+  CheckSeries(in.robot.t, in.robot.X_WR, "robot");
+  CheckSeries(in.person.t, in.person.X_WH, "person");
+  Require(in.robot_radius_m >= 0 && in.person_radius_m >= 0, "judge: radii must be >= 0");
+
+  Verdict v;
+  v.gesture = in.gesture;
+  v.duration_s = in.robot.t.back() - in.robot.t.front();
+  MeasureTrack(in, cfg, &v);
+
   // the person's body frame at the gesture start decides every side
   const Pose2 X_WP = PersonAt(in.person, in.gesture_start_s);
   v.pass = FindPass(in.robot, X_WP);
   v.loop = FindLoop(in.robot, X_WP.translation());
-
-  // score a pass on `side`: 0 on the wrong side or without a pass
-  auto side_score = [&](Side side) {
-    if (!v.pass.passed || v.pass.side != side) return 0.0;
-    return Clamp01(std::abs(v.pass.lateral_m) / cfg.full_pass_offset_m);
-  };
-  auto side_ok = [&](Side side) {
-    return v.pass.passed && v.pass.side == side &&
-           std::abs(v.pass.lateral_m) >= cfg.min_pass_offset_m;
-  };
-  auto describe_pass = [&]() -> std::string {
-    if (!v.pass.passed) return "did not pass the person";
-    return fmt::format("passed on the person's {} at {:.2f} m", SideName(v.pass.side),
-                       std::abs(v.pass.lateral_m));
-  };
-
   switch (in.gesture) {
     case Gesture::kLeft:
-    case Gesture::kRight: {
-      const Side want = in.gesture == Gesture::kLeft ? Side::kLeft : Side::kRight;
-      v.answered = side_ok(want);
-      v.score = side_score(want);
-      if (!v.answered)
-        v.reason = fmt::format("{} gesture: {} (needs the person's {} by >= {:.2f} m)",
-                               GestureName(in.gesture), describe_pass(), SideName(want),
-                               cfg.min_pass_offset_m);
-      break;
-    }
-    case Gesture::kCircle: {
-      const bool loop_ok = v.loop.max_ccw_turn_rad >= cfg.loop_fraction * kTwoPi &&
-                           v.loop.center_to_person_m <= cfg.loop_center_max_dist_m;
-      v.answered = loop_ok && side_ok(Side::kLeft);
-      v.score = 0.5 * Clamp01(v.loop.max_ccw_turn_rad / kTwoPi) + 0.5 * side_score(Side::kLeft);
-      if (!loop_ok)
-        v.reason = fmt::format(
-            "circle gesture: largest counter-clockwise turn {:.0f} deg (needs {:.0f}) with its "
-            "centre {:.2f} m from the person (at most {:.2f}); largest clockwise turn {:.0f} deg",
-            v.loop.max_ccw_turn_rad * 180 / std::numbers::pi, cfg.loop_fraction * 360.0,
-            v.loop.center_to_person_m, cfg.loop_center_max_dist_m,
-            v.loop.max_cw_turn_rad * 180 / std::numbers::pi);
-      else if (!v.answered)
-        v.reason = fmt::format("circle gesture: looped, but {} (needs the person's left)",
-                               describe_pass());
-      break;
-    }
-    case Gesture::kFollow: {
-      v.follow = JudgeFollow(in, cfg);
-      v.answered = v.follow.walked && v.follow.samples > 0 &&
-                   v.follow.fraction_following >= cfg.follow_fraction &&
-                   v.follow.reached_end_region;
-      v.score = v.follow.fraction_following * (v.follow.reached_end_region ? 1.0 : 0.5);
-      if (!v.follow.walked)
-        v.reason = "follow gesture: the person never walked";
-      else if (!v.answered)
-        v.reason = fmt::format(
-            "follow gesture: followed {:.0f}% of the walk (needs {:.0f}%; in band {:.0f}%, "
-            "behind {:.0f}%), end region {}",
-            100 * v.follow.fraction_following, 100 * cfg.follow_fraction,
-            100 * v.follow.fraction_in_band, 100 * v.follow.fraction_behind,
-            v.follow.reached_end_region ? "reached" : "not reached");
-      break;
-    }
-    case Gesture::kNone: {
-      const bool no_loop = v.loop.max_ccw_turn_rad < cfg.none_max_turn_rad &&
-                           -v.loop.max_cw_turn_rad < cfg.none_max_turn_rad;
-      const bool no_detour = v.path_ratio <= cfg.none_max_path_ratio;
-      v.answered = no_loop && no_detour;
-      v.score =
-          no_loop ? 1.0 - Clamp01((v.path_ratio - 1.0) / (cfg.none_max_path_ratio - 1.0)) : 0.0;
-      if (!no_loop)
-        v.reason = "no gesture: the robot looped";
-      else if (!no_detour)
-        v.reason =
-            fmt::format("no gesture: detour, path {:.2f} x the straight distance (max {:.2f})",
-                        v.path_ratio, cfg.none_max_path_ratio);
-      break;
-    }
+    case Gesture::kRight: JudgeSidePass(in, cfg, &v); break;
+    case Gesture::kCircle: JudgeCircle(cfg, &v); break;
+    case Gesture::kFollow: JudgeFollowing(in, cfg, &v); break;
+    case Gesture::kNone: JudgeNoGesture(cfg, &v); break;
   }
 
   v.passed = v.answered && v.goal_reached && v.collisions == 0;
