@@ -43,27 +43,21 @@ def main():
     loader = torch.utils.data.DataLoader(ds.torch(), batch_size=args.batch, shuffle=True,
                                          num_workers=args.workers, drop_last=True,
                                          generator=torch.Generator().manual_seed(0))
+    def samples_per_s(next_batch):
+        """Adam steps on next_batch() batches: 3 untimed, then args.steps timed."""
+        for _ in range(3):
+            step(next_batch())
+        t0 = time.perf_counter()
+        for _ in range(args.steps):
+            step(next_batch())
+        return args.steps * args.batch / (time.perf_counter() - t0)
+
     it = iter(loader)
     fixed = next(it)
-    for _ in range(3):
-        step(fixed)
-    t0 = time.perf_counter()
-    for _ in range(args.steps):
-        step(fixed)
-    net_only = args.steps * args.batch / (time.perf_counter() - t0)
-    for _ in range(3):
-        step(next(it))
-    t0 = time.perf_counter()
-    for _ in range(args.steps):
-        step(next(it))
-    fed = args.steps * args.batch / (time.perf_counter() - t0)
+    net_only = samples_per_s(lambda: fixed)
+    fed = samples_per_s(lambda: next(it))
     batches = ds.torch_batches(args.batch, seed=1, threads=args.threads)
-    for _ in range(3):
-        step(next(batches))
-    t0 = time.perf_counter()
-    for _ in range(args.steps):
-        step(next(batches))
-    fed_batches = args.steps * args.batch / (time.perf_counter() - t0)
+    fed_batches = samples_per_s(lambda: next(batches))
     print(json.dumps({"resolution": s["image_size"], "batch": args.batch, "threads": args.threads,
                       "loader_workers": args.workers, "net_only_samples_per_s": round(net_only, 1),
                       "with_loader_samples_per_s": round(fed, 1),

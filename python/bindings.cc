@@ -24,6 +24,7 @@
 #include "g2p/expert/truth.h"
 #include "g2p/model/predictor.h"
 #include "g2p/policy/gesture2path_policy.h"
+#include "g2p/sim/lidar.h"
 #include "g2p/sim/scene.h"
 
 namespace py = pybind11;
@@ -90,9 +91,11 @@ void DictToObs(const py::dict& d, const sim::SimConfig& sim, sim::Observation* o
   if (grid.ndim() != 2 || grid.shape(0) != grid.shape(1))
     throw py::value_error("observation 'occupancy' must be (G, G) int8 (0 free, 100 occupied, -1 unknown)");
   const int g = int(grid.shape(0));
-  const double res = sim.occupancy.resolution;
-  if (o->occupancy.width() != g)
-    o->occupancy = grid::OccupancyGrid(g, g, res, Pose2(-g * res / 2, g * res / 2, -M_PI / 2));
+  if (o->occupancy.width() != g) {
+    sim::OccupancyConfig layout = sim.occupancy;  // the world's egocentric layout, this size
+    layout.size = g;
+    o->occupancy = sim::MakeEgocentricGrid(layout);
+  }
   std::memcpy(o->occupancy.mutable_data().data(), grid.data(), size_t(grid.size()));
   auto pose = Input<double>(d["pose"], "observation 'pose'");
   if (pose.size() != 3) throw py::value_error("observation 'pose' must be (x, y, theta)");
@@ -141,8 +144,11 @@ py::dict InfoToDict(const sim::StepInfo& i) {
   for (size_t k = 0; k < i.keypoints_W.size(); ++k)
     for (int c = 0; c < 3; ++c) m(k, c) = i.keypoints_W[k][c];
   d["keypoints"] = kp;
-  std::vector<std::string> names;
-  for (int k = 0; k < sim::kNumKeypoints; ++k) names.emplace_back(sim::KeypointName(k));
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (int k = 0; k < sim::kNumKeypoints; ++k) v.emplace_back(sim::KeypointName(k));
+    return v;
+  }();
   d["keypoint_names"] = names;
   d["gesture"] = std::string(GestureName(i.gesture));
   d["distractor"] = std::string(sim::DistractorName(i.distractor));
@@ -214,11 +220,11 @@ struct PyPolicy {
   }
 };
 
-// a Python callable as a study policy: fn(obs) -> (v, w); optional fn.reset(goal, seed)
+// a Python callable as a study policy: fn(obs) -> (v, w); an optional fn.reset(obs, info) gets
+// {"goal"} and {"seed"} before each trial, as the package's policies take them
 class CallablePolicy : public policy::Policy {
  public:
-  CallablePolicy(std::string name, py::object fn, sim::SimConfig sim)
-      : name_(std::move(name)), fn_(std::move(fn)), sim_(std::move(sim)) {}
+  CallablePolicy(std::string name, py::object fn) : name_(std::move(name)), fn_(std::move(fn)) {}
   ~CallablePolicy() override {
     py::gil_scoped_acquire gil;
     fn_ = py::object();
@@ -227,7 +233,11 @@ class CallablePolicy : public policy::Policy {
   void Reset(const Eigen::Vector2d& goal_W, uint64_t seed) override {
     record_ = {};
     py::gil_scoped_acquire gil;
-    if (py::hasattr(fn_, "reset")) fn_.attr("reset")(Vec({goal_W.x(), goal_W.y()}), seed);
+    if (!py::hasattr(fn_, "reset")) return;
+    py::dict obs, info;
+    obs["goal"] = Vec({goal_W.x(), goal_W.y()});
+    info["seed"] = seed;
+    fn_.attr("reset")(obs, info);
   }
   Twist Act(const sim::Observation& obs) override {
     py::gil_scoped_acquire gil;
@@ -243,7 +253,6 @@ class CallablePolicy : public policy::Policy {
  private:
   std::string name_;
   py::object fn_;
-  sim::SimConfig sim_;
   policy::StepRecord record_;
 };
 
@@ -276,30 +285,23 @@ py::dict JudgeTrajectory(const py::dict& tr, const Config& config) {
   const auto goal = Pair(need("goal"), "trajectory 'goal'");
   in.goal = {goal[0], goal[1]};
   in.gesture_start_s = tr.contains("gesture_start_s") ? tr["gesture_start_s"].cast<double>() : 0.0;
-  const auto& cfg = config.cfg;
-  in.robot_radius_m = 0.5 * std::hypot(cfg.sim.robot.length, cfg.sim.robot.width);
-  in.person_radius_m = 0.25;
-  const sim::SceneLayout layout = sim::MakeLayout(cfg.sim.room);
-  in.room = judge::Box{layout.x_min, layout.y_min, layout.x_max, layout.y_max};
-  for (const auto& o : layout.obstacles)
-    if (o.kind == sim::StaticObstacle::Kind::kCircle) in.obstacles.push_back({o.centre, o.radius});
+  expert::SetJudgeScene(sim::MakeLayout(config.cfg.sim.room), config.cfg.sim.robot, 0.25, &in);
   std::vector<double> speeds;
   if (tr.contains("speeds")) {
     auto s = Input<double>(tr["speeds"], "trajectory 'speeds'");
     speeds.assign(s.data(), s.data() + s.size());
   }
-  speeds.resize(in.robot.t.size(), speeds.empty() ? 0.0 : speeds.back());
-  const judge::Verdict verdict = judge::Judge(in, cfg.judge);
-  const eval::EpisodeMetrics m = eval::ComputeMetrics(in, verdict, speeds, cfg.metrics, cfg.judge);
+  const eval::MeasuredEpisode m = eval::Measure(std::move(in), std::move(speeds), config.cfg);
   py::dict out;
-  out["verdict"] = Json(judge::ToJson(verdict));
-  out["metrics"] = Json(eval::ToJson(m));
+  out["verdict"] = Json(judge::ToJson(m.verdict));
+  out["metrics"] = Json(eval::ToJson(m.metrics));
   return out;
 }
 
 // the Env's finished episode in the judge's trajectory form
 py::dict Trajectory(const eval::Env& env) {
-  const judge::JudgeInput& in = env.Measured().input;
+  const eval::MeasuredEpisode& m = env.Measured();
+  const judge::JudgeInput& in = m.input;
   const size_t n = in.robot.t.size();
   py::array_t<double> robot({py::ssize_t(n), py::ssize_t(3)}), person({py::ssize_t(n), py::ssize_t(3)});
   auto r = robot.mutable_unchecked<2>();
@@ -308,13 +310,11 @@ py::dict Trajectory(const eval::Env& env) {
     r(i, 0) = in.robot.X_WR[i].x, r(i, 1) = in.robot.X_WR[i].y, r(i, 2) = in.robot.X_WR[i].theta;
     p(i, 0) = in.person.X_WH[i].x, p(i, 1) = in.person.X_WH[i].y, p(i, 2) = in.person.X_WH[i].theta;
   }
-  std::vector<double> speeds;
-  for (const auto& s : env.log().steps) speeds.push_back(s.velocity.v);
   py::dict d;
   d["t"] = Array<double>({py::ssize_t(n)}, in.robot.t.data());
   d["robot"] = robot;
   d["person"] = person;
-  d["speeds"] = Array<double>({py::ssize_t(speeds.size())}, speeds.data());
+  d["speeds"] = Array<double>({py::ssize_t(m.speeds.size())}, m.speeds.data());
   d["start"] = Vec({in.start.x, in.start.y, in.start.theta});
   d["goal"] = Vec({in.goal.x(), in.goal.y()});
   d["gesture"] = std::string(GestureName(in.gesture));
@@ -384,6 +384,42 @@ py::dict WindowBatch(const data::Hdf5Windows& w, const std::vector<int64_t>& ind
   d["rgb"] = rgb, d["occupancy"] = grid, d["tau"] = tau, d["deltas"] = deltas;
   return d;
 }
+
+py::dict ShapeDict(const data::WindowShape& s) {
+  py::dict d;
+  d["k"] = s.k, d["l"] = s.l, d["image_size"] = s.image_size, d["grid_size"] = s.grid_size;
+  return d;
+}
+
+// registers Python callables as policy families for one study and removes them afterwards, also
+// when the study throws
+class RegisteredCallables {
+ public:
+  explicit RegisteredCallables(const py::dict& extra) {
+    for (const auto& [k, v] : extra) {
+      const std::string name = py::str(k);
+      py::object fn = py::reinterpret_borrow<py::object>(v);
+      if (!py::hasattr(fn, "__call__"))
+        throw py::value_error(fmt::format("policy '{}' is not callable", name));
+      eval::PolicyFamily f;
+      f.name = name;
+      f.factory = [name, fn](const eval::ProjectConfig&,
+                             const std::string&) -> std::unique_ptr<policy::Policy> {
+        py::gil_scoped_acquire gil;
+        return std::make_unique<CallablePolicy>(name, fn);
+      };
+      eval::RegisterPolicyFamily(std::move(f));
+      names_.push_back(name);
+    }
+  }
+  ~RegisteredCallables() {
+    for (const auto& n : names_) eval::UnregisterPolicyFamily(n);
+  }
+  const std::vector<std::string>& names() const { return names_; }
+
+ private:
+  std::vector<std::string> names_;
+};
 
 // ---- the C++ step loop, for the overhead benchmark ----
 
@@ -511,38 +547,20 @@ PYBIND11_MODULE(_core, m) {
   m.def("study",
         [](const Config& c, const std::vector<std::string>& builtin, const py::dict& extra,
            const std::string& models_dir, const std::string& out_dir, bool progress) {
-          std::vector<std::string> names = builtin;
-          for (const auto& [k, v] : extra) {
-            const std::string name = py::str(k);
-            py::object fn = py::reinterpret_borrow<py::object>(v);
-            if (!py::hasattr(fn, "__call__"))
-              throw py::value_error(fmt::format("policy '{}' is not callable", name));
-            const sim::SimConfig sim = c.cfg.sim;
-            eval::PolicyFamily f;
-            f.name = name;
-            f.label = name;
-            f.factory = [name, fn, sim](const eval::ProjectConfig&, const std::string&) -> std::unique_ptr<policy::Policy> {
-              py::gil_scoped_acquire gil;
-              return std::make_unique<CallablePolicy>(name, fn, sim);
-            };
-            eval::RegisterPolicyFamily(std::move(f));
-            names.push_back(name);
-          }
+          const RegisteredCallables registered(extra);
           eval::StudyRequest req;
           req.models_dir = models_dir;
           req.out_dir = out_dir;
-          req.policies = names;
+          req.policies = builtin;
+          req.policies.insert(req.policies.end(), registered.names().begin(),
+                              registered.names().end());
           req.progress = progress;
           req.config_yaml = ToYaml(c.cfg);
           eval::StudyOutcome outcome;
-          try {
+          {
             py::gil_scoped_release release;
             outcome = eval::RunStudy(c.cfg, req);
-          } catch (...) {
-            for (const auto& [k, v] : extra) eval::UnregisterPolicyFamily(py::str(k));
-            throw;
           }
-          for (const auto& [k, v] : extra) eval::UnregisterPolicyFamily(py::str(k));
           py::dict d;
           d["trials"] = outcome.trials;
           d["run_now"] = outcome.run_now;
@@ -589,12 +607,7 @@ PYBIND11_MODULE(_core, m) {
            })
       .def("demo_of", &data::Hdf5Windows::DemoOf)
       .def("gesture_of", &data::Hdf5Windows::GestureOf)
-      .def_property_readonly("shape", [](const data::Hdf5Windows& w) {
-        const auto s = w.shape();
-        py::dict d;
-        d["k"] = s.k, d["l"] = s.l, d["image_size"] = s.image_size, d["grid_size"] = s.grid_size;
-        return d;
-      })
+      .def_property_readonly("shape", [](const data::Hdf5Windows& w) { return ShapeDict(w.shape()); })
       .def_property_readonly("demos", [](const data::Hdf5Windows& w) {
         std::vector<std::string> names;
         for (const auto& d : w.demos()) names.push_back(d.name);
@@ -607,12 +620,7 @@ PYBIND11_MODULE(_core, m) {
              return policy::LoadDeltaPredictor(path, threads);
            }),
            py::arg("path"), py::arg("threads") = 1)
-      .def_property_readonly("shape", [](const policy::DeltaPredictor& p) {
-        const auto s = p.shape();
-        py::dict d;
-        d["k"] = s.k, d["l"] = s.l, d["image_size"] = s.image_size, d["grid_size"] = s.grid_size;
-        return d;
-      })
+      .def_property_readonly("shape", [](const policy::DeltaPredictor& p) { return ShapeDict(p.shape()); })
       .def("predict", [](policy::DeltaPredictor& p, const py::handle& rgb_h, const py::handle& grid_h,
                          const py::handle& tau_h) {
         const auto s = p.shape();

@@ -318,28 +318,8 @@ def study(config=None, policies=None, builtin=("mpc",), out_dir="out/py_study", 
     (mpc, g2p, g2p_paper, g2p_all, expert); the trained ones need ``models_dir``. Writes
     out_dir/{trials, summary.json, README.md, index.html, figures} and returns
     {"trials", "run_now", "resumed", "seconds", "summary", "headline"}; a rerun resumes."""
-    cfg = load_config(config, overrides)
-    extra = {}
-    for name, fn in (policies or {}).items():
-        if not callable(fn):
-            raise ValueError(f"study: policy '{name}' is not callable")
-        extra[name] = _StudyCallable(fn)
-    return _core.study(cfg, list(builtin), extra, os.fspath(models_dir), os.fspath(out_dir),
-                       bool(progress))
-
-
-class _StudyCallable:
-    # adapts reset(goal, seed) of the C++ side to the reset(obs, info) protocol
-    def __init__(self, fn):
-        self.fn = fn
-
-    def __call__(self, obs):
-        return self.fn(obs)
-
-    def reset(self, goal, seed):
-        r = getattr(self.fn, "reset", None)
-        if r is not None:
-            r({"goal": goal}, {"seed": int(seed)})
+    return _core.study(load_config(config, overrides), list(builtin), dict(policies or {}),
+                       os.fspath(models_dir), os.fspath(out_dir), bool(progress))
 
 
 class Dataset:

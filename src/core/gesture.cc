@@ -57,12 +57,16 @@ const std::vector<Gesture>& CollectGestures() {
 
 std::string_view GestureName(Gesture g) { return InfoOf(g).name; }
 
+const GestureInfo* FindGesture(std::string_view name) {
+  for (const auto& info : Gestures())
+    if (info.name == name) return &info;
+  return nullptr;
+}
+
 Gesture ParseGesture(std::string_view name) {
+  if (const GestureInfo* info = FindGesture(name)) return info->gesture;
   std::string known;
-  for (const auto& info : Gestures()) {
-    if (info.name == name) return info.gesture;
-    known += (known.empty() ? "" : "|") + std::string(info.name);
-  }
+  for (const auto& info : Gestures()) known += (known.empty() ? "" : "|") + std::string(info.name);
   Fail("unknown gesture '{}' (expected {})", name, known);
 }
 

@@ -192,16 +192,22 @@ void RunShard(const ProjectConfig& config, const StudyRequest& request,
 
 }  // namespace
 
+MeasuredEpisode Measure(judge::JudgeInput input, std::vector<double> speeds,
+                        const ProjectConfig& config) {
+  MeasuredEpisode out;
+  out.input = std::move(input);
+  out.verdict = judge::Judge(out.input, config.judge);
+  out.speeds = std::move(speeds);
+  out.speeds.resize(out.input.robot.t.size(), out.speeds.empty() ? 0.0 : out.speeds.back());
+  out.metrics = ComputeMetrics(out.input, out.verdict, out.speeds, config.metrics, config.judge);
+  return out;
+}
+
 MeasuredEpisode MeasureEpisode(const policy::EpisodeLog& log, const sim::World& world,
                                const ProjectConfig& config) {
-  MeasuredEpisode out;
-  out.input = policy::JudgeInputOf(log, world);
-  out.verdict = judge::Judge(out.input, config.judge);
   std::vector<double> speeds;
   for (const auto& s : log.steps) speeds.push_back(s.velocity.v);
-  speeds.resize(out.input.robot.t.size(), speeds.empty() ? 0.0 : speeds.back());
-  out.metrics = ComputeMetrics(out.input, out.verdict, speeds, config.metrics, config.judge);
-  return out;
+  return Measure(policy::JudgeInputOf(log, world), std::move(speeds), config);
 }
 
 int TrialCounts::For(sim::Gesture g) const {

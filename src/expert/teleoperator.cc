@@ -276,12 +276,18 @@ judge::JudgeInput TruthRecorder::JudgeInputFor(const sim::Scenario& scenario,
   in.start = scenario.start;
   in.goal = scenario.goal;
   in.gesture_start_s = std::max(0.0, onset_);
-  in.robot_radius_m = 0.5 * std::hypot(robot.length, robot.width);
-  in.person_radius_m = person_radius_m;
-  in.room = judge::Box{layout.x_min, layout.y_min, layout.x_max, layout.y_max};
-  for (const auto& o : layout.obstacles)
-    if (o.kind == sim::StaticObstacle::Kind::kCircle) in.obstacles.push_back({o.centre, o.radius});
+  SetJudgeScene(layout, robot, person_radius_m, &in);
   return in;
+}
+
+void SetJudgeScene(const sim::SceneLayout& layout, const sim::RobotConfig& robot,
+                   double person_radius_m, judge::JudgeInput* in) {
+  in->robot_radius_m = 0.5 * std::hypot(robot.length, robot.width);
+  in->person_radius_m = person_radius_m;
+  in->room = judge::Box{layout.x_min, layout.y_min, layout.x_max, layout.y_max};
+  in->obstacles.clear();
+  for (const auto& o : layout.obstacles)
+    if (o.kind == sim::StaticObstacle::Kind::kCircle) in->obstacles.push_back({o.centre, o.radius});
 }
 
 }  // namespace g2p::expert

@@ -22,19 +22,8 @@ void FlipColumns(T* data, size_t rows_total, size_t width, size_t channels) {
 
 }  // namespace
 
-namespace {
-
-// the table row of a gesture name (null for a name that is not a gesture)
-const GestureInfo* RowOf(const std::string& gesture) {
-  for (const auto& info : Gestures())
-    if (info.name == gesture) return &info;
-  return nullptr;
-}
-
-}  // namespace
-
 std::string MirroredGesture(const std::string& gesture) {
-  const GestureInfo* row = RowOf(gesture);
+  const GestureInfo* row = FindGesture(gesture);
   return row ? std::string(row->mirror) : gesture;
 }
 
@@ -56,7 +45,7 @@ void MirrorWindow(const data::WindowShape& shape, data::Window* w) {
 MirroredWindows::MirroredWindows(const data::WindowSource& base) : base_(base) {
   for (int64_t i = 0; i < base.size(); ++i) {
     // the windows whose mirror image answers another gesture (left and right)
-    const GestureInfo* row = RowOf(base.GestureOf(i));
+    const GestureInfo* row = FindGesture(base.GestureOf(i));
     if (row && !row->mirror.empty() && row->mirror != row->name) mirrored_.push_back(i);
   }
 }

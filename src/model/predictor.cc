@@ -1,3 +1,4 @@
+#include "g2p/core/clock.h"
 #include "g2p/model/predictor.h"
 
 #include <ATen/autocast_mode.h>
@@ -41,8 +42,10 @@ namespace {
 constexpr const char* kScriptMeta = "g2p_meta.json";
 constexpr const char* kScriptFormat = "gesture2path-torchscript-v1";
 
+}  // namespace
+
 // a TorchScript archive carries extra/g2p_meta.json; a project checkpoint does not
-bool HasScriptMeta(const std::string& path) {
+bool IsTorchScriptModel(const std::string& path) {
   if (!std::filesystem::exists(path)) return false;
   try {
     caffe2::serialize::PyTorchStreamReader reader(path);
@@ -51,10 +54,6 @@ bool HasScriptMeta(const std::string& path) {
     return false;  // not a zip archive: LoadCheckpoint reports it
   }
 }
-
-}  // namespace
-
-bool IsTorchScriptModel(const std::string& path) { return HasScriptMeta(path); }
 
 void Predictor::LoadScript(const std::string& path, const NetConfig* expected) {
   Impl& m = *impl_;
@@ -130,7 +129,7 @@ Predictor::Predictor(const std::string& checkpoint_path, const PredictorOptions&
   if (options.tune_malloc) TuneMalloc();
   at::globalContext().setFlushDenormal(true);  // denormals are very slow on the CPU
   torch::set_num_threads(std::max(1, options.threads));
-  if (HasScriptMeta(checkpoint_path)) {
+  if (IsTorchScriptModel(checkpoint_path)) {
     LoadScript(checkpoint_path, expected);
     return;
   }
@@ -219,9 +218,6 @@ void WriteRandomCheckpoint(const std::string& path, const NetConfig& net, uint64
 
 BenchResult BenchModel(const BenchOptions& o) {
   using Clock = std::chrono::steady_clock;
-  auto ms_since = [](Clock::time_point t) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-  };
   BenchResult r;
   r.resolution = o.resolution;
   r.k = o.k;
@@ -274,22 +270,17 @@ BenchResult BenchModel(const BenchOptions& o) {
   at::autocast::set_autocast_cpu_dtype(at::kBFloat16);
   auto t0 = Clock::now();
   predictor.Predict(frames.data(), grids.data(), {3.f, 0.5f}, out.data());
-  r.first_call_ms = ms_since(t0);
+  r.first_call_ms = MsSince(t0);
   for (int i = 0; i < 10; ++i)
     predictor.Predict(frames.data(), grids.data(), {3.f, 0.5f}, out.data());
   // wall time, and the calling thread's CPU time (what an idle core would take with 1 thread)
-  auto thread_cpu_ms = [] {
-    timespec ts{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
-  };
   std::vector<double> ms, cpu_ms;
   for (int i = 0; i < std::max(1, o.iterations); ++i) {
-    const double c0 = thread_cpu_ms();
+    const double c0 = ThreadCpuMs();
     t0 = Clock::now();
     predictor.Predict(frames.data(), grids.data(), {3.f, 0.5f}, out.data());
-    ms.push_back(ms_since(t0));
-    cpu_ms.push_back(thread_cpu_ms() - c0);
+    ms.push_back(MsSince(t0));
+    cpu_ms.push_back(ThreadCpuMs() - c0);
   }
   std::sort(ms.begin(), ms.end());
   std::sort(cpu_ms.begin(), cpu_ms.end());
@@ -325,7 +316,7 @@ BenchResult BenchModel(const BenchOptions& o) {
     step();
     t0 = Clock::now();
     for (int i = 0; i < o.train_batches; ++i) step();
-    r.train_samples_per_s = double(o.train_batches * b) / (ms_since(t0) / 1000.0);
+    r.train_samples_per_s = double(o.train_batches * b) / (MsSince(t0) / 1000.0);
     torch::set_num_threads(std::max(1, o.threads));
   }
   return r;

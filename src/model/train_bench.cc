@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "g2p/core/clock.h"
 #include "g2p/core/error.h"
 #include "g2p/model/bench.h"
 #include "g2p/model/net.h"
@@ -19,10 +20,6 @@ namespace g2p::model {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double MsSince(Clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-}
 
 // FLOPs of one branch's forward pass for one sample; *stem gets the stem's share
 double BranchFlops(int in_channels, const std::vector<int>& channels, int patch, int k, int size,

@@ -1,6 +1,5 @@
+#include "g2p/core/clock.h"
 #include "g2p/mpc/mpc_controller.h"
-
-#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -22,11 +21,6 @@ std::string_view ToString(MpcStatus status) {
 }
 
 namespace {
-
-double MillisecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-      .count();
-}
 
 MpcConfig Validated(const MpcConfig& config) {
   config.Validate();
@@ -137,7 +131,7 @@ const MpcResult& MpcController::Solve(const Pose2& X_PR, const Twist& velocity,
   if (!Usable(result_.solver.termination) || !std::isfinite(result_.solver.cost) ||
       !plan_.u[0].allFinite()) {
     ResultStop(MpcStatus::kSolveFailed);
-    result_.solve_ms = MillisecondsSince(start);
+    result_.solve_ms = MsSince(start);
     return result_;
   }
   has_plan_ = true;
@@ -182,19 +176,9 @@ const MpcResult& MpcController::Solve(const Pose2& X_PR, const Twist& velocity,
   }
   result_.planned_states = plan_.x;
   result_.planned_controls = plan_.u;
-  result_.solve_ms = MillisecondsSince(start);
+  result_.solve_ms = MsSince(start);
   return result_;
 }
-
-namespace {
-
-double ThreadCpuMs() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
-
-}  // namespace
 
 ClosedLoopResult RunClosedLoop(MpcController& controller, const Pose2& start,
                                const Eigen::Vector2d& p_PG, const grid::DistanceField& field,
@@ -223,7 +207,7 @@ ClosedLoopResult RunClosedLoop(MpcController& controller, const Pose2& start,
     const MpcResult& r = controller.Solve(pose, velocity, p_PG, field);
     bool go_on = true;
     if (observer)
-      go_on = observer({step, &pose, &velocity, &r, MillisecondsSince(t0), ThreadCpuMs() - c0});
+      go_on = observer({step, &pose, &velocity, &r, MsSince(t0), ThreadCpuMs() - c0});
     out.commands.push_back(r.command);
     out.statuses.push_back(r.status);
     out.solve_ms_max = std::max(out.solve_ms_max, r.solve_ms);

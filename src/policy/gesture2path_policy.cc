@@ -1,3 +1,4 @@
+#include "g2p/core/clock.h"
 #include "g2p/policy/gesture2path_policy.h"
 
 #include <chrono>
@@ -22,10 +23,6 @@ class ModelPredictor : public DeltaPredictor {
  private:
   model::Predictor predictor_;
 };
-
-double MsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 }  // namespace
 

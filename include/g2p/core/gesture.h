@@ -39,6 +39,9 @@ const std::vector<std::string>& StudyGestureNames();
 /// Every gesture in collection order (left, right, circle, follow, none).
 const std::vector<Gesture>& CollectGestures();
 
+/// The row of a gesture name; null when `name` is not one.
+const GestureInfo* FindGesture(std::string_view name);
+
 /// "none" | "circle" | "follow" | "left" | "right".
 std::string_view GestureName(Gesture g);
 /// Inverse of GestureName; throws g2p::Error "unknown gesture 'x' (expected none|circle|...)".

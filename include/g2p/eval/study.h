@@ -31,12 +31,18 @@
 
 namespace g2p::eval {
 
-/// An episode's judge input, verdict and metrics (executed speeds from the log).
+/// An episode's judge input, verdict and metrics, and the executed forward speeds they used.
 struct MeasuredEpisode {
   judge::JudgeInput input;
   judge::Verdict verdict;
   EpisodeMetrics metrics;
+  std::vector<double> speeds;  // one per trajectory sample (the last one held)
 };
+/// The judge and the metrics of a judge input with the executed speeds (a shorter list is padded
+/// with its last value, an empty one with 0).
+MeasuredEpisode Measure(judge::JudgeInput input, std::vector<double> speeds,
+                        const ProjectConfig& config);
+/// Measure() of an episode log (speeds from its steps).
 MeasuredEpisode MeasureEpisode(const policy::EpisodeLog& log, const sim::World& world,
                                const ProjectConfig& config);
 

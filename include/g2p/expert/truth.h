@@ -14,6 +14,11 @@
 
 namespace g2p::expert {
 
+/// The scene part of a judge input: the robot disc circumscribing the base, the person disc of
+/// `person_radius_m`, the floor as the room box and the circular obstacles.
+void SetJudgeScene(const sim::SceneLayout& layout, const sim::RobotConfig& robot,
+                   double person_radius_m, judge::JudgeInput* in);
+
 class TruthRecorder {
  public:
   void Clear();
