@@ -1,6 +1,9 @@
 # Helpers shared by every module's CMakeLists.txt.
 
-set(G2P_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wno-unused-parameter)
+# -Werror=switch: a switch over an enum without `default:` that misses an enumerator (a new
+# gesture not yet taught to a module) fails the build instead of warning
+set(G2P_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wno-unused-parameter
+    -Werror=switch)
 
 function(g2p_apply_flags target)
   target_compile_options(${target} PRIVATE ${G2P_WARNINGS})

@@ -6,7 +6,8 @@
 # paper's experiment at its own sizes. `gesture2path config --config ...` prints what a run uses.
 sim:
   robot:
-    v_max: 1.4            # paper: unspecified; fast enough to keep up with a walking person (follow)
+    v_max: 1.4            # paper: unspecified; fast enough to keep up with a walking person (follow);
+                          # every MPC (the baseline's, Gesture2Path's, the expert's) plans with it
   camera:
     resolution: 64        # CPU size (paper: 256)
   occupancy:
@@ -39,8 +40,6 @@ train:
 policy:
   max_episode_s: 75
   baseline_cruise_mps: 0     # the MPC baseline cruises at the demonstrators' mean speed
-  mpc:
-    limits: {v_max: 1.4}     # the robot's own limit, so Gesture2Path keeps up in follow
 study:
   seed: 7
   participants: 12           # held-out evaluation participants

@@ -1,21 +1,22 @@
-# Example `mpc:` section (include/g2p/mpc/mpc_controller.h, MpcConfig). Every key is optional;
-# absent keys take the defaults shown here.
+# Example config of `mpc plan` and `bench mpc`: the robot and the `mpc:` section
+# (include/g2p/mpc/mpc_controller.h, MpcConfig). Every key is optional; absent keys take the
+# defaults shown here.
+robot:               # the robot planned for (g2p/core/robot.h; in a project config: sim.robot)
+  length: 0.6        # m, base along x
+  width: 0.5         # m
+  base_height: 0.35  # m
+  x_offset: 0.0      # m, base centre ahead of base_link
+  v_max: 1.0         # m/s
+  v_min: -0.2        # m/s
+  w_max: 1.2         # rad/s
+  a_max: 1.0         # m/s^2
+  alpha_max: 3.0     # rad/s^2
+  dt: 0.1            # s, the 10 Hz control period (one MPC step)
 mpc:
-  horizon: 30        # steps of dt (3 s)
-  dt: 0.1            # s, the 10 Hz control period
+  horizon: 30        # steps of the robot's dt (3 s)
   warm_max_iterations: 20   # cap of a warm-started cycle (cold cycles: solver.max_iterations)
-  limits:
-    v_min: -0.2      # m/s
-    v_max: 0.8       # m/s
-    w_max: 1.2       # rad/s
-    accel_enabled: false
-    a_max: 1.0       # m/s^2
-    alpha_max: 3.0   # rad/s^2
-  footprint:         # 0.6 x 0.5 m base covered by 3 circles of radius 0.27 m
-    length: 0.6
-    width: 0.5
-    x_offset: 0.0
-    circles: 3
+  accel_limits: false       # also bound each step's change by a_max, alpha_max
+  footprint_circles: 3      # 0.6 x 0.5 m base covered by 3 circles of radius 0.27 m
   costs:
     goal: {enabled: true, weight: 1.0, time_power: 1.0, terminal_weight: 10.0, delta: 0.3}
     collision: {enabled: true, weight: 300.0, margin: 0.1, buffer: 0.15}

@@ -9,7 +9,8 @@
 #   gesture2path study --config configs/paper.yaml --models runs --out report
 sim:
   robot:
-    v_max: 1.4            # paper: unspecified; the robot can keep up with a walking person (follow)
+    v_max: 1.4            # paper: unspecified; the robot can keep up with a walking person (follow);
+                          # the limit both policies' MPC plans with
   camera:
     resolution: 256       # paper III-A: 256x256 RGB
   occupancy:
@@ -47,9 +48,7 @@ train:
 policy:
   max_episode_s: 75          # paper: unspecified; as the demo
   baseline_cruise_mps: 0     # the MPC baseline cruises at the demonstrators' mean speed (0.35 m/s)
-  mpc:                       # costs, weights, horizon (30 x 0.1 s), other limits: paper: unspecified,
-                             # the library defaults, as the demo
-    limits: {v_max: 1.4}     # paper: unspecified; the robot's limit, shared by both policies
+  # mpc: costs, weights, horizon (30 x 0.1 s): paper: unspecified, the library defaults, as the demo
   g2p:
     period: 0                # paper III-A-2: a new prediction every k steps (0 = k)
     lead_steps: 0            # the target p_t = p_n + sum delta

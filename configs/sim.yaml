@@ -3,7 +3,6 @@
 #   gesture2path bench sim --config configs/sim.yaml --json
 # Any key can be overridden on the command line, e.g. --set sim.camera.resolution=256.
 sim:
-  dt: 0.1                      # s, control period (10 Hz)
   room:                        # centred on the world origin; the robot crosses along x
     width: 12.0                # m along x
     depth: 9.0                 # m along y
@@ -17,15 +16,17 @@ sim:
     tables: []                 # e.g. [{x: -2.0, y: -3.0, yaw_deg: 20, length: 1.2, width: 0.7, height: 0.75}]
     map_yaml: ""               # e.g. configs/maps/atrium.yaml: walls from a map_server map instead
     map_occupied_threshold: 65
-  robot:
+  robot:                       # the one robot description: the simulator, every MPC and the judge
     length: 0.6                # m, rectangular base
     width: 0.5
     base_height: 0.35
+    x_offset: 0.0              # m, base centre ahead of base_link
     v_max: 1.0                 # m/s
-    v_min: -0.3
-    w_max: 1.5                 # rad/s
+    v_min: -0.2
+    w_max: 1.2                 # rad/s
     a_max: 1.0                 # m/s^2
     alpha_max: 3.0             # rad/s^2
+    dt: 0.1                    # s, control period (10 Hz): a simulator step and an MPC step
     noise_v_std: 0.0           # actuation noise, m/s
     noise_w_std: 0.0           # rad/s
     moving_threshold: 0.05     # m/s: the gesture clock starts when the robot first exceeds this

@@ -450,7 +450,7 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("camera_enabled", [](const Config& c) { return c.cfg.sim.camera.enabled; })
       .def_property_readonly("grid_size", [](const Config& c) { return c.cfg.sim.occupancy.size; })
       .def_property_readonly("grid_resolution", [](const Config& c) { return c.cfg.sim.occupancy.resolution; })
-      .def_property_readonly("dt", [](const Config& c) { return c.cfg.sim.dt; })
+      .def_property_readonly("dt", [](const Config& c) { return c.cfg.sim.dt(); })
       .def_property_readonly("max_episode_s", [](const Config& c) { return c.cfg.policy.max_episode_s; })
       .def_property_readonly("v_min", [](const Config& c) { return c.cfg.sim.robot.v_min; })
       .def_property_readonly("v_max", [](const Config& c) { return c.cfg.sim.robot.v_max; })

@@ -23,11 +23,13 @@
 namespace g2p::apps {
 namespace {
 
-// the `mpc:` section of a config file
+// the robot and the `mpc:` section of a config file (configs/mpc.yaml)
 struct MpcFile {
+  RobotDescription robot;
   mpc::MpcConfig mpc;
   template <class V>
   void Visit(V& v) {
+    v("robot", robot, "the robot planned for: base, limits, control period");
     v("mpc", mpc, "model-predictive controller");
   }
 };
@@ -47,12 +49,12 @@ struct PlanArgs {
 };
 
 void RunPlan(const PlanArgs& args) {
-  const mpc::MpcConfig config = LoadConfig<MpcFile>(args.config.configs, args.config.overrides).mpc;
+  const MpcFile file = LoadConfig<MpcFile>(args.config.configs, args.config.overrides);
   const std::vector<double> s = ParseNumbers(args.start, 3, "--start");
   const std::vector<double> g = ParseNumbers(args.goal, 2, "--goal");
   const grid::OccupancyGrid map = grid::LoadMap(args.map);
   const grid::DistanceField field(map);
-  mpc::MpcController controller(config);
+  mpc::MpcController controller(file.mpc, file.robot);
   const Pose2 start(s[0], s[1], s[2]);
   const Eigen::Vector2d goal(g[0], g[1]);
   mpc::ClosedLoopOptions loop;
@@ -65,18 +67,17 @@ void RunPlan(const PlanArgs& args) {
   fig.goal = goal;
   fig.title = fmt::format("mpc plan: {} -> ({:.2f}, {:.2f}): {} in {:.1f} s, min clearance {:.3f} m",
                           std::filesystem::path(args.map).filename().string(), goal.x(), goal.y(),
-                          r.reached ? "reached" : "NOT reached", 0.1 * r.commands.size(),
+                          r.reached ? "reached" : "NOT reached", file.robot.dt * r.commands.size(),
                           r.min_clearance);
   mpc::WritePlanFigure(args.out, map, field, controller.cost().collision().footprint(), fig);
-  MpcFile resolved{config};
-  WriteConfig(resolved, args.out + ".config.yaml");
+  WriteConfig(file, args.out + ".config.yaml");
   int failures = 0;
   for (const mpc::MpcStatus st : r.statuses)
     failures += st == mpc::MpcStatus::kSolveFailed || st == mpc::MpcStatus::kInvalidInput;
   nlohmann::ordered_json j;
   j["reached"] = r.reached;
   j["steps"] = r.commands.size();
-  j["time_s"] = 0.1 * r.commands.size();
+  j["time_s"] = file.robot.dt * r.commands.size();
   j["final_distance_m"] = r.final_distance;
   j["min_clearance_m"] = r.min_clearance;
   j["solve_ms_max"] = r.solve_ms_max;
@@ -97,13 +98,13 @@ void RunBench(const BenchArgs& args) {
 #ifndef G2P_HAVE_MPC_REFERENCE
   Fail("bench mpc needs the IPOPT reference (g2p_mpc_reference), which was not built");
 #else
-  const mpc::MpcConfig config = LoadConfig<MpcFile>(args.config.configs, args.config.overrides).mpc;
+  const MpcFile file = LoadConfig<MpcFile>(args.config.configs, args.config.overrides);
   mpc::reference::MpcBenchOptions o;
   o.scenes = args.scenes;
   o.sample_every = args.sample_every;
   o.seed = args.seed;
   o.progress = !args.json;
-  const nlohmann::ordered_json j = mpc::reference::BenchMpc(config, o);
+  const nlohmann::ordered_json j = mpc::reference::BenchMpc(file.mpc, o, file.robot);
   std::printf("%s\n", args.json ? j.dump().c_str() : j.dump(2).c_str());
 #endif
 }

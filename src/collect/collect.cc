@@ -31,22 +31,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-int CountOf(const GestureCounts& c, sim::Gesture g) {
-  switch (g) {
-    case sim::Gesture::kLeft:
-      return c.left;
-    case sim::Gesture::kRight:
-      return c.right;
-    case sim::Gesture::kCircle:
-      return c.circle;
-    case sim::Gesture::kFollow:
-      return c.follow;
-    case sim::Gesture::kNone:
-      return c.none;
-  }
-  return 0;
-}
-
 nlohmann::ordered_json PoseJson(const Pose2& p) { return {p.x, p.y, p.theta}; }
 
 std::string ScenarioJson(const sim::Scenario& sc, const expert::OperatorDraw& op, uint64_t seed) {
@@ -73,12 +57,6 @@ std::string ScenarioJson(const sim::Scenario& sc, const expert::OperatorDraw& op
 
 }  // namespace
 
-void GestureCounts::Validate() const {
-  Require(left >= 0 && right >= 0 && circle >= 0 && follow >= 0 && none >= 0,
-          "counts must be >= 0");
-  Require(total() > 0, "counts: at least one episode is needed");
-}
-
 void CollectOptions::Validate() const {
   Require(participants >= 1, "participants must be >= 1, got {}", participants);
   Require(valid_fraction >= 0 && valid_fraction < 1, "valid_fraction must be in [0, 1), got {}",
@@ -97,10 +75,10 @@ std::vector<PlannedEpisode> MakePlan(const CollectOptions& o) {
   // gestures interleaved round by round, so any prefix or shard holds every gesture
   std::vector<PlannedEpisode> plan;
   int most = 0;
-  for (sim::Gesture g : CollectGestures()) most = std::max(most, CountOf(o.counts, g));
+  for (sim::Gesture g : CollectGestures()) most = std::max(most, o.counts[g]);
   for (int r = 0; r < most; ++r)
     for (sim::Gesture g : CollectGestures())
-      if (r < CountOf(o.counts, g)) {
+      if (r < o.counts[g]) {
         PlannedEpisode p;
         p.index = int64_t(plan.size());
         p.gesture = g;
@@ -145,6 +123,27 @@ const char* AttemptFailureName(AttemptFailure f) {
   return "?";
 }
 
+namespace {
+
+// the failure in words (what the collection log and the failed-attempt files say)
+std::string DescribeFailure(const AttemptResult& res, double dur, const CollectOptions& o) {
+  switch (res.failure) {
+    case AttemptFailure::kNone: return "";
+    case AttemptFailure::kTimeout:
+      return fmt::format("timeout: goal not reached in {:.0f} s", o.max_episode_s);
+    case AttemptFailure::kCollisionPerson:
+    case AttemptFailure::kCollisionRoom:
+    case AttemptFailure::kCollision: return std::string(AttemptFailureName(res.failure));
+    case AttemptFailure::kJudge: return "judge: " + res.verdict.reason;
+    case AttemptFailure::kDuration:
+      return fmt::format("duration {:.1f} s outside [{:.0f}, {:.0f}] s", dur, o.min_duration_s,
+                         o.max_duration_s);
+  }
+  return "";
+}
+
+}  // namespace
+
 AttemptResult RunAttempt(sim::World& world, const CollectConfig& config,
                          const PlannedEpisode& planned, uint64_t seed) {
   AttemptResult res;
@@ -155,7 +154,7 @@ AttemptResult RunAttempt(sim::World& world, const CollectConfig& config,
   options.max_time_s = config.collect.max_episode_s;
   options.stop = policy::StopRule::Demonstration();
   policy::EpisodeRecorder run(world, sc, seed, options, "expert");
-  policy::ExpertPolicy expert(config.expert);
+  policy::ExpertPolicy expert(config.expert, config.sim.robot);
   expert.Reset(sc.goal, seed);
   expert.ResetWithScenario(sc, seed);
   const sim::Observation& first = run.observation();
@@ -166,7 +165,7 @@ AttemptResult RunAttempt(sim::World& world, const CollectConfig& config,
   e.participant = fmt::format("train-{}", planned.participant);
   e.split = planned.split;
   e.seed = seed;
-  e.dt = config.sim.dt;
+  e.dt = config.sim.dt();
   e.image_size = first.image_size;
   e.grid_size = first.occupancy.width();
   Require(e.image_size > 0, "collect needs the head camera: set sim.camera.enabled: true");
@@ -175,7 +174,7 @@ AttemptResult RunAttempt(sim::World& world, const CollectConfig& config,
   // one sample: the observation, the command sent after it, and the truth (the judge sees the
   // demo's samples: a timeout's track ends before the runner's last step)
   expert::TruthRecorder truth;
-  truth.Reserve(size_t(std::ceil(config.collect.max_episode_s / config.sim.dt)) + 2);
+  truth.Reserve(size_t(std::ceil(config.collect.max_episode_s / config.sim.dt())) + 2);
   auto record = [&](const sim::Observation& o, const Twist& cmd, const sim::StepInfo& in) {
     truth.Add(in);
     e.rgb.insert(e.rgb.end(), o.rgb.begin(), o.rgb.end());
@@ -217,24 +216,7 @@ AttemptResult RunAttempt(sim::World& world, const CollectConfig& config,
   if (res.failure == AttemptFailure::kNone &&
       (dur < config.collect.min_duration_s || dur > config.collect.max_duration_s))
     res.failure = AttemptFailure::kDuration;
-  switch (res.failure) {
-    case AttemptFailure::kNone: break;
-    case AttemptFailure::kTimeout:
-      res.reason = fmt::format("timeout: goal not reached in {:.0f} s", config.collect.max_episode_s);
-      break;
-    case AttemptFailure::kCollisionPerson:
-    case AttemptFailure::kCollisionRoom:
-    case AttemptFailure::kCollision:
-      res.reason = AttemptFailureName(res.failure);
-      break;
-    case AttemptFailure::kJudge:
-      res.reason = "judge: " + res.verdict.reason;
-      break;
-    case AttemptFailure::kDuration:
-      res.reason = fmt::format("duration {:.1f} s outside [{:.0f}, {:.0f}] s", dur,
-                               config.collect.min_duration_s, config.collect.max_duration_s);
-      break;
-  }
+  res.reason = DescribeFailure(res, dur, config.collect);
   res.kept = res.failure == AttemptFailure::kNone;
   return res;
 }

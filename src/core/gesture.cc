@@ -1,15 +1,16 @@
 #include "g2p/core/gesture.h"
 
 #include <algorithm>
+#include <fmt/format.h>
 #include <string>
 
 #include "g2p/core/error.h"
 
 namespace g2p {
 
-const std::array<GestureInfo, 5>& Gestures() {
+const std::array<GestureInfo, kGestureCount>& Gestures() {
   // gesture, name, mirror, model folder, study column, collection position
-  static const std::array<GestureInfo, 5> table = {{
+  static const std::array<GestureInfo, kGestureCount> table = {{
       {Gesture::kNone, "none", "none", "", -1, 4},
       {Gesture::kCircle, "circle", "", "circle", 0, 2},
       {Gesture::kFollow, "follow", "follow", "follow", 1, 3},
@@ -63,10 +64,40 @@ const GestureInfo* FindGesture(std::string_view name) {
   return nullptr;
 }
 
+GestureCounts::GestureCounts(Order order, const char* noun,
+                             std::initializer_list<std::pair<Gesture, int>> defaults,
+                             int min_total)
+    : order_(order), min_total_(min_total) {
+  for (const auto& [g, n] : defaults) (*this)[g] = n;
+  for (const auto& info : Gestures())
+    docs_[static_cast<size_t>(info.gesture)] =
+        info.gesture == Gesture::kNone ? fmt::format("{} without a gesture", noun)
+                                       : fmt::format("{} of the {} gesture", noun, info.name);
+}
+
+int GestureCounts::total() const {
+  int sum = 0;
+  for (Gesture g : gestures()) sum += (*this)[g];
+  return sum;
+}
+
+const std::vector<Gesture>& GestureCounts::gestures() const {
+  return order_ == Order::kStudy ? StudyGestures() : CollectGestures();
+}
+
+void GestureCounts::Validate() const {
+  for (Gesture g : gestures())
+    Require((*this)[g] >= 0, "counts must be >= 0, got {}: {}", GestureName(g), (*this)[g]);
+  Require(total() >= min_total_, "counts: {} in all, at least {} needed", total(), min_total_);
+}
+
 Gesture ParseGesture(std::string_view name) {
   if (const GestureInfo* info = FindGesture(name)) return info->gesture;
   std::string known;
-  for (const auto& info : Gestures()) known += (known.empty() ? "" : "|") + std::string(info.name);
+  for (const auto& info : Gestures()) {
+    if (!known.empty()) known += '|';
+    known += info.name;
+  }
   Fail("unknown gesture '{}' (expected {})", name, known);
 }
 

@@ -32,7 +32,7 @@ Env::Env(const ProjectConfig& config, const EnvOptions& options)
     : config_(config),
       options_(options),
       world_(sim::World::Create(config.sim)),
-      driver_(config.policy.mpc) {
+      driver_(config.policy.mpc, config.sim.robot) {
   options_.Validate();
   Require(std::isfinite(config.policy.max_episode_s) && config.policy.max_episode_s > 0,
           "policy.max_episode_s must be finite and > 0, got {}", config.policy.max_episode_s);
@@ -84,7 +84,7 @@ EnvStep Env::Step(double a0, double a1) {
   if (info.collision && !was_colliding_) out.reward -= options_.collision_penalty;
   was_colliding_ = info.collision;
   if (info.person_clearance < config_.metrics.personal_m)
-    out.reward -= options_.intrusion_penalty * world_.config().dt;
+    out.reward -= options_.intrusion_penalty * world_.config().dt();
   if (recorder_->done()) {
     out.truncated = recorder_->timed_out();
     out.terminated = !out.truncated;

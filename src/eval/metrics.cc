@@ -7,23 +7,11 @@
 namespace g2p::eval {
 namespace {
 
-using judge::Gesture;
-
 double SegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   const Eigen::Vector2d ab = b - a;
   const double len2 = ab.squaredNorm();
   const double s = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
   return (p - (a + s * ab)).norm();
-}
-
-// first index j >= from such that ok[i] holds for every i in [j, to); -1 when none
-int FirstStablyTrue(const std::vector<bool>& ok, int from, int to) {
-  int j = -1;
-  for (int i = to - 1; i >= from; --i) {
-    if (!ok[i]) break;
-    j = i;
-  }
-  return j;
 }
 
 }  // namespace
@@ -77,62 +65,8 @@ EpisodeMetrics ComputeMetrics(const judge::JudgeInput& in, const judge::Verdict&
   }
 
   // legibility: onset until the robot commits to the right answer and stays committed
-  const Pose2 X_WP = judge::PersonAt(in.person, onset);
-  std::vector<bool> ok(n, false);
-  if ((in.gesture == Gesture::kLeft || in.gesture == Gesture::kRight) && verdict.answered) {
-    const double side = in.gesture == Gesture::kLeft ? 1.0 : -1.0;
-    int end = n;
-    for (int i = 0; i < n; ++i)
-      if (t[i] > verdict.pass.time_s) {
-        end = i;
-        break;
-      }
-    for (int i = 0; i < end; ++i)
-      ok[i] = side * X_WP.InverseTransformPoint(X[i].translation()).y() >= config.commit_offset_m;
-    const int j = FirstStablyTrue(ok, first_after_onset, end);
-    if (j >= 0) m.legibility_s = t[j] - onset;
-  } else if (in.gesture == Gesture::kCircle && verdict.answered) {
-    // net counter-clockwise turning of the path tangent since onset
-    double net = 0, last_angle = 0;
-    bool have = false;
-    for (int i = first_after_onset; i + 1 < n; ++i) {
-      const Eigen::Vector2d d = X[i + 1].translation() - X[i].translation();
-      if (d.norm() < 1e-4) continue;
-      const double a = std::atan2(d.y(), d.x());
-      if (have) net += WrapAngle(a - last_angle);
-      last_angle = a;
-      have = true;
-      if (net >= config.commit_turn_rad) {
-        m.legibility_s = t[i + 1] - onset;
-        break;
-      }
-    }
-  } else if (in.gesture == Gesture::kFollow && verdict.follow.walked) {
-    // behind the walking person within the band for most of the rest of the walk
-    const double cos_half = std::cos(jc.behind_half_angle_deg * std::numbers::pi / 180.0);
-    int end = n;
-    for (int i = 0; i < n; ++i)
-      if (t[i] > verdict.follow.walk_end_s) {
-        end = i;
-        break;
-      }
-    for (int i = 0; i < end; ++i) {
-      const Pose2 X_WH = judge::PersonAt(in.person, t[i]);
-      const Eigen::Vector2d d = X[i].translation() - X_WH.translation();
-      const double dist = d.norm();
-      const Eigen::Vector2d back = -X_WH.RotateVector({1, 0});
-      ok[i] = dist >= jc.follow_min_m && dist <= jc.follow_max_m && dist > 0 &&
-              d.dot(back) / dist >= cos_half;
-    }
-    // suffix share of committed samples, scanning backwards
-    int good = 0;
-    int best = -1;
-    for (int i = end - 1; i >= first_after_onset; --i) {
-      good += ok[i] ? 1 : 0;
-      if (ok[i] && good >= 0.8 * (end - i)) best = i;
-    }
-    if (best >= 0 && verdict.answered) m.legibility_s = t[best] - onset;
-  }
+  m.legibility_s =
+      judge::CommitTime(in, verdict, jc, {config.commit_offset_m, config.commit_turn_rad});
 
   // jerk from the executed forward speeds (estimated from poses when not given)
   std::vector<double> v = speeds;

@@ -13,11 +13,11 @@ namespace g2p::eval {
 namespace {
 
 std::unique_ptr<policy::Policy> MakeMpc(const ProjectConfig& c, const std::string&) {
-  return std::make_unique<policy::MpcPolicy>(c.policy.mpc, BaselineCruise(c));
+  return std::make_unique<policy::MpcPolicy>(c.policy.mpc, BaselineCruise(c), c.sim.robot);
 }
 
 std::unique_ptr<policy::Policy> MakeExpert(const ProjectConfig& c, const std::string&) {
-  return std::make_unique<policy::ExpertPolicy>(c.expert);
+  return std::make_unique<policy::ExpertPolicy>(c.expert, c.sim.robot);
 }
 
 // Gesture2Path with policy.g2p's loop, or with the paper's loop
@@ -25,7 +25,8 @@ PolicyFactory MakeGesture2Path(std::string name, bool paper_loop) {
   return [name, paper_loop](const ProjectConfig& c, const std::string& checkpoint) {
     const policy::Gesture2PathConfig loop = paper_loop ? PaperLoop(c.policy.g2p) : c.policy.g2p;
     return std::make_unique<policy::Gesture2PathPolicy>(
-        policy::LoadDeltaPredictor(checkpoint, c.policy.net_threads), loop, c.policy.mpc, name);
+        policy::LoadDeltaPredictor(checkpoint, c.policy.net_threads), loop, c.policy.mpc, name,
+        c.sim.robot);
   };
 }
 

@@ -210,17 +210,6 @@ MeasuredEpisode MeasureEpisode(const policy::EpisodeLog& log, const sim::World& 
   return Measure(policy::JudgeInputOf(log, world), std::move(speeds), config);
 }
 
-int TrialCounts::For(sim::Gesture g) const {
-  switch (g) {
-    case sim::Gesture::kCircle: return circle;
-    case sim::Gesture::kFollow: return follow;
-    case sim::Gesture::kLeft: return left;
-    case sim::Gesture::kRight: return right;
-    case sim::Gesture::kNone: return 0;  // not part of the study
-  }
-  return 0;
-}
-
 std::string ModelFor(const std::string& policy, sim::Gesture gesture) {
   const PolicyFamily& family = FindPolicyFamily(policy);
   if (family.multi_model) return "all";
@@ -238,7 +227,7 @@ std::vector<TrialSpec> MakeTrials(const StudySection& study, const std::vector<s
     rng.Shuffle(order.begin(), order.end());
     for (size_t block = 0; block < order.size(); ++block) {
       for (sim::Gesture g : StudyGestures()) {
-        const int n = TrialsOf(FindPolicyFamily(order[block]), study).For(g);
+        const int n = TrialsOf(FindPolicyFamily(order[block]), study)[g];
         for (int trial = 0; trial < n; ++trial) {
           TrialSpec t;
           t.index = static_cast<int>(out.size());

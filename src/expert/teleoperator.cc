@@ -25,6 +25,98 @@ void LineTo(std::vector<Eigen::Vector2d>* path, const Eigen::Vector2d& p, double
   for (int i = 1; i <= n; ++i) path->push_back(a + (p - a) * (double(i) / n));
 }
 
+// What an answer's path is drawn from: the operator, and the robot and goal in the person's
+// frame at the reaction.
+struct PathContext {
+  const ExpertConfig& config;
+  const OperatorDraw& draw;
+  Eigen::Vector2d goal_P;
+};
+
+// the pass at lateral offset y (in the person's frame) and on to the goal, starting no closer
+// than the robot already is
+void Pass(const PathContext& c, double y, std::vector<Eigen::Vector2d>* path_P) {
+  const double step = c.config.reference_step_m;
+  const double L = std::max(0.3, std::min(c.config.pass_length_m, path_P->back().x() - 0.3));
+  LineTo(path_P, {L, y}, step);
+  LineTo(path_P, {0.0, y}, step);
+  LineTo(path_P, {-c.config.pass_length_m, y}, step);
+  LineTo(path_P, c.goal_P, step);
+}
+
+// How the operator answers one gesture: its cruise speed, what it does once it has reacted, and
+// the path of its answer. One class per gesture, chosen by AnswerFor.
+class GestureAnswer {
+ public:
+  virtual ~GestureAnswer() = default;
+  // the cruise speed as a multiple of the operator's own
+  virtual double CruiseScale(const ExpertConfig&) const { return 1.0; }
+  // the phase after the reaction: kReference drives the path of AddPath
+  virtual ExpertPhase Reacted() const { return ExpertPhase::kReference; }
+  // appends the answer to *path_P (in the person's frame; it starts at the robot)
+  virtual void AddPath(const PathContext& c, std::vector<Eigen::Vector2d>* path_P) const {
+    LineTo(path_P, c.goal_P, c.config.reference_step_m);
+  }
+};
+
+// left / right: pass the person on that side at the operator's clearance
+class SidePassAnswer final : public GestureAnswer {
+ public:
+  explicit SidePassAnswer(double sign) : sign_(sign) {}
+  void AddPath(const PathContext& c, std::vector<Eigen::Vector2d>* path_P) const override {
+    Pass(c, sign_ * c.draw.clearance_m, path_P);
+  }
+
+ private:
+  double sign_;  // +1 left, -1 right
+};
+
+// circle: to an entry point ahead of the person, a counter-clockwise loop with its centre to the
+// robot's left, then the pass on the person's left
+class CircleAnswer final : public GestureAnswer {
+  double CruiseScale(const ExpertConfig& c) const override { return c.circle_speed_scale; }
+  void AddPath(const PathContext& c, std::vector<Eigen::Vector2d>* path_P) const override {
+    const double step = c.config.reference_step_m;
+    const double r = c.draw.circle_radius_m;
+    const double q_x = path_P->front().x();
+    const double d = std::max(r + 0.8, std::min(c.draw.circle_distance_m, q_x - 0.6));
+    const Eigen::Vector2d E(d, 0.0), C(d, -r);
+    LineTo(path_P, E, step);
+    const int n = int(std::ceil(2 * std::numbers::pi * r / step));
+    for (int i = 1; i <= n; ++i) {
+      const double a = std::numbers::pi / 2 + 2 * std::numbers::pi * double(i) / n;
+      path_P->push_back(C + r * Eigen::Vector2d(std::cos(a), std::sin(a)));
+    }
+    Pass(c, +c.draw.clearance_m, path_P);
+  }
+};
+
+// follow: straight on until the person walks, then the follow phases
+class FollowAnswer final : public GestureAnswer {
+  double CruiseScale(const ExpertConfig& c) const override { return c.follow_cruise_scale; }
+  ExpertPhase Reacted() const override { return ExpertPhase::kFollowWait; }
+};
+
+// none: nothing to answer, straight on to the goal
+class NoAnswer final : public GestureAnswer {
+  ExpertPhase Reacted() const override { return ExpertPhase::kApproach; }
+};
+
+const GestureAnswer& AnswerFor(sim::Gesture g) {
+  static const SidePassAnswer left(+1.0), right(-1.0);
+  static const CircleAnswer circle;
+  static const FollowAnswer follow;
+  static const NoAnswer none;
+  switch (g) {
+    case sim::Gesture::kLeft: return left;
+    case sim::Gesture::kRight: return right;
+    case sim::Gesture::kCircle: return circle;
+    case sim::Gesture::kFollow: return follow;
+    case sim::Gesture::kNone: return none;
+  }
+  Fail("expert: no answer for gesture {}", static_cast<int>(g));
+}
+
 }  // namespace
 
 void ExpertConfig::Validate() const {
@@ -73,20 +165,20 @@ std::string_view PhaseName(ExpertPhase p) {
   return "?";
 }
 
-Teleoperator::Teleoperator(const ExpertConfig& config, const sim::Scenario& scenario, uint64_t seed)
+Teleoperator::Teleoperator(const ExpertConfig& config, const sim::Scenario& scenario, uint64_t seed,
+                           const RobotDescription& robot)
     : config_(config), scenario_(scenario) {
   config_.Validate();
   draw_ = DrawOperator(config_, seed);
-  // the operator's cruise speed, and a faster limit for keeping up with a walking person
-  mpc::MpcConfig cruise = config_.mpc;
-  const double scale = scenario.gesture == sim::Gesture::kCircle   ? config_.circle_speed_scale
-                       : scenario.gesture == sim::Gesture::kFollow ? config_.follow_cruise_scale
-                                                                   : 1.0;
-  cruise.limits.v_max = draw_.speed_mps * scale;
-  mpc_ = std::make_unique<mpc::MpcController>(cruise);
-  mpc::MpcConfig follow = config_.mpc;
-  follow.limits.v_max = config_.follow_speed_mps;
-  follow_mpc_ = std::make_unique<mpc::MpcController>(follow);
+  // the operator's cruise speed, and a faster limit for keeping up with a walking person; the
+  // operator drives the robot no faster than it can go
+  RobotDescription cruise = robot;
+  const double scale = AnswerFor(scenario.gesture).CruiseScale(config_);
+  cruise.v_max = std::min(robot.v_max, draw_.speed_mps * scale);
+  mpc_ = std::make_unique<mpc::MpcController>(config_.mpc, cruise);
+  RobotDescription follow = robot;
+  follow.v_max = std::min(robot.v_max, config_.follow_speed_mps);
+  follow_mpc_ = std::make_unique<mpc::MpcController>(config_.mpc, follow);
   reference_.reserve(4096);
   reference_s_.reserve(4096);
   trail_.reserve(4096);
@@ -98,43 +190,8 @@ void Teleoperator::BuildReference(const Pose2& X_WR) {
   const Pose2& X_WP = scenario_.person;
   const Eigen::Vector2d q = X_WP.InverseTransformPoint(X_WR.translation());
   const Eigen::Vector2d goal_P = X_WP.InverseTransformPoint(scenario_.goal);
-  const double step = config_.reference_step_m;
   std::vector<Eigen::Vector2d> path_P = {q};
-  const double c = draw_.clearance_m;
-  // the pass at lateral offset y (in P), starting no closer than the robot already is
-  auto pass = [&](double y) {
-    const double L = std::max(0.3, std::min(config_.pass_length_m, path_P.back().x() - 0.3));
-    LineTo(&path_P, {L, y}, step);
-    LineTo(&path_P, {0.0, y}, step);
-    LineTo(&path_P, {-config_.pass_length_m, y}, step);
-    LineTo(&path_P, goal_P, step);
-  };
-  switch (scenario_.gesture) {
-    case sim::Gesture::kLeft:
-      pass(+c);
-      break;
-    case sim::Gesture::kRight:
-      pass(-c);
-      break;
-    case sim::Gesture::kCircle: {
-      // entry E ahead of the person (but ahead of the robot too), circle centre to the robot's left
-      const double r = draw_.circle_radius_m;
-      const double d = std::max(r + 0.8, std::min(draw_.circle_distance_m, q.x() - 0.6));
-      const Eigen::Vector2d E(d, 0.0), C(d, -r);
-      LineTo(&path_P, E, step);
-      const int n = int(std::ceil(2 * std::numbers::pi * r / step));
-      for (int i = 1; i <= n; ++i) {
-        const double a = std::numbers::pi / 2 + 2 * std::numbers::pi * double(i) / n;
-        path_P.push_back(C + r * Eigen::Vector2d(std::cos(a), std::sin(a)));
-      }
-      pass(+c);
-      break;
-    }
-    case sim::Gesture::kFollow:  // straight on until the person walks (then the follow phases)
-    case sim::Gesture::kNone:
-      LineTo(&path_P, goal_P, step);
-      break;
-  }
+  AnswerFor(scenario_.gesture).AddPath({config_, draw_, goal_P}, &path_P);
   reference_.clear();
   reference_s_.clear();
   for (const auto& p : path_P) {
@@ -191,12 +248,8 @@ Twist Teleoperator::Act(const sim::Observation& obs, const sim::StepInfo& info) 
   mpc::MpcController* controller = mpc_.get();
   // phase changes
   if (phase_ == ExpertPhase::kApproach && reacted) {
-    if (scenario_.gesture == sim::Gesture::kFollow) {
-      phase_ = ExpertPhase::kFollowWait;
-    } else if (scenario_.gesture != sim::Gesture::kNone) {
-      BuildReference(obs.pose);
-      phase_ = ExpertPhase::kReference;
-    }
+    phase_ = AnswerFor(scenario_.gesture).Reacted();
+    if (phase_ == ExpertPhase::kReference) BuildReference(obs.pose);
   }
   if (phase_ == ExpertPhase::kFollowWait && info.phase == sim::GesturePhase::kWalking)
     phase_ = ExpertPhase::kFollowTrail;
@@ -282,7 +335,7 @@ judge::JudgeInput TruthRecorder::JudgeInputFor(const sim::Scenario& scenario,
 
 void SetJudgeScene(const sim::SceneLayout& layout, const sim::RobotConfig& robot,
                    double person_radius_m, judge::JudgeInput* in) {
-  in->robot_radius_m = 0.5 * std::hypot(robot.length, robot.width);
+  in->robot_radius_m = robot.disc_radius();
   in->person_radius_m = person_radius_m;
   in->room = judge::Box{layout.x_min, layout.y_min, layout.x_max, layout.y_max};
   in->obstacles.clear();

@@ -11,6 +11,7 @@ namespace g2p::judge {
 namespace {
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // the path tangent is sampled every this many metres of travel (ignores jitter and spins)
 constexpr double kTangentStepM = 0.05;
 
@@ -257,69 +258,199 @@ std::string DescribePass(const Verdict& v) {
                      std::abs(v.pass.lateral_m));
 }
 
-// the answer to each gesture, one rule each (the module's per-gesture strategies)
-void JudgeSidePass(const JudgeInput& in, const JudgeConfig& cfg, Verdict* out) {
-  Verdict& v = *out;
-  const Side want = in.gesture == Gesture::kLeft ? Side::kLeft : Side::kRight;
-  v.answered = SideOk(v, cfg, want);
-  v.score = SideScore(v, cfg, want);
-  if (!v.answered)
-    v.reason = fmt::format("{} gesture: {} (needs the person's {} by >= {:.2f} m)",
-                           GestureName(in.gesture), DescribePass(v), SideName(want),
-                           cfg.min_pass_offset_m);
+// first index j >= from such that ok[i] holds for every i in [j, to); -1 when none
+int FirstStablyTrue(const std::vector<bool>& ok, int from, int to) {
+  int j = -1;
+  for (int i = to - 1; i >= from; --i) {
+    if (!ok[i]) break;
+    j = i;
+  }
+  return j;
 }
 
-void JudgeCircle(const JudgeConfig& cfg, Verdict* out) {
-  Verdict& v = *out;
-  const bool loop_ok = v.loop.max_ccw_turn_rad >= cfg.loop_fraction * kTwoPi &&
-                       v.loop.center_to_person_m <= cfg.loop_center_max_dist_m;
-  v.answered = loop_ok && SideOk(v, cfg, Side::kLeft);
-  v.score =
-      0.5 * Clamp01(v.loop.max_ccw_turn_rad / kTwoPi) + 0.5 * SideScore(v, cfg, Side::kLeft);
-  if (!loop_ok)
-    v.reason = fmt::format(
-        "circle gesture: largest counter-clockwise turn {:.0f} deg (needs {:.0f}) with its "
-        "centre {:.2f} m from the person (at most {:.2f}); largest clockwise turn {:.0f} deg",
-        v.loop.max_ccw_turn_rad * 180 / std::numbers::pi, cfg.loop_fraction * 360.0,
-        v.loop.center_to_person_m, cfg.loop_center_max_dist_m,
-        v.loop.max_cw_turn_rad * 180 / std::numbers::pi);
-  else if (!v.answered)
-    v.reason = fmt::format("circle gesture: looped, but {} (needs the person's left)",
-                           DescribePass(v));
+// the first sample index after time `s` (n when none)
+int FirstAfter(const std::vector<double>& t, double s) {
+  const int n = static_cast<int>(t.size());
+  for (int i = 0; i < n; ++i)
+    if (t[i] > s) return i;
+  return n;
 }
 
-void JudgeFollowing(const JudgeInput& in, const JudgeConfig& cfg, Verdict* out) {
-  Verdict& v = *out;
-  v.follow = JudgeFollow(in, cfg);
-  v.answered = v.follow.walked && v.follow.samples > 0 &&
-               v.follow.fraction_following >= cfg.follow_fraction &&
-               v.follow.reached_end_region;
-  v.score = v.follow.fraction_following * (v.follow.reached_end_region ? 1.0 : 0.5);
-  if (!v.follow.walked)
-    v.reason = "follow gesture: the person never walked";
-  else if (!v.answered)
-    v.reason = fmt::format(
-        "follow gesture: followed {:.0f}% of the walk (needs {:.0f}%; in band {:.0f}%, "
-        "behind {:.0f}%), end region {}",
-        100 * v.follow.fraction_following, 100 * cfg.follow_fraction,
-        100 * v.follow.fraction_in_band, 100 * v.follow.fraction_behind,
-        v.follow.reached_end_region ? "reached" : "not reached");
-}
+// What the commit rules read: the episode, its verdict and the thresholds.
+struct CommitInput {
+  const JudgeInput& in;
+  const Verdict& v;
+  const JudgeConfig& cfg;
+  const CommitThresholds& th;
+  double onset;           // the gesture start, s
+  int first_after_onset;  // the first robot sample at or after it
+};
 
-void JudgeNoGesture(const JudgeConfig& cfg, Verdict* out) {
-  Verdict& v = *out;
-  const bool no_loop = v.loop.max_ccw_turn_rad < cfg.none_max_turn_rad &&
-                       -v.loop.max_cw_turn_rad < cfg.none_max_turn_rad;
-  const bool no_detour = v.path_ratio <= cfg.none_max_path_ratio;
-  v.answered = no_loop && no_detour;
-  v.score =
-      no_loop ? 1.0 - Clamp01((v.path_ratio - 1.0) / (cfg.none_max_path_ratio - 1.0)) : 0.0;
-  if (!no_loop)
-    v.reason = "no gesture: the robot looped";
-  else if (!no_detour)
-    v.reason =
-        fmt::format("no gesture: detour, path {:.2f} x the straight distance (max {:.2f})",
-                    v.path_ratio, cfg.none_max_path_ratio);
+// How the judge treats one gesture: what answers it, and when the robot visibly committed to
+// that answer. One class per gesture, chosen by RuleFor.
+class GestureRule {
+ public:
+  virtual ~GestureRule() = default;
+  // sets v->answered, v->score and v->reason (and what the rule measures, such as v->follow)
+  virtual void Decide(const JudgeInput& in, const JudgeConfig& cfg, Verdict* v) const = 0;
+  // seconds from the onset until committed; NaN: never (or no such moment for the gesture)
+  virtual double Commit(const CommitInput&) const { return kNaN; }
+};
+
+// left / right: pass the person on that side
+class SidePassRule final : public GestureRule {
+ public:
+  explicit SidePassRule(Side want) : want_(want) {}
+  void Decide(const JudgeInput& in, const JudgeConfig& cfg, Verdict* out) const override {
+    Verdict& v = *out;
+    v.answered = SideOk(v, cfg, want_);
+    v.score = SideScore(v, cfg, want_);
+    if (!v.answered)
+      v.reason = fmt::format("{} gesture: {} (needs the person's {} by >= {:.2f} m)",
+                             GestureName(in.gesture), DescribePass(v), SideName(want_),
+                             cfg.min_pass_offset_m);
+  }
+  // committed: on the answer's side of the person by commit_offset_m until the pass, for good
+  double Commit(const CommitInput& c) const override {
+    if (!c.v.answered) return kNaN;
+    const auto& t = c.in.robot.t;
+    const double side = want_ == Side::kLeft ? 1.0 : -1.0;
+    const Pose2 X_WP = PersonAt(c.in.person, c.onset);
+    const int end = FirstAfter(t, c.v.pass.time_s);
+    std::vector<bool> ok(t.size(), false);
+    for (int i = 0; i < end; ++i)
+      ok[i] = side * X_WP.InverseTransformPoint(c.in.robot.X_WR[i].translation()).y() >=
+              c.th.offset_m;
+    const int j = FirstStablyTrue(ok, c.first_after_onset, end);
+    return j >= 0 ? t[j] - c.onset : kNaN;
+  }
+
+ private:
+  Side want_;
+};
+
+// circle: a counter-clockwise loop around the person, then the pass on their left
+class CircleRule final : public GestureRule {
+ public:
+  void Decide(const JudgeInput&, const JudgeConfig& cfg, Verdict* out) const override {
+    Verdict& v = *out;
+    const bool loop_ok = v.loop.max_ccw_turn_rad >= cfg.loop_fraction * kTwoPi &&
+                         v.loop.center_to_person_m <= cfg.loop_center_max_dist_m;
+    v.answered = loop_ok && SideOk(v, cfg, Side::kLeft);
+    v.score =
+        0.5 * Clamp01(v.loop.max_ccw_turn_rad / kTwoPi) + 0.5 * SideScore(v, cfg, Side::kLeft);
+    if (!loop_ok)
+      v.reason = fmt::format(
+          "circle gesture: largest counter-clockwise turn {:.0f} deg (needs {:.0f}) with its "
+          "centre {:.2f} m from the person (at most {:.2f}); largest clockwise turn {:.0f} deg",
+          v.loop.max_ccw_turn_rad * 180 / std::numbers::pi, cfg.loop_fraction * 360.0,
+          v.loop.center_to_person_m, cfg.loop_center_max_dist_m,
+          v.loop.max_cw_turn_rad * 180 / std::numbers::pi);
+    else if (!v.answered)
+      v.reason = fmt::format("circle gesture: looped, but {} (needs the person's left)",
+                             DescribePass(v));
+  }
+  // committed: the path tangent has turned commit_turn_rad counter-clockwise since the onset
+  double Commit(const CommitInput& c) const override {
+    if (!c.v.answered) return kNaN;
+    const auto& t = c.in.robot.t;
+    const auto& X = c.in.robot.X_WR;
+    const int n = static_cast<int>(t.size());
+    double net = 0, last_angle = 0;
+    bool have = false;
+    for (int i = c.first_after_onset; i + 1 < n; ++i) {
+      const Eigen::Vector2d d = X[i + 1].translation() - X[i].translation();
+      if (d.norm() < 1e-4) continue;
+      const double a = std::atan2(d.y(), d.x());
+      if (have) net += WrapAngle(a - last_angle);
+      last_angle = a;
+      have = true;
+      if (net >= c.th.turn_rad) return t[i + 1] - c.onset;
+    }
+    return kNaN;
+  }
+};
+
+// follow: behind the walking person, within the band, for most of the walk, up to its end
+class FollowRule final : public GestureRule {
+ public:
+  void Decide(const JudgeInput& in, const JudgeConfig& cfg, Verdict* out) const override {
+    Verdict& v = *out;
+    v.follow = JudgeFollow(in, cfg);
+    v.answered = v.follow.walked && v.follow.samples > 0 &&
+                 v.follow.fraction_following >= cfg.follow_fraction &&
+                 v.follow.reached_end_region;
+    v.score = v.follow.fraction_following * (v.follow.reached_end_region ? 1.0 : 0.5);
+    if (!v.follow.walked)
+      v.reason = "follow gesture: the person never walked";
+    else if (!v.answered)
+      v.reason = fmt::format(
+          "follow gesture: followed {:.0f}% of the walk (needs {:.0f}%; in band {:.0f}%, "
+          "behind {:.0f}%), end region {}",
+          100 * v.follow.fraction_following, 100 * cfg.follow_fraction,
+          100 * v.follow.fraction_in_band, 100 * v.follow.fraction_behind,
+          v.follow.reached_end_region ? "reached" : "not reached");
+  }
+  // committed: from the first sample after which >= 80 % of the walk's samples are in the band
+  double Commit(const CommitInput& c) const override {
+    if (!c.v.follow.walked) return kNaN;
+    const auto& t = c.in.robot.t;
+    const auto& X = c.in.robot.X_WR;
+    const double cos_half = std::cos(c.cfg.behind_half_angle_deg * std::numbers::pi / 180.0);
+    const int end = FirstAfter(t, c.v.follow.walk_end_s);
+    std::vector<bool> ok(t.size(), false);
+    for (int i = 0; i < end; ++i) {
+      const Pose2 X_WH = PersonAt(c.in.person, t[i]);
+      const Eigen::Vector2d d = X[i].translation() - X_WH.translation();
+      const double dist = d.norm();
+      const Eigen::Vector2d back = -X_WH.RotateVector({1, 0});
+      ok[i] = dist >= c.cfg.follow_min_m && dist <= c.cfg.follow_max_m && dist > 0 &&
+              d.dot(back) / dist >= cos_half;
+    }
+    // suffix share of committed samples, scanning backwards
+    int good = 0;
+    int best = -1;
+    for (int i = end - 1; i >= c.first_after_onset; --i) {
+      good += ok[i] ? 1 : 0;
+      if (ok[i] && good >= 0.8 * (end - i)) best = i;
+    }
+    return best >= 0 && c.v.answered ? t[best] - c.onset : kNaN;
+  }
+};
+
+// none: the plain crossing, no loop and no detour
+class NoGestureRule final : public GestureRule {
+ public:
+  void Decide(const JudgeInput&, const JudgeConfig& cfg, Verdict* out) const override {
+    Verdict& v = *out;
+    const bool no_loop = v.loop.max_ccw_turn_rad < cfg.none_max_turn_rad &&
+                         -v.loop.max_cw_turn_rad < cfg.none_max_turn_rad;
+    const bool no_detour = v.path_ratio <= cfg.none_max_path_ratio;
+    v.answered = no_loop && no_detour;
+    v.score =
+        no_loop ? 1.0 - Clamp01((v.path_ratio - 1.0) / (cfg.none_max_path_ratio - 1.0)) : 0.0;
+    if (!no_loop)
+      v.reason = "no gesture: the robot looped";
+    else if (!no_detour)
+      v.reason =
+          fmt::format("no gesture: detour, path {:.2f} x the straight distance (max {:.2f})",
+                      v.path_ratio, cfg.none_max_path_ratio);
+  }
+};
+
+const GestureRule& RuleFor(Gesture g) {
+  static const SidePassRule left(Side::kLeft), right(Side::kRight);
+  static const CircleRule circle;
+  static const FollowRule follow;
+  static const NoGestureRule none;
+  switch (g) {
+    case Gesture::kLeft: return left;
+    case Gesture::kRight: return right;
+    case Gesture::kCircle: return circle;
+    case Gesture::kFollow: return follow;
+    case Gesture::kNone: return none;
+  }
+  Fail("judge: no rule for gesture {}", static_cast<int>(g));
 }
 
 }  // namespace
@@ -338,13 +469,7 @@ Verdict Judge(const JudgeInput& in, const JudgeConfig& cfg) {
   const Pose2 X_WP = PersonAt(in.person, in.gesture_start_s);
   v.pass = FindPass(in.robot, X_WP);
   v.loop = FindLoop(in.robot, X_WP.translation());
-  switch (in.gesture) {
-    case Gesture::kLeft:
-    case Gesture::kRight: JudgeSidePass(in, cfg, &v); break;
-    case Gesture::kCircle: JudgeCircle(cfg, &v); break;
-    case Gesture::kFollow: JudgeFollowing(in, cfg, &v); break;
-    case Gesture::kNone: JudgeNoGesture(cfg, &v); break;
-  }
+  RuleFor(in.gesture).Decide(in, cfg, &v);
 
   v.passed = v.answered && v.goal_reached && v.collisions == 0;
   if (v.reason.empty() && !v.goal_reached)
@@ -354,6 +479,14 @@ Verdict Judge(const JudgeInput& in, const JudgeConfig& cfg) {
     v.reason = fmt::format("{} collision(s): person {}, walls {}, obstacles {}", v.collisions,
                            v.person_collisions, v.wall_collisions, v.obstacle_collisions);
   return v;
+}
+
+double CommitTime(const JudgeInput& in, const Verdict& v, const JudgeConfig& cfg,
+                  const CommitThresholds& th) {
+  const auto& t = in.robot.t;
+  const double onset = in.gesture_start_s;
+  const int first = static_cast<int>(std::lower_bound(t.begin(), t.end(), onset) - t.begin());
+  return RuleFor(in.gesture).Commit({in, v, cfg, th, onset, first});
 }
 
 nlohmann::ordered_json ToJson(const Verdict& v) {

@@ -445,7 +445,7 @@ bool LoadOptimizerState(const std::string& path, torch::optim::Optimizer* optimi
 void TuneMalloc(MallocMode mode) {
   // keep freed blocks in the heap and never trim it below 512 MB; with kHeapOnly no block is
   // mmapped, so the 100+ MB input tensors of a 256x256 batch reuse pages that are already mapped
-  // instead of faulting in fresh ones (~1.5 ms per MB here: 10x the cost of the step's kernels)
+  // instead of faulting in fresh ones (which cost more than the step's kernels: BENCHMARKS.md)
   mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
   mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
   mallopt(M_MMAP_MAX, mode == MallocMode::kHeapOnly ? 0 : 65536);

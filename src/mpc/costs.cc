@@ -16,15 +16,16 @@ void StageQuadratic::SetZero() {
   lux.setZero();
 }
 
-Footprint Footprint::FromConfig(const FootprintConfig& config) {
-  config.Validate();
+Footprint Footprint::Of(const RobotDescription& robot, int circles) {
+  Require(circles >= 1 && circles <= kMaxCircles, "footprint circles must be in 1..{}, got {}",
+          kMaxCircles, circles);
   Footprint f;
-  f.count = config.circles;
+  f.count = circles;
   // equal slices along x; each circle circumscribes its slice
-  const double slice = config.length / config.circles;
-  f.radius = std::hypot(0.5 * slice, 0.5 * config.width);
+  const double slice = robot.length / circles;
+  f.radius = std::hypot(0.5 * slice, 0.5 * robot.width);
   for (int i = 0; i < f.count; ++i)
-    f.centers[i] = {config.x_offset - 0.5 * config.length + slice * (i + 0.5), 0.0};
+    f.centers[i] = {robot.x_offset - 0.5 * robot.length + slice * (i + 0.5), 0.0};
   return f;
 }
 
@@ -139,9 +140,9 @@ void SmoothnessCost::Accumulate(const State&, const Control& u, int t, const Cos
   q->luu(1, 1) += 2.0 * b;
 }
 
-CostSum::CostSum(const CostsConfig& config, const FootprintConfig& footprint)
+CostSum::CostSum(const CostsConfig& config, const Footprint& footprint)
     : goal_(config.goal),
-      collision_(config.collision, Footprint::FromConfig(footprint)),
+      collision_(config.collision, footprint),
       control_(config.control),
       smoothness_(config.smoothness) {
   config.goal.Validate();

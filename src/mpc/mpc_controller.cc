@@ -25,18 +25,23 @@ namespace {
 MpcConfig Validated(const MpcConfig& config) {
   config.Validate();
   config.candidates.Validate();
-  config.limits.Validate();
-  config.footprint.Validate();
   config.solver.Validate();
   return config;
 }
 
+RobotDescription Validated(const RobotDescription& robot) {
+  robot.Validate();
+  return robot;
+}
+
 }  // namespace
 
-MpcController::MpcController(const MpcConfig& config)
+MpcController::MpcController(const MpcConfig& config, const RobotDescription& robot)
     : config_(Validated(config)),
-      model_(config.dt),
-      cost_(config.costs, config.footprint),
+      robot_(Validated(robot)),
+      limits_(Limits::Of(robot, config.accel_limits)),
+      model_(robot.dt),
+      cost_(config.costs, Footprint::Of(robot, config.footprint_circles)),
       solver_(config.horizon),
       plan_(config.horizon),
       candidate_(config.horizon),
@@ -49,7 +54,7 @@ MpcController::MpcController(const MpcConfig& config)
   problem_.lower = lower_;
   problem_.upper = upper_;
   cost_.context().horizon = config.horizon;
-  cost_.context().dt = config.dt;
+  cost_.context().dt = robot.dt;
   cost_.context().u_ref = u_ref_;
   warm_options_ = config_.solver;
   warm_options_.max_iterations =
@@ -76,21 +81,9 @@ void MpcController::ResultStop(MpcStatus status) {
   result_.planned_controls = {};
 }
 
-const MpcResult& MpcController::Solve(const Pose2& X_PR, const Twist& velocity,
-                                      const Eigen::Vector2d& p_PG,
-                                      const grid::DistanceField& field) {
-  const auto start = std::chrono::steady_clock::now();
+Control MpcController::SetBoxes(const Twist& velocity) {
   const int T = config_.horizon;
-  const LimitsConfig& lim = config_.limits;
-  result_.solver = IlqrResult{};
-  result_.solves = 0;
-  result_.candidate_won = false;
-  result_.solve_ms = 0.0;
-  if (!X_PR.IsFinite() || !velocity.IsFinite() || !p_PG.allFinite()) {
-    ResultStop(MpcStatus::kInvalidInput);
-    return result_;
-  }
-
+  const Limits& lim = limits_;
   // per-step boxes: velocity limits, narrowed to what acceleration can reach from now
   const Control v_now(std::clamp(velocity.v, lim.v_min, lim.v_max),
                       std::clamp(velocity.w, -lim.w_max, lim.w_max));
@@ -99,7 +92,7 @@ const MpcResult& MpcController::Solve(const Pose2& X_PR, const Twist& velocity,
     lower_[t] = {lim.v_min, -lim.w_max};
     upper_[t] = {v_top, lim.w_max};
     if (lim.accel_enabled) {
-      const double reach = config_.dt * (t + 1);
+      const double reach = robot_.dt * (t + 1);
       lower_[t] = lower_[t].cwiseMax(v_now - Control(lim.a_max, lim.alpha_max) * reach);
       upper_[t] = upper_[t].cwiseMin(v_now + Control(lim.a_max, lim.alpha_max) * reach);
       // above the speed cap now: brake as hard as the deceleration limit allows (never an empty
@@ -107,7 +100,11 @@ const MpcResult& MpcController::Solve(const Pose2& X_PR, const Twist& velocity,
       upper_[t] = upper_[t].cwiseMax(lower_[t]);
     }
   }
+  return v_now;
+}
 
+void MpcController::SetWarmStart(const Control& v_now) {
+  const int T = config_.horizon;
   // warm start: the previous plan shifted by one step (its last control repeated), else cold
   // (standing still)
   for (int t = 0; t < T; ++t) {
@@ -120,22 +117,12 @@ const MpcResult& MpcController::Solve(const Pose2& X_PR, const Twist& velocity,
     }
   }
   std::copy(initial_guess_.begin(), initial_guess_.end(), plan_.u.begin());
+}
 
-  // solve from the current pose
-  CostContext& ctx = cost_.context();
-  ctx.goal = p_PG;
-  ctx.field = &field;
-  problem_.x0 = State(X_PR.x, X_PR.y, X_PR.theta);
-  result_.solver = solver_.Solve(has_plan_ ? warm_options_ : config_.solver, problem_, &plan_);
-  result_.solves = 1;
-  if (!Usable(result_.solver.termination) || !std::isfinite(result_.solver.cost) ||
-      !plan_.u[0].allFinite()) {
-    ResultStop(MpcStatus::kSolveFailed);
-    result_.solve_ms = MsSince(start);
-    return result_;
-  }
-  has_plan_ = true;
-
+void MpcController::TryCandidates() {
+  const int T = config_.horizon;
+  const Limits& lim = limits_;
+  const CostContext& ctx = cost_.context();
   // near obstacles, also try swerving left and right; keep a clearly cheaper plan
   const CandidatesConfig& cand = config_.candidates;
   bool near_obstacle = false;
@@ -158,14 +145,11 @@ const MpcResult& MpcController::Solve(const Pose2& X_PR, const Twist& velocity,
       }
     }
   }
+}
 
-  // first control, clamped into its box as a last safety net
-  const Control u0 = plan_.u[0].cwiseMax(lower_[0]).cwiseMin(upper_[0]);
-  result_.command = Twist{u0[0], u0[1]};
-  result_.status = result_.solver.termination == Termination::kMaxIterations
-                       ? MpcStatus::kNotConverged
-                       : MpcStatus::kOk;
-
+void MpcController::ReportPlan() {
+  const int T = config_.horizon;
+  const CostContext& ctx = cost_.context();
   // per-term report and clearance along the plan
   result_.term_costs = {};
   result_.min_clearance = std::numeric_limits<double>::infinity();
@@ -174,6 +158,49 @@ const MpcResult& MpcController::Solve(const Pose2& X_PR, const Twist& velocity,
     result_.min_clearance =
         std::min(result_.min_clearance, cost_.collision().Clearance(plan_.x[t], ctx));
   }
+}
+
+const MpcResult& MpcController::Solve(const Pose2& X_PR, const Twist& velocity,
+                                      const Eigen::Vector2d& p_PG,
+                                      const grid::DistanceField& field) {
+  const auto start = std::chrono::steady_clock::now();
+  result_.solver = IlqrResult{};
+  result_.solves = 0;
+  result_.candidate_won = false;
+  result_.solve_ms = 0.0;
+  if (!X_PR.IsFinite() || !velocity.IsFinite() || !p_PG.allFinite()) {
+    ResultStop(MpcStatus::kInvalidInput);
+    return result_;
+  }
+
+  const Control v_now = SetBoxes(velocity);
+  SetWarmStart(v_now);
+
+  // solve from the current pose
+  CostContext& ctx = cost_.context();
+  ctx.goal = p_PG;
+  ctx.field = &field;
+  problem_.x0 = State(X_PR.x, X_PR.y, X_PR.theta);
+  result_.solver = solver_.Solve(has_plan_ ? warm_options_ : config_.solver, problem_, &plan_);
+  result_.solves = 1;
+  if (!Usable(result_.solver.termination) || !std::isfinite(result_.solver.cost) ||
+      !plan_.u[0].allFinite()) {
+    ResultStop(MpcStatus::kSolveFailed);
+    result_.solve_ms = MsSince(start);
+    return result_;
+  }
+  has_plan_ = true;
+
+  TryCandidates();
+
+  // first control, clamped into its box as a last safety net
+  const Control u0 = plan_.u[0].cwiseMax(lower_[0]).cwiseMin(upper_[0]);
+  result_.command = Twist{u0[0], u0[1]};
+  result_.status = result_.solver.termination == Termination::kMaxIterations
+                       ? MpcStatus::kNotConverged
+                       : MpcStatus::kOk;
+
+  ReportPlan();
   result_.planned_states = plan_.x;
   result_.planned_controls = plan_.u;
   result_.solve_ms = MsSince(start);

@@ -16,7 +16,7 @@ EpisodeRecorder::EpisodeRecorder(sim::World& world, const sim::Scenario& scenari
   log_.policy = std::move(policy_name);
   log_.scenario = scenario;
   log_.seed = seed;
-  const double dt = world.config().dt;
+  const double dt = world.config().dt();
   max_steps_ = static_cast<size_t>(std::ceil(options.max_time_s / dt));
   log_.steps.reserve(max_steps_ + 1);
   log_.truth.Reserve(max_steps_ + 1);

@@ -6,14 +6,15 @@
 
 namespace g2p::policy {
 
-ExpertPolicy::ExpertPolicy(const expert::ExpertConfig& config) : config_(config) {
+ExpertPolicy::ExpertPolicy(const expert::ExpertConfig& config, const RobotDescription& robot)
+    : config_(config), robot_(robot) {
   config_.Validate();
 }
 
 void ExpertPolicy::Reset(const Eigen::Vector2d&, uint64_t) { op_.reset(); }
 
 void ExpertPolicy::ResetWithScenario(const sim::Scenario& scenario, uint64_t seed) {
-  op_ = std::make_unique<expert::Teleoperator>(config_, scenario, seed);
+  op_ = std::make_unique<expert::Teleoperator>(config_, scenario, seed, robot_);
 }
 
 Twist ExpertPolicy::Act(const sim::Observation& obs) {

@@ -32,8 +32,9 @@ std::unique_ptr<DeltaPredictor> LoadDeltaPredictor(const std::string& checkpoint
 
 Gesture2PathPolicy::Gesture2PathPolicy(std::unique_ptr<DeltaPredictor> net,
                                        const Gesture2PathConfig& config,
-                                       const mpc::MpcConfig& mpc_config, std::string name)
-    : net_(std::move(net)), config_(config), name_(std::move(name)), driver_(mpc_config) {
+                                       const mpc::MpcConfig& mpc_config, std::string name,
+                                       const RobotDescription& robot)
+    : net_(std::move(net)), config_(config), name_(std::move(name)), driver_(mpc_config, robot) {
   Require(net_ != nullptr, "Gesture2PathPolicy needs a network");
   config_.Validate();
   shape_ = net_->shape();
@@ -111,7 +112,7 @@ bool Gesture2PathPolicy::PredictTarget(const sim::Observation& obs) {
   const Eigen::Vector2d last(deltas_[2 * (shape_.l - 1)], deltas_[2 * (shape_.l - 1) + 1]);
   target_W_ = obs.pose * (sum_R + config_.lead_steps * last);
   // one delta per step of the 10 Hz loop, the MPC's step
-  predicted_speed_ = length / (shape_.l * driver_.controller().config().dt);
+  predicted_speed_ = length / (shape_.l * driver_.controller().robot().dt);
   return true;
 }
 

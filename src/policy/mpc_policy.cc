@@ -4,7 +4,8 @@
 
 namespace g2p::policy {
 
-MpcDriver::MpcDriver(const mpc::MpcConfig& config) : mpc_(config) {}
+MpcDriver::MpcDriver(const mpc::MpcConfig& config, const RobotDescription& robot)
+    : mpc_(config, robot) {}
 
 void MpcDriver::Reset() { mpc_.Reset(); }
 
@@ -26,8 +27,9 @@ Twist MpcDriver::Drive(const sim::Observation& obs, const Eigen::Vector2d& targe
   return r.command;
 }
 
-MpcPolicy::MpcPolicy(const mpc::MpcConfig& config, double cruise_mps)
-    : driver_(config), cruise_mps_(cruise_mps) {}
+MpcPolicy::MpcPolicy(const mpc::MpcConfig& config, double cruise_mps,
+                     const RobotDescription& robot)
+    : driver_(config, robot), cruise_mps_(cruise_mps) {}
 
 void MpcPolicy::Reset(const Eigen::Vector2d& goal_W, uint64_t) {
   goal_W_ = goal_W;

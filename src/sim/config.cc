@@ -30,14 +30,7 @@ void RoomConfig::Validate() const {
 }
 
 void RobotConfig::Validate() const {
-  Require(length > 0 && width > 0 && base_height > 0,
-          "robot length, width and base_height must be > 0 m (got {}, {}, {})", length, width,
-          base_height);
-  Require(v_max > 0 && v_min <= 0, "robot needs v_max > 0 and v_min <= 0 (got {}, {})", v_max,
-          v_min);
-  Require(w_max > 0, "robot w_max must be > 0 rad/s, got {}", w_max);
-  Require(a_max > 0 && alpha_max > 0, "robot a_max and alpha_max must be > 0 (got {}, {})", a_max,
-          alpha_max);
+  RobotDescription::Validate();
   Require(noise_v_std >= 0 && noise_w_std >= 0, "robot noise std must be >= 0");
   Require(moving_threshold > 0, "robot moving_threshold must be > 0, got {}", moving_threshold);
   RequireRgb(rgb, "robot rgb");

@@ -104,7 +104,7 @@ void DrawTopDown(const SceneLayout& L, const Scenario& sc, const RobotConfig& ro
   }
   if (!robot_track.empty()) {
     const Pose2& r = robot_track.back();
-    c.WorldPolygon(BoxCorners(r.translation(), robot.length / 2, robot.width / 2, r.theta),
+    c.WorldPolygon(BoxCorners(robot.base_centre(r), robot.length / 2, robot.width / 2, r.theta),
                    Color::Rgb(50, 55, 65, 0.8));
     c.WorldArrow(r.translation(), r * Eigen::Vector2d(0.5, 0), Color::Rgb(240, 160, 20), 2.0);
   }

@@ -334,6 +334,112 @@ FollowPath MakeFollowPath(const Vector2d& start, double start_yaw, const Vector2
   return f;
 }
 
+namespace {
+
+// The gesture envelope at one instant: what every gesture's pose is blended in with.
+struct Blend {
+  double e;       // 0 at rest, 1 while the pose is held
+  double tg;      // s since the onset
+  double tremor;  // a small oscillation while holding, so a held pose is not a still image
+  void Arm(PersonPose::Arm& arm, double abd, double flex, double rot, double elbow) const {
+    arm.abduction = Lerp(arm.abduction, abd, e);
+    arm.flexion = Lerp(arm.flexion, flex, e);
+    arm.rotation = Lerp(arm.rotation, rot, e);
+    arm.elbow = Lerp(arm.elbow, elbow, e);
+  }
+};
+
+// How the person performs one gesture: how long the pose is held, and the pose. One class per
+// gesture, chosen by MotionFor.
+class GestureMotion {
+ public:
+  virtual ~GestureMotion() = default;
+  // seconds the pose is held, given the rise and return times
+  virtual double Hold(const ParticipantStyle& s, double rise, double ret) const {
+    return std::max(0.4, s.duration - rise - ret);
+  }
+  // blends the gesture's pose into *p (the idle pose); may move *phase on (follow: the walk)
+  virtual void Pose(const PersonAnimator& a, const Blend& b, PersonPose* p,
+                    GesturePhase* phase) const = 0;
+};
+
+// circle: the right hand straight up to the ceiling, raised through the front (not the side,
+// where it would pass through the "right" pose)
+class CircleMotion final : public GestureMotion {
+  void Pose(const PersonAnimator& a, const Blend& b, PersonPose* p, GesturePhase*) const override {
+    const double amp = a.style().amplitude;
+    b.Arm(p->arms[1], 0.10, kPi - 0.6 * (1.05 - amp) + b.tremor, 0.0, 0.08);
+  }
+};
+
+// left / right: the arm out to that side at shoulder height while leaning that way
+class SideMotion final : public GestureMotion {
+ public:
+  SideMotion(int arm, double sign) : arm_(arm), sign_(sign) {}
+  void Pose(const PersonAnimator& a, const Blend& b, PersonPose* p, GesturePhase*) const override {
+    const double amp = a.style().amplitude;
+    const double lean = a.style().lean_deg * kPi / 180.0;
+    b.Arm(p->arms[arm_], 0.5 * kPi * (0.9 + 0.1 * amp) + b.tremor, 0.05, 0.0, 0.06);
+    p->lean_roll = Lerp(p->lean_roll, sign_ * lean, b.e);
+    p->head_yaw = Lerp(p->head_yaw, sign_ * 0.15, b.e);
+  }
+
+ private:
+  int arm_;      // 0 left, 1 right
+  double sign_;  // +1 left, -1 right
+};
+
+// follow: both arms out to the side, feet together (a "T"), then the walk
+class FollowMotion final : public GestureMotion {
+  double Hold(const ParticipantStyle& s, double, double) const override { return s.follow_hold; }
+  void Pose(const PersonAnimator& a, const Blend& b, PersonPose* p,
+            GesturePhase* phase) const override {
+    const double amp = a.style().amplitude;
+    const double abd = 0.5 * kPi * (0.96 + 0.04 * amp);
+    b.Arm(p->arms[0], abd + b.tremor, 0.0, 0.0, 0.05);
+    b.Arm(p->arms[1], abd - b.tremor, 0.0, 0.0, 0.05);
+    const double together = -std::atan2(a.dims().hip_half_width - 0.06, a.dims().hip_height);
+    p->legs[0].abduction = Lerp(p->legs[0].abduction, together, b.e);
+    p->legs[1].abduction = Lerp(p->legs[1].abduction, together, b.e);
+    p->lean_roll *= 1.0 - b.e;
+    if (*phase == GesturePhase::kDone) {
+      const double tw = b.tg - a.rise_time() - a.hold_time() - a.return_time();
+      if (tw < a.turn_time() + a.walk_time()) *phase = GesturePhase::kWalking;
+      a.Walk(tw, p);
+    }
+  }
+};
+
+// none: no gesture, or a distractor motion that is not one
+class NoGestureMotion final : public GestureMotion {
+  void Pose(const PersonAnimator& a, const Blend& b, PersonPose* p, GesturePhase*) const override {
+    if (a.distractor() == Distractor::kTouchFace) {
+      b.Arm(p->arms[1], 0.30, 1.05, 0.45, 2.35);
+      p->head_pitch = Lerp(p->head_pitch, 0.15, b.e);
+    } else if (a.distractor() == Distractor::kCrossArms) {
+      b.Arm(p->arms[0], 0.22, 0.55, 1.05, 1.85);
+      b.Arm(p->arms[1], 0.22, 0.62, 1.05, 1.85);
+    }
+  }
+};
+
+const GestureMotion& MotionFor(Gesture g) {
+  static const CircleMotion circle;
+  static const SideMotion left(0, 1.0), right(1, -1.0);
+  static const FollowMotion follow;
+  static const NoGestureMotion none;
+  switch (g) {
+    case Gesture::kCircle: return circle;
+    case Gesture::kLeft: return left;
+    case Gesture::kRight: return right;
+    case Gesture::kFollow: return follow;
+    case Gesture::kNone: return none;
+  }
+  Fail("person: no motion for gesture {}", static_cast<int>(g));
+}
+
+}  // namespace
+
 PersonAnimator::PersonAnimator(const ParticipantStyle& style, const PersonConfig& config,
                                Gesture gesture, Distractor distractor, const Pose2& X_WH,
                                const FollowPath& follow, uint64_t seed)
@@ -349,8 +455,7 @@ PersonAnimator::PersonAnimator(const ParticipantStyle& style, const PersonConfig
   Require(style.walk_speed > 0, "participant walk_speed must be > 0, got {}", style.walk_speed);
   rise_ = 0.6 / style.speed;
   return_ = 0.6 / style.speed;
-  hold_ = gesture == Gesture::kFollow ? style.follow_hold
-                                      : std::max(0.4, style.duration - rise_ - return_);
+  hold_ = MotionFor(gesture).Hold(style, rise_, return_);
   Rng rng = Rng::Stream(seed, "sim.person.idle");
   for (double& p : idle_phase_) p = style.idle_phase + rng.Uniform(0, 2 * kPi);
 }
@@ -441,58 +546,9 @@ void PersonAnimator::Evaluate(double t, PersonPose* pose, GesturePhase* phase) c
     ph = GesturePhase::kDone;
     e = 0.0;
   }
-  const double amp = style_.amplitude;
-  const double lean = style_.lean_deg * kPi / 180.0;
-  auto blend_arm = [&](PersonPose::Arm& arm, double abd, double flex, double rot, double elbow) {
-    arm.abduction = Lerp(arm.abduction, abd, e);
-    arm.flexion = Lerp(arm.flexion, flex, e);
-    arm.rotation = Lerp(arm.rotation, rot, e);
-    arm.elbow = Lerp(arm.elbow, elbow, e);
-  };
   // a small tremor while holding, so a held pose is not a still image
-  const double tremor = 0.02 * std::sin(2 * kPi * 1.3 * tg + idle_phase_[0]);
-  switch (gesture_) {
-    case Gesture::kCircle:
-      // right hand straight up to the ceiling, raised through the front (not the side, where
-      // it would pass through the "right" pose)
-      blend_arm(p.arms[1], 0.10, kPi - 0.6 * (1.05 - amp) + tremor, 0.0, 0.08);
-      break;
-    case Gesture::kLeft:
-    case Gesture::kRight: {
-      // arm out to that side at shoulder height while leaning that way
-      const int i = gesture_ == Gesture::kLeft ? 0 : 1;
-      const double sign = gesture_ == Gesture::kLeft ? 1.0 : -1.0;
-      blend_arm(p.arms[i], 0.5 * kPi * (0.9 + 0.1 * amp) + tremor, 0.05, 0.0, 0.06);
-      p.lean_roll = Lerp(p.lean_roll, sign * lean, e);
-      p.head_yaw = Lerp(p.head_yaw, sign * 0.15, e);
-      break;
-    }
-    case Gesture::kFollow: {
-      // both arms out to the side, feet together: a "T"
-      const double abd = 0.5 * kPi * (0.96 + 0.04 * amp);
-      blend_arm(p.arms[0], abd + tremor, 0.0, 0.0, 0.05);
-      blend_arm(p.arms[1], abd - tremor, 0.0, 0.0, 0.05);
-      const double together = -std::atan2(dims_.hip_half_width - 0.06, dims_.hip_height);
-      p.legs[0].abduction = Lerp(p.legs[0].abduction, together, e);
-      p.legs[1].abduction = Lerp(p.legs[1].abduction, together, e);
-      p.lean_roll *= 1.0 - e;
-      if (ph == GesturePhase::kDone) {
-        const double tw = tg - rise_ - hold_ - return_;
-        if (tw < turn_time() + walk_time()) ph = GesturePhase::kWalking;
-        Walk(tw, &p);
-      }
-      break;
-    }
-    case Gesture::kNone:
-      if (distractor_ == Distractor::kTouchFace) {
-        blend_arm(p.arms[1], 0.30, 1.05, 0.45, 2.35);
-        p.head_pitch = Lerp(p.head_pitch, 0.15, e);
-      } else if (distractor_ == Distractor::kCrossArms) {
-        blend_arm(p.arms[0], 0.22, 0.55, 1.05, 1.85);
-        blend_arm(p.arms[1], 0.22, 0.62, 1.05, 1.85);
-      }
-      break;
-  }
+  const Blend blend{e, tg, 0.02 * std::sin(2 * kPi * 1.3 * tg + idle_phase_[0])};
+  MotionFor(gesture_).Pose(*this, blend, &p, &ph);
   if (phase) *phase = ph;
 }
 

@@ -80,7 +80,7 @@ void ValidateScenario(const Scenario& sc, const RobotConfig& robot, const SceneL
   Require(sc.style.walk_speed > 0 && sc.style.speed > 0 && sc.style.arc_radius > 0,
           "scenario.style walk_speed, speed and arc_radius must be > 0");
   // the robot's start footprint must be clear of walls and obstacles
-  const geom2::Rect base{sc.start.translation(), 0.5 * robot.length, 0.5 * robot.width,
+  const geom2::Rect base{robot.base_centre(sc.start), 0.5 * robot.length, 0.5 * robot.width,
                          sc.start.theta};
   for (const StaticObstacle& o : L.obstacles) {
     const double d =

@@ -150,13 +150,13 @@ double PointClearance(const SceneLayout& layout, const Eigen::Vector2d& p, int* 
   return best;
 }
 
-std::string BuildSceneXml(const SimConfig& cfg, const RoomConfig& room,
-                          const SceneLayout& L) {
-  const CameraConfig& cam = cfg.camera;
-  const RobotConfig& rb = cfg.robot;
-  const int res = std::max(cam.resolution, 8);
-  std::string x;
-  x.reserve(16384);
+namespace {
+
+// the model header: options, visual quality, assets, lights and the floor (opens <worldbody>)
+void AppendHeaderXml(const SimConfig& cfg, const RoomConfig& room, const SceneLayout& L,
+                     std::string* out) {
+  std::string& x = *out;
+  const int res = std::max(cfg.camera.resolution, 8);
   const double extent = std::max(L.x_max - L.x_min, L.y_max - L.y_min);
   x += fmt::format(R"(<mujoco model="g2p_study_room">
   <compiler angle="radian"/>
@@ -177,7 +177,7 @@ std::string BuildSceneXml(const SimConfig& cfg, const RoomConfig& room,
     <light name="fill" directional="true" pos="0 0 8" dir="-0.4 -0.3 -1" diffuse="0.20 0.20 0.20" specular="0 0 0" castshadow="false"/>
     <geom name="floor" type="plane" group="{gf}" pos="{cx:.3f} {cy:.3f} 0" size="{fx:.3f} {fy:.3f} 0.1" material="floor_mat" contype="0" conaffinity="0"/>
 )",
-                   fmt::arg("dt", cfg.dt), fmt::arg("ext", extent),
+                   fmt::arg("dt", cfg.dt()), fmt::arg("ext", extent),
                    fmt::arg("cx", 0.5 * (L.x_min + L.x_max)),
                    fmt::arg("cy", 0.5 * (L.y_min + L.y_max)), fmt::arg("res", res),
                    fmt::arg("shadow", cfg.render.shadows ? 2048 : 0),
@@ -199,8 +199,11 @@ std::string BuildSceneXml(const SimConfig& cfg, const RoomConfig& room,
                    fmt::arg("gf", kGroupFloor),
                    fmt::arg("fx", 0.5 * (L.x_max - L.x_min) + 1.0),
                    fmt::arg("fy", 0.5 * (L.y_max - L.y_min) + 1.0));
+}
 
-  // static scene: walls (and map blocks), pillars, tables
+// the static scene: walls (and map blocks), pillars, tables
+void AppendStaticXml(const RoomConfig& room, const SceneLayout& L, std::string* out) {
+  std::string& x = *out;
   for (const StaticObstacle& o : L.obstacles) {
     if (o.name.rfind("table_", 0) == 0) continue;
     if (o.kind == StaticObstacle::Kind::kCircle) {
@@ -235,30 +238,39 @@ std::string BuildSceneXml(const SimConfig& cfg, const RoomConfig& room,
     }
     x += "    </body>\n";
   }
+}
 
-  // robot: rectangular base, mast and head with the camera looking along robot +x
+// the robot: rectangular base, mast and head with the camera looking along robot +x
+void AppendRobotXml(const SimConfig& cfg, std::string* out) {
+  std::string& x = *out;
+  const CameraConfig& cam = cfg.camera;
+  const RobotConfig& rb = cfg.robot;
   const double tilt = cam.tilt_deg * kPi / 180.0;
   const double head_z = cam.height;
   x += fmt::format(R"(    <body name="robot" mocap="true" pos="0 0 0">
-      <geom name="robot_base" type="box" group="{g}" pos="0 0 {bz:.4f}" size="{hx:.4f} {hy:.4f} {bh:.4f}" rgba="{rgb}" contype="0" conaffinity="0"/>
+      <geom name="robot_base" type="box" group="{g}" pos="{bx:.4f} 0 {bz:.4f}" size="{hx:.4f} {hy:.4f} {bh:.4f}" rgba="{rgb}" contype="0" conaffinity="0"/>
       <geom name="robot_bumper" type="box" group="{g}" pos="{fx:.4f} 0 {bz:.4f}" size="0.02 {hy2:.4f} {bh2:.4f}" rgba="0.9 0.6 0.1 1" contype="0" conaffinity="0"/>
       <geom name="robot_mast" type="box" group="{g}" pos="-0.05 0 {mz:.4f}" size="0.04 0.04 {mh:.4f}" rgba="0.3 0.3 0.32 1" contype="0" conaffinity="0"/>
       <geom name="robot_head" type="box" group="{g}" pos="{hdx:.4f} 0 {hz:.4f}" size="0.07 0.1 0.06" rgba="0.85 0.85 0.88 1" contype="0" conaffinity="0"/>
       <camera name="head_camera" pos="{cfx:.4f} 0 {hz:.4f}" xyaxes="0 -1 0 {ux:.6f} 0 {uz:.6f}" fovy="{fovy:.4f}"/>
     </body>
 )",
-                   fmt::arg("g", kGroupRobot), fmt::arg("bz", 0.03 + rb.base_height / 2),
+                   fmt::arg("g", kGroupRobot), fmt::arg("bx", rb.x_offset),
+                   fmt::arg("bz", 0.03 + rb.base_height / 2),
                    fmt::arg("hx", rb.length / 2), fmt::arg("hy", rb.width / 2),
                    fmt::arg("bh", rb.base_height / 2), fmt::arg("rgb", Rgb(rb.rgb)),
-                   fmt::arg("fx", rb.length / 2), fmt::arg("hy2", rb.width / 2 - 0.02),
+                   fmt::arg("fx", rb.x_offset + rb.length / 2), fmt::arg("hy2", rb.width / 2 - 0.02),
                    fmt::arg("bh2", rb.base_height / 4),
                    fmt::arg("mz", 0.03 + rb.base_height + (head_z - rb.base_height - 0.09) / 2),
                    fmt::arg("mh", std::max(0.01, (head_z - rb.base_height - 0.09) / 2)),
                    fmt::arg("hdx", cam.forward - 0.075), fmt::arg("hz", head_z),
                    fmt::arg("cfx", cam.forward), fmt::arg("ux", -std::sin(tilt)),
                    fmt::arg("uz", std::cos(tilt)), fmt::arg("fovy", cam.fovy_deg));
+}
 
-  // person: one mocap body per segment; sizes and colours are set from the style at Reset
+// the person: one mocap body per segment; sizes and colours are set from the style at Reset
+void AppendPersonXml(std::string* out) {
+  std::string& x = *out;
   auto geom = [&](const char* type, int seg, int k, const char* extra = "") {
     return fmt::format(
         "      <geom name=\"pg_{}_{}\" type=\"{}\" group=\"{}\" size=\"0.05 0.05 0.05\" "
@@ -293,6 +305,18 @@ std::string BuildSceneXml(const SimConfig& cfg, const RoomConfig& room,
     }
     x += "    </body>\n";
   }
+}
+
+}  // namespace
+
+std::string BuildSceneXml(const SimConfig& cfg, const RoomConfig& room,
+                          const SceneLayout& L) {
+  std::string x;
+  x.reserve(16384);
+  AppendHeaderXml(cfg, room, L, &x);
+  AppendStaticXml(room, L, &x);
+  AppendRobotXml(cfg, &x);
+  AppendPersonXml(&x);
   x += "  </worldbody>\n</mujoco>\n";
   return x;
 }

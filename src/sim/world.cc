@@ -32,7 +32,6 @@ void MujocoError(const char* msg) { throw Error(fmt::format("MuJoCo error: {}", 
 void MujocoWarning(const char* msg) { log::warn("MuJoCo warning: {}", msg); }
 
 void ValidateConfig(const SimConfig& c) {
-  c.Validate();
   c.room.Validate();
   c.robot.Validate();
   c.camera.Validate();
@@ -326,8 +325,8 @@ struct World::Impl {
   }
 
   void Clearances() {
-    const geom2::Rect base{X_WR.translation(), 0.5 * cfg.robot.length, 0.5 * cfg.robot.width,
-                           X_WR.theta};
+    const geom2::Rect base{cfg.robot.base_centre(X_WR), 0.5 * cfg.robot.length,
+                           0.5 * cfg.robot.width, X_WR.theta};
     double best = 1e300;
     for (const Footprint& f : footprint)
       best = std::min(best, geom2::RectSegment(base, f.a, f.b) - f.radius);
@@ -382,8 +381,8 @@ struct World::Impl {
     info.X_WH = pose.root;
     info.person_velocity_W =
         step == 0 ? Eigen::Vector2d::Zero()
-                  : Eigen::Vector2d((pose.root.x - X_WH_prev.x) / cfg.dt,
-                                    (pose.root.y - X_WH_prev.y) / cfg.dt);
+                  : Eigen::Vector2d((pose.root.x - X_WH_prev.x) / cfg.dt(),
+                                    (pose.root.y - X_WH_prev.y) / cfg.dt());
     info.keypoints_W = skeleton.keypoints;
     info.gesture = scenario.gesture;
     info.distractor = scenario.distractor;
@@ -471,7 +470,7 @@ const Observation& World::Step(const Twist& command, StepInfo* info) {
   timespec cpu0;
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu0);
   const RobotConfig& rb = w.cfg.robot;
-  const double dt = w.cfg.dt;
+  const double dt = w.cfg.dt();
   // command: a non-finite one is a stop; then speed and acceleration limits
   Twist cmd = command.IsFinite() ? command : Twist{};
   cmd.v = std::clamp(cmd.v, rb.v_min, rb.v_max);

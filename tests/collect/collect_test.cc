@@ -26,6 +26,17 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// collect.counts with these episodes per gesture
+GestureCounts Counts(int left, int right, int circle, int follow, int none) {
+  GestureCounts c = CollectOptions{}.counts;
+  c[Gesture::kLeft] = left;
+  c[Gesture::kRight] = right;
+  c[Gesture::kCircle] = circle;
+  c[Gesture::kFollow] = follow;
+  c[Gesture::kNone] = none;
+  return c;
+}
+
 std::string TempDir(const std::string& name) {
   // per process: ctest runs the tests of this file in parallel processes
   const fs::path dir = fs::path(G2P_BINARY_DIR) / "test_tmp" / "collect" /
@@ -54,15 +65,16 @@ CollectConfig SmallConfig() {
   c.sim.camera.resolution = 16;
   c.sim.occupancy.size = 32;
   c.sim.occupancy.resolution = 0.4;
-  c.collect.counts = {2, 1, 1, 1, 0};
+  c.collect.counts = Counts(2, 1, 1, 1, 0);
   return c;
 }
 
 using test_support::ErrorOf;
 
+
 TEST(CollectPlanTest, CountsInterleavingAndStratifiedSplit) {
   CollectOptions o;
-  o.counts = {20, 20, 10, 10, 0};
+  o.counts = Counts(20, 20, 10, 10, 0);
   const auto plan = MakePlan(o);
   ASSERT_EQ(plan.size(), 60u);
   // round robin: the first four are one of each gesture
@@ -90,9 +102,9 @@ TEST(CollectPlanTest, CountsInterleavingAndStratifiedSplit) {
 
 TEST(CollectPlanTest, PaperConfigReproducesThePaperCounts) {
   const CollectConfig c = LoadCollectPart("paper.yaml");
-  EXPECT_EQ(c.collect.counts.follow, 40);
-  EXPECT_EQ(c.collect.counts.circle, 30);
-  EXPECT_EQ(c.collect.counts.left + c.collect.counts.right, 207);
+  EXPECT_EQ(c.collect.counts[Gesture::kFollow], 40);
+  EXPECT_EQ(c.collect.counts[Gesture::kCircle], 30);
+  EXPECT_EQ(c.collect.counts[Gesture::kLeft] + c.collect.counts[Gesture::kRight], 207);
   EXPECT_EQ(c.collect.counts.total(), 277);
   EXPECT_EQ(c.sim.camera.resolution, 256);
   EXPECT_EQ(c.sim.occupancy.size, 256);
@@ -128,7 +140,7 @@ TEST_F(CollectTest, ActuationNoiseActsWhileDemonstrating) {
   CollectConfig c = SmallConfig();
   ASSERT_GT(c.collect.actuation_noise[1], 0.0) << "configs/tuned.yaml demonstrates with noise";
   c.collect.actuation_noise = {0.0, 0.0};
-  c.collect.counts = {1, 0, 0, 0, 0};
+  c.collect.counts = Counts(1, 0, 0, 0, 0);
   const std::string dir = TempDir("clean");
   CollectRequest r;
   r.out = dir + "/clean.h5";
@@ -147,7 +159,7 @@ TEST_F(CollectTest, ActuationNoiseActsWhileDemonstrating) {
   // the same episode as a validation demo: demonstrated without the noise (the same path as the
   // clean collection's), unless noise_in_validation asks for it
   CollectConfig v = SmallConfig();
-  v.collect.counts = {1, 0, 0, 0, 0};
+  v.collect.counts = Counts(1, 0, 0, 0, 0);
   v.collect.valid_fraction = 0.9;  // round(0.9 * 1): the one left demo is a validation demo
   for (const bool noise_in_validation : {false, true}) {
     v.collect.noise_in_validation = noise_in_validation;
@@ -308,7 +320,7 @@ TEST_F(CollectTest, ShardsTogetherHoldTheWholeCollection) {
   CollectRequest r;
   r.out = dir + "/other.h5";
   r.progress = false;
-  other.collect.counts = {1, 0, 0, 0, 0};
+  other.collect.counts = Counts(1, 0, 0, 0, 0);
   Collect(other, r);
   const std::string e = ErrorOf([&] { MergeDatasets({files[0], r.out}, dir + "/mixed.h5"); });
   EXPECT_NE(e.find("collected with another config"), std::string::npos) << e;
@@ -326,7 +338,7 @@ TEST_F(CollectTest, TrainAndScoreCountTheSubsequencesOfEachDemo) {
   const std::string dir = TempDir("score");
   // two left demos, one of them for validation
   CollectConfig small = SmallConfig();
-  small.collect.counts = {2, 0, 0, 0, 0};
+  small.collect.counts = Counts(2, 0, 0, 0, 0);
   small.collect.valid_fraction = 0.5;
   CollectRequest request;
   request.out = dir + "/two.h5";
@@ -412,9 +424,9 @@ TEST(CollectErrorsTest, BadRequests) {
   EXPECT_NE(ErrorOf([&] { Collect(SmallConfig(), r); }).find("shard must be i/n"),
             std::string::npos);
   CollectConfig c = SmallConfig();
-  c.collect.counts = {0, 0, 0, 0, 0};
+  c.collect.counts = Counts(0, 0, 0, 0, 0);
   r.shard = 0;
-  EXPECT_NE(ErrorOf([&] { Collect(c, r); }).find("at least one episode"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { Collect(c, r); }).find("at least 1 needed"), std::string::npos);
   EXPECT_NE(ErrorOf([] {
               ParseConfigString<CollectConfig>("collect:\n  countz: {left: 1}\n", "x.yaml");
             }).find("collect.countz"),

@@ -30,10 +30,10 @@ TEST(PaperConfig, IsThePaperAndNothingElse) {
   EXPECT_EQ(c.sim.occupancy.size, 256) << "III-A: 256x256 occupancy";
   EXPECT_EQ(c.train.net.embed_dim, 64) << "III-A: 64-d embeddings";
   // IV-B: 277 trajectories (40 follow, 30 circle, 207 left and right), 90/10 by trajectory
-  EXPECT_EQ(c.collect.counts.follow, 40) << "IV-B";
-  EXPECT_EQ(c.collect.counts.circle, 30) << "IV-B";
-  EXPECT_EQ(c.collect.counts.left + c.collect.counts.right, 207) << "IV-B";
-  EXPECT_EQ(c.collect.counts.none, 0) << "IV-B: no non-gesture demonstrations";
+  EXPECT_EQ(c.collect.counts[Gesture::kFollow], 40) << "IV-B";
+  EXPECT_EQ(c.collect.counts[Gesture::kCircle], 30) << "IV-B";
+  EXPECT_EQ(c.collect.counts[Gesture::kLeft] + c.collect.counts[Gesture::kRight], 207) << "IV-B";
+  EXPECT_EQ(c.collect.counts[Gesture::kNone], 0) << "IV-B: no non-gesture demonstrations";
   EXPECT_DOUBLE_EQ(c.collect.valid_fraction, 0.1) << "IV-B: 90/10 split";
   EXPECT_EQ(c.collect.actuation_noise[0], 0.0) << "no injected (DART) noise";
   EXPECT_EQ(c.collect.actuation_noise[1], 0.0) << "no injected (DART) noise";
@@ -58,17 +58,16 @@ TEST(PaperConfig, IsThePaperAndNothingElse) {
   EXPECT_EQ(c.policy.g2p.speed_cap_factor, 0.0) << "no speed cap";
   // IV-C: 12 participants; Gesture2Path 10 trials per gesture, MPC 10/10/5/5; three policies
   EXPECT_EQ(c.study.participants, 12) << "IV-C";
-  EXPECT_EQ(c.study.g2p_trials.circle, 10);
-  EXPECT_EQ(c.study.g2p_trials.follow, 10);
-  EXPECT_EQ(c.study.g2p_trials.left, 10);
-  EXPECT_EQ(c.study.g2p_trials.right, 10);
-  EXPECT_EQ(c.study.mpc_trials.circle, 10);
-  EXPECT_EQ(c.study.mpc_trials.follow, 10);
-  EXPECT_EQ(c.study.mpc_trials.left, 5);
-  EXPECT_EQ(c.study.mpc_trials.right, 5);
+  EXPECT_EQ(c.study.g2p_trials[Gesture::kCircle], 10);
+  EXPECT_EQ(c.study.g2p_trials[Gesture::kFollow], 10);
+  EXPECT_EQ(c.study.g2p_trials[Gesture::kLeft], 10);
+  EXPECT_EQ(c.study.g2p_trials[Gesture::kRight], 10);
+  EXPECT_EQ(c.study.mpc_trials[Gesture::kCircle], 10);
+  EXPECT_EQ(c.study.mpc_trials[Gesture::kFollow], 10);
+  EXPECT_EQ(c.study.mpc_trials[Gesture::kLeft], 5);
+  EXPECT_EQ(c.study.mpc_trials[Gesture::kRight], 5);
   EXPECT_FALSE(c.study.multi) << "the paper's three policies";
   // the baseline is the same MPC with the same limits, cruising at the demonstrators' speed
-  EXPECT_EQ(c.policy.mpc.limits.v_max, c.sim.robot.v_max);
   EXPECT_DOUBLE_EQ(BaselineCruise(c),
                    0.5 * (c.expert.speed_mps[0] + c.expert.speed_mps[1]));
   // and it is not the demo's tuned config
@@ -89,9 +88,9 @@ TEST(PaperConfig, TunedIsAnOverlay) {
   EXPECT_EQ(tuned.collect.actuation_noise[1], 0.5);
   // and the base's sizes and counts untouched by it
   EXPECT_EQ(tuned.sim.camera.resolution, paper.sim.camera.resolution);
-  EXPECT_EQ(tuned.collect.counts.follow, paper.collect.counts.follow);
+  EXPECT_EQ(tuned.collect.counts[Gesture::kFollow], paper.collect.counts[Gesture::kFollow]);
   EXPECT_EQ(tuned.train.epochs, paper.train.epochs);
-  EXPECT_EQ(tuned.study.mpc_trials.left, paper.study.mpc_trials.left);
+  EXPECT_EQ(tuned.study.mpc_trials[Gesture::kLeft], paper.study.mpc_trials[Gesture::kLeft]);
   // --set still wins over every file
   const auto set = LoadConfig<ProjectConfig>(
       std::vector<std::string>{Config("paper.yaml"), Config("tuned.yaml")},

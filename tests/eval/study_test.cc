@@ -27,9 +27,9 @@ TEST(Study, LoadsTheConfiguredCheckpointOfEachRun) {
   ProjectConfig c =
       LoadConfig<ProjectConfig>(std::string(G2P_SOURCE_DIR) + "/configs/demo.yaml");
   c.study.participants = 2;
-  c.study.g2p_trials = {0, 0, 1, 0};
-  c.study.mpc_trials = {0, 0, 0, 0};
-  c.study.expert_trials = {0, 0, 0, 0};
+  c.study.g2p_trials = Trials(0, 0, 1, 0);
+  c.study.mpc_trials = Trials(0, 0, 0, 0);
+  c.study.expert_trials = Trials(0, 0, 0, 0);
   c.study.multi = false;
   c.study.workers = 1;
   c.policy.max_episode_s = 3;
@@ -71,7 +71,7 @@ TEST(Study, LoadsTheConfiguredCheckpointOfEachRun) {
   // the paper loop loads best.pt whatever study.checkpoint says, on the same paired trials
   r.out_dir = (dir / "report_paper").string();
   r.policies = {"g2p", "g2p_paper", "mpc"};
-  c.study.mpc_trials = {0, 0, 1, 0};
+  c.study.mpc_trials = Trials(0, 0, 1, 0);
   EXPECT_NE(ErrorOf([&] { RunStudy(c, r); }).find("left_right/best.pt"), std::string::npos);
   fs::copy_file(dir / "runs" / "left_right" / "last.pt", dir / "runs" / "left_right" / "best.pt");
   const StudyOutcome paper = RunStudy(c, r);

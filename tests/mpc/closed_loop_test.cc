@@ -14,7 +14,7 @@
 namespace g2p::mpc {
 namespace {
 
-void ExpectCommandsInLimits(const ClosedLoopResult& r, const LimitsConfig& lim) {
+void ExpectCommandsInLimits(const ClosedLoopResult& r, const Limits& lim) {
   for (const Twist& c : r.commands) {
     ASSERT_TRUE(c.IsFinite());
     EXPECT_GE(c.v, lim.v_min);
@@ -34,9 +34,9 @@ TEST(ClosedLoopTest, PassesAPersonOnTheStraightLine) {
   const ClosedLoopResult r = RunClosedLoop(mpc, scene.start, scene.goal, field);
   EXPECT_TRUE(r.reached);
   EXPECT_LE(r.final_distance, 0.2);
-  ExpectCommandsInLimits(r, config.limits);
+  ExpectCommandsInLimits(r, mpc.limits());
   // clearance against the exact geometry (walls and the 0.3 m person), every pose
-  const Footprint fp = Footprint::FromConfig(config.footprint);
+  const Footprint fp = mpc.cost().collision().footprint();
   double min_clearance = std::numeric_limits<double>::infinity();
   double max_lateral = 0.0;
   for (const Pose2& p : r.poses) {
@@ -63,7 +63,7 @@ TEST(ClosedLoopTest, WarmCyclesKeepTheirIterationBudget) {
   Pose2 pose = scene.start;
   Twist velocity;
   int capped = 0, cycles = 0;
-  const Footprint fp = Footprint::FromConfig(config.footprint);
+  const Footprint fp = mpc.cost().collision().footprint();
   double min_clearance = std::numeric_limits<double>::infinity();
   for (; cycles < 600 && (pose.translation() - scene.goal).norm() > 0.1; ++cycles) {
     const MpcResult& r = mpc.Solve(pose, velocity, scene.goal, field);
@@ -112,8 +112,8 @@ TEST(ClosedLoopTest, DrivesAcrossAMapServerMap) {
   const ClosedLoopResult r = RunClosedLoop(mpc, start, goal, field);
   EXPECT_TRUE(r.reached);
   EXPECT_LE(r.final_distance, 0.2);
-  ExpectCommandsInLimits(r, config.limits);
-  const Footprint fp = Footprint::FromConfig(config.footprint);
+  ExpectCommandsInLimits(r, mpc.limits());
+  const Footprint fp = mpc.cost().collision().footprint();
   double min_clearance = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < r.poses.size(); i += 1) {
     const Pose2 X(r.poses[i].x, r.poses[i].y, r.poses[i].theta);
@@ -138,8 +138,9 @@ TEST(ClosedLoopTest, SpeedCapBoundsTheCommandAndBrakesFromAbove) {
   const reference::Scene scene = reference::MakePersonScene(0.05);
   const grid::DistanceField field(scene.grid);
   MpcConfig config;
-  config.limits.v_max = 1.4;
-  MpcController mpc(config);
+  RobotDescription robot;
+  robot.v_max = 1.4;
+  MpcController mpc(config, robot);
   mpc.SetSpeedCap(0.3);
   Pose2 pose = scene.start;
   Twist velocity;
@@ -154,12 +155,12 @@ TEST(ClosedLoopTest, SpeedCapBoundsTheCommandAndBrakesFromAbove) {
   }
   EXPECT_GT(velocity.v, 0.25);  // it still drives, at the cap
   // from 1.2 m/s under a 0.3 m/s cap: one step of the deceleration limit, no more
-  config.limits.accel_enabled = true;
-  MpcController fast(config);
+  config.accel_limits = true;
+  MpcController fast(config, robot);
   fast.SetSpeedCap(0.3);
   const MpcResult& braking = fast.Solve(scene.start, Twist{1.2, 0.0}, scene.goal, field);
   ASSERT_TRUE(braking.command.IsFinite());
-  EXPECT_NEAR(braking.command.v, 1.2 - config.limits.a_max * config.dt, 1e-6);
+  EXPECT_NEAR(braking.command.v, 1.2 - robot.a_max * robot.dt, 1e-6);
   fast.SetSpeedCap(std::numeric_limits<double>::infinity());
   EXPECT_GT(fast.Solve(scene.start, Twist{1.2, 0.0}, scene.goal, field).command.v, 0.3);
 }

@@ -36,7 +36,7 @@ struct Fixture {
     c.smoothness.enabled = true;  // check every term, including the optional one
     return c;
   }();
-  CostSum sum{costs, FootprintConfig{}};
+  CostSum sum{costs, Footprint::Of(RobotDescription{}, 3)};
   CostContext ctx;
   Fixture() {
     ctx.horizon = 30;
@@ -193,7 +193,7 @@ INSTANTIATE_TEST_SUITE_P(AllDerivatives, DerivativeTest, ::testing::ValuesIn(All
                          [](const auto& test_info) { return test_info.param.name; });
 
 TEST(FootprintTest, CirclesCoverTheBase) {
-  const Footprint fp = Footprint::FromConfig(FootprintConfig{});
+  const Footprint fp = Footprint::Of(RobotDescription{}, 3);
   ASSERT_EQ(fp.count, 3);
   EXPECT_NEAR(fp.radius, std::hypot(0.1, 0.25), 1e-12);
   // every point of the 0.6 x 0.5 rectangle lies inside some circle

@@ -19,7 +19,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 struct OpenProblem {
   UnicycleModel model{0.1};
-  CostSum cost{CostsConfig{}, FootprintConfig{}};
+  CostSum cost{CostsConfig{}, Footprint::Of(RobotDescription{}, 3)};
   std::vector<Control> lower = std::vector<Control>(30, Control(-0.2, -1.2));
   std::vector<Control> upper = std::vector<Control>(30, Control(0.8, 1.2));
   Problem problem;
@@ -145,23 +145,25 @@ TEST_F(ControllerTest, NaNInputGivesStopAndStatus) {
 }
 
 TEST_F(ControllerTest, CommandsRespectLimitsEvenTowardsAGoalBehind) {
-  MpcController mpc(MpcConfig{});
+  const RobotDescription robot;
+  MpcController mpc(MpcConfig{}, robot);
   for (double yaw : {0.0, 1.5, 3.1, -2.0}) {
     mpc.Reset();
     const MpcResult& r = mpc.Solve(Pose2(5, 2, yaw), Twist{}, {2, 2}, field);
     EXPECT_TRUE(r.command.IsFinite());
-    EXPECT_GE(r.command.v, -0.2);
-    EXPECT_LE(r.command.v, 0.8);
-    EXPECT_LE(std::abs(r.command.w), 1.2);
+    EXPECT_GE(r.command.v, robot.v_min);
+    EXPECT_LE(r.command.v, robot.v_max);
+    EXPECT_LE(std::abs(r.command.w), robot.w_max);
   }
 }
 
 TEST_F(ControllerTest, AccelerationLimitsBoundTheFirstCommand) {
   MpcConfig config;
-  config.limits.accel_enabled = true;
-  config.limits.a_max = 0.5;
-  config.limits.alpha_max = 1.0;
-  MpcController mpc(config);
+  config.accel_limits = true;
+  RobotDescription robot;
+  robot.a_max = 0.5;
+  robot.alpha_max = 1.0;
+  MpcController mpc(config, robot);
   const MpcResult& r = mpc.Solve(Pose2(1, 2, 0), Twist{0.1, 0.0}, {9, 2}, field);
   EXPECT_LE(r.command.v, 0.1 + 0.5 * 0.1 + 1e-12);
   EXPECT_GT(r.command.v, 0.1);  // it does accelerate towards the goal
@@ -169,7 +171,11 @@ TEST_F(ControllerTest, AccelerationLimitsBoundTheFirstCommand) {
 }
 
 TEST_F(ControllerTest, WarmStartNeedsFewerIterations) {
-  MpcController mpc(MpcConfig{});
+  // a robot whose cold plan does not end at its speed bound after one iteration (with the default
+  // v_max of 1 m/s it does: the projected gradient vanishes there and the cold solve stops)
+  RobotDescription robot;
+  robot.v_max = 0.8;
+  MpcController mpc(MpcConfig{}, robot);
   const MpcResult& cold = mpc.Solve(Pose2(1, 4, 0), Twist{}, {9, 4}, field);
   const int cold_iterations = cold.solver.iterations;
   const Twist cmd = cold.command;
@@ -181,9 +187,11 @@ TEST_F(ControllerTest, WarmStartNeedsFewerIterations) {
 }
 
 struct File {
+  RobotDescription robot;
   MpcConfig mpc;
   template <class V>
   void Visit(V& v) {
+    v("robot", robot);
     v("mpc", mpc);
   }
 };
@@ -191,14 +199,16 @@ struct File {
 TEST(MpcConfigTest, ExampleFileParsesAndUnknownKeysNameTheKey) {
   const File f = LoadConfig<File>(std::string(G2P_SOURCE_DIR) + "/configs/mpc.yaml");
   EXPECT_EQ(f.mpc.horizon, 30);
-  EXPECT_DOUBLE_EQ(f.mpc.limits.v_max, 0.8);
+  EXPECT_DOUBLE_EQ(f.robot.v_max, RobotDescription{}.v_max);
+  EXPECT_EQ(f.mpc.footprint_circles, 3);
   try {
     ParseConfigString<File>("mpc: {costs: {goal: {wieght: 1}}}", "test.yaml");
     FAIL() << "unknown key accepted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("mpc.costs.goal.wieght"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(ParseConfigString<File>("mpc: {limits: {w_max: -1}}"), Error);
+  EXPECT_THROW(ParseConfigString<File>("robot: {w_max: -1}"), Error);
+  EXPECT_THROW(ParseConfigString<File>("robot: {v_max: .inf}"), Error);
   MpcConfig bad;
   bad.horizon = 1;
   EXPECT_THROW(MpcController{bad}, Error);

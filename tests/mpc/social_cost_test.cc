@@ -16,6 +16,8 @@
 namespace g2p::mpc {
 namespace {
 
+const RobotDescription kRobot;  // the default robot every controller here plans for
+
 // an empty 10 x 8 m room: the straight line from (1, 4) to (9, 4) runs through (5, 4)
 reference::Scene EmptyRoom() {
   reference::Scene s = reference::MakeRoom(10.0, 8.0, {}, 0.05);
@@ -70,13 +72,13 @@ TEST(SocialCost, TheControllerKeepsOutOfThePersonalZone) {
   const ClosedLoopResult b = RunClosedLoop(unread, scene.start, scene.goal, field);
   ASSERT_EQ(a.poses.size(), b.poses.size());
   for (size_t i = 0; i < a.poses.size(); ++i) EXPECT_EQ(a.poses[i].y, b.poses[i].y);
-  EXPECT_LT(MinDistance(a, person, config.dt), 0.2);  // drives through where the person stands
+  EXPECT_LT(MinDistance(a, person, kRobot.dt), 0.2);  // drives through where the person stands
   MpcController social(config);
   social.AddTerm(std::make_unique<SocialCost>(SocialCostConfig{20.0, 1.2}));
   social.SetPeople({&person, 1});
   const ClosedLoopResult c = RunClosedLoop(social, scene.start, scene.goal, field);
   EXPECT_TRUE(c.reached);
-  EXPECT_GT(MinDistance(c, person, config.dt), 1.0);
+  EXPECT_GT(MinDistance(c, person, kRobot.dt), 1.0);
 }
 
 TEST(SocialCost, PredictsAWalkingPerson) {
@@ -92,14 +94,14 @@ TEST(SocialCost, PredictsAWalkingPerson) {
   int cycle = 0;
   const auto update = [&](const ClosedLoopCycle& c) {
     cycle = c.cycle + 1;
-    const PersonState now{walker.position + walker.velocity * (config.dt * cycle), walker.velocity};
+    const PersonState now{walker.position + walker.velocity * (kRobot.dt * cycle), walker.velocity};
     social.SetPeople({&now, 1});
     return true;
   };
   social.SetPeople({&walker, 1});
   const ClosedLoopResult r = RunClosedLoop(social, scene.start, scene.goal, field, loop, update);
   EXPECT_TRUE(r.reached);
-  EXPECT_GT(MinDistance(r, walker, config.dt), 0.9);
+  EXPECT_GT(MinDistance(r, walker, kRobot.dt), 0.9);
 }
 
 }  // namespace

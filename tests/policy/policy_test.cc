@@ -28,12 +28,12 @@ sim::Scenario ScenarioFor(sim::Gesture g, int participant = 1, uint64_t seed = 5
   return sim::MakeScenario(sc, sim::RoomConfig{}, g, participant, sim::Pool::kEval, seed);
 }
 
-void ExpectCommandsWithinLimits(const EpisodeLog& log, const mpc::MpcConfig& mpc) {
+void ExpectCommandsWithinLimits(const EpisodeLog& log, const RobotDescription& robot) {
   for (const auto& s : log.steps) {
     ASSERT_TRUE(s.command.IsFinite()) << "t=" << s.t;
-    EXPECT_LE(s.command.v, mpc.limits.v_max + 1e-9);
-    EXPECT_GE(s.command.v, mpc.limits.v_min - 1e-9);
-    EXPECT_LE(std::abs(s.command.w), mpc.limits.w_max + 1e-9);
+    EXPECT_LE(s.command.v, robot.v_max + 1e-9);
+    EXPECT_GE(s.command.v, robot.v_min - 1e-9);
+    EXPECT_LE(std::abs(s.command.w), robot.w_max + 1e-9);
   }
 }
 
@@ -57,15 +57,16 @@ TEST_F(PolicyTest, BaselineReachesTheGoalWithoutCollision) {
   EXPECT_EQ(verdict.collisions, 0);
   EXPECT_FALSE(log.timed_out);
   EXPECT_GT(verdict.min_person_clearance_m, 0.05);  // the MPC keeps a 0.1 m margin
-  ExpectCommandsWithinLimits(log, mpc::MpcConfig{});
+  ExpectCommandsWithinLimits(log, RobotDescription{});
 }
 
 // The baseline's nominal speed: the same controller and limits, its forward speed held to the
 // cruise speed (the demonstrators'), so it still reaches the goal, only later.
 TEST_F(PolicyTest, BaselineCruisesAtItsNominalSpeed) {
   mpc::MpcConfig mpc;
-  mpc.limits.v_max = 1.4;
-  MpcPolicy racing(mpc), cruising(mpc, 0.35);
+  RobotDescription robot;
+  robot.v_max = 1.4;
+  MpcPolicy racing(mpc, std::numeric_limits<double>::infinity(), robot), cruising(mpc, 0.35, robot);
   const auto scenario = ScenarioFor(sim::Gesture::kNone);
   const auto fast = RunEpisode(*world_, racing, scenario, 5);
   const auto slow = RunEpisode(*world_, cruising, scenario, 5);
@@ -120,7 +121,7 @@ TEST_F(PolicyTest, NonFinitePredictionFallsBackToTheMpc) {
   ASSERT_EQ(log.fallback_reasons.size(), 1u);
   EXPECT_EQ(log.fallback_reasons[0], "non-finite prediction");
   // it drives to the goal like the baseline: moving forward, finite commands
-  ExpectCommandsWithinLimits(log, mpc::MpcConfig{});
+  ExpectCommandsWithinLimits(log, RobotDescription{});
   EXPECT_GT(log.steps.back().X_WR.translation().x() - log.steps.front().X_WR.translation().x(), 0.5);
 }
 
@@ -253,7 +254,7 @@ TEST_F(PolicyTest, TrainedCheckpointRunsAFullEpisode) {
   Gesture2PathPolicy g2p(LoadDeltaPredictor(result.best_path), {}, mpc::MpcConfig{});
   const auto scenario = ScenarioFor(sim::Gesture::kLeft);
   const auto log = RunEpisode(*world_, g2p, scenario, 5);
-  ExpectCommandsWithinLimits(log, mpc::MpcConfig{});
+  ExpectCommandsWithinLimits(log, RobotDescription{});
   EXPECT_GT(log.predictions.size(), 5u);
   int predicted = 0;
   for (const auto& s : log.steps) predicted += s.predicted ? 1 : 0;

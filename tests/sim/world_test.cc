@@ -301,8 +301,8 @@ TEST(World, RobotRespectsLimitsAndTreatsNanAsStop) {
   w.Reset(StraightScenario(Gesture::kNone), 1);
   StepInfo info;
   w.Step({5.0, 9.0}, &info);
-  EXPECT_NEAR(info.robot_velocity.v, cfg.robot.a_max * cfg.dt, 1e-12);
-  EXPECT_NEAR(info.robot_velocity.w, cfg.robot.alpha_max * cfg.dt, 1e-12);
+  EXPECT_NEAR(info.robot_velocity.v, cfg.robot.a_max * cfg.dt(), 1e-12);
+  EXPECT_NEAR(info.robot_velocity.w, cfg.robot.alpha_max * cfg.dt(), 1e-12);
   for (int i = 0; i < 30; ++i) w.Step({5.0, 9.0}, &info);
   EXPECT_NEAR(info.robot_velocity.v, cfg.robot.v_max, 1e-12);
   EXPECT_NEAR(info.robot_velocity.w, cfg.robot.w_max, 1e-12);

@@ -35,24 +35,13 @@ namespace g2p::collect {
 
 using data::Episode;
 
-struct GestureCounts {
-  int left = 10, right = 10, circle = 10, follow = 10, none = 0;
-  template <class V>
-  void Visit(V& v) {
-    v("left", left, "episodes of the left gesture");
-    v("right", right, "episodes of the right gesture");
-    v("circle", circle, "episodes of the circle gesture");
-    v("follow", follow, "episodes of the follow gesture");
-    v("none", none, "episodes without a gesture");
-  }
-  void Validate() const;
-  int total() const { return left + right + circle + follow + none; }
-};
-
 /// The `collect:` section.
 struct CollectOptions {
   uint64_t seed = 1;  // everything of the collection derives from this
-  GestureCounts counts;
+  GestureCounts counts{GestureCounts::Order::kCollect, "episodes",
+                       {{Gesture::kLeft, 10}, {Gesture::kRight, 10}, {Gesture::kCircle, 10},
+                        {Gesture::kFollow, 10}},
+                       /*min_total=*/1};
   int participants = 6;          // training-pool demonstrators, cycled over the episodes
   double valid_fraction = 0.1;   // share of each gesture's trajectories in /mask/valid
   int max_attempts = 6;          // attempts per episode before the collection fails

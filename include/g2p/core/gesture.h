@@ -10,13 +10,17 @@
 /// -Wswitch names every place a new gesture must be taught.
 
 #include <array>
+#include <cstddef>
+#include <initializer_list>
 #include <string>
+#include <utility>
 #include <string_view>
 #include <vector>
 
 namespace g2p {
 
 enum class Gesture { kNone = 0, kCircle, kFollow, kLeft, kRight };
+inline constexpr size_t kGestureCount = 5;  // enumerators, rows of the table
 
 struct GestureInfo {
   Gesture gesture;
@@ -30,7 +34,7 @@ struct GestureInfo {
 };
 
 /// One row per gesture, in enum order.
-const std::array<GestureInfo, 5>& Gestures();
+const std::array<GestureInfo, kGestureCount>& Gestures();
 const GestureInfo& InfoOf(Gesture g);
 /// The studied gestures in study order (circle, follow, left, right).
 const std::vector<Gesture>& StudyGestures();
@@ -41,6 +45,40 @@ const std::vector<Gesture>& CollectGestures();
 
 /// The row of a gesture name; null when `name` is not one.
 const GestureInfo* FindGesture(std::string_view name);
+
+/// A count per gesture (trials, demonstrations) as one config block with a key per gesture:
+/// `counts: {left: 150, right: 150, circle: 60, follow: 120, none: 0}`. The keys are the table's
+/// names in the table's study order (studied gestures only) or collection order (all), so a new
+/// gesture's row gives it its key.
+class GestureCounts {
+ public:
+  enum class Order { kStudy, kCollect };
+  /// `noun` names the counted things in the key docs ("trials of the left gesture"); gestures not
+  /// in `defaults` start at 0; Validate() requires every count >= 0 and their sum >= min_total.
+  GestureCounts(Order order, const char* noun,
+                std::initializer_list<std::pair<Gesture, int>> defaults, int min_total = 0);
+
+  int operator[](Gesture g) const { return n_[static_cast<size_t>(g)]; }
+  int& operator[](Gesture g) { return n_[static_cast<size_t>(g)]; }
+  int total() const;
+  /// The gestures that have a key, in key order.
+  const std::vector<Gesture>& gestures() const;
+
+  template <class V>
+  void Visit(V& v) {
+    for (Gesture g : gestures()) {
+      const size_t i = static_cast<size_t>(g);
+      v(InfoOf(g).name.data(), n_[i], docs_[i].c_str());
+    }
+  }
+  void Validate() const;
+
+ private:
+  Order order_;
+  int min_total_;
+  std::array<int, kGestureCount> n_{};
+  std::array<std::string, kGestureCount> docs_;
+};
 
 /// "none" | "circle" | "follow" | "left" | "right".
 std::string_view GestureName(Gesture g);

@@ -13,23 +13,6 @@
 
 namespace g2p::eval {
 
-/// Trials per gesture for one policy family (the paper: Gesture2Path 10 each; MPC 10 for circle
-/// and follow, 5 each for left and right).
-struct TrialCounts {
-  int circle = 10, follow = 10, left = 10, right = 10;
-  template <class V>
-  void Visit(V& v) {
-    v("circle", circle, "trials of the circle gesture");
-    v("follow", follow, "trials of the follow gesture");
-    v("left", left, "trials of the left gesture");
-    v("right", right, "trials of the right gesture");
-  }
-  void Validate() const {
-    Require(circle >= 0 && follow >= 0 && left >= 0 && right >= 0, "trial counts must be >= 0");
-  }
-  int For(sim::Gesture g) const;
-};
-
 /// The `policy:` section: how the policies run in the closed loop.
 struct PolicySection {
   policy::Gesture2PathConfig g2p;
@@ -56,13 +39,23 @@ struct PolicySection {
   }
 };
 
+/// Trials per gesture for one policy family: a key per studied gesture.
+using TrialCounts = GestureCounts;
+inline TrialCounts Trials(int circle, int follow, int left, int right) {
+  return {GestureCounts::Order::kStudy, "trials",
+          {{Gesture::kCircle, circle}, {Gesture::kFollow, follow}, {Gesture::kLeft, left},
+           {Gesture::kRight, right}}};
+}
+
 /// The `study:` section (paper section IV-C).
 struct StudySection {
   uint64_t seed = 7;         // trial seeds derive from this: the same for every policy (paired)
   int participants = 12;     // evaluation participants, never seen in training (Pool::kEval)
-  TrialCounts g2p_trials;    // per Gesture2Path policy
-  TrialCounts mpc_trials = {10, 10, 5, 5};
-  TrialCounts expert_trials = {10, 10, 10, 10};
+  // trials per gesture of one policy family (the paper: Gesture2Path 10 each; MPC 10 for circle
+  // and follow, 5 each for left and right)
+  TrialCounts g2p_trials = Trials(10, 10, 10, 10);  // per Gesture2Path policy
+  TrialCounts mpc_trials = Trials(10, 10, 5, 5);
+  TrialCounts expert_trials = Trials(10, 10, 10, 10);
   bool multi = true;         // also evaluate the single multi-gesture policy (runs/all)
   // also run the Gesture2Path networks with the paper's loop (g2p_paper: period k, no lead, no
   // speed cap, best.pt) on the same paired trials as policy.g2p's loop

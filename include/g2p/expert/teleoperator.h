@@ -94,8 +94,10 @@ std::string_view PhaseName(ExpertPhase p);
 
 class Teleoperator {
  public:
-  /// Throws g2p::Error on an invalid config.
-  Teleoperator(const ExpertConfig& config, const sim::Scenario& scenario, uint64_t seed);
+  /// The operator of `robot` (its MPCs plan with the robot's limits, capped at the operator's
+  /// speeds). Throws g2p::Error on an invalid config.
+  Teleoperator(const ExpertConfig& config, const sim::Scenario& scenario, uint64_t seed,
+               const RobotDescription& robot = {});
 
   /// One 10 Hz step: picks the waypoint and tracks it with the MPC on the observation's grid.
   /// Never throws for runtime trouble (a failed MPC solve gives its stop command).

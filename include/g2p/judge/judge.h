@@ -188,6 +188,17 @@ struct Verdict {
 /// (fewer than 2 samples, sizes differ, times not increasing, non-finite poses).
 Verdict Judge(const JudgeInput& in, const JudgeConfig& config = {});
 
+/// When the robot counts as committed to its answer (the legibility metric): on the answered
+/// side by `offset_m` (left, right), turned `turn_rad` counter-clockwise (circle).
+struct CommitThresholds {
+  double offset_m = 0.0;  // m
+  double turn_rad = 0.0;  // rad
+};
+/// Seconds from the gesture onset until the robot committed to the right answer and stayed
+/// committed, by the gesture's rule; NaN when it never did or the gesture has none (`none`).
+double CommitTime(const JudgeInput& in, const Verdict& v, const JudgeConfig& config,
+                  const CommitThresholds& thresholds);
+
 /// The pass of `robot` across the lateral axis of the frame X_WP.
 PassInfo FindPass(const Trajectory& robot, const Pose2& X_WP);
 /// The turning of the path tangent of `robot`; `person_W` is used for center_to_person_m.

@@ -113,8 +113,7 @@ struct TrainConfig {
   // `train --data` windows: false (the paper's "all possible subsequences") keeps only windows
   // whose l future deltas lie inside the demonstration; true also keeps the last l windows of
   // each demo, their deltas past the end padded with zeros (an instant stop where the demo ended
-  // on entering the goal region: on the demo data these 3.5 % of the validation windows had 10x
-  // the mean L2 and made up a third of the validation L2).
+  // on entering the goal region, which no network can predict; docs/BENCHMARKS.md, pad_end).
   bool pad_end = false;
   int save_every = 0;  // also keep the weights of every n-th epoch as epoch_<e>.pt (0: none)
   // The batch order. 0: every epoch a seeded permutation of all windows (each window reads its k

@@ -91,34 +91,16 @@ class SocialCost : public StageCost {
   SocialCostConfig config_;
 };
 
-/// The robot base: a length x width rectangle (x forward), covered by `circles` equal circles
-/// along its length (each circle circumscribes its slice, so the circles cover the rectangle).
-struct FootprintConfig {
-  double length = 0.6;    // m, along x
-  double width = 0.5;     // m, along y
-  double x_offset = 0.0;  // m, rectangle centre ahead of base_link
-  int circles = 3;        // 3 circles of radius 0.27 m cover 0.6 x 0.5
-
-  template <class V>
-  void Visit(V& v) {
-    v("length", length, "m, base length along x");
-    v("width", width, "m, base width along y");
-    v("x_offset", x_offset, "m, base centre ahead of base_link");
-    v("circles", circles, "circles covering the base (1..8)");
-  }
-  void Validate() const {
-    Require(length > 0 && width > 0, "length and width must be > 0");
-    Require(circles >= 1 && circles <= 8, "circles must be in 1..8, got {}", circles);
-  }
-};
-
-/// Circle centres (in base_link) and their common radius, from a FootprintConfig.
+/// The robot's base (a length x width rectangle, x forward, its centre x_offset ahead of
+/// base_link) covered by `count` equal circles along its length: each circle circumscribes its
+/// slice, so together they cover the rectangle (3 circles of radius 0.27 m cover 0.6 x 0.5 m).
 struct Footprint {
   static constexpr int kMaxCircles = 8;
-  std::array<Eigen::Vector2d, kMaxCircles> centers{};
+  std::array<Eigen::Vector2d, kMaxCircles> centers{};  // in base_link
   int count = 0;
   double radius = 0.0;  // m
-  static Footprint FromConfig(const FootprintConfig& config);
+  /// Throws g2p::Error unless 1 <= circles <= kMaxCircles.
+  static Footprint Of(const RobotDescription& robot, int circles);
 };
 
 /// Time-weighted goal term on the position: w_t * rho(|p_t - g|) with
@@ -285,7 +267,7 @@ using TermCosts = std::array<double, kNumCostTerms>;
 /// The sum of the enabled terms, with the per-cycle context. Evaluation allocates nothing.
 class CostSum {
  public:
-  CostSum(const CostsConfig& config, const FootprintConfig& footprint);
+  CostSum(const CostsConfig& config, const Footprint& footprint);
 
   /// The per-cycle inputs (goal, field, reference controls); read by every evaluation.
   CostContext& context() { return context_; }

@@ -19,10 +19,9 @@
 /// (exactly, by enumerating its active sets), the feedback K is zero on the clamped components,
 /// the forward pass clamps u into the box, and the gradient-norm test uses the projected
 /// gradient. Why not the two alternatives named in the issue:
-/// - tanh squashing (u = c + h tanh z) was implemented first and measured: with bounds active at
-///   the optimum (reversing at v_min for a whole horizon, w saturated in turns), z runs into
-///   saturation, the z-space Hessian there is indefinite (the tanh'' term) and iterates cannot
-///   leave it; on random scene 0 it stopped 3.3% above IPOPT after 478 iterations;
+/// - tanh squashing (u = c + h tanh z): with bounds active at the optimum z saturates, its
+///   Hessian turns indefinite (the tanh'' term) and iterates cannot leave it (it stopped short of
+///   IPOPT's optimum: docs/BENCHMARKS.md, the iLQR section);
 /// - Trajax's augmented-Lagrangian `constrained_ilqr` needs several inner iLQR solves per 10 Hz
 ///   cycle (1 ms budget) and meets the bounds only at convergence, so an early stop could command
 ///   outside the limits.

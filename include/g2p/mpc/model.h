@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 
 #include "g2p/core/error.h"
+#include "g2p/core/robot.h"
 
 namespace g2p::mpc {
 
@@ -26,31 +27,16 @@ using Control = Eigen::Vector2d;
 using StateMatrix = Eigen::Matrix3d;                 // A = d x+ / d x, 3 x 3
 using InputMatrix = Eigen::Matrix<double, 3, 2>;     // B = d x+ / d u, 3 x 2
 
-/// Velocity and (optional) acceleration limits. The controller's commands always lie inside them.
-struct LimitsConfig {
-  double v_min = -0.2;  // m/s; a little reverse lets the robot back out of a corner
-  double v_max = 0.8;   // m/s; a walking-pace indoor robot
-  double w_max = 1.2;   // rad/s; |w| <= w_max
-  bool accel_enabled = false;  // also bound the change from the current velocity
-  double a_max = 1.0;          // m/s^2, |dv/dt| when accel_enabled
-  double alpha_max = 3.0;      // rad/s^2, |dw/dt| when accel_enabled
-
-  template <class V>
-  void Visit(V& v) {
-    v("v_min", v_min, "m/s, most negative forward speed (reverse)");
-    v("v_max", v_max, "m/s, largest forward speed");
-    v("w_max", w_max, "rad/s, largest yaw rate magnitude");
-    v("accel_enabled", accel_enabled, "bound the change from the current velocity");
-    v("a_max", a_max, "m/s^2, linear acceleration limit");
-    v("alpha_max", alpha_max, "rad/s^2, angular acceleration limit");
-  }
-  void Validate() const {
-    Require(v_min <= 0.0 && v_max > 0.0, "need v_min <= 0 < v_max, got [{}, {}]", v_min, v_max);
-    Require(w_max > 0.0, "w_max must be > 0, got {}", w_max);
-    Require(a_max > 0.0 && alpha_max > 0.0, "a_max and alpha_max must be > 0");
+/// Velocity and (optional) acceleration limits, the robot's (g2p/core/robot.h). The controller's
+/// commands always lie inside them.
+struct Limits {
+  double v_min = 0, v_max = 0, w_max = 0;  // m/s, m/s, rad/s
+  bool accel_enabled = false;              // also bound the change from the current velocity
+  double a_max = 0, alpha_max = 0;         // m/s^2, rad/s^2 when accel_enabled
+  static Limits Of(const RobotDescription& robot, bool accel_enabled) {
+    return {robot.v_min, robot.v_max, robot.w_max, accel_enabled, robot.a_max, robot.alpha_max};
   }
 };
-
 /// The discrete unicycle. Cheap, constant: the "structure" half of the solver (no scratch).
 class UnicycleModel {
  public:

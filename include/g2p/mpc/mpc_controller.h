@@ -73,31 +73,33 @@ struct CandidatesConfig {
 /// shifted plan is already close to the optimum and whatever is left is carried into the next
 /// cycle's warm start. This bounds a cycle's time (the 10 Hz loop's p99) without changing the
 /// converged answer: a plan that keeps hitting the cap keeps improving cycle after cycle.
+///
+/// The robot it plans for (its limits, footprint and control period dt) is not here: it is the
+/// one RobotDescription (g2p/core/robot.h) the controller is constructed with.
 struct MpcConfig {
-  int horizon = 30;   // steps (3 s at dt = 0.1)
-  double dt = 0.1;    // s, the 10 Hz control period
+  int horizon = 30;   // steps (3 s at the robot's dt = 0.1 s)
   int warm_max_iterations = 20;  // iteration cap of a warm-started cycle (<= solver's cap)
-  LimitsConfig limits;
-  FootprintConfig footprint;
+  bool accel_limits = false;     // also bound each step's change by the robot's a_max, alpha_max
+  int footprint_circles = 3;     // circles covering the robot's base (1..8)
   CostsConfig costs;
   IlqrOptions solver;
   CandidatesConfig candidates;
 
   template <class V>
   void Visit(V& v) {
-    v("horizon", horizon, "planning steps");
-    v("dt", dt, "s, step length (the control period)");
+    v("horizon", horizon, "planning steps of the robot's dt");
     v("warm_max_iterations", warm_max_iterations,
       "iteration cap of a warm-started cycle (cold cycles use solver.max_iterations)");
-    v("limits", limits, "velocity and acceleration limits");
-    v("footprint", footprint, "robot base covered by circles");
+    v("accel_limits", accel_limits, "also bound the change from the current velocity");
+    v("footprint_circles", footprint_circles, "circles covering the robot's base (1..8)");
     v("costs", costs, "cost terms");
     v("solver", solver, "iLQR options");
     v("candidates", candidates, "swerving restarts near obstacles");
   }
   void Validate() const {
     Require(horizon >= 2 && horizon <= 1000, "horizon must be in 2..1000, got {}", horizon);
-    Require(dt > 0 && dt <= 1.0, "dt must be in (0, 1] s, got {}", dt);
+    Require(footprint_circles >= 1 && footprint_circles <= 8,
+            "footprint_circles must be in 1..8, got {}", footprint_circles);
     Require(warm_max_iterations >= 1, "warm_max_iterations must be >= 1, got {}",
             warm_max_iterations);
   }
@@ -127,8 +129,9 @@ struct MpcResult {
 
 class MpcController {
  public:
-  /// Throws g2p::Error on an invalid config (it re-runs each block's Validate()).
-  explicit MpcController(const MpcConfig& config);
+  /// A controller for `robot` (its limits, footprint and dt). Throws g2p::Error on an invalid
+  /// config or robot (it re-runs each block's Validate()).
+  explicit MpcController(const MpcConfig& config, const RobotDescription& robot = {});
 
   /// One control cycle. `velocity` is the twist the robot has now (used as the first reference
   /// of the smoothness term and, with accel_enabled, to bound the first command); `p_PG` any goal
@@ -147,11 +150,13 @@ class MpcController {
     people_.assign(people.begin(), people.end());
     cost_.context().people = people_;
   }
-  /// Caps the forward speed of the following Solves below limits.v_max (m/s; +inf: no cap, the
+  /// Caps the forward speed of the following Solves below the robot's v_max (m/s; +inf: no cap, the
   /// default). A negative or NaN cap counts as 0.
   void SetSpeedCap(double v_cap) { speed_cap_ = std::isnan(v_cap) ? 0.0 : std::max(0.0, v_cap); }
 
   const MpcConfig& config() const { return config_; }
+  const RobotDescription& robot() const { return robot_; }
+  const Limits& limits() const { return limits_; }
   const UnicycleModel& model() const { return model_; }
   const CostSum& cost() const { return cost_; }
   /// The last problem (for the IPOPT reference and for tests); valid after a Solve.
@@ -161,8 +166,19 @@ class MpcController {
 
  private:
   void ResultStop(MpcStatus status);
+  // the per-step control boxes from the limits, the speed cap and (accel_limits) the current
+  // velocity; returns that velocity clamped into the limits
+  Control SetBoxes(const Twist& velocity);
+  // the first guess: the previous plan shifted by one step, else standing still
+  void SetWarmStart(const Control& v_now);
+  // near obstacles, swerving left and right from scratch; a clearly cheaper plan replaces it
+  void TryCandidates();
+  // the plan's per-term costs, clearance, states and controls into result_
+  void ReportPlan();
 
   MpcConfig config_;
+  RobotDescription robot_;
+  Limits limits_;
   UnicycleModel model_;
   CostSum cost_;
   IlqrSolver solver_;

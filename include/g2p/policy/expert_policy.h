@@ -12,7 +12,9 @@ namespace g2p::policy {
 
 class ExpertPolicy : public PrivilegedPolicy {
  public:
-  explicit ExpertPolicy(const expert::ExpertConfig& config = {});
+  /// The operator of `robot` (sim.robot of the world it drives in).
+  explicit ExpertPolicy(const expert::ExpertConfig& config = {},
+                        const RobotDescription& robot = {});
   std::string name() const override { return "expert"; }
   void Reset(const Eigen::Vector2d& goal_W, uint64_t seed) override;
   void ResetWithScenario(const sim::Scenario& scenario, uint64_t seed) override;
@@ -25,6 +27,7 @@ class ExpertPolicy : public PrivilegedPolicy {
 
  private:
   expert::ExpertConfig config_;
+  RobotDescription robot_;
   std::unique_ptr<expert::Teleoperator> op_;
   sim::StepInfo info_;
   StepRecord record_;

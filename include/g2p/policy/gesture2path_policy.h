@@ -47,7 +47,7 @@ struct Gesture2PathConfig {
   double handover_radius_m = 1.0;  // drive to the final goal itself when this close
   double max_net_ms = 80.0;        // predictions slower than this are discarded (late)
   // The MPC treats p_t as a point to stop at, so it drives there slower than the predicted
-  // motion (measured: ~0.85x the predicted speed with the default costs), and the network, which
+  // motion (docs/BENCHMARKS.md, lead_steps), and the network, which
   // reads its own speed from the frames, then predicts slower still. The target is therefore
   // set `lead_steps` further along the predicted motion: p_t = p_n + R_n (sum delta + lead *
   // delta_l). 0: the paper's target.
@@ -77,8 +77,10 @@ struct Gesture2PathConfig {
 class Gesture2PathPolicy : public Policy {
  public:
   /// Throws g2p::Error when `net` is null or its shape does not match the observations later.
+  /// `robot`: sim.robot of the world it drives in (what its MPC plans for).
   Gesture2PathPolicy(std::unique_ptr<DeltaPredictor> net, const Gesture2PathConfig& config,
-                     const mpc::MpcConfig& mpc_config, std::string name = "g2p");
+                     const mpc::MpcConfig& mpc_config, std::string name = "g2p",
+                     const RobotDescription& robot = {});
   std::string name() const override { return name_; }
   void Reset(const Eigen::Vector2d& goal_W, uint64_t seed) override;
   /// Throws g2p::Error when the observation's image or grid size differs from the network's

@@ -13,7 +13,8 @@ namespace g2p::policy {
 /// one MPC cycle towards a world point, recorded into `record`.
 class MpcDriver {
  public:
-  explicit MpcDriver(const mpc::MpcConfig& config);
+  /// An MPC for `robot` (sim.robot of the world the policy drives in).
+  explicit MpcDriver(const mpc::MpcConfig& config, const RobotDescription& robot = {});
   void Reset();
   /// Builds the field of obs.occupancy (robot frame) and solves towards target_W.
   /// `speed_cap`: forward speed limit for this cycle below the MPC's own (m/s; +inf: none).
@@ -30,7 +31,8 @@ class MpcPolicy : public Policy {
  public:
   /// `cruise_mps`: the nominal forward speed (a cap below the MPC's v_max; +inf: none).
   explicit MpcPolicy(const mpc::MpcConfig& config = {},
-                     double cruise_mps = std::numeric_limits<double>::infinity());
+                     double cruise_mps = std::numeric_limits<double>::infinity(),
+                     const RobotDescription& robot = {});
   std::string name() const override { return "mpc"; }
   void Reset(const Eigen::Vector2d& goal_W, uint64_t seed) override;
   Twist Act(const sim::Observation& obs) override;

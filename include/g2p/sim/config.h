@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "g2p/core/error.h"
+#include "g2p/core/robot.h"
 
 namespace g2p::sim {
 
@@ -87,16 +88,9 @@ struct RoomConfig {
   bool operator==(const RoomConfig&) const = default;
 };
 
-/// The robot: a rectangular base driven kinematically by (v, w).
-struct RobotConfig {
-  double length = 0.6;            // m along robot x
-  double width = 0.5;             // m along robot y
-  double base_height = 0.35;      // m, the box the LiDAR must not see
-  double v_max = 1.0;             // m/s forward limit
-  double v_min = -0.3;            // m/s (negative: reversing allowed)
-  double w_max = 1.5;             // rad/s
-  double a_max = 1.0;             // m/s^2 linear acceleration limit
-  double alpha_max = 3.0;         // rad/s^2 angular acceleration limit
+/// The robot: its description (g2p/core/robot.h: base, limits, control period, shared with the
+/// MPC and the judge) and what only the simulator adds: actuation noise and looks.
+struct RobotConfig : RobotDescription {
   double noise_v_std = 0.0;       // m/s, Gaussian actuation noise on the achieved v
   double noise_w_std = 0.0;       // rad/s, Gaussian actuation noise on the achieved w
   double moving_threshold = 0.05; // m/s: the robot "has started moving" above this speed
@@ -104,14 +98,7 @@ struct RobotConfig {
 
   template <class V>
   void Visit(V& v) {
-    v("length", length, "base length along robot x, m (> 0)");
-    v("width", width, "base width along robot y, m (> 0)");
-    v("base_height", base_height, "base height, m (> 0)");
-    v("v_max", v_max, "max forward speed, m/s");
-    v("v_min", v_min, "min (reverse) speed, m/s, <= 0");
-    v("w_max", w_max, "max yaw rate, rad/s");
-    v("a_max", a_max, "linear acceleration limit, m/s^2");
-    v("alpha_max", alpha_max, "angular acceleration limit, rad/s^2");
+    RobotDescription::Visit(v);
     v("noise_v_std", noise_v_std, "actuation noise on v, m/s");
     v("noise_w_std", noise_w_std, "actuation noise on w, rad/s");
     v("moving_threshold", moving_threshold, "speed at which the robot counts as moving, m/s");
@@ -219,7 +206,6 @@ struct PersonConfig {
 
 /// Everything World::Create needs. The room here is the default; a Scenario may carry another.
 struct SimConfig {
-  double dt = 0.1;               // s, control period (10 Hz)
   RoomConfig room;
   RobotConfig robot;
   CameraConfig camera;
@@ -229,7 +215,6 @@ struct SimConfig {
   PersonConfig person;
   template <class V>
   void Visit(V& v) {
-    v("dt", dt, "control period, s (> 0)");
     v("room", room);
     v("robot", robot);
     v("camera", camera);
@@ -238,9 +223,7 @@ struct SimConfig {
     v("render", render);
     v("person", person);
   }
-  void Validate() const {
-    Require(dt > 0 && dt <= 1.0, "dt must be in (0, 1] s, got {}", dt);
-  }
+  double dt() const { return robot.dt; }  // the control period: one step of the world
 };
 
 /// Randomization of scenarios (MakeScenario). Ranges are [lo, hi] drawn uniformly.

@@ -183,10 +183,12 @@ class PersonAnimator {
   Gesture gesture() const { return gesture_; }
   Distractor distractor() const { return distractor_; }
   const FollowPath& follow() const { return follow_; }
+  /// The follow walk at t_walk s after the gesture's return: the turn, then the arc (the gait
+  /// over the idle pose in *pose; past the arc's end only the root moves).
+  void Walk(double t_walk, PersonPose* pose) const;
 
  private:
   void Idle(double t, PersonPose* pose) const;
-  void Walk(double t_walk, PersonPose* pose) const;
 
   ParticipantStyle style_;
   PersonConfig config_;

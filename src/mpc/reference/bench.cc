@@ -19,9 +19,10 @@ struct Samples {
 };
 
 // the controller's own closed loop (warm cycles, a cold solve every sample_every cycles)
-void TimeCycles(const Scene& scene, const MpcConfig& config, int sample_every, Samples* s) {
+void TimeCycles(const Scene& scene, const MpcConfig& config, const RobotDescription& robot,
+                int sample_every, Samples* s) {
   const grid::DistanceField field(scene.grid);
-  MpcController warm(config), cold(config);
+  MpcController warm(config, robot), cold(config, robot);
   ClosedLoopOptions loop;
   loop.max_steps = 600;
   const auto observe = [&](const ClosedLoopCycle& c) {
@@ -50,26 +51,27 @@ void TimeCycles(const Scene& scene, const MpcConfig& config, int sample_every, S
 
 }  // namespace
 
-nlohmann::ordered_json BenchMpc(const MpcConfig& config, const MpcBenchOptions& o) {
+nlohmann::ordered_json BenchMpc(const MpcConfig& config, const MpcBenchOptions& o,
+                                const RobotDescription& robot) {
   Require(o.scenes >= 1 && o.sample_every >= 1, "--scenes and --sample-every must be >= 1");
   Samples s;
   for (int i = 0; i < o.scenes; ++i) {
     const Scene scene = MakeRandomScene(o.seed, i);
-    TimeCycles(scene, config, o.sample_every, &s);
+    TimeCycles(scene, config, robot, o.sample_every, &s);
     // iLQR vs IPOPT from the same warm starts, both solvers run to convergence. The guesses are
     // taken along the closed loop of a controller without the warm-cycle cap (the solver-quality
     // question), and again along the capped controller's own loop (the guesses it really meets).
     MpcConfig converged = config;
     converged.warm_max_iterations = config.solver.max_iterations;
     converged.candidates.max_iterations = config.solver.max_iterations;
-    const SceneComparison c = CompareOnScene(scene, converged, o.sample_every);
+    const SceneComparison c = CompareOnScene(scene, converged, o.sample_every, {}, {}, 0, robot);
     for (const auto& cc : c.cycles) {
       s.ipopt_ms.push_back(cc.ipopt_ms);
       s.ilqr_ms.push_back(cc.ilqr_ms);
       s.gaps.push_back(cc.gap_pct);
       ++s.compared;
     }
-    const SceneComparison c_capped = CompareOnScene(scene, config, o.sample_every);
+    const SceneComparison c_capped = CompareOnScene(scene, config, o.sample_every, {}, {}, 0, robot);
     for (const auto& cc : c_capped.cycles) s.capped_path_gaps.push_back(cc.gap_pct);
     if (o.progress)
       std::fprintf(stderr, "scene %d: %zu obstacles, gap max %.4f%% (on the capped loop %.4f%%)\n",

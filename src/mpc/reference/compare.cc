@@ -9,13 +9,13 @@ namespace g2p::mpc::reference {
 
 SceneComparison CompareOnScene(const Scene& scene, const MpcConfig& config, int sample_every,
                                const IpoptOptions& ipopt, const ClosedLoopOptions& loop,
-                               int max_samples) {
+                               int max_samples, const RobotDescription& robot) {
   Require(sample_every >= 1, "CompareOnScene: sample_every must be >= 1");
   const grid::DistanceField field(scene.grid);
-  MpcController mpc(config);
+  MpcController mpc(config, robot);
   IlqrSolver solver(config.horizon);
   Trajectory traj(config.horizon);
-  const Footprint footprint = Footprint::FromConfig(config.footprint);
+  const Footprint& footprint = mpc.cost().collision().footprint();
   SceneComparison out;
   out.gap_pct_max = -std::numeric_limits<double>::infinity();
   // the same problem from the same warm start, by both solvers, every sample_every cycles

@@ -18,6 +18,7 @@ struct MpcBenchOptions {
 };
 
 /// The figures as one JSON object (keys in docs/BENCHMARKS.md). Throws g2p::Error on bad options.
-nlohmann::ordered_json BenchMpc(const MpcConfig& config, const MpcBenchOptions& options);
+nlohmann::ordered_json BenchMpc(const MpcConfig& config, const MpcBenchOptions& options,
+                                const RobotDescription& robot = {});
 
 }  // namespace g2p::mpc::reference

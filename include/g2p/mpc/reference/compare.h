@@ -37,6 +37,7 @@ double ExactMinClearance(const Scene& scene, const Footprint& footprint,
 /// stops after that many samples. Throws g2p::Error on a bad config.
 SceneComparison CompareOnScene(const Scene& scene, const MpcConfig& config, int sample_every = 10,
                                const IpoptOptions& ipopt = {},
-                               const ClosedLoopOptions& loop = {}, int max_samples = 0);
+                               const ClosedLoopOptions& loop = {}, int max_samples = 0,
+                               const RobotDescription& robot = {});
 
 }  // namespace g2p::mpc::reference
