@@ -252,17 +252,11 @@ std::vector<EpochMetrics> ReadMetricsCsv(const std::string& path) {
   return rows;
 }
 
-TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train_in,
-                  const data::WindowSource& val, const TrainRun& run) {
-  // augmentation: the mirror images of the left/right windows join the training windows
-  std::optional<MirroredWindows> mirrored;
-  if (config_in.mirror) mirrored.emplace(train_in);
-  const data::WindowSource& train = mirrored ? *mirrored : train_in;
-  if (mirrored)
-    log::info("mirror augmentation: {} mirrored left/right windows added to {}",
-              train.size() - train_in.size(), train_in.size());
-  // tiny Adam moments and activations would otherwise become denormals, which are very slow
-  at::globalContext().setFlushDenormal(true);
+namespace {
+
+// `config_in` with the network shape of the data; throws when the windows do not fit together
+TrainConfig ConfigForData(const TrainConfig& config_in, const data::WindowSource& train,
+                          const data::WindowSource& val, const TrainRun& run) {
   // the window shape comes from the data
   const data::WindowShape shape = train.shape();
   Require(val.shape() == shape,
@@ -279,222 +273,340 @@ TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train_
   config.net.image_size = shape.image_size;
   config.net.grid_size = shape.grid_size;
   config.Validate();
+  return config;
+}
 
-  TuneMalloc();
-  torch::set_num_threads(config.threads);
-  // a rank of a data-parallel job: rendezvous first, so a missing rank fails before any work
-  std::optional<internal::DataParallel> dp;
-  if (run.distributed.enabled()) {
-    Require(config.batch_size % run.distributed.world_size == 0,
+// the training loss of one epoch so far
+struct EpochLoss {
+  double sum = 0;
+  int64_t batches = 0;
+};
+
+// one training run: its data, network, optimizer and progress, shared by the steps of Train
+class TrainSession {
+ public:
+  TrainSession(const TrainConfig& config, const data::WindowSource& train,
+               const data::WindowSource& val, const TrainRun& run)
+      : config_(config), train_(train), val_(val), run_(run) {}
+
+  const TrainConfig& config() const { return config_; }
+  int start_epoch() const { return start_epoch_; }
+  bool interrupted() const { return result_.interrupted; }
+  TrainResult TakeResult() { return std::move(result_); }
+
+  // rendezvous with the other ranks of a data-parallel job (so a missing rank fails before any
+  // work), then the run folder with its config.yaml
+  void StartJob();
+  // the network and its optimizer: fresh (seeded, statistics from the training windows) or
+  // from last.pt; every rank of a job starts from rank 0's weights and normalization buffers
+  void MakeNetwork();
+  // the validation windows, the batch sizes of this rank and the sampling pool
+  void PlanBatches();
+  // the progress display (rank 0) and the losses a resumed, complete run reports
+  void StartProgress();
+  // the batches of one epoch at learning rate `lr`; sets interrupted() when stopped
+  EpochLoss TrainEpoch(int epoch, double lr, std::chrono::steady_clock::time_point t0);
+  // after an interrupted epoch: last.pt holds the epochs before it
+  void SaveInterrupted(int epoch);
+  // validation, checkpoints, metrics, curve and the stop request after a completed epoch
+  void EndEpoch(int epoch, double lr, std::chrono::steady_clock::time_point t0,
+                const EpochLoss& loss);
+  // the data-parallel timing and the progress display's last line
+  void Finish();
+
+ private:
+  // the checkpoint to resume from: last.pt, or on the other ranks of a job rank 0's last.pt
+  // sent over the process group into a temporary file
+  std::string ResumePath();
+  // one Adam step on the L2 of the deltas (a job: with the mean gradient of the global batch);
+  // sets last_train_, returns whether a rank asked to stop
+  bool Step(const Batch& batch);
+  // one progress line after `batches_done` batches of `epoch`
+  void ShowProgress(int epoch, int64_t batches_done, std::chrono::steady_clock::time_point t0);
+  // a checkpoint with the history so far (rank 0 only)
+  void Save(const std::string& path, int epoch, bool with_optimizer);
+  // Ctrl-C or run.stop
+  bool StopRequested() const { return g_sigint.load() || (run_.stop && run_.stop->load()); }
+
+  TrainConfig config_;
+  const data::WindowSource& train_;
+  const data::WindowSource& val_;
+  const TrainRun& run_;
+  std::optional<internal::DataParallel> dp_;
+  bool root_ = true;
+  std::string metrics_path_, curve_path_, run_config_;
+  TrainResult result_;
+  Gesture2PathNet net_{nullptr};
+  std::optional<torch::optim::Adam> optimizer_;
+  std::vector<torch::Tensor> parameters_;
+  int start_epoch_ = 0;
+  std::vector<int64_t> val_indices_;
+  int64_t batches_ = 0, bs_ = 0;
+  int64_t rank_bs_ = 0, rank_offset_ = 0;  // this rank's slice of every global batch
+  std::vector<int64_t> pool_;
+  std::optional<Progress> progress_;
+  int64_t done_ = 0;
+  double last_train_ = std::nan(""), last_val_ = std::nan(""), last_gesture_ = std::nan("");
+};
+
+void TrainSession::StartJob() {
+  if (run_.distributed.enabled()) {
+    Require(config_.batch_size % run_.distributed.world_size == 0,
             "data-parallel training: batch_size {} is not divisible by WORLD_SIZE {} (every rank "
             "trains on batch_size / WORLD_SIZE windows of each batch)",
-            config.batch_size, run.distributed.world_size);
-    dp.emplace(run.distributed);
+            config_.batch_size, run_.distributed.world_size);
+    dp_.emplace(run_.distributed);
   }
-  const bool root = !dp || dp->rank() == 0;
-  if (root) MakeDirs(run.out_dir);
-  const std::filesystem::path dir(run.out_dir);
-  TrainResult result;
-  result.best_path = (dir / "best.pt").string();
-  result.last_path = (dir / "last.pt").string();
-  const std::string metrics_path = (dir / "metrics.csv").string();
-  const std::string curve_path = (dir / "curve.png").string();
-  if (root) WriteConfig(config, (dir / "config.yaml").string());
-  const std::string run_config =
-      run.run_config_json.empty() ? ToJson(config).dump() : run.run_config_json;
+  root_ = !dp_ || dp_->rank() == 0;
+  if (root_) MakeDirs(run_.out_dir);
+  const std::filesystem::path dir(run_.out_dir);
+  result_.best_path = (dir / "best.pt").string();
+  result_.last_path = (dir / "last.pt").string();
+  metrics_path_ = (dir / "metrics.csv").string();
+  curve_path_ = (dir / "curve.png").string();
+  if (root_) WriteConfig(config_, (dir / "config.yaml").string());
+  run_config_ = run_.run_config_json.empty() ? ToJson(config_).dump() : run_.run_config_json;
+}
 
-  // the network: fresh (seeded, statistics from the training windows) or from last.pt
-  Gesture2PathNet net{nullptr};
-  int start_epoch = 0;
-  result.best_val_l2 = std::numeric_limits<double>::infinity();
-  // the other ranks of a job resume from rank 0's last.pt, sent over the process group
-  std::string resume_path = result.last_path;
-  if (run.resume && dp) {
-    const std::string bytes = dp->BroadcastBytes(root ? ReadFile(result.last_path) : "");
-    if (!root) {
+std::string TrainSession::ResumePath() {
+  std::string resume_path = result_.last_path;
+  if (run_.resume && dp_) {
+    const std::string bytes = dp_->BroadcastBytes(root_ ? ReadFile(result_.last_path) : "");
+    if (!root_) {
       resume_path = (std::filesystem::temp_directory_path() /
-                     fmt::format("g2p_rank{}_{}_last.pt", dp->rank(), ::getpid()))
+                     fmt::format("g2p_rank{}_{}_last.pt", dp_->rank(), ::getpid()))
                         .string();
       WriteFileAtomic(resume_path, bytes);
     }
   }
-  if (run.resume) {
-    LoadedCheckpoint loaded = LoadCheckpoint(resume_path, &config.net);
-    net = loaded.net;
-    start_epoch = loaded.info.epoch;
-    result.history = HistoryFromJson(loaded.train_state_json, result.last_path, &result.best_epoch);
-    if (result.best_epoch > 0) result.best_val_l2 = loaded.info.best_val_l2;
-    log::info("resuming {} after epoch {} (best val L2 {:.6g} at epoch {})", result.last_path,
-              start_epoch, result.best_val_l2, result.best_epoch);
+  return resume_path;
+}
+
+void TrainSession::MakeNetwork() {
+  result_.best_val_l2 = std::numeric_limits<double>::infinity();
+  const std::string resume_path = ResumePath();
+  if (run_.resume) {
+    LoadedCheckpoint loaded = LoadCheckpoint(resume_path, &config_.net);
+    net_ = loaded.net;
+    start_epoch_ = loaded.info.epoch;
+    result_.history =
+        HistoryFromJson(loaded.train_state_json, result_.last_path, &result_.best_epoch);
+    if (result_.best_epoch > 0) result_.best_val_l2 = loaded.info.best_val_l2;
+    log::info("resuming {} after epoch {} (best val L2 {:.6g} at epoch {})", result_.last_path,
+              start_epoch_, result_.best_val_l2, result_.best_epoch);
   } else {
-    torch::manual_seed(config.seed);
-    net = Gesture2PathNet(config.net);
-    net->SetStats(ComputeNormStats(train, config.norm_max_windows));
+    torch::manual_seed(config_.seed);
+    net_ = Gesture2PathNet(config_.net);
+    net_->SetStats(ComputeNormStats(train_, config_.norm_max_windows));
   }
-  net->train();
-  torch::optim::Adam optimizer(
-      net->parameters(), torch::optim::AdamOptions(config.lr).weight_decay(config.weight_decay));
-  if (run.resume) LoadOptimizerState(resume_path, &optimizer);
-  if (resume_path != result.last_path) std::filesystem::remove(resume_path);
-  const std::vector<torch::Tensor> parameters = net->parameters();
-  if (dp) {
-    // every rank starts from rank 0's weights and normalization buffers
-    std::vector<torch::Tensor> state = parameters;
-    for (const auto& b : net->buffers()) state.push_back(b);
-    dp->Broadcast(state);
+  net_->train();
+  optimizer_.emplace(net_->parameters(),
+                     torch::optim::AdamOptions(config_.lr).weight_decay(config_.weight_decay));
+  if (run_.resume) LoadOptimizerState(resume_path, &*optimizer_);
+  if (resume_path != result_.last_path) std::filesystem::remove(resume_path);
+  parameters_ = net_->parameters();
+  if (dp_) {
+    std::vector<torch::Tensor> state = parameters_;
+    for (const auto& b : net_->buffers()) state.push_back(b);
+    dp_->Broadcast(state);
   }
+}
 
+void TrainSession::PlanBatches() {
   // a fixed validation subset (evenly spaced) or every validation window
-  std::vector<int64_t> val_indices;
-  const int64_t val_n = config.val_max_windows > 0
-                            ? std::min<int64_t>(val.size(), config.val_max_windows)
-                            : val.size();
+  const int64_t val_n = config_.val_max_windows > 0
+                            ? std::min<int64_t>(val_.size(), config_.val_max_windows)
+                            : val_.size();
   for (int64_t i = 0; i < val_n; ++i)
-    if (!dp || i % dp->world_size() == dp->rank()) val_indices.push_back(i * val.size() / val_n);
+    if (!dp_ || i % dp_->world_size() == dp_->rank())
+      val_indices_.push_back(i * val_.size() / val_n);
 
-  const int64_t batches = config.batches_per_epoch > 0
-                              ? config.batches_per_epoch
-                              : (train.size() + config.batch_size - 1) / config.batch_size;
-  const int64_t bs = config.batch_size;
-  // this rank's slice of every global batch
-  const int64_t rank_bs = dp ? bs / dp->world_size() : bs;
-  const int64_t rank_offset = dp ? dp->rank() * rank_bs : 0;
-  const std::vector<int64_t> pool = SamplingPool(train, config);
+  batches_ = config_.batches_per_epoch > 0
+                 ? config_.batches_per_epoch
+                 : (train_.size() + config_.batch_size - 1) / config_.batch_size;
+  bs_ = config_.batch_size;
+  rank_bs_ = dp_ ? bs_ / dp_->world_size() : bs_;
+  rank_offset_ = dp_ ? dp_->rank() * rank_bs_ : 0;
+  pool_ = SamplingPool(train_, config_);
+}
 
-  auto save = [&](const std::string& path, int epoch, bool with_optimizer) {
-    if (!root) return;
-    CheckpointMeta meta;
-    meta.epoch = epoch;
-    meta.best_val_l2 = result.best_val_l2;
-    meta.run_config_json = run_config;
-    meta.train_state_json = HistoryToJson(result.history, result.best_epoch).dump();
-    SaveCheckpoint(path, *net, meta, with_optimizer ? &optimizer : nullptr);
-  };
-
-  SigintScope sigint(run.handle_sigint);
-  auto stop_requested = [&] { return g_sigint.load() || (run.stop && run.stop->load()); };
-  std::optional<Progress> progress;
-  if (run.show_progress && root)
-    progress.emplace("train", int64_t(config.epochs - start_epoch) * batches, "batches",
-                     config.progress_period_s);
-  int64_t done = 0;
-  double last_train = std::nan(""), last_val = std::nan(""), last_gesture = std::nan("");
-  if (!result.history.empty()) {  // a resumed run that is already complete reports its last epoch
-    last_train = result.history.back().train_l2;
-    last_val = result.history.back().val_l2;
+void TrainSession::StartProgress() {
+  if (run_.show_progress && root_)
+    progress_.emplace("train", int64_t(config_.epochs - start_epoch_) * batches_, "batches",
+                      config_.progress_period_s);
+  if (!result_.history.empty()) {  // a resumed run that is already complete reports its last epoch
+    last_train_ = result_.history.back().train_l2;
+    last_val_ = result_.history.back().val_l2;
   }
+}
 
-  for (int epoch = start_epoch + 1; epoch <= config.epochs && !result.interrupted; ++epoch) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const double lr = LearningRate(config, epoch);
-    for (auto& group : optimizer.param_groups())
-      static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
-    const std::vector<int64_t> order = EpochWindowOrder(config, train, pool, epoch, batches * bs);
-    auto indices_of = [&](int64_t b) {
-      const long first = long(b * bs + rank_offset);
-      return std::vector<int64_t>(order.begin() + first, order.begin() + first + long(rank_bs));
-    };
-    // the next batch is assembled in a second thread while this one trains
-    auto assemble = [&train](std::vector<int64_t> idx) { return AssembleBatch(train, idx); };
-    std::future<Batch> next = std::async(
-        config.prefetch ? std::launch::async : std::launch::deferred, assemble, indices_of(0));
-    double loss_sum = 0;
-    int64_t batches_done = 0;
-    for (int64_t b = 0; b < batches; ++b) {
-      if (!dp && stop_requested()) {
-        result.interrupted = true;
-        break;
-      }
-      Batch batch = next.get();
-      if (b + 1 < batches)
-        next = std::async(config.prefetch ? std::launch::async : std::launch::deferred, assemble,
-                          indices_of(b + 1));
-      // one Adam step on the L2 of the deltas
-      optimizer.zero_grad();
-      const auto loss = DeltaL2(net->forward(batch.rgb, batch.grid, batch.tau), batch.deltas);
-      loss.backward();
-      bool stop_now = false;
-      if (dp) {
-        // the reducer: every rank steps with the mean gradient of the global batch; the losses
-        // and the stop requests are summed in the same round
-        dp->AverageGradients(parameters);
-        const std::vector<double> sums = dp->Sum({loss.item<double>(), stop_requested() ? 1.0 : 0.0});
-        last_train = sums[0] / dp->world_size();
-        stop_now = sums[1] > 0;
-      } else {
-        last_train = loss.item<double>();
-      }
-      optimizer.step();
-      loss_sum += last_train;
-      ++batches_done;
-      ++done;
-      if (progress) {
-        const double rate = double(batches_done) / std::max(1e-9, Seconds(t0));
-        std::string val_text = std::isnan(last_val) ? "-" : fmt::format("{:.4g}", last_val);
-        if (!std::isnan(last_gesture))
-          val_text += fmt::format(" (gesture phase {:.4g})", last_gesture);
-        progress->Update(done, fmt::format("epoch {}/{} | {:.2f} batch/s | train {:.4g} | val {}",
-                                           epoch, config.epochs, rate, last_train, val_text));
-      }
-      if (stop_now) {  // after a completed step, on every rank at once
-        result.interrupted = true;
-        break;
-      }
-    }
-    if (next.valid()) next.wait();
-    if (result.interrupted) {
-      // keep what was learned; the interrupted epoch is run again on resume
-      save(result.last_path, epoch - 1, true);
-      log::warn("interrupted in epoch {}: saved {} (resume with --resume)", epoch,
-                result.last_path);
+void TrainSession::Save(const std::string& path, int epoch, bool with_optimizer) {
+  if (!root_) return;
+  CheckpointMeta meta;
+  meta.epoch = epoch;
+  meta.best_val_l2 = result_.best_val_l2;
+  meta.run_config_json = run_config_;
+  meta.train_state_json = HistoryToJson(result_.history, result_.best_epoch).dump();
+  SaveCheckpoint(path, *net_, meta, with_optimizer ? &*optimizer_ : nullptr);
+}
+
+EpochLoss TrainSession::TrainEpoch(int epoch, double lr,
+                                   std::chrono::steady_clock::time_point t0) {
+  for (auto& group : optimizer_->param_groups())
+    static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+  const std::vector<int64_t> order =
+      EpochWindowOrder(config_, train_, pool_, epoch, batches_ * bs_);
+  auto indices_of = [&](int64_t b) {
+    const long first = long(b * bs_ + rank_offset_);
+    return std::vector<int64_t>(order.begin() + first, order.begin() + first + long(rank_bs_));
+  };
+  // the next batch is assembled in a second thread while this one trains
+  const data::WindowSource& train = train_;
+  auto assemble = [&train](std::vector<int64_t> idx) { return AssembleBatch(train, idx); };
+  const auto launch = config_.prefetch ? std::launch::async : std::launch::deferred;
+  std::future<Batch> next = std::async(launch, assemble, indices_of(0));
+  EpochLoss loss;
+  for (int64_t b = 0; b < batches_; ++b) {
+    if (!dp_ && StopRequested()) {
+      result_.interrupted = true;
       break;
     }
-
-    // validation, checkpoints, metrics, curve
-    EpochMetrics m;
-    m.epoch = epoch;
-    m.train_l2 = loss_sum / double(std::max<int64_t>(1, batches_done));
-    std::vector<double> sums = ValidationSums(*net, val, val_indices, int(bs), config);
-    if (dp) sums = dp->Sum(sums);
-    const ValidationL2 v = ValidationMeans(sums);
-    m.val_l2 = v.all;
-    m.val_l2_gesture = v.gesture;
-    m.lr = lr;
-    m.seconds = Seconds(t0);
-    last_val = m.val_l2;
-    last_gesture = m.val_l2_gesture;
-    result.history.push_back(m);
-    if (m.val_l2 < result.best_val_l2) {
-      result.best_val_l2 = m.val_l2;
-      result.best_epoch = epoch;
-      save(result.best_path, epoch, false);
-    }
-    save(result.last_path, epoch, true);
-    if (config.save_every > 0 && epoch % config.save_every == 0)
-      save(fmt::format("{}/epoch_{:03d}.pt", run.out_dir, epoch), epoch, false);
-    if (root) {
-      WriteMetricsCsv(result.history, metrics_path);
-      DrawTrainingCurve(result.history, curve_path, run.out_dir);
-    }
-    log::debug("epoch {}: train {:.6g} val {:.6g} lr {:.3g} {:.1f}s", epoch, m.train_l2, m.val_l2,
-               m.lr, m.seconds);
-    if (run.on_epoch) run.on_epoch(m);
-    const bool stop_after_epoch =
-        dp ? dp->Sum({stop_requested() ? 1.0 : 0.0})[0] > 0 : stop_requested();
-    if (stop_after_epoch && epoch < config.epochs) {
-      result.interrupted = true;
-      log::warn("interrupted after epoch {}: {} is up to date (resume with --resume)", epoch,
-                result.last_path);
+    Batch batch = next.get();
+    if (b + 1 < batches_) next = std::async(launch, assemble, indices_of(b + 1));
+    const bool stop_now = Step(batch);
+    loss.sum += last_train_;
+    ++loss.batches;
+    ++done_;
+    if (progress_) ShowProgress(epoch, loss.batches, t0);
+    if (stop_now) {  // after a completed step, on every rank at once
+      result_.interrupted = true;
+      break;
     }
   }
-  if (dp && dp->reduce_calls() > 0)
+  if (next.valid()) next.wait();
+  return loss;
+}
+
+bool TrainSession::Step(const Batch& batch) {
+  optimizer_->zero_grad();
+  const auto loss = DeltaL2(net_->forward(batch.rgb, batch.grid, batch.tau), batch.deltas);
+  loss.backward();
+  bool stop_now = false;
+  if (dp_) {
+    // the reducer: every rank steps with the mean gradient of the global batch; the losses
+    // and the stop requests are summed in the same round
+    dp_->AverageGradients(parameters_);
+    const std::vector<double> sums =
+        dp_->Sum({loss.item<double>(), StopRequested() ? 1.0 : 0.0});
+    last_train_ = sums[0] / dp_->world_size();
+    stop_now = sums[1] > 0;
+  } else {
+    last_train_ = loss.item<double>();
+  }
+  optimizer_->step();
+  return stop_now;
+}
+
+void TrainSession::ShowProgress(int epoch, int64_t batches_done,
+                                std::chrono::steady_clock::time_point t0) {
+  const double rate = double(batches_done) / std::max(1e-9, Seconds(t0));
+  std::string val_text = std::isnan(last_val_) ? "-" : fmt::format("{:.4g}", last_val_);
+  if (!std::isnan(last_gesture_))
+    val_text += fmt::format(" (gesture phase {:.4g})", last_gesture_);
+  progress_->Update(done_, fmt::format("epoch {}/{} | {:.2f} batch/s | train {:.4g} | val {}",
+                                       epoch, config_.epochs, rate, last_train_, val_text));
+}
+
+void TrainSession::SaveInterrupted(int epoch) {
+  // keep what was learned; the interrupted epoch is run again on resume
+  Save(result_.last_path, epoch - 1, true);
+  log::warn("interrupted in epoch {}: saved {} (resume with --resume)", epoch, result_.last_path);
+}
+
+void TrainSession::EndEpoch(int epoch, double lr, std::chrono::steady_clock::time_point t0,
+                            const EpochLoss& loss) {
+  EpochMetrics m;
+  m.epoch = epoch;
+  m.train_l2 = loss.sum / double(std::max<int64_t>(1, loss.batches));
+  std::vector<double> sums = ValidationSums(*net_, val_, val_indices_, int(bs_), config_);
+  if (dp_) sums = dp_->Sum(sums);
+  const ValidationL2 v = ValidationMeans(sums);
+  m.val_l2 = v.all;
+  m.val_l2_gesture = v.gesture;
+  m.lr = lr;
+  m.seconds = Seconds(t0);
+  last_val_ = m.val_l2;
+  last_gesture_ = m.val_l2_gesture;
+  result_.history.push_back(m);
+  if (m.val_l2 < result_.best_val_l2) {
+    result_.best_val_l2 = m.val_l2;
+    result_.best_epoch = epoch;
+    Save(result_.best_path, epoch, false);
+  }
+  Save(result_.last_path, epoch, true);
+  if (config_.save_every > 0 && epoch % config_.save_every == 0)
+    Save(fmt::format("{}/epoch_{:03d}.pt", run_.out_dir, epoch), epoch, false);
+  if (root_) {
+    WriteMetricsCsv(result_.history, metrics_path_);
+    DrawTrainingCurve(result_.history, curve_path_, run_.out_dir);
+  }
+  log::debug("epoch {}: train {:.6g} val {:.6g} lr {:.3g} {:.1f}s", epoch, m.train_l2, m.val_l2,
+             m.lr, m.seconds);
+  if (run_.on_epoch) run_.on_epoch(m);
+  const bool stop_after_epoch =
+      dp_ ? dp_->Sum({StopRequested() ? 1.0 : 0.0})[0] > 0 : StopRequested();
+  if (stop_after_epoch && epoch < config_.epochs) {
+    result_.interrupted = true;
+    log::warn("interrupted after epoch {}: {} is up to date (resume with --resume)", epoch,
+              result_.last_path);
+  }
+}
+
+void TrainSession::Finish() {
+  if (dp_ && dp_->reduce_calls() > 0)
     log::info("data-parallel rank {} of {}: gradient all-reduce {:.2f} ms per step ({} steps)",
-              dp->rank(), dp->world_size(), dp->reduce_ms() / double(dp->reduce_calls()),
-              dp->reduce_calls());
-  if (progress)
-    progress->Finish(fmt::format("train {:.4g} | val {:.4g} | best {:.4g} (epoch {})", last_train,
-                                 last_val, result.best_val_l2, result.best_epoch));
-  return result;
+              dp_->rank(), dp_->world_size(), dp_->reduce_ms() / double(dp_->reduce_calls()),
+              dp_->reduce_calls());
+  if (progress_)
+    progress_->Finish(fmt::format("train {:.4g} | val {:.4g} | best {:.4g} (epoch {})",
+                                  last_train_, last_val_, result_.best_val_l2,
+                                  result_.best_epoch));
+}
+
+}  // namespace
+
+TrainResult Train(const TrainConfig& config_in, const data::WindowSource& train_in,
+                  const data::WindowSource& val, const TrainRun& run) {
+  // augmentation: the mirror images of the left/right windows join the training windows
+  std::optional<MirroredWindows> mirrored;
+  if (config_in.mirror) mirrored.emplace(train_in);
+  const data::WindowSource& train = mirrored ? *mirrored : train_in;
+  if (mirrored)
+    log::info("mirror augmentation: {} mirrored left/right windows added to {}",
+              train.size() - train_in.size(), train_in.size());
+  // tiny Adam moments and activations would otherwise become denormals, which are very slow
+  at::globalContext().setFlushDenormal(true);
+  TrainSession session(ConfigForData(config_in, train, val, run), train, val, run);
+  TuneMalloc();
+  torch::set_num_threads(session.config().threads);
+  session.StartJob();
+  session.MakeNetwork();
+  session.PlanBatches();
+  SigintScope sigint(run.handle_sigint);
+  session.StartProgress();
+  for (int epoch = session.start_epoch() + 1;
+       epoch <= session.config().epochs && !session.interrupted(); ++epoch) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const double lr = LearningRate(session.config(), epoch);
+    const EpochLoss loss = session.TrainEpoch(epoch, lr, t0);
+    if (session.interrupted()) {
+      session.SaveInterrupted(epoch);
+      break;
+    }
+    session.EndEpoch(epoch, lr, t0, loss);
+  }
+  session.Finish();
+  return session.TakeResult();
 }
 
 TrainResult TrainFromSources(const TrainConfig& config, const data::WindowSource& train,
