@@ -435,13 +435,10 @@ py::dict BenchWorldSteps(eval::Env& env, int steps, double v, double w) {
   return d;
 }
 
-}  // namespace
+// ---- the module's parts, registered in this order by PYBIND11_MODULE ----
 
-PYBIND11_MODULE(_core, m) {
-  m.doc() = "gesture2path C++ core (see the gesture2path package for the Python API)";
-  // g2p::Error -> gesture2path.Error (a RuntimeError) with the C++ message
-  py::register_exception<g2p::Error>(m, "Error", PyExc_RuntimeError);
-
+// the project configuration: Config, load_config and study_gestures
+void BindConfig(py::module_& m) {
   py::class_<Config>(m, "Config")
       .def_property_readonly("yaml", [](const Config& c) { return ToYaml(c.cfg); })
       .def_property_readonly("files", [](const Config& c) { return c.files; })
@@ -463,7 +460,10 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("train_participants", [](const Config& c) { return c.cfg.collect.participants; });
   m.def("load_config", &LoadProject, py::arg("files"), py::arg("overrides"));
   m.def("study_gestures", [] { return StudyGestureNames(); });
+}
 
+// the environment: Env
+void BindEnv(py::module_& m) {
   py::class_<eval::Env>(m, "Env")
       .def(py::init([](const Config& c, const std::string& action, double collision_penalty,
                        double intrusion_penalty, double goal_bonus, bool stop_on_collision) {
@@ -509,7 +509,10 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("done", &eval::Env::done)
       .def_property_readonly("started", &eval::Env::started)
       .def("bench_world_steps", &BenchWorldSteps, py::arg("steps"), py::arg("v"), py::arg("w"));
+}
 
+// the policies: Policy, make_policy, make_expert and the checkpoint helpers
+void BindPolicies(py::module_& m) {
   py::class_<PyPolicy>(m, "Policy")
       .def_property_readonly("name", [](const PyPolicy& p) { return p.p->name(); })
       .def("reset", &PyPolicy::Reset, py::arg("goal"), py::arg("seed") = 0)
@@ -541,7 +544,10 @@ PYBIND11_MODULE(_core, m) {
                                        seed);
         },
         py::arg("path"), py::arg("net_json") = "{}", py::arg("seed") = 0);
+}
 
+// the judge and the study: judge and study
+void BindStudy(py::module_& m) {
   m.def("judge", &JudgeTrajectory, py::arg("trajectory"), py::arg("config"));
 
   m.def("study",
@@ -572,7 +578,10 @@ PYBIND11_MODULE(_core, m) {
         },
         py::arg("config"), py::arg("builtin"), py::arg("extra"), py::arg("models_dir"),
         py::arg("out_dir"), py::arg("progress"));
+}
 
+// the dataset: Windows
+void BindDataset(py::module_& m) {
   py::class_<data::Hdf5Windows>(m, "Windows")
       .def(py::init([](const std::vector<std::string>& files, const std::string& split,
                        const std::vector<std::string>& gestures, int k, int l, bool pad_end) {
@@ -613,8 +622,10 @@ PYBIND11_MODULE(_core, m) {
         for (const auto& d : w.demos()) names.push_back(d.name);
         return names;
       });
+}
 
-  // a C++ network (checkpoint or TorchScript) from Python: same outputs as in the closed loop
+// a C++ network (checkpoint or TorchScript) from Python: Predictor
+void BindPredictor(py::module_& m) {
   py::class_<policy::DeltaPredictor>(m, "Predictor")
       .def(py::init([](const std::string& path, int threads) {
              return policy::LoadDeltaPredictor(path, threads);
@@ -641,4 +652,18 @@ PYBIND11_MODULE(_core, m) {
         p.Predict(frames.data(), grids.data(), {float(tau[0]), float(tau[1])}, out.data());
         return Array<float>({s.l, 2}, out.data());
       });
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "gesture2path C++ core (see the gesture2path package for the Python API)";
+  // g2p::Error -> gesture2path.Error (a RuntimeError) with the C++ message
+  py::register_exception<g2p::Error>(m, "Error", PyExc_RuntimeError);
+  BindConfig(m);
+  BindEnv(m);
+  BindPolicies(m);
+  BindStudy(m);
+  BindDataset(m);
+  BindPredictor(m);
 }
