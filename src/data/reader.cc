@@ -302,6 +302,149 @@ struct RawChunk {
   std::vector<unsigned char> bytes;
 };
 
+// one inflated chunk in a thread's cache
+struct CachedChunk {
+  uint64_t owner = 0;  // Impl::serial of the source
+  int demo = -1, which = -1;
+  int64_t t0 = -1;
+  uint64_t used = 0;
+  std::vector<unsigned char> data;
+};
+
+// a per-thread cache of inflated chunks (consecutive windows share most of their chunks) and
+// the raw chunks of the window being read
+struct ChunkCache {
+  std::vector<CachedChunk> chunks;
+  uint64_t tick = 0;
+  std::vector<RawChunk> misses;
+
+  // the chunk of stream `which` (0 rgb, 1 occupancy) at sample t0 of demo `demo` of the
+  // source `owner`, or nullptr
+  CachedChunk* Find(uint64_t owner, int demo, int which, int64_t t0) {
+    for (CachedChunk& c : chunks)
+      if (c.owner == owner && c.demo == demo && c.which == which && c.t0 == t0) return &c;
+    return nullptr;
+  }
+};
+
+// this thread's chunk cache
+ChunkCache& ThreadChunkCache() {
+  thread_local ChunkCache cache;
+  return cache;
+}
+
+// the samples lo..n of one window of demo `demo`, after `pad` repeats of the first
+struct WindowSpan {
+  int demo = 0;
+  int64_t n = 0, lo = 0;
+  size_t pad = 0;
+};
+
+// the raw chunks one window still needs inflated (read under the lock), per stream
+struct PendingChunks {
+  int deflate_index[2] = {-1, -1};
+  int64_t chunk_t[2] = {0, 0};
+  size_t miss_count = 0;
+  std::array<int, 64> miss_which{};
+};
+
+// reads the compressed chunks of stream `which` (dataset ds) holding the span's samples that
+// this thread has not inflated yet into cache->misses (caller holds the HDF5 lock)
+void ReadMissingChunks(hid_t ds, int which, const WindowSpan& span, uint64_t owner,
+                       const DemoInfo& info, ChunkCache* cache, PendingChunks* pending) {
+  const int64_t ct = pending->chunk_t[which];
+  for (int64_t t0 = (span.lo / ct) * ct; t0 <= span.n; t0 += ct) {
+    // a hit is touched now, so the inflating below cannot evict it
+    if (CachedChunk* hit = cache->Find(owner, span.demo, which, t0)) {
+      hit->used = ++cache->tick;
+      continue;
+    }
+    Require(pending->miss_count < pending->miss_which.size(),
+            "windows: more than 64 chunks in one window");
+    if (cache->misses.size() <= pending->miss_count) cache->misses.resize(pending->miss_count + 1);
+    RawChunk& rc = cache->misses[pending->miss_count];
+    pending->miss_which[pending->miss_count++] = which;
+    rc.t0 = t0;
+    hsize_t offset[4] = {hsize_t(t0), 0, 0, 0};
+    hsize_t bytes = 0;
+    Check(H5Dget_chunk_storage_size(ds, offset, &bytes), info.file,
+          fmt::format("/data/{}: chunk at sample {}", info.name, t0));
+    rc.bytes.resize(size_t(bytes));
+    Check(H5Dread_chunk(ds, H5P_DEFAULT, offset, &rc.mask, rc.bytes.data()), info.file,
+          fmt::format("/data/{}: cannot read the chunk at sample {}", info.name, t0));
+  }
+}
+
+// the hyperslab read of the span's samples of dataset ds (frames of frame_dims) into dst
+// (caller holds the HDF5 lock)
+void ReadFrames(hid_t ds, hid_t mem_type, void* dst, std::vector<hsize_t> frame_dims,
+                const char* what, const WindowSpan& span, const DemoInfo& info) {
+  std::vector<hsize_t> start(frame_dims.size() + 1, 0), dims(frame_dims.size() + 1);
+  start[0] = hsize_t(span.lo);
+  dims[0] = hsize_t(span.n - span.lo + 1);
+  std::copy(frame_dims.begin(), frame_dims.end(), dims.begin() + 1);
+  Id file_space(H5Dget_space(ds));
+  Check(H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start.data(), nullptr, dims.data(),
+                            nullptr),
+        info.file, "hyperslab");
+  Id mem_space(H5Screate_simple(int(dims.size()), dims.data(), nullptr));
+  Check(H5Dread(ds, mem_type, mem_space, file_space, H5P_DEFAULT, dst), info.file,
+        fmt::format("/data/{}/obs/{}: cannot read samples {}..{}", info.name, what, span.lo,
+                    span.n));
+}
+
+// inflates the pending raw chunks into the least recently used cache slots (outside the lock,
+// so threads run in parallel here); frames[which] is a frame's size in bytes
+void InflateChunks(const PendingChunks& pending, const size_t frames[2], uint64_t owner,
+                   int demo, const DemoInfo& info, ChunkCache* cache) {
+  for (size_t m = 0; m < pending.miss_count; ++m) {
+    const RawChunk& rc = cache->misses[m];
+    const int which = pending.miss_which[m];
+    CachedChunk* slot = &cache->chunks[0];
+    for (CachedChunk& c : cache->chunks)
+      if (c.used < slot->used) slot = &c;
+    // every chunk, the edge one too, holds chunk_t whole frames
+    const size_t want = size_t(pending.chunk_t[which]) * frames[which];
+    slot->owner = 0;
+    if (pending.deflate_index[which] >= 0 && !(rc.mask & (1u << pending.deflate_index[which]))) {
+      slot->data.resize(want);
+      uLongf size = uLongf(want);
+      const int z = uncompress(slot->data.data(), &size, rc.bytes.data(), uLong(rc.bytes.size()));
+      Require(z == Z_OK && size == uLongf(want),
+              "{}: /data/{}: corrupt compressed chunk at sample {} (zlib {})", info.file,
+              info.name, rc.t0, z);
+    } else {
+      Require(rc.bytes.size() == want, "{}: /data/{}: chunk at sample {} has {} bytes, not {}",
+              info.file, info.name, rc.t0, rc.bytes.size(), want);
+      slot->data.assign(rc.bytes.begin(), rc.bytes.end());
+    }
+    slot->owner = owner;
+    slot->demo = demo;
+    slot->which = which;
+    slot->t0 = rc.t0;
+    slot->used = ++cache->tick;
+  }
+}
+
+// copies the span's samples from the cached chunks into the window's rgb and occupancy
+void CopyFromChunks(const PendingChunks& pending, const size_t frames[2], uint64_t owner,
+                    const WindowSpan& span, ChunkCache* cache, Window* out) {
+  for (int which = 0; which < 2; ++which) {
+    unsigned char* dst = which == 0 ? reinterpret_cast<unsigned char*>(out->rgb.data())
+                                    : reinterpret_cast<unsigned char*>(out->occupancy.data());
+    const int64_t ct = pending.chunk_t[which];
+    const size_t frame = frames[which];
+    for (int64_t t0 = (span.lo / ct) * ct; t0 <= span.n; t0 += ct) {
+      CachedChunk* c = cache->Find(owner, span.demo, which, t0);
+      Require(c != nullptr, "windows: chunk cache miss (more than 64 chunks per window?)");
+      c->used = ++cache->tick;
+      for (int64_t t = std::max(t0, span.lo); t < std::min(t0 + ct, span.n + 1); ++t)
+        std::memcpy(dst + (span.pad + size_t(t - span.lo)) * frame,
+                    c->data.data() + size_t(t - t0) * frame, frame);
+    }
+  }
+}
+
 }  // namespace
 
 std::unique_ptr<Hdf5Windows> Hdf5Windows::Open(const std::vector<std::string>& files,
@@ -397,26 +540,9 @@ void Hdf5Windows::Get(int64_t index, Window* out) const {
   const int64_t lo = std::max<int64_t>(0, n - (k - 1));
   const hsize_t count = hsize_t(n - lo + 1);
   const size_t pad = size_t(k) - count;
-  // a per-thread cache of inflated chunks (consecutive windows share most of their chunks)
-  struct CachedChunk {
-    uint64_t owner = 0;  // Impl::serial of the source
-    int demo = -1, which = -1;
-    int64_t t0 = -1;
-    uint64_t used = 0;
-    std::vector<unsigned char> data;
-  };
-  thread_local std::vector<CachedChunk> cache;
-  thread_local uint64_t tick = 0;
-  thread_local std::vector<RawChunk> misses;
-  auto cached = [&](int which, int64_t t0) -> CachedChunk* {
-    for (CachedChunk& c : cache)
-      if (c.owner == impl_->serial && c.demo == d && c.which == which && c.t0 == t0) return &c;
-    return nullptr;
-  };
-  int deflate_index[2] = {-1, -1};
-  int64_t chunk_t[2] = {0, 0};
-  size_t miss_count = 0;
-  std::array<int, 64> miss_which{};
+  const WindowSpan span{d, n, lo, pad};
+  ChunkCache& cache = ThreadChunkCache();
+  PendingChunks pending;
   bool fast = false;
   {
     std::lock_guard lock(h5::H5Mutex());
@@ -430,99 +556,26 @@ void Hdf5Windows::Get(int64_t index, Window* out) const {
       const size_t chunk_bytes = size_t(o.rgb.chunk_t) * frame_rgb;
       const size_t room = std::max(
           2 * need, size_t(options_.frame_cache_mb) * (size_t(1) << 20) / std::max<size_t>(1, chunk_bytes));
-      if (cache.size() < room) cache.resize(room);
+      if (cache.chunks.size() < room) cache.chunks.resize(room);
       // the compressed chunks holding samples lo..n that this thread has not inflated yet
       int which = 0;
       for (const Impl::Stream* st : {&o.rgb, &o.occupancy}) {
-        deflate_index[which] = st->deflate_index;
-        chunk_t[which] = int64_t(st->chunk_t);
-        const int64_t ct = chunk_t[which];
-        for (int64_t t0 = (lo / ct) * ct; t0 <= n; t0 += ct) {
-          // a hit is touched now, so the inflating below cannot evict it
-          if (CachedChunk* hit = cached(which, t0)) {
-            hit->used = ++tick;
-            continue;
-          }
-          Require(miss_count < miss_which.size(), "windows: more than 64 chunks in one window");
-          if (misses.size() <= miss_count) misses.resize(miss_count + 1);
-          RawChunk& rc = misses[miss_count];
-          miss_which[miss_count++] = which;
-          rc.t0 = t0;
-          hsize_t offset[4] = {hsize_t(t0), 0, 0, 0};
-          hsize_t bytes = 0;
-          Check(H5Dget_chunk_storage_size(st->ds, offset, &bytes), info.file,
-                fmt::format("/data/{}: chunk at sample {}", info.name, t0));
-          rc.bytes.resize(size_t(bytes));
-          Check(H5Dread_chunk(st->ds, H5P_DEFAULT, offset, &rc.mask, rc.bytes.data()), info.file,
-                fmt::format("/data/{}: cannot read the chunk at sample {}", info.name, t0));
-        }
+        pending.deflate_index[which] = st->deflate_index;
+        pending.chunk_t[which] = int64_t(st->chunk_t);
+        ReadMissingChunks(st->ds, which, span, impl_->serial, info, &cache, &pending);
         ++which;
       }
     } else {
-      auto read = [&](hid_t ds, hid_t mem_type, void* dst, std::vector<hsize_t> frame_dims,
-                      const char* what) {
-        std::vector<hsize_t> start(frame_dims.size() + 1, 0), dims(frame_dims.size() + 1);
-        start[0] = hsize_t(lo);
-        dims[0] = count;
-        std::copy(frame_dims.begin(), frame_dims.end(), dims.begin() + 1);
-        Id file_space(H5Dget_space(ds));
-        Check(H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start.data(), nullptr, dims.data(),
-                                  nullptr),
-              info.file, "hyperslab");
-        Id mem_space(H5Screate_simple(int(dims.size()), dims.data(), nullptr));
-        Check(H5Dread(ds, mem_type, mem_space, file_space, H5P_DEFAULT, dst), info.file,
-              fmt::format("/data/{}/obs/{}: cannot read samples {}..{}", info.name, what, lo, n));
-      };
-      read(o.rgb.ds, H5T_NATIVE_UINT8, out->rgb.data() + pad * frame_rgb, {H, H, 3}, "rgb");
-      read(o.occupancy.ds, H5T_NATIVE_INT8, out->occupancy.data() + pad * frame_occ, {G, G},
-           "occupancy");
+      ReadFrames(o.rgb.ds, H5T_NATIVE_UINT8, out->rgb.data() + pad * frame_rgb, {H, H, 3}, "rgb",
+                 span, info);
+      ReadFrames(o.occupancy.ds, H5T_NATIVE_INT8, out->occupancy.data() + pad * frame_occ, {G, G},
+                 "occupancy", span, info);
     }
   }
   if (fast) {
     const size_t frames[2] = {frame_rgb, frame_occ};
-    // inflate the missing chunks outside the lock (threads run in parallel here)
-    for (size_t m = 0; m < miss_count; ++m) {
-      const RawChunk& rc = misses[m];
-      const int which = miss_which[m];
-      CachedChunk* slot = &cache[0];
-      for (CachedChunk& c : cache)
-        if (c.used < slot->used) slot = &c;
-      // every chunk, the edge one too, holds chunk_t whole frames
-      const size_t want = size_t(chunk_t[which]) * frames[which];
-      slot->owner = 0;
-      if (deflate_index[which] >= 0 && !(rc.mask & (1u << deflate_index[which]))) {
-        slot->data.resize(want);
-        uLongf size = uLongf(want);
-        const int z = uncompress(slot->data.data(), &size, rc.bytes.data(), uLong(rc.bytes.size()));
-        Require(z == Z_OK && size == uLongf(want),
-                "{}: /data/{}: corrupt compressed chunk at sample {} (zlib {})", info.file,
-                info.name, rc.t0, z);
-      } else {
-        Require(rc.bytes.size() == want, "{}: /data/{}: chunk at sample {} has {} bytes, not {}",
-                info.file, info.name, rc.t0, rc.bytes.size(), want);
-        slot->data.assign(rc.bytes.begin(), rc.bytes.end());
-      }
-      slot->owner = impl_->serial;
-      slot->demo = d;
-      slot->which = which;
-      slot->t0 = rc.t0;
-      slot->used = ++tick;
-    }
-    // copy samples lo..n from the chunks
-    for (int which = 0; which < 2; ++which) {
-      unsigned char* dst = which == 0 ? reinterpret_cast<unsigned char*>(out->rgb.data())
-                                      : reinterpret_cast<unsigned char*>(out->occupancy.data());
-      const int64_t ct = chunk_t[which];
-      const size_t frame = frames[which];
-      for (int64_t t0 = (lo / ct) * ct; t0 <= n; t0 += ct) {
-        CachedChunk* c = cached(which, t0);
-        Require(c != nullptr, "windows: chunk cache miss (more than 64 chunks per window?)");
-        c->used = ++tick;
-        for (int64_t t = std::max(t0, lo); t < std::min(t0 + ct, n + 1); ++t)
-          std::memcpy(dst + (pad + size_t(t - lo)) * frame, c->data.data() + size_t(t - t0) * frame,
-                      frame);
-      }
-    }
+    InflateChunks(pending, frames, impl_->serial, d, info, &cache);
+    CopyFromChunks(pending, frames, impl_->serial, span, &cache, out);
   }
   for (size_t j = 0; j < pad; ++j) {
     std::copy_n(out->rgb.data() + pad * frame_rgb, frame_rgb, out->rgb.data() + j * frame_rgb);
