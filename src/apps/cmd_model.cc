@@ -219,10 +219,8 @@ void RunScore(const ScoreArgs& a) {
         });
 }
 
-}  // namespace
-
-void AddModelCommands(CLI::App& app, CLI::App& bench) {
-  // gesture2path train
+// `train`: imitation learning on demonstration files (or synthetic windows)
+void AddTrainCommand(CLI::App& app) {
   auto targs = std::make_shared<TrainArgs>();
   CLI::App* train = app.add_subcommand(
       "train", "train the Gesture2Path network by imitation learning (Adam, L2 on the deltas)");
@@ -245,8 +243,10 @@ void AddModelCommands(CLI::App& app, CLI::App& bench) {
                     "validation windows for --synthetic (default N/4)");
   train->add_option("--synthetic-seed", targs->synthetic_seed, "seed of the synthetic windows");
   train->callback([targs] { RunTrain(*targs); });
+}
 
-  // gesture2path score
+// `score`: the validation L2 of checkpoints, overall and by time since the gesture onset
+void AddScoreCommand(CLI::App& app) {
   auto sargs = std::make_shared<ScoreArgs>();
   CLI::App* score = app.add_subcommand(
       "score", "validation L2 of trained checkpoints on demonstration windows, over all windows "
@@ -268,8 +268,10 @@ void AddModelCommands(CLI::App& app, CLI::App& bench) {
                   "also the windows whose l deltas run past the demonstration's end (zero "
                   "padding; train.pad_end)");
   score->callback([sargs] { RunScore(*sargs); });
+}
 
-  // gesture2path bench model
+// `bench model`: inference latency and training throughput of a random network
+void AddBenchModelCommand(CLI::App& bench) {
   auto bopts = std::make_shared<model::BenchOptions>();
   auto json = std::make_shared<bool>(false);
   CLI::App* b = bench.add_subcommand("model", "batch-1 inference latency and training throughput");
@@ -301,8 +303,52 @@ void AddModelCommands(CLI::App& app, CLI::App& bench) {
       std::printf("  training: %.1f samples/s\n", r.train_samples_per_s);
     }
   });
+}
 
-  // gesture2path bench train
+// `bench train`: the benchmark on synthetic windows or on the `files`
+model::TrainBenchResult RunBenchTrain(const model::TrainBenchOptions& topts,
+                                      const std::vector<std::string>& files, int cache_mb) {
+  model::TrainBenchResult r;
+  if (!files.empty()) {
+#ifdef G2P_MODEL_HAVE_HDF5
+    data::WindowOptions options;
+    options.k = topts.k;
+    options.l = topts.l;
+    options.pad_end = false;
+    options.frame_cache_mb = cache_mb;
+    const auto windows = data::Hdf5Windows::Open(files, options);
+    r = model::BenchTrain(topts, windows.get());
+    r.data = files[0];
+#else
+    (void)cache_mb;
+    Fail("--data needs the data module's HDF5 reader, which this build lacks");
+#endif
+  } else {
+    r = model::BenchTrain(topts);
+  }
+  return r;
+}
+
+// `bench train`: the result as a table of the per-phase times
+void PrintTrainBench(const model::TrainBenchResult& r) {
+  std::printf("training %dx%d k=%d l=%d, batch %d, %d threads, %s on %s, %s windows\n",
+              r.resolution, r.resolution, r.k, r.l, r.batch_size, r.threads,
+              r.precision.c_str(), r.isa.c_str(), r.data.empty() ? "synthetic" : r.data.c_str());
+  std::printf("  %-10s %9s %9s %9s %9s %9s %9s %11s\n", "path", "data", "normalize",
+              "forward", "backward", "optimizer", "sum ms", "samples/s");
+  auto row = [](const char* name, const model::TrainPhases& p, double rate) {
+    std::printf("  %-10s %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f %11.1f\n", name, p.data_ms,
+                p.normalize_ms, p.forward_ms, p.backward_ms, p.optimizer_ms, p.total_ms(), rate);
+  };
+  if (r.baseline_samples_per_s > 0) row("baseline", r.baseline_phases, r.baseline_samples_per_s);
+  row("now", r.phases, r.samples_per_s);
+  if (r.speedup > 0) std::printf("  speed-up %.2fx", r.speedup);
+  std::printf("  %.1f GFLOP/s (%.2f GFLOP per sample), peak RSS %.0f MB\n", r.gflops_achieved,
+              r.gflop_per_sample, r.peak_rss_mb);
+}
+
+// `bench train`: training throughput and per-phase times
+void AddBenchTrainCommand(CLI::App& bench) {
   auto topts = std::make_shared<model::TrainBenchOptions>();
   auto tdata = std::make_shared<std::vector<std::string>>();
   auto tjson = std::make_shared<bool>(false);
@@ -330,42 +376,21 @@ void AddModelCommands(CLI::App& app, CLI::App& bench) {
       ->capture_default_str();
   t->callback([topts, tdata, tjson, no_baseline, cache_mb] {
     topts->baseline = !*no_baseline;
-    model::TrainBenchResult r;
-    if (!tdata->empty()) {
-#ifdef G2P_MODEL_HAVE_HDF5
-      data::WindowOptions options;
-      options.k = topts->k;
-      options.l = topts->l;
-      options.pad_end = false;
-      options.frame_cache_mb = *cache_mb;
-      const auto windows = data::Hdf5Windows::Open(*tdata, options);
-      r = model::BenchTrain(*topts, windows.get());
-      r.data = (*tdata)[0];
-#else
-      Fail("--data needs the data module's HDF5 reader, which this build lacks");
-#endif
-    } else {
-      r = model::BenchTrain(*topts);
-    }
-    if (*tjson) {
+    const model::TrainBenchResult r = RunBenchTrain(*topts, *tdata, *cache_mb);
+    if (*tjson)
       std::printf("%s\n", model::ToJsonString(r).c_str());
-      return;
-    }
-    std::printf("training %dx%d k=%d l=%d, batch %d, %d threads, %s on %s, %s windows\n",
-                r.resolution, r.resolution, r.k, r.l, r.batch_size, r.threads,
-                r.precision.c_str(), r.isa.c_str(), r.data.empty() ? "synthetic" : r.data.c_str());
-    std::printf("  %-10s %9s %9s %9s %9s %9s %9s %11s\n", "path", "data", "normalize",
-                "forward", "backward", "optimizer", "sum ms", "samples/s");
-    auto row = [](const char* name, const model::TrainPhases& p, double rate) {
-      std::printf("  %-10s %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f %11.1f\n", name, p.data_ms,
-                  p.normalize_ms, p.forward_ms, p.backward_ms, p.optimizer_ms, p.total_ms(), rate);
-    };
-    if (r.baseline_samples_per_s > 0) row("baseline", r.baseline_phases, r.baseline_samples_per_s);
-    row("now", r.phases, r.samples_per_s);
-    if (r.speedup > 0) std::printf("  speed-up %.2fx", r.speedup);
-    std::printf("  %.1f GFLOP/s (%.2f GFLOP per sample), peak RSS %.0f MB\n", r.gflops_achieved,
-                r.gflop_per_sample, r.peak_rss_mb);
+    else
+      PrintTrainBench(r);
   });
+}
+
+}  // namespace
+
+void AddModelCommands(CLI::App& app, CLI::App& bench) {
+  AddTrainCommand(app);
+  AddScoreCommand(app);
+  AddBenchModelCommand(bench);
+  AddBenchTrainCommand(bench);
 }
 
 }  // namespace g2p::apps
