@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 namespace g2p::mpc {
 
@@ -162,6 +163,77 @@ double IlqrSolver::ForwardRollout(const Problem& problem, double alpha) {
   return total + problem.cost->Value(x_new_[T], Control::Zero(), T);
 }
 
+namespace {
+
+// whether the problem's sizes match the horizon T and traj, with finite, ordered boxes
+bool ValidProblem(const Problem& problem, const Trajectory* traj, int T) {
+  bool valid = problem.model && problem.cost && traj && int(problem.lower.size()) == T &&
+               int(problem.upper.size()) == T && traj->horizon() == T &&
+               int(traj->x.size()) == T + 1 && problem.x0.allFinite();
+  for (int t = 0; valid && t < T; ++t)
+    valid = problem.lower[t].allFinite() && problem.upper[t].allFinite() &&
+            (problem.lower[t].array() <= problem.upper[t].array()).all();
+  return valid;
+}
+
+// the initial guess: traj->u clipped into the boxes (NaN becomes the box centre)
+void ClipIntoBoxes(const Problem& problem, int T, Trajectory* traj) {
+  for (int t = 0; t < T; ++t) {
+    for (int i = 0; i < kNu; ++i)
+      if (!std::isfinite(traj->u[t][i]))
+        traj->u[t][i] = 0.5 * (problem.lower[t][i] + problem.upper[t][i]);
+    traj->u[t] = traj->u[t].cwiseMax(problem.lower[t]).cwiseMin(problem.upper[t]);
+  }
+}
+
+// the backward pass, raising the regularization *mu until Q_uu is positive definite, then
+// lowering it for the next iteration; false when *mu passes regularization_max
+template <class BackwardPassFn>
+bool RegularizedBackwardPass(const IlqrOptions& options, BackwardPassFn backward_pass,
+                             double* mu) {
+  while (!backward_pass(*mu + options.regularization_min)) {
+    *mu = std::max(options.regularization_increase * *mu, options.regularization_start);
+    if (*mu > options.regularization_max) break;
+  }
+  if (*mu > options.regularization_max) return false;
+  *mu = *mu > options.regularization_start ? options.regularization_decrease * *mu : 0.0;
+  return true;
+}
+
+// the forward pass: halves alpha until rollout(alpha) is strictly below `cost` (NaN is no
+// decrease); the new cost, or nullopt when alpha falls to alpha_min first
+template <class RolloutFn>
+std::optional<double> LineSearch(const IlqrOptions& options, double cost, RolloutFn rollout) {
+  double alpha = options.alpha_0;
+  while (true) {
+    const double trial = rollout(alpha);
+    alpha *= options.line_search_decrease;
+    if (std::isfinite(trial) && trial < cost) return trial;
+    if (!(alpha > options.alpha_min)) return std::nullopt;
+  }
+}
+
+// the squared norms of the step u_new - u and of u_new
+void InputSteps(const std::vector<Control>& u_new, const std::vector<Control>& u, int T,
+                double* u_step2, double* u_norm2) {
+  for (int t = 0; t < T; ++t) {
+    *u_step2 += (u_new[t] - u[t]).squaredNorm();
+    *u_norm2 += u_new[t].squaredNorm();
+  }
+}
+
+// the convergence test after an accepted step: kObjectiveStep, kInputsStep or nullopt (go on)
+std::optional<Termination> StepConverged(const IlqrOptions& options, double obj_step,
+                                         double cost, double u_step2, double u_norm2) {
+  if (obj_step <= options.obj_step_threshold * (1.0 + std::abs(cost)))
+    return Termination::kObjectiveStep;
+  if (std::sqrt(u_step2) <= options.inputs_step_threshold * (1.0 + std::sqrt(u_norm2)))
+    return Termination::kInputsStep;
+  return std::nullopt;
+}
+
+}  // namespace
+
 IlqrResult IlqrSolver::Solve(const IlqrOptions& options, const Problem& problem,
                              Trajectory* traj) {
   const auto start = std::chrono::steady_clock::now();
@@ -171,26 +243,14 @@ IlqrResult IlqrSolver::Solve(const IlqrOptions& options, const Problem& problem,
   };
   const int T = horizon_;
   IlqrResult result;
-  // check sizes and boxes
-  bool valid = problem.model && problem.cost && traj && int(problem.lower.size()) == T &&
-               int(problem.upper.size()) == T && traj->horizon() == T &&
-               int(traj->x.size()) == T + 1 && problem.x0.allFinite();
-  for (int t = 0; valid && t < T; ++t)
-    valid = problem.lower[t].allFinite() && problem.upper[t].allFinite() &&
-            (problem.lower[t].array() <= problem.upper[t].array()).all();
-  if (!valid) {
+  if (!ValidProblem(problem, traj, T)) {
     result.termination = Termination::kInvalidProblem;
     result.solve_ms = elapsed_ms();
     return result;
   }
 
   // initial guess: clip into the boxes (NaN becomes the box centre), roll out
-  for (int t = 0; t < T; ++t) {
-    for (int i = 0; i < kNu; ++i)
-      if (!std::isfinite(traj->u[t][i]))
-        traj->u[t][i] = 0.5 * (problem.lower[t][i] + problem.upper[t][i]);
-    traj->u[t] = traj->u[t].cwiseMax(problem.lower[t]).cwiseMin(problem.upper[t]);
-  }
+  ClipIntoBoxes(problem, T, traj);
   double cost = Rollout(problem, traj);
   std::copy(traj->x.begin(), traj->x.end(), x_.begin());
   std::copy(traj->u.begin(), traj->u.end(), u_.begin());
@@ -216,54 +276,28 @@ IlqrResult IlqrSolver::Solve(const IlqrOptions& options, const Problem& problem,
     }
     if (iteration >= options.max_iterations) break;
     ++iteration;
-
-    // backward pass, raising the regularization until Q_uu is positive definite
-    while (!BackwardPass(problem, mu + options.regularization_min)) {
-      mu = std::max(options.regularization_increase * mu, options.regularization_start);
-      if (mu > options.regularization_max) break;
-    }
-    if (mu > options.regularization_max) {
+    if (!RegularizedBackwardPass(
+            options, [&](double m) { return BackwardPass(problem, m); }, &mu)) {
       result.termination = Termination::kBackwardPassFailed;
       break;
     }
-    mu = mu > options.regularization_start ? options.regularization_decrease * mu : 0.0;
-
-    // forward pass: halve alpha until the cost strictly decreases (NaN is no decrease)
-    double alpha = options.alpha_0;
-    double new_cost = cost;
-    bool improved = false;
-    while (true) {
-      const double trial = ForwardRollout(problem, alpha);
-      alpha *= options.line_search_decrease;
-      if (std::isfinite(trial) && trial < cost) {
-        new_cost = trial;
-        improved = true;
-        break;
-      }
-      if (!(alpha > options.alpha_min)) break;
-    }
-    if (!improved) {
+    const std::optional<double> new_cost =
+        LineSearch(options, cost, [&](double alpha) { return ForwardRollout(problem, alpha); });
+    if (!new_cost) {
       result.termination = Termination::kLineSearch;
       break;
     }
-
     // accept: measure the steps, then swap the new trajectory in
     double u_step2 = 0.0, u_norm2 = 0.0;
-    for (int t = 0; t < T; ++t) {
-      u_step2 += (u_new_[t] - u_[t]).squaredNorm();
-      u_norm2 += u_new_[t].squaredNorm();
-    }
+    InputSteps(u_new_, u_, T, &u_step2, &u_norm2);
     x_.swap(x_new_);
     u_.swap(u_new_);
-    const double obj_step = std::abs(new_cost - cost);
-    cost = new_cost;
+    const double obj_step = std::abs(*new_cost - cost);
+    cost = *new_cost;
     grad_norm = Linearize(problem);
-    if (obj_step <= options.obj_step_threshold * (1.0 + std::abs(cost))) {
-      result.termination = Termination::kObjectiveStep;
-      break;
-    }
-    if (std::sqrt(u_step2) <= options.inputs_step_threshold * (1.0 + std::sqrt(u_norm2))) {
-      result.termination = Termination::kInputsStep;
+    if (const std::optional<Termination> converged =
+            StepConverged(options, obj_step, cost, u_step2, u_norm2)) {
+      result.termination = *converged;
       break;
     }
   }
