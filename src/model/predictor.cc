@@ -216,69 +216,77 @@ void WriteRandomCheckpoint(const std::string& path, const NetConfig& net, uint64
   SaveCheckpoint(path, *model, CheckpointMeta{});
 }
 
-BenchResult BenchModel(const BenchOptions& o) {
-  using Clock = std::chrono::steady_clock;
-  BenchResult r;
-  r.resolution = o.resolution;
-  r.k = o.k;
-  r.l = o.l;
-  r.threads = o.threads;
-  r.train_threads = o.train_threads;
+namespace {
+
+// the benchmark's network shape: o.net at o.k, o.l and o.resolution
+NetConfig BenchNetConfig(const BenchOptions& o) {
   NetConfig net = o.net;
   net.k = o.k;
   net.l = o.l;
   net.image_size = net.grid_size = o.resolution;
   net.Validate();
-  TuneMalloc();
+  return net;
+}
 
-  // a random network through the real checkpoint + Predictor path
-  torch::manual_seed(0);
-  Gesture2PathNet model(net);
-  r.parameters = model->ParameterCount();
+// `model` through the real checkpoint + Predictor path (a temporary checkpoint file)
+Predictor BenchPredictor(Gesture2PathNet& model, int threads) {
   const std::string tmp =
       (std::filesystem::temp_directory_path() / fmt::format("g2p_bench_model_{}.pt", ::getpid()))
           .string();
   SaveCheckpoint(tmp, *model, CheckpointMeta{});
   PredictorOptions po;
-  po.threads = o.threads;
+  po.threads = threads;
   po.warm_up = false;
   Predictor predictor(tmp, po);
   std::filesystem::remove(tmp);
+  return predictor;
+}
 
-  // random frames and grids
-  const size_t frame = size_t(o.resolution) * o.resolution * 3;
-  const size_t cells = size_t(o.resolution) * o.resolution;
-  std::vector<uint8_t> rgb(frame * o.k);
-  std::vector<int8_t> grid(cells * o.k);
-  uint32_t state = 12345;
-  for (auto& v : rgb) v = uint8_t((state = state * 1664525u + 1013904223u) >> 24);
-  for (auto& v : grid)
-    v = int8_t(((state = state * 1664525u + 1013904223u) >> 24) % 3 == 0 ? 100 : 0);
+// the benchmark's random frames and grids, and the per-step pointers Predict takes
+struct BenchInputs {
+  std::vector<uint8_t> rgb;
+  std::vector<int8_t> grid;
   std::vector<const uint8_t*> frames;
   std::vector<const int8_t*> grids;
-  for (int t = 0; t < o.k; ++t) {
-    frames.push_back(rgb.data() + size_t(t) * frame);
-    grids.push_back(grid.data() + size_t(t) * cells);
-  }
-  std::vector<float> out(size_t(o.l) * 2);
+};
 
-  // cold call, warm-up, then timed batch-1 predictions
+// fills `in` with k random frames and grids of o.resolution
+void RandomInputs(const BenchOptions& o, BenchInputs* in) {
+  const size_t frame = size_t(o.resolution) * o.resolution * 3;
+  const size_t cells = size_t(o.resolution) * o.resolution;
+  in->rgb.resize(frame * o.k);
+  in->grid.resize(cells * o.k);
+  uint32_t state = 12345;
+  for (auto& v : in->rgb) v = uint8_t((state = state * 1664525u + 1013904223u) >> 24);
+  for (auto& v : in->grid)
+    v = int8_t(((state = state * 1664525u + 1013904223u) >> 24) % 3 == 0 ? 100 : 0);
+  for (int t = 0; t < o.k; ++t) {
+    in->frames.push_back(in->rgb.data() + size_t(t) * frame);
+    in->grids.push_back(in->grid.data() + size_t(t) * cells);
+  }
+}
+
+// cold call, warm-up, then timed batch-1 predictions: the inference fields of `r`
+void TimeInference(const BenchOptions& o, Predictor& predictor, const BenchInputs& in,
+                   BenchResult* r) {
+  using Clock = std::chrono::steady_clock;
+  std::vector<float> out(size_t(o.l) * 2);
   Require(o.precision == "fp32" || o.precision == "bf16",
           "bench model: precision must be fp32 or bf16, got '{}'", o.precision);
-  r.precision = o.precision;
+  r->precision = o.precision;
   at::autocast::set_cpu_enabled(o.precision == "bf16");
   at::autocast::set_autocast_cpu_dtype(at::kBFloat16);
   auto t0 = Clock::now();
-  predictor.Predict(frames.data(), grids.data(), {3.f, 0.5f}, out.data());
-  r.first_call_ms = MsSince(t0);
+  predictor.Predict(in.frames.data(), in.grids.data(), {3.f, 0.5f}, out.data());
+  r->first_call_ms = MsSince(t0);
   for (int i = 0; i < 10; ++i)
-    predictor.Predict(frames.data(), grids.data(), {3.f, 0.5f}, out.data());
+    predictor.Predict(in.frames.data(), in.grids.data(), {3.f, 0.5f}, out.data());
   // wall time, and the calling thread's CPU time (what an idle core would take with 1 thread)
   std::vector<double> ms, cpu_ms;
   for (int i = 0; i < std::max(1, o.iterations); ++i) {
     const double c0 = ThreadCpuMs();
     t0 = Clock::now();
-    predictor.Predict(frames.data(), grids.data(), {3.f, 0.5f}, out.data());
+    predictor.Predict(in.frames.data(), in.grids.data(), {3.f, 0.5f}, out.data());
     ms.push_back(MsSince(t0));
     cpu_ms.push_back(ThreadCpuMs() - c0);
   }
@@ -287,38 +295,62 @@ BenchResult BenchModel(const BenchOptions& o) {
   auto pct = [](const std::vector<double>& v, double p) {
     return v[std::min(v.size() - 1, size_t(p * double(v.size())))];
   };
-  r.infer_ms_p50 = pct(ms, 0.5);
-  r.infer_ms_p99 = pct(ms, 0.99);
-  r.infer_cpu_ms_p50 = pct(cpu_ms, 0.5);
-  r.infer_cpu_ms_p99 = pct(cpu_ms, 0.99);
+  r->infer_ms_p50 = pct(ms, 0.5);
+  r->infer_ms_p99 = pct(ms, 0.99);
+  r->infer_cpu_ms_p50 = pct(cpu_ms, 0.5);
+  r->infer_cpu_ms_p99 = pct(cpu_ms, 0.99);
   double sum = 0;
   for (double v : ms) sum += v;
-  r.infer_ms_mean = sum / double(ms.size());
+  r->infer_ms_mean = sum / double(ms.size());
   at::autocast::set_cpu_enabled(false);
   at::autocast::clear_cache();
+}
 
-  // training throughput: Adam steps on random batches
-  if (o.train_batches > 0) {
-    torch::set_num_threads(std::max(1, o.train_threads));
-    model->train();
-    torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(1e-3));
-    const int64_t b = o.train_batch_size;
-    Batch batch;
-    batch.rgb = torch::randint(0, 256, {b, o.k, o.resolution, o.resolution, 3}).to(torch::kUInt8);
-    batch.grid = (torch::randint(0, 3, {b, o.k, o.resolution, o.resolution}) * 50).to(torch::kInt8);
-    batch.tau = torch::randn({b, 2});
-    batch.deltas = torch::randn({b, o.l, 2}) * 0.05;
-    auto step = [&] {
-      optimizer.zero_grad();
-      DeltaL2(model->forward(batch.rgb, batch.grid, batch.tau), batch.deltas).backward();
-      optimizer.step();
-    };
-    step();
-    t0 = Clock::now();
-    for (int i = 0; i < o.train_batches; ++i) step();
-    r.train_samples_per_s = double(o.train_batches * b) / (MsSince(t0) / 1000.0);
-    torch::set_num_threads(std::max(1, o.threads));
-  }
+// training throughput: samples per second of Adam steps on random batches
+double TrainSamplesPerS(const BenchOptions& o, Gesture2PathNet& model) {
+  torch::set_num_threads(std::max(1, o.train_threads));
+  model->train();
+  torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(1e-3));
+  const int64_t b = o.train_batch_size;
+  Batch batch;
+  batch.rgb = torch::randint(0, 256, {b, o.k, o.resolution, o.resolution, 3}).to(torch::kUInt8);
+  batch.grid = (torch::randint(0, 3, {b, o.k, o.resolution, o.resolution}) * 50).to(torch::kInt8);
+  batch.tau = torch::randn({b, 2});
+  batch.deltas = torch::randn({b, o.l, 2}) * 0.05;
+  auto step = [&] {
+    optimizer.zero_grad();
+    DeltaL2(model->forward(batch.rgb, batch.grid, batch.tau), batch.deltas).backward();
+    optimizer.step();
+  };
+  step();
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < o.train_batches; ++i) step();
+  const double samples_per_s = double(o.train_batches * b) / (MsSince(t0) / 1000.0);
+  torch::set_num_threads(std::max(1, o.threads));
+  return samples_per_s;
+}
+
+}  // namespace
+
+BenchResult BenchModel(const BenchOptions& o) {
+  BenchResult r;
+  r.resolution = o.resolution;
+  r.k = o.k;
+  r.l = o.l;
+  r.threads = o.threads;
+  r.train_threads = o.train_threads;
+  const NetConfig net = BenchNetConfig(o);
+  TuneMalloc();
+
+  // a random network through the real checkpoint + Predictor path
+  torch::manual_seed(0);
+  Gesture2PathNet model(net);
+  r.parameters = model->ParameterCount();
+  Predictor predictor = BenchPredictor(model, o.threads);
+  BenchInputs inputs;
+  RandomInputs(o, &inputs);
+  TimeInference(o, predictor, inputs, &r);
+  if (o.train_batches > 0) r.train_samples_per_s = TrainSamplesPerS(o, model);
   return r;
 }
 
