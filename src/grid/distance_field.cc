@@ -80,6 +80,81 @@ void SquaredEdt1d(double* f, int n, bool left_bound, bool right_bound, int* v, d
   }
 }
 
+// pass 1 (columns), the sweep down: per column the distance in cells to the nearest feature
+// above (outside: feature = occupied, inside: feature = free), far_cells when none; rows are
+// processed whole so that memory is read contiguously. Returns whether any cell is occupied.
+bool SweepColumnsDown(const OccupancyGrid& grid, const DistanceFieldOptions& options,
+                      double far_cells, double* outside, double* inside) {
+  const int w = grid.width(), h = grid.height();
+  const int8_t threshold = options.occupied_threshold;
+  const bool unknown_occupied = options.unknown_is_occupied;
+  const std::span<const int8_t> cells = grid.data();
+  auto occupied = [&](size_t i) {
+    const int8_t c = cells[i];
+    return c >= threshold || (unknown_occupied && c == OccupancyGrid::kUnknown);
+  };
+  bool any_occupied = false;
+  for (int x = 0; x < w; ++x) {
+    const bool occ = occupied(size_t(x));
+    any_occupied |= occ;
+    outside[x] = occ ? 0.0 : far_cells;
+    inside[x] = occ ? far_cells : 0.0;
+  }
+  for (int y = 1; y < h; ++y) {
+    const size_t row = size_t(y) * w, prev = row - w;
+    for (int x = 0; x < w; ++x) {
+      const bool occ = occupied(row + x);
+      any_occupied |= occ;
+      outside[row + x] = occ ? 0.0 : outside[prev + x] + 1.0;
+      inside[row + x] = occ ? inside[prev + x] + 1.0 : 0.0;
+    }
+  }
+  return any_occupied;
+}
+
+// pass 1 (columns), the sweep up, then the squares, mapping "no feature in this column" to far
+void SweepColumnsUpAndSquare(int w, int h, double far_cells, double* outside, double* inside) {
+  for (int y = h - 2; y >= 0; --y) {
+    const size_t row = size_t(y) * w, next = row + w;
+    for (int x = 0; x < w; ++x) {
+      outside[row + x] = std::min(outside[row + x], outside[next + x] + 1.0);
+      inside[row + x] = std::min(inside[row + x], inside[next + x] + 1.0);
+    }
+  }
+  const size_t n = size_t(w) * h;
+  for (size_t i = 0; i < n; ++i) {
+    const double o = outside[i], in = inside[i];
+    outside[i] = o >= far_cells ? kFar : o * o;
+    inside[i] = in >= far_cells ? kFar : in * in;
+  }
+}
+
+// pass 2 on one row of w cells: each run of free cells is transformed on the outside values
+// `out` together with its two bounding cells, each run of occupied cells on the inside values
+// `in` (v, f, d, z: SquaredEdt1d's work buffers)
+void TransformRowRuns(double* out, double* in, int w, int* v, double* f, double* d, double* z) {
+  for (int a = 0; a < w;) {
+    // the run [a, b) of cells of one class: free cells have inside = 0 from pass 1
+    const bool run_free = in[a] == 0.0;
+    int b = a + 1;
+    while (b < w && (in[b] == 0.0) == run_free) ++b;
+    const int lo = std::max(a - 1, 0), hi = std::min(b + 1, w);
+    SquaredEdt1d((run_free ? out : in) + lo, hi - lo, a > 0, b < w, v, f, d, z);
+    a = b;
+  }
+}
+
+// the signed value in metres of one row: a free cell has inside = 0 and an occupied one
+// outside = 0; both clamped to dmax
+void SignedRow(const double* out, const double* in, int w, double res, double dmax,
+               double* value) {
+  for (int x = 0; x < w; ++x) {
+    const double o = out[x] >= kFar ? dmax : std::min(std::sqrt(out[x]) * res, dmax);
+    const double i = in[x] >= kFar ? dmax : std::min(std::sqrt(in[x]) * res, dmax);
+    value[x] = o - i;
+  }
+}
+
 }  // namespace
 
 DistanceField::DistanceField(const OccupancyGrid& grid, const DistanceFieldOptions& options)
@@ -107,53 +182,16 @@ void DistanceField::Update(const OccupancyGrid& grid) {
   if (v_.size() != line) v_.resize(line);
   if (z_.size() != line + 1) z_.resize(line + 1);
 
-  const int8_t threshold = options_.occupied_threshold;
-  const bool unknown_occupied = options_.unknown_is_occupied;
-  const std::span<const int8_t> cells = grid.data();
-  auto occupied = [&](size_t i) {
-    const int8_t c = cells[i];
-    return c >= threshold || (unknown_occupied && c == OccupancyGrid::kUnknown);
-  };
-
   // pass 1 (columns): the 1D transform of a 0/far function is the squared distance to the
-  // nearest feature in the column, found with one sweep down and one sweep up; rows are
-  // processed whole so that memory is read contiguously. outside: feature = occupied,
-  // inside: feature = free. Distances are in cells, kept unsquared until the end of the pass.
+  // nearest feature in the column, found with one sweep down and one sweep up. Distances are in
+  // cells, kept unsquared until the end of the pass.
   const double far_cells = double(w + h + 1);  // farther than any in-grid distance
-  bool any_occupied = false;
-  for (int x = 0; x < w; ++x) {
-    const bool occ = occupied(size_t(x));
-    any_occupied |= occ;
-    outside_[x] = occ ? 0.0 : far_cells;
-    inside_[x] = occ ? far_cells : 0.0;
-  }
-  for (int y = 1; y < h; ++y) {
-    const size_t row = size_t(y) * w, prev = row - w;
-    for (int x = 0; x < w; ++x) {
-      const bool occ = occupied(row + x);
-      any_occupied |= occ;
-      outside_[row + x] = occ ? 0.0 : outside_[prev + x] + 1.0;
-      inside_[row + x] = occ ? inside_[prev + x] + 1.0 : 0.0;
-    }
-  }
   // no obstacle at all: the field is max_distance everywhere
-  if (!any_occupied) {
+  if (!SweepColumnsDown(grid, options_, far_cells, outside_.data(), inside_.data())) {
     std::fill(values_.begin(), values_.end(), options_.max_distance);
     return;
   }
-  for (int y = h - 2; y >= 0; --y) {
-    const size_t row = size_t(y) * w, next = row + w;
-    for (int x = 0; x < w; ++x) {
-      outside_[row + x] = std::min(outside_[row + x], outside_[next + x] + 1.0);
-      inside_[row + x] = std::min(inside_[row + x], inside_[next + x] + 1.0);
-    }
-  }
-  // square, mapping "no feature in this column" to far
-  for (size_t i = 0; i < n; ++i) {
-    const double o = outside_[i], in = inside_[i];
-    outside_[i] = o >= far_cells ? kFar : o * o;
-    inside_[i] = in >= far_cells ? kFar : in * in;
-  }
+  SweepColumnsUpAndSquare(w, h, far_cells, outside_.data(), inside_.data());
 
   // pass 2 (rows): Felzenszwalb-Huttenlocher along each row. A free cell's nearest occupied
   // site beyond the run of free cells it lies in is never closer than the occupied cell that
@@ -165,23 +203,8 @@ void DistanceField::Update(const OccupancyGrid& grid) {
     const size_t row = size_t(y) * w;
     double* out = &outside_[row];
     double* in = &inside_[row];
-    for (int a = 0; a < w;) {
-      // the run [a, b) of cells of one class: free cells have inside = 0 from pass 1
-      const bool run_free = in[a] == 0.0;
-      int b = a + 1;
-      while (b < w && (in[b] == 0.0) == run_free) ++b;
-      const int lo = std::max(a - 1, 0), hi = std::min(b + 1, w);
-      SquaredEdt1d((run_free ? out : in) + lo, hi - lo, a > 0, b < w, v_.data(), f_.data(),
-                   d_.data(), z_.data());
-      a = b;
-    }
-    // signed value in metres: a free cell has inside = 0 and an occupied one outside = 0
-    double* value = &values_[row];
-    for (int x = 0; x < w; ++x) {
-      const double o = out[x] >= kFar ? dmax : std::min(std::sqrt(out[x]) * res, dmax);
-      const double i = in[x] >= kFar ? dmax : std::min(std::sqrt(in[x]) * res, dmax);
-      value[x] = o - i;
-    }
+    TransformRowRuns(out, in, w, v_.data(), f_.data(), d_.data(), z_.data());
+    SignedRow(out, in, w, res, dmax, &values_[row]);
   }
 }
 
