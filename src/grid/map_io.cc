@@ -202,10 +202,8 @@ std::string QuoteBody(const std::string& s) {
   return out;
 }
 
-}  // namespace
-
-OccupancyGrid LoadMap(const std::string& yaml_path, MapMetadata* metadata) {
-  // parse the YAML
+// the map YAML at `yaml_path`, parsed; throws unless it is a mapping
+YAML::Node LoadMapYaml(const std::string& yaml_path) {
   const std::string text = ReadFile(yaml_path);
   YAML::Node root;
   try {
@@ -215,17 +213,43 @@ OccupancyGrid LoadMap(const std::string& yaml_path, MapMetadata* metadata) {
   }
   Require(root.IsMap(), "{}: a map YAML must be a mapping with keys image, resolution, origin",
           yaml_path);
+  return root;
+}
+
+// the optional keys negate, occupied_thresh, free_thresh and mode into `meta` (thresholds
+// checked)
+void ReadOptionalKeys(const YAML::Node& root, const std::string& yaml_path, MapMetadata* meta) {
+  if (const YAML::Node n = root["negate"]; n.IsDefined() && !n.IsNull()) {
+    meta->negate = ParseNegate(yaml_path, n);
+  }
+  std::string threshold_where = yaml_path;
+  if (const YAML::Node n = root["occupied_thresh"]; n.IsDefined() && !n.IsNull()) {
+    meta->occupied_thresh = ReadDouble(yaml_path, n, "occupied_thresh");
+    threshold_where = Where(yaml_path, n);
+  }
+  if (const YAML::Node n = root["free_thresh"]; n.IsDefined() && !n.IsNull()) {
+    meta->free_thresh = ReadDouble(yaml_path, n, "free_thresh");
+    if (!(meta->free_thresh >= 0.0 && meta->free_thresh <= 1.0))
+      threshold_where = Where(yaml_path, n);
+  }
+  CheckThresholds(threshold_where, meta->occupied_thresh, meta->free_thresh);
+  if (const YAML::Node n = root["mode"]; n.IsDefined() && !n.IsNull()) {
+    meta->mode = ParseMode(yaml_path, n);
+  }
+}
+
+// the metadata of the map YAML `root`; *image is its 'image' node (for error locations)
+MapMetadata ReadMetadata(const YAML::Node& root, const std::string& yaml_path, YAML::Node* image) {
   auto required = [&](const char* key) {
     const YAML::Node node = root[key];
     Require(node.IsDefined() && !node.IsNull(), "{}: missing key '{}'", yaml_path, key);
     return node;
   };
-
   MapMetadata meta;
-  const YAML::Node image = required("image");
-  Require(image.IsScalar() && !image.Scalar().empty(), "{}: key 'image' must be a file name",
-          Where(yaml_path, image));
-  meta.image = image.Scalar();
+  *image = required("image");
+  Require(image->IsScalar() && !image->Scalar().empty(), "{}: key 'image' must be a file name",
+          Where(yaml_path, *image));
+  meta.image = image->Scalar();
   const YAML::Node resolution = required("resolution");
   meta.resolution = ReadDouble(yaml_path, resolution, "resolution");
   Require(std::isfinite(meta.resolution) && meta.resolution > 0.0,
@@ -238,25 +262,13 @@ OccupancyGrid LoadMap(const std::string& yaml_path, MapMetadata* metadata) {
       Pose2(ReadDouble(yaml_path, origin[0], "origin"), ReadDouble(yaml_path, origin[1], "origin"),
             ReadDouble(yaml_path, origin[2], "origin"));
   Require(meta.origin.IsFinite(), "{}: key 'origin' must be finite", Where(yaml_path, origin));
-  if (const YAML::Node n = root["negate"]; n.IsDefined() && !n.IsNull()) {
-    meta.negate = ParseNegate(yaml_path, n);
-  }
-  std::string threshold_where = yaml_path;
-  if (const YAML::Node n = root["occupied_thresh"]; n.IsDefined() && !n.IsNull()) {
-    meta.occupied_thresh = ReadDouble(yaml_path, n, "occupied_thresh");
-    threshold_where = Where(yaml_path, n);
-  }
-  if (const YAML::Node n = root["free_thresh"]; n.IsDefined() && !n.IsNull()) {
-    meta.free_thresh = ReadDouble(yaml_path, n, "free_thresh");
-    if (!(meta.free_thresh >= 0.0 && meta.free_thresh <= 1.0))
-      threshold_where = Where(yaml_path, n);
-  }
-  CheckThresholds(threshold_where, meta.occupied_thresh, meta.free_thresh);
-  if (const YAML::Node n = root["mode"]; n.IsDefined() && !n.IsNull()) {
-    meta.mode = ParseMode(yaml_path, n);
-  }
+  ReadOptionalKeys(root, yaml_path, &meta);
+  return meta;
+}
 
-  // read the image, relative to the YAML's folder
+// the map image (PNG or PGM) named by `meta`, relative to the YAML's folder
+Gray ReadMapImage(const MapMetadata& meta, const std::string& yaml_path,
+                  const YAML::Node& image) {
   fs::path image_path(meta.image);
   if (image_path.is_relative()) image_path = fs::path(yaml_path).parent_path() / image_path;
   const std::string ipath = image_path.string();
@@ -270,8 +282,12 @@ OccupancyGrid LoadMap(const std::string& yaml_path, MapMetadata* metadata) {
   } else {
     img = ReadPgm(ipath, ReadFile(ipath));
   }
+  return img;
+}
 
-  // map_server semantics, flipping rows: image row 0 is the grid's top (highest y) row
+// the grid of `img` with map_server semantics, flipping rows: image row 0 is the grid's top
+// (highest y) row
+OccupancyGrid GridFromImage(const Gray& img, const MapMetadata& meta) {
   OccupancyGrid grid(img.width, img.height, meta.resolution, meta.origin, OccupancyGrid::kUnknown);
   for (int row = 0; row < img.height; ++row) {
     const int cy = img.height - 1 - row;
@@ -294,6 +310,17 @@ OccupancyGrid LoadMap(const std::string& yaml_path, MapMetadata* metadata) {
       grid.at(cx, cy) = value;
     }
   }
+  return grid;
+}
+
+}  // namespace
+
+OccupancyGrid LoadMap(const std::string& yaml_path, MapMetadata* metadata) {
+  const YAML::Node root = LoadMapYaml(yaml_path);
+  YAML::Node image;
+  const MapMetadata meta = ReadMetadata(root, yaml_path, &image);
+  const Gray img = ReadMapImage(meta, yaml_path, image);
+  OccupancyGrid grid = GridFromImage(img, meta);
   if (metadata != nullptr) *metadata = meta;
   return grid;
 }
