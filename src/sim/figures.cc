@@ -118,6 +118,94 @@ void DrawTopDown(const SceneLayout& L, const Scenario& sc, const RobotConfig& ro
   c.SavePng(path);
 }
 
+namespace {
+
+// what the demo drive recorded: the camera frames and their times, both tracks
+struct DemoRecording {
+  std::vector<Image> frames;
+  std::vector<double> times;
+  std::vector<Pose2> robot_track, person_track;
+};
+
+// drives the robot toward a via point beside the person on its right, then to the goal,
+// writing each step's camera frame and occupancy grid; sets the steps, collided and
+// reached_goal of `result` (frames_dir set)
+void DriveDemo(World& world, const Scenario& sc, const DemoOptions& o, Observation* obs_io,
+               StepInfo* info, DemoRecording* rec, DemoResult* result) {
+  Observation& obs = *obs_io;
+  rec->robot_track = {obs.pose};
+  rec->person_track = {info->X_WH};
+  const Eigen::Vector2d to_goal = (sc.goal - sc.start.translation()).normalized();
+  const Eigen::Vector2d right(to_goal.y(), -to_goal.x());
+  const Eigen::Vector2d via = sc.person.translation() + o.pass_offset * right;
+  bool via_done = false;
+  const int max_steps = o.steps > 0 ? o.steps : 400;
+  auto save = [&](int k) {
+    if (obs.image_size > 0) {
+      rec->frames.push_back(CameraImage(obs));
+      rec->times.push_back(obs.t);
+      WritePng(fmt::format("{}/cam_{:04d}.png", result->frames_dir, k), rec->frames.back());
+    }
+    WritePng(fmt::format("{}/occ_{:04d}.png", result->frames_dir, k),
+             OccupancyImage(obs.occupancy));
+  };
+  save(0);
+  int k = 0;
+  for (k = 1; k <= max_steps; ++k) {
+    const Eigen::Vector2d target = via_done ? sc.goal : via;
+    const Eigen::Vector2d d = target - obs.pose.translation();
+    if (!via_done && (d.norm() < 0.8 || d.dot(to_goal) < 0)) via_done = true;
+    const double heading_error = WrapAngle(std::atan2(d.y(), d.x()) - obs.pose.theta);
+    obs = world.Step({o.speed, std::clamp(1.5 * heading_error, -0.8, 0.8)}, info);
+    rec->robot_track.push_back(obs.pose);
+    rec->person_track.push_back(info->X_WH);
+    result->collided = result->collided || info->collision;
+    save(k);
+    if (o.steps == 0 && info->at_goal) {
+      result->reached_goal = true;
+      break;
+    }
+  }
+  result->steps = std::min(k, max_steps);
+}
+
+// contact sheet: 16 frames of the gesture as the robot sees it, from just before onset to
+// after the return
+Image GestureSheet(const PersonAnimator& p, const Scenario& sc, const DemoRecording& rec,
+                   int upscale) {
+  double t0 = 0, t1 = rec.times.back();
+  if (p.onset() >= 0) {
+    t0 = std::max(0.0, p.onset() - 0.4);
+    t1 = p.onset() + p.rise_time() + p.hold_time() + p.return_time() + 0.4;
+    if (sc.gesture == Gesture::kFollow) t1 += p.turn_time() + 2.5;
+  }
+  std::vector<Image> pick;
+  const int n = 16;
+  for (int i = 0; i < n; ++i) {
+    const double t = t0 + (t1 - t0) * i / (n - 1);
+    size_t best = 0;
+    for (size_t j = 0; j < rec.times.size(); ++j)
+      if (std::abs(rec.times[j] - t) < std::abs(rec.times[best] - t)) best = j;
+    pick.push_back(Upscale(rec.frames[best], upscale));
+  }
+  return ContactSheet(pick, 8, 4);
+}
+
+// the person's body footprint at the moment of the gesture's hold (following: at time t_end)
+std::array<Footprint, kNumSegments> HoldFootprint(const PersonAnimator& p, const Scenario& sc,
+                                                  double t_end) {
+  std::array<Footprint, kNumSegments> fp;
+  SkeletonState sk;
+  PersonPose pose;
+  const double th = p.onset() >= 0 ? p.onset() + p.rise_time() + 0.5 * p.hold_time() : 0.0;
+  p.Evaluate(sc.gesture == Gesture::kFollow ? t_end : th, &pose, nullptr);
+  ForwardKinematics(p.dims(), pose, &sk);
+  PersonFootprint(p.dims(), sk, &fp);
+  return fp;
+}
+
+}  // namespace
+
 DemoResult RunSimDemo(const SimConfig& sim_config, const ScenarioConfig& scenario_config,
                       const DemoOptions& o) {
   Require(!o.out_dir.empty(), "sim demo: --out DIR is required");
@@ -133,78 +221,17 @@ DemoResult RunSimDemo(const SimConfig& sim_config, const ScenarioConfig& scenari
   Observation obs = world.Reset(sc, o.seed);
   WriteFileAtomic(o.out_dir + "/scene.xml", world.scene_xml());
   StepInfo info = world.info();
-  std::vector<Image> frames;
-  std::vector<double> times;
-  std::vector<Pose2> robot_track{obs.pose}, person_track{info.X_WH};
-  // a via point beside the person on the robot's right, then the goal
-  const Eigen::Vector2d to_goal = (sc.goal - sc.start.translation()).normalized();
-  const Eigen::Vector2d right(to_goal.y(), -to_goal.x());
-  const Eigen::Vector2d via = sc.person.translation() + o.pass_offset * right;
-  bool via_done = false;
   DemoResult result;
   result.frames_dir = o.out_dir + "/frames";
-  const int max_steps = o.steps > 0 ? o.steps : 400;
-  auto save = [&](int k) {
-    if (obs.image_size > 0) {
-      frames.push_back(CameraImage(obs));
-      times.push_back(obs.t);
-      WritePng(fmt::format("{}/cam_{:04d}.png", result.frames_dir, k), frames.back());
-    }
-    WritePng(fmt::format("{}/occ_{:04d}.png", result.frames_dir, k),
-             OccupancyImage(obs.occupancy));
-  };
-  save(0);
-  int k = 0;
-  for (k = 1; k <= max_steps; ++k) {
-    const Eigen::Vector2d target = via_done ? sc.goal : via;
-    const Eigen::Vector2d d = target - obs.pose.translation();
-    if (!via_done && (d.norm() < 0.8 || d.dot(to_goal) < 0)) via_done = true;
-    const double heading_error = WrapAngle(std::atan2(d.y(), d.x()) - obs.pose.theta);
-    obs = world.Step({o.speed, std::clamp(1.5 * heading_error, -0.8, 0.8)}, &info);
-    robot_track.push_back(obs.pose);
-    person_track.push_back(info.X_WH);
-    result.collided = result.collided || info.collision;
-    save(k);
-    if (o.steps == 0 && info.at_goal) {
-      result.reached_goal = true;
-      break;
-    }
-  }
-  result.steps = std::min(k, max_steps);
-  // contact sheet: the gesture as the robot sees it, from just before onset to after the return
-  if (!frames.empty()) {
-    const PersonAnimator& p = world.person();
-    double t0 = 0, t1 = times.back();
-    if (p.onset() >= 0) {
-      t0 = std::max(0.0, p.onset() - 0.4);
-      t1 = p.onset() + p.rise_time() + p.hold_time() + p.return_time() + 0.4;
-      if (sc.gesture == Gesture::kFollow) t1 += p.turn_time() + 2.5;
-    }
-    std::vector<Image> pick;
-    const int n = 16;
-    for (int i = 0; i < n; ++i) {
-      const double t = t0 + (t1 - t0) * i / (n - 1);
-      size_t best = 0;
-      for (size_t j = 0; j < times.size(); ++j)
-        if (std::abs(times[j] - t) < std::abs(times[best] - t)) best = j;
-      pick.push_back(Upscale(frames[best], o.upscale));
-    }
+  DemoRecording rec;
+  DriveDemo(world, sc, o, &obs, &info, &rec, &result);
+  if (!rec.frames.empty()) {
     result.contact_sheet = o.out_dir + "/gesture_sheet.png";
-    WritePng(result.contact_sheet, ContactSheet(pick, 8, 4));
+    WritePng(result.contact_sheet, GestureSheet(world.person(), sc, rec, o.upscale));
   }
   result.top_down = o.out_dir + "/top_down.png";
-  std::array<Footprint, kNumSegments> fp;
-  {
-    // the person's body at the moment of the gesture's hold (or the end)
-    SkeletonState sk;
-    PersonPose pose;
-    const PersonAnimator& p = world.person();
-    const double th = p.onset() >= 0 ? p.onset() + p.rise_time() + 0.5 * p.hold_time() : 0.0;
-    p.Evaluate(sc.gesture == Gesture::kFollow ? obs.t : th, &pose, nullptr);
-    ForwardKinematics(p.dims(), pose, &sk);
-    PersonFootprint(p.dims(), sk, &fp);
-  }
-  DrawTopDown(world.layout(), sc, sim_config.robot, robot_track, person_track, &fp,
+  const std::array<Footprint, kNumSegments> fp = HoldFootprint(world.person(), sc, obs.t);
+  DrawTopDown(world.layout(), sc, sim_config.robot, rec.robot_track, rec.person_track, &fp,
               result.top_down);
   log::info("sim: {} steps, frames in {}, contact sheet {}, top-down {}", result.steps,
             result.frames_dir, result.contact_sheet, result.top_down);
