@@ -55,6 +55,10 @@ if(G2P_BUILD_TESTS)
   # the one-way module rule (scripts/check_modules.py), also run by scripts/test.sh before building
   add_test(NAME modules_check COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_modules.py
            ${PROJECT_SOURCE_DIR})
+  # no function over 80 lines in src/ and python/ (scripts/check_function_length.py)
+  add_test(NAME function_length_check
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_function_length.py
+           ${PROJECT_SOURCE_DIR})
 endif()
 if(G2P_BUILD_PYTHON AND "eval" IN_LIST G2P_BUILT_MODULES)
   # Debian's interpreter: it has numpy and torch (see README, "From Python")
