@@ -6,91 +6,11 @@
 
 #include "g2p/model/synthetic.h"
 #include "g2p/model/train.h"
-#include "g2p/policy/episode.h"
-#include "g2p/policy/expert_policy.h"
 #include "g2p/policy/gesture2path_policy.h"
-#include "g2p/policy/mpc_policy.h"
-#include "g2p_test_support.h"
+#include "policy_test_support.h"
 
 namespace g2p::policy {
 namespace {
-
-sim::SimConfig TestSim() {
-  sim::SimConfig c;
-  c.occupancy.size = 128;
-  c.occupancy.resolution = 0.1;
-  return c;
-}
-
-sim::Scenario ScenarioFor(sim::Gesture g, int participant = 1, uint64_t seed = 5) {
-  sim::ScenarioConfig sc;
-  sc.distractor_probability = 0.0;
-  return sim::MakeScenario(sc, sim::RoomConfig{}, g, participant, sim::Pool::kEval, seed);
-}
-
-void ExpectCommandsWithinLimits(const EpisodeLog& log, const mpc::MpcConfig& mpc) {
-  for (const auto& s : log.steps) {
-    ASSERT_TRUE(s.command.IsFinite()) << "t=" << s.t;
-    EXPECT_LE(s.command.v, mpc.limits.v_max + 1e-9);
-    EXPECT_GE(s.command.v, mpc.limits.v_min - 1e-9);
-    EXPECT_LE(std::abs(s.command.w), mpc.limits.w_max + 1e-9);
-  }
-}
-
-class PolicyTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() { world_ = new sim::World(sim::World::Create(TestSim())); }
-  static void TearDownTestSuite() {
-    delete world_;
-    world_ = nullptr;
-  }
-  static sim::World* world_;
-};
-sim::World* PolicyTest::world_ = nullptr;
-
-TEST_F(PolicyTest, BaselineReachesTheGoalWithoutCollision) {
-  MpcPolicy mpc;
-  const auto scenario = ScenarioFor(sim::Gesture::kNone);
-  const auto log = RunEpisode(*world_, mpc, scenario, 5);
-  const auto verdict = judge::Judge(JudgeInputOf(log, *world_));
-  EXPECT_TRUE(verdict.goal_reached) << verdict.reason;
-  EXPECT_EQ(verdict.collisions, 0);
-  EXPECT_FALSE(log.timed_out);
-  EXPECT_GT(verdict.min_person_clearance_m, 0.05);  // the MPC keeps a 0.1 m margin
-  ExpectCommandsWithinLimits(log, mpc::MpcConfig{});
-}
-
-// The baseline's nominal speed: the same controller and limits, its forward speed held to the
-// cruise speed (the demonstrators'), so it still reaches the goal, only later.
-TEST_F(PolicyTest, BaselineCruisesAtItsNominalSpeed) {
-  mpc::MpcConfig mpc;
-  mpc.limits.v_max = 1.4;
-  MpcPolicy racing(mpc), cruising(mpc, 0.35);
-  const auto scenario = ScenarioFor(sim::Gesture::kNone);
-  const auto fast = RunEpisode(*world_, racing, scenario, 5);
-  const auto slow = RunEpisode(*world_, cruising, scenario, 5);
-  double fast_max = 0, slow_max = 0;
-  for (const auto& s : fast.steps) fast_max = std::max(fast_max, s.command.v);
-  for (const auto& s : slow.steps) slow_max = std::max(slow_max, s.command.v);
-  EXPECT_GT(fast_max, 0.8);
-  EXPECT_LE(slow_max, 0.35 + 1e-6);
-  EXPECT_GT(slow_max, 0.3);
-  const auto fv = judge::Judge(JudgeInputOf(fast, *world_));
-  const auto sv = judge::Judge(JudgeInputOf(slow, *world_));
-  ASSERT_TRUE(fv.goal_reached && sv.goal_reached) << fv.reason << " / " << sv.reason;
-  EXPECT_GT(sv.time_to_goal_s, 2.0 * fv.time_to_goal_s);
-}
-
-TEST_F(PolicyTest, ExpertPassesItsJudgeForEveryGesture) {
-  ExpertPolicy expert;
-  for (auto g : {sim::Gesture::kLeft, sim::Gesture::kRight, sim::Gesture::kCircle,
-                 sim::Gesture::kFollow}) {
-    const auto scenario = ScenarioFor(g, 2, 11);
-    const auto log = RunEpisode(*world_, expert, scenario, 11);
-    const auto verdict = judge::Judge(JudgeInputOf(log, *world_));
-    EXPECT_TRUE(verdict.passed) << sim::GestureName(g) << ": " << verdict.reason;
-  }
-}
 
 // A network that always answers NaN: the policy must fall back to the plain MPC.
 class NanNet : public DeltaPredictor {
@@ -190,29 +110,6 @@ TEST_F(PolicyTest, SpeedCapHoldsTheRobotToThePredictedSpeed) {
   bad.speed_cap_factor = -1;
   EXPECT_NE(test_support::ErrorOf([&] { bad.Validate(); }).find("speed_cap_factor must be >= 0"),
             std::string::npos);
-}
-
-// The camera strip spans the gesture (kStripFromOnsetS around the onset), else the episode.
-TEST(CameraStripTest, SpansTheGestureWhenTheOnsetIsKnown) {
-  EpisodeLog log;
-  for (int i = 0; i < 300; ++i) {  // 30 s at 10 Hz; frame i has grey level i / 2
-    log.frames.emplace_back(2, 2, 3, uint8_t(i / 2));
-    log.frame_t.push_back(0.1 * i);
-  }
-  auto tile = [](const Image& strip, int i) { return int(*strip.at(4 + i * (2 + 4), 4)); };
-  Image whole = CameraStrip(log, 3, 1);
-  ASSERT_EQ(whole.width, 3 * 2 + 4 * 4);
-  EXPECT_EQ(tile(whole, 0), 0);
-  EXPECT_EQ(tile(whole, 2), 299 / 2) << "no onset: first to last frame";
-  log.gesture_onset_t = 10.0;
-  const Image gesture = CameraStrip(log, 3, 1);
-  const int from = int(std::lround(10 * (10.0 + kStripFromOnsetS[0])));
-  const int to = int(std::lround(10 * (10.0 + kStripFromOnsetS[1])));
-  EXPECT_NEAR(tile(gesture, 0), from / 2, 1);
-  EXPECT_NEAR(tile(gesture, 1), (from + to) / 4, 1);
-  EXPECT_NEAR(tile(gesture, 2), to / 2, 1);
-  log.gesture_onset_t = 29.5;  // near the end: clamped to the last frame
-  EXPECT_EQ(tile(CameraStrip(log, 3, 1), 2), 299 / 2);
 }
 
 TEST_F(PolicyTest, WrongObservationSizeIsAClearError) {
