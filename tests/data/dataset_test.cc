@@ -14,6 +14,7 @@
 #include "g2p/core/error.h"
 #include "g2p/core/fileio.h"
 #include "g2p/data/sampler.h"
+#include "data_test_support.h"
 #include "g2p_test_support.h"
 
 namespace g2p::data {
@@ -31,35 +32,6 @@ std::string TempDir(const std::string& name) {
   return dir.string();
 }
 
-// a synthetic demo: frame t has every rgb byte = (t + index) % 256 and every cell = t % 100; the
-// robot drives a quarter circle
-Episode MakeEpisode(int64_t index, int T, const std::string& gesture, const std::string& split,
-                    int image = 8, int grid = 6) {
-  Episode e;
-  e.index = index;
-  e.image_size = image;
-  e.grid_size = grid;
-  e.gesture = gesture;
-  e.participant = "train-" + std::to_string(index % 3);
-  e.split = split;
-  e.seed = 0xF000000000000000ull + uint64_t(index);  // above INT64_MAX on purpose
-  e.retries = int(index % 2);
-  e.judge_passed = true;
-  e.judge_score = 0.5 + 0.01 * double(index);
-  e.verdict_json = R"({"passed": true})";
-  e.scenario_json = R"({"gesture": ")" + gesture + R"("})";
-  for (int t = 0; t < T; ++t) {
-    e.rgb.insert(e.rgb.end(), size_t(image * image * 3), uint8_t((t + index) % 256));
-    e.occupancy.insert(e.occupancy.end(), size_t(grid * grid), int8_t(t % 100));
-    const double a = 0.05 * t;
-    e.pose.insert(e.pose.end(), {3.0 * std::sin(a), 3.0 * (1 - std::cos(a)), a});
-    e.goal.insert(e.goal.end(), {5.0, 4.0});
-    e.actions.insert(e.actions.end(), {0.5, 0.1 * t});
-    e.person.insert(e.person.end(), {1.0, 2.0, std::numbers::pi});
-  }
-  return e;
-}
-
 std::string RunShell(const std::string& cmd, int* rc) {
   std::string out;
   FILE* p = popen((cmd + " 2>&1").c_str(), "r");
@@ -70,65 +42,6 @@ std::string RunShell(const std::string& cmd, int* rc) {
 }
 
 using test_support::ErrorOf;
-
-TEST(SamplerTest, WindowCountsAndHistoryPadding) {
-  EXPECT_EQ(WindowCount(30, 10, true), 30);
-  EXPECT_EQ(WindowCount(30, 10, false), 20);
-  EXPECT_EQ(WindowCount(8, 10, false), 0);
-  EXPECT_EQ(WindowCount(0, 10, true), 0);
-  std::vector<int64_t> idx;
-  HistoryIndices(0, 4, &idx);
-  EXPECT_EQ(idx, (std::vector<int64_t>{0, 0, 0, 0}));
-  HistoryIndices(2, 4, &idx);
-  EXPECT_EQ(idx, (std::vector<int64_t>{0, 0, 1, 2}));
-  HistoryIndices(7, 4, &idx);
-  EXPECT_EQ(idx, (std::vector<int64_t>{4, 5, 6, 7}));
-}
-
-TEST(SamplerTest, DeltasAreInTheRobotFrameAtStepN) {
-  // the robot drives along world +y, facing +y: in its own frame every step is (0.1, 0) forward
-  std::vector<double> pose, goal;
-  for (int t = 0; t < 6; ++t) {
-    pose.insert(pose.end(), {2.0, 0.1 * t, std::numbers::pi / 2});
-    goal.insert(goal.end(), {1.0, 3.0});
-  }
-  std::array<float, 2> tau{};
-  std::vector<float> deltas;
-  WindowTargets(pose, goal, 1, 3, &tau, &deltas);
-  ASSERT_EQ(deltas.size(), 6u);
-  for (int j = 0; j < 3; ++j) {
-    EXPECT_NEAR(deltas[2 * j], 0.1, 1e-6);
-    EXPECT_NEAR(deltas[2 * j + 1], 0.0, 1e-6);
-  }
-  // goal (1, 3) from (2, 0.1) facing +y: 2.9 ahead, 1.0 to the left
-  EXPECT_NEAR(tau[0], 2.9, 1e-6);
-  EXPECT_NEAR(tau[1], 1.0, 1e-6);
-  // near the end: deltas after the last pose are zero
-  WindowTargets(pose, goal, 4, 3, &tau, &deltas);
-  EXPECT_NEAR(deltas[0], 0.1, 1e-6);
-  EXPECT_EQ(deltas[2], 0.0f);
-  EXPECT_EQ(deltas[3], 0.0f);
-  EXPECT_EQ(deltas[5], 0.0f);
-  WindowTargets(pose, goal, 5, 3, &tau, &deltas);
-  EXPECT_EQ(deltas, std::vector<float>(6, 0.0f));
-  EXPECT_THROW(WindowTargets(pose, goal, 6, 3, &tau, &deltas), Error);
-}
-
-TEST(SamplerTest, DeltasSumToTheDisplacement) {
-  // the deltas summed and rotated back give p_{n+l} - p_n, whatever the heading
-  const Episode e = MakeEpisode(0, 40, "left", "train");
-  std::array<float, 2> tau{};
-  std::vector<float> deltas;
-  const int n = 12, l = 10;
-  WindowTargets(e.pose, e.goal, n, l, &tau, &deltas);
-  double sx = 0, sy = 0;
-  for (int j = 0; j < l; ++j) sx += deltas[2 * j], sy += deltas[2 * j + 1];
-  const double th = e.pose[3 * n + 2];
-  const double wx = std::cos(th) * sx - std::sin(th) * sy;
-  const double wy = std::sin(th) * sx + std::cos(th) * sy;
-  EXPECT_NEAR(wx, e.pose[3 * (n + l)] - e.pose[3 * n], 1e-5);
-  EXPECT_NEAR(wy, e.pose[3 * (n + l) + 1] - e.pose[3 * n + 1], 1e-5);
-}
 
 TEST(DatasetTest, RoundTripWithAttributesAndMasks) {
   const std::string dir = TempDir("roundtrip");
