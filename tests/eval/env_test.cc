@@ -1,4 +1,4 @@
-// eval::Env (the step-by-step episode behind the Python Env) and the run-time policy registry.
+// eval::Env (the step-by-step episode behind the Python Env).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -6,20 +6,13 @@
 
 #include "g2p/core/config.h"
 #include "g2p/eval/env.h"
-#include "g2p/eval/policies.h"
-#include "g2p/policy/mpc_policy.h"
+#include "eval_test_support.h"
 #include "g2p_test_support.h"
 
 namespace g2p::eval {
 namespace {
 
 using test_support::ErrorOf;
-
-ProjectConfig DemoConfig() {
-  ProjectConfig c = LoadConfig<ProjectConfig>(std::string(G2P_SOURCE_DIR) + "/configs/demo.yaml");
-  c.policy.max_episode_s = 6;
-  return c;
-}
 
 TEST(Env, StepsTheSameEpisodeAsRunEpisode) {
   const ProjectConfig c = DemoConfig();
@@ -72,33 +65,6 @@ TEST(Env, RejectsMisuseWithAMessage) {
   EnvOptions bad;
   bad.collision_penalty = -1;
   EXPECT_NE(ErrorOf([&] { Env e(DemoConfig(), bad); }).find(">= 0"), std::string::npos);
-}
-
-TEST(PolicyRegistry, RegisteredFamiliesAreBuiltByTheirFactory) {
-  PolicyFamily f;
-  f.name = "test_stop";
-  f.factory = [](const ProjectConfig& c, const std::string&) -> std::unique_ptr<policy::Policy> {
-    return std::make_unique<policy::MpcPolicy>(c.policy.mpc, 0.1);
-  };
-  RegisterPolicyFamily(f);
-  EXPECT_EQ(FindPolicyFamily("test_stop").label, "test_stop");
-  EXPECT_TRUE(FindPolicyFamily("test_stop").registered);
-  EXPECT_FALSE(FindPolicyFamily("mpc").registered);
-  EXPECT_EQ(PolicyFamilies().back().name, "test_stop");
-  EXPECT_EQ(MakePolicy(DemoConfig(), "test_stop")->name(), "mpc");
-  UnregisterPolicyFamily("test_stop");
-  EXPECT_NE(ErrorOf([] { FindPolicyFamily("test_stop"); }).find("unknown policy"),
-            std::string::npos);
-  PolicyFamily builtin = f;
-  builtin.name = "mpc";
-  EXPECT_NE(ErrorOf([&] { RegisterPolicyFamily(builtin); }).find("built-in"), std::string::npos);
-  PolicyFamily spaces = f;
-  spaces.name = "my policy";
-  EXPECT_NE(ErrorOf([&] { RegisterPolicyFamily(spaces); }).find("[A-Za-z0-9_-]"),
-            std::string::npos);
-  PolicyFamily none = f;
-  none.factory = nullptr;
-  EXPECT_NE(ErrorOf([&] { RegisterPolicyFamily(none); }).find("factory"), std::string::npos);
 }
 
 }  // namespace
