@@ -1,9 +1,11 @@
-// Checkpoints (g2p/model/net.h, predictor.h): save/load round trip and clear errors.
+// Checkpoints and the Predictor (g2p/model/predictor.h, the save/load of net.h): round trip, clear
+// errors, random checkpoints, window checks.
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
@@ -117,6 +119,68 @@ TEST(ModelCheckpoint, ClearErrorsForMissingTruncatedCorruptAndOtherConfig) {
             std::string::npos);
   // the good one still loads
   EXPECT_NO_THROW(LoadCheckpoint(path, &c));
+}
+
+
+// WriteRandomCheckpoint: a loadable, seeded, untrained network with default statistics
+TEST(ModelPredictor, RandomCheckpointIsSeededAndReadable) {
+  const std::string dir = TempDir("random");
+  const NetConfig c = TinyNet(2, 3, 16, 16);
+  WriteRandomCheckpoint(dir + "/a.pt", c, 4);
+  WriteRandomCheckpoint(dir + "/b.pt", c, 4);
+  WriteRandomCheckpoint(dir + "/c.pt", c, 5);
+  const CheckpointInfo info = ReadCheckpointInfo(dir + "/a.pt", &c);
+  EXPECT_EQ(info.net, c);
+  EXPECT_EQ(info.epoch, 0);
+  EXPECT_EQ(info.stats.rgb_mean, NormStats{}.rgb_mean);
+  EXPECT_FALSE(IsTorchScriptModel(dir + "/a.pt")) << "a C++ checkpoint is no TorchScript archive";
+  EXPECT_FALSE(IsTorchScriptModel(dir + "/missing.pt"));
+  const auto windows = MakeSyntheticWindows(ShapeOf(c), 1, 3);
+  data::Window w;
+  windows.Get(0, &w);
+  PredictorOptions po;
+  po.warm_up = false;
+  Predictor a(dir + "/a.pt", po), b(dir + "/b.pt", po), other(dir + "/c.pt", po);
+  EXPECT_EQ(a.net_config(), c);
+  EXPECT_EQ(a.info().net, c);
+  EXPECT_EQ(a.shape(), (data::WindowShape{2, 3, 16, 16}));
+  const std::vector<float> pa = a.Predict(w);
+  ASSERT_EQ(pa.size(), 6u);
+  for (float v : pa) EXPECT_TRUE(std::isfinite(v));
+  EXPECT_EQ(pa, b.Predict(w)) << "same seed, same weights";
+  EXPECT_NE(pa, other.Predict(w));
+  // the pointer interface gives what the Window one gives
+  std::vector<const uint8_t*> frames;
+  std::vector<const int8_t*> grids;
+  for (int t = 0; t < 2; ++t) {
+    frames.push_back(w.rgb.data() + size_t(t) * 16 * 16 * 3);
+    grids.push_back(w.occupancy.data() + size_t(t) * 16 * 16);
+  }
+  std::vector<float> out(6);
+  a.Predict(frames.data(), grids.data(), w.tau, out.data());
+  EXPECT_EQ(out, pa);
+  // moved-from predictors hand over the loaded network
+  Predictor moved = std::move(a);
+  EXPECT_EQ(moved.Predict(w), pa);
+}
+
+TEST(ModelPredictor, WindowOfTheWrongShapeIsAnError) {
+  const std::string dir = TempDir("shape");
+  const NetConfig c = TinyNet(2, 3, 16, 16);
+  WriteRandomCheckpoint(dir + "/a.pt", c);
+  PredictorOptions po;
+  po.warm_up = false;
+  Predictor p(dir + "/a.pt", po);
+  const auto windows = MakeSyntheticWindows({2, 3, 16, 16}, 1, 3);
+  data::Window w;
+  windows.Get(0, &w);
+  data::Window short_rgb = w;
+  short_rgb.rgb.resize(w.rgb.size() / 2);
+  EXPECT_THROW(p.Predict(short_rgb), Error);
+  data::Window short_grid = w;
+  short_grid.occupancy.pop_back();
+  EXPECT_THROW(p.Predict(short_grid), Error);
+  EXPECT_EQ(p.Predict(w).size(), 6u) << "the good window still works";
 }
 
 }  // namespace
