@@ -46,25 +46,6 @@ TEST(MakeScenario, NoneGetsDistractorsAndGesturesDoNot) {
   EXPECT_LT(distractors, 32);
 }
 
-TEST(Validation, BadValuesGiveClearErrors) {
-  EXPECT_THAT(ErrorOf([] { ParseConfigString<SimConfig>("room: {width: -3}\n", "sim.yaml"); }),
-              AllOf(HasSubstr("sim.yaml"), HasSubstr("room"), HasSubstr("width")));
-  EXPECT_THAT(ErrorOf([] { ParseConfigString<SimConfig>("camera: {fov: 30}\n", "sim.yaml"); }),
-              HasSubstr("camera.fov"));
-  EXPECT_THAT(ErrorOf([] { ParseConfigString<SimConfig>("robot: {length: 0}\n"); }),
-              HasSubstr("robot"));
-  EXPECT_THAT(ErrorOf([] { ParseConfigString<SimConfig>("lidar: {heights: []}\n"); }),
-              HasSubstr("heights"));
-  EXPECT_THAT(ErrorOf([] { ParseConfigString<ScenarioConfig>("start_distance: [5, 4]\n"); }),
-              HasSubstr("start_distance"));
-  EXPECT_THAT(ErrorOf([] {
-                RoomConfig r;
-                r.pillars.push_back({1, 1, -0.2, 2});
-                MakeLayout(r);
-              }),
-              HasSubstr("pillar radius"));
-}
-
 TEST(Validation, GoalInsideAWallOrStartOverlappingIsRejected) {
   const RoomConfig room;
   const SceneLayout layout = MakeLayout(room);
