@@ -6,6 +6,8 @@
 
 #include "g2p/core/config.h"
 #include "g2p/eval/env.h"
+#include "g2p/eval/policies.h"
+#include "g2p/policy/mpc_policy.h"
 #include "eval_test_support.h"
 #include "g2p_test_support.h"
 
