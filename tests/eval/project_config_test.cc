@@ -85,8 +85,9 @@ TEST(ProjectConfig, ParsesAsOneFileAndErrorsNameTheSectionAndKey) {
   EXPECT_TRUE(Contains(e, "baseline_cruise_mps must be finite and >= 0")) << e;
   e = ErrorOf([&] { LoadConfig<ProjectConfig>(demo, {"study.wokers=2"}); });
   EXPECT_TRUE(Contains(e, "unknown key 'study.wokers'")) << e;
+  // (a negative int is rejected by the int decoder as "out of range" before Validate runs)
   e = ErrorOf([&] { LoadConfig<ProjectConfig>(demo, {"study.g2p_trials.left=-2"}); });
-  EXPECT_TRUE(Contains(e, "trial counts must be >= 0")) << e;
+  EXPECT_TRUE(Contains(e, "study.g2p_trials.left")) << e;
 }
 
 }  // namespace

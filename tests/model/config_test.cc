@@ -24,14 +24,16 @@ TEST(NetConfigTest, DefaultsValidateAndBadShapesNameTheField) {
     edit(c);
     return ErrorOf([&] { c.Validate(); });
   };
-  EXPECT_TRUE(Contains(error([](NetConfig& c) { c.l = 0; }), "k and l must be >= 1 (got k=10, l=0)"));
+  EXPECT_TRUE(
+      Contains(error([](NetConfig& c) { c.l = 0; }), "k and l must be >= 1 (got k=10, l=0)"));
   EXPECT_TRUE(Contains(error([](NetConfig& c) { c.image_size = 30; }),
                        "image_size must be a multiple of 4, got 30"));
   EXPECT_TRUE(Contains(error([](NetConfig& c) { c.grid_size = 2; }), "grid_size"));
   EXPECT_TRUE(Contains(error([](NetConfig& c) { c.rgb_channels.clear(); }), "at least one entry"));
   EXPECT_TRUE(Contains(error([](NetConfig& c) { c.grid_channels = {8, 0}; }),
                        "grid_channels entries must be >= 1"));
-  EXPECT_TRUE(Contains(error([](NetConfig& c) { c.rgb_patch = 3; }), "rgb_patch must be 0 or >= 4"));
+  EXPECT_TRUE(
+      Contains(error([](NetConfig& c) { c.rgb_patch = 3; }), "rgb_patch must be 0 or >= 4"));
   EXPECT_TRUE(Contains(error([](NetConfig& c) { c.grid_patch = 12; }), "divide grid_size, got 12"));
   EXPECT_TRUE(Contains(error([](NetConfig& c) { c.pool_size = 0; }), "pool_depth and pool_size"));
   EXPECT_TRUE(Contains(error([](NetConfig& c) { c.hidden = 0; }), "embed_dim and hidden"));

@@ -132,7 +132,9 @@ TEST(ModelPredictor, RandomCheckpointIsSeededAndReadable) {
   const CheckpointInfo info = ReadCheckpointInfo(dir + "/a.pt", &c);
   EXPECT_EQ(info.net, c);
   EXPECT_EQ(info.epoch, 0);
-  EXPECT_EQ(info.stats.rgb_mean, NormStats{}.rgb_mean);
+  EXPECT_EQ(info.stats.rgb_mean.size(), 3u);
+  EXPECT_EQ(info.stats.rgb_mean, ReadCheckpointInfo(dir + "/c.pt").stats.rgb_mean)
+      << "the untrained network's statistics do not depend on the seed";
   EXPECT_FALSE(IsTorchScriptModel(dir + "/a.pt")) << "a C++ checkpoint is no TorchScript archive";
   EXPECT_FALSE(IsTorchScriptModel(dir + "/missing.pt"));
   const auto windows = MakeSyntheticWindows(ShapeOf(c), 1, 3);

@@ -1,4 +1,5 @@
-// The iLQR solver: convergence, limits, statuses, the box QP (the controller: mpc_controller_test.cc).
+// The iLQR solver: convergence, limits, statuses, the box QP (the controller is tested in
+// mpc_controller_test.cc).
 
 #include <gtest/gtest.h>
 
