@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "g2p/core/config.h"
 #include "g2p_test_support.h"
 
 namespace g2p {
@@ -23,9 +24,9 @@ TEST(GestureTable, StudyAndCollectionOrders) {
   EXPECT_EQ(StudyGestures(), (std::vector<Gesture>{Gesture::kCircle, Gesture::kFollow,
                                                    Gesture::kLeft, Gesture::kRight}));
   EXPECT_EQ(StudyGestureNames(), (std::vector<std::string>{"circle", "follow", "left", "right"}));
-  EXPECT_EQ(CollectGestures(), (std::vector<Gesture>{Gesture::kLeft, Gesture::kRight,
-                                                     Gesture::kCircle, Gesture::kFollow,
-                                                     Gesture::kNone}));
+  EXPECT_EQ(CollectGestures(),
+            (std::vector<Gesture>{Gesture::kLeft, Gesture::kRight, Gesture::kCircle,
+                                  Gesture::kFollow, Gesture::kNone}));
 }
 
 TEST(GestureTable, MirrorImagesAndModels) {
@@ -37,6 +38,57 @@ TEST(GestureTable, MirrorImagesAndModels) {
   EXPECT_EQ(InfoOf(Gesture::kRight).model, "left_right");
   EXPECT_EQ(InfoOf(Gesture::kCircle).model, "circle");
   EXPECT_EQ(InfoOf(Gesture::kNone).model, "");
+}
+
+// A count per gesture as a config block: one key per table row, in the block's order.
+struct CountsFile {
+  GestureCounts study{GestureCounts::Order::kStudy, "trials", {{Gesture::kLeft, 3}}};
+  GestureCounts collect{GestureCounts::Order::kCollect, "episodes", {}, /*min_total=*/1};
+  template <class V>
+  void Visit(V& v) {
+    v("study", study);
+    v("collect", collect);
+  }
+};
+
+TEST(GestureCounts, KeysAreTheTablesNamesInTheBlocksOrder) {
+  CountsFile f;
+  EXPECT_EQ(f.study[Gesture::kLeft], 3);
+  EXPECT_EQ(f.study[Gesture::kCircle], 0) << "gestures without a default start at 0";
+  EXPECT_EQ(f.study.gestures(), StudyGestures());
+  EXPECT_EQ(f.collect.gestures(), CollectGestures());
+  f = ParseConfigString<CountsFile>(
+      "study: {circle: 1, follow: 2, right: 4}\ncollect: {none: 5, left: 6}\n", "c.yaml");
+  EXPECT_EQ(f.study[Gesture::kCircle], 1);
+  EXPECT_EQ(f.study[Gesture::kLeft], 3) << "a key the file leaves out keeps its default";
+  EXPECT_EQ(f.study.total(), 1 + 2 + 3 + 4);
+  EXPECT_EQ(f.collect[Gesture::kNone], 5);
+  EXPECT_EQ(f.collect.total(), 11);
+  // written back in the table's orders, with the docs as comments
+  const std::string yaml = ToYaml(f);
+  EXPECT_LT(yaml.find("circle: 1"), yaml.find("right: 4"));
+  EXPECT_LT(yaml.find("left: 6"), yaml.find("none: 5"));
+  EXPECT_NE(yaml.find("trials of the circle gesture"), std::string::npos);
+  EXPECT_NE(yaml.find("episodes without a gesture"), std::string::npos);
+}
+
+TEST(GestureCounts, ErrorsNameTheKey) {
+  // "none" is not a key of a study block (not studied), and a misspelt gesture is no key at all
+  EXPECT_NE(test_support::ErrorOf([] {
+              ParseConfigString<CountsFile>("study: {none: 1}\n", "c.yaml");
+            }).find("study.none"),
+            std::string::npos);
+  EXPECT_NE(test_support::ErrorOf([] {
+              ParseConfigString<CountsFile>("collect: {lefft: 1}\n", "c.yaml");
+            }).find("collect.lefft"),
+            std::string::npos);
+  CountsFile f;
+  f.collect[Gesture::kFollow] = -2;
+  EXPECT_NE(test_support::ErrorOf([&] { f.collect.Validate(); }).find("follow: -2"),
+            std::string::npos);
+  f.collect[Gesture::kFollow] = 0;
+  EXPECT_NE(test_support::ErrorOf([&] { f.collect.Validate(); }).find("at least 1 needed"),
+            std::string::npos);
 }
 
 }  // namespace
