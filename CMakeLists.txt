@@ -59,6 +59,10 @@ if(G2P_BUILD_TESTS)
   add_test(NAME function_length_check
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_function_length.py
            ${PROJECT_SOURCE_DIR})
+  # a test file per public header with logic (scripts/check_tests_mirror.py)
+  add_test(NAME tests_mirror_check
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_tests_mirror.py
+           ${PROJECT_SOURCE_DIR})
 endif()
 if(G2P_BUILD_PYTHON AND "eval" IN_LIST G2P_BUILT_MODULES)
   # Debian's interpreter: it has numpy and torch (see README, "From Python")

@@ -17,9 +17,14 @@ EpisodeRecorder::EpisodeRecorder(sim::World& world, const sim::Scenario& scenari
   log_.scenario = scenario;
   log_.seed = seed;
   const double dt = world.config().dt();
+  Require(std::isfinite(options.max_time_s) && options.max_time_s >= 0,
+          "episode time limit must be finite and >= 0 s, got {}", options.max_time_s);
   max_steps_ = static_cast<size_t>(std::ceil(options.max_time_s / dt));
-  log_.steps.reserve(max_steps_ + 1);
-  log_.truth.Reserve(max_steps_ + 1);
+  // room for the whole episode up front, up to an hour (a longer limit, such as bench policy's
+  // "no limit", grows as it goes)
+  const size_t reserve = std::min<size_t>(max_steps_ + 1, static_cast<size_t>(3600.0 / dt) + 1);
+  log_.steps.reserve(reserve);
+  log_.truth.Reserve(reserve);
   obs_ = &world.Reset(scenario, seed);
   log_.truth.Add(world.info());
   gesture_free_ =

@@ -218,13 +218,14 @@ TEST_F(ConfigFileTest, ResolvedYamlRoundTrips) {
 }
 
 
-// DISABLED: a negative value for a signed int key is rejected as "out of range" (DecodeScalar for
-// std::integral compares static_cast<uint64_t>(wide) with the type's maximum, which every
-// negative value exceeds), so no int key can be negative and a Validate message such as "trial
-// counts must be >= 0" is never reached. Enable this test with the fix in g2p/core/config.h.
-TEST_F(ConfigFileTest, DISABLED_NegativeIntKeysParse) {
+// A negative value of a signed int key parses (it was once rejected as "out of range", so
+// Validate messages such as "counts must be >= 0" were never reached); an unsigned key refuses it.
+TEST_F(ConfigFileTest, NegativeIntKeysParse) {
   EXPECT_EQ(ParseConfigString<TestConfig>("name: x\nhorizon: -3\n").horizon, -3);
   EXPECT_EQ(LoadConfig<TestConfig>(Write("name: x\n"), {"horizon=-4"}).horizon, -4);
+  EXPECT_NE(ErrorOf([] { ParseConfigString<TestConfig>("name: x\nseed: -1\n"); })
+                .find("out of range"),
+            std::string::npos);
 }
 
 }  // namespace

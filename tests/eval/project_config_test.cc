@@ -22,23 +22,23 @@ bool Contains(const std::string& s, const std::string& part) {
 }
 
 TEST(TrialCounts, PerGestureAndValidation) {
-  const TrialCounts c{1, 2, 3, 4};
-  EXPECT_EQ(c.For(sim::Gesture::kCircle), 1);
-  EXPECT_EQ(c.For(sim::Gesture::kFollow), 2);
-  EXPECT_EQ(c.For(sim::Gesture::kLeft), 3);
-  EXPECT_EQ(c.For(sim::Gesture::kRight), 4);
-  EXPECT_EQ(c.For(sim::Gesture::kNone), 0) << "not part of the study";
+  const TrialCounts c = Trials(1, 2, 3, 4);
+  EXPECT_EQ(c[sim::Gesture::kCircle], 1);
+  EXPECT_EQ(c[sim::Gesture::kFollow], 2);
+  EXPECT_EQ(c[sim::Gesture::kLeft], 3);
+  EXPECT_EQ(c[sim::Gesture::kRight], 4);
+  EXPECT_EQ(c[sim::Gesture::kNone], 0) << "not part of the study";
   EXPECT_EQ(ErrorOf([&] { c.Validate(); }), "<no error>");
   TrialCounts bad = c;
-  bad.right = -1;
-  EXPECT_TRUE(Contains(ErrorOf([&] { bad.Validate(); }), "trial counts must be >= 0"));
+  bad[sim::Gesture::kRight] = -1;
+  EXPECT_TRUE(Contains(ErrorOf([&] { bad.Validate(); }), "counts must be >= 0, got right: -1"));
 }
 
 TEST(StudySection, DefaultsAreThePapersCountsAndPoolMapsToTheParticipants) {
   const StudySection s;
-  EXPECT_EQ(s.mpc_trials.For(sim::Gesture::kLeft), 5);
-  EXPECT_EQ(s.mpc_trials.For(sim::Gesture::kCircle), 10);
-  EXPECT_EQ(s.g2p_trials.For(sim::Gesture::kRight), 10);
+  EXPECT_EQ(s.mpc_trials[sim::Gesture::kLeft], 5);
+  EXPECT_EQ(s.mpc_trials[sim::Gesture::kCircle], 10);
+  EXPECT_EQ(s.g2p_trials[sim::Gesture::kRight], 10);
   EXPECT_EQ(s.Pool(), sim::Pool::kEval);
   StudySection train = s;
   train.pool = "train";
@@ -85,9 +85,9 @@ TEST(ProjectConfig, ParsesAsOneFileAndErrorsNameTheSectionAndKey) {
   EXPECT_TRUE(Contains(e, "baseline_cruise_mps must be finite and >= 0")) << e;
   e = ErrorOf([&] { LoadConfig<ProjectConfig>(demo, {"study.wokers=2"}); });
   EXPECT_TRUE(Contains(e, "unknown key 'study.wokers'")) << e;
-  // (a negative int is rejected by the int decoder as "out of range" before Validate runs)
-  e = ErrorOf([&] { LoadConfig<ProjectConfig>(demo, {"study.g2p_trials[Gesture::kLeft]=-2"}); });
-  EXPECT_TRUE(Contains(e, "study.g2p_trials[Gesture::kLeft]")) << e;
+  e = ErrorOf([&] { LoadConfig<ProjectConfig>(demo, {"study.g2p_trials.left=-2"}); });
+  EXPECT_TRUE(Contains(e, "study.g2p_trials")) << e;
+  EXPECT_TRUE(Contains(e, "counts must be >= 0, got left: -2")) << e;
 }
 
 }  // namespace

@@ -25,12 +25,9 @@ TEST(PolicyBench, ResultJsonHasEveryField) {
     EXPECT_TRUE(j.contains(key)) << key;
 }
 
-// A few cycles of an untrained network; every cycle predicts.
-// DISABLED: BenchPolicy throws std::bad_alloc today. It runs its episodes with
-// EpisodeOptions::max_time_s = 1e9, and EpisodeRecorder reserves ceil(max_time_s / dt) + 1 steps
-// (src/policy/bench.cc, src/policy/episode.cc), so `gesture2path bench policy` fails the same
-// way. Enable this test with the fix.
-TEST(PolicyBench, DISABLED_EveryTimedCycleRunsTheNetworkAndTheMpc) {
+// A few cycles of an untrained network; every cycle predicts. (Its episode has no time limit,
+// max_time_s = 1e9: EpisodeRecorder once reserved that many steps and threw std::bad_alloc.)
+TEST(PolicyBench, EveryTimedCycleRunsTheNetworkAndTheMpc) {
   PolicyBenchOptions o;
   o.resolution = 64;
   o.steps = 3;

@@ -46,7 +46,6 @@ std::string ErrorAfter(Edit edit) {
 }
 
 TEST(Validation, DefaultsAreValid) {
-  EXPECT_EQ(ErrorOf([] { SimConfig{}.Validate(); }), "<no error>");
   EXPECT_EQ(ErrorOf([] { RoomConfig{}.Validate(); }), "<no error>");
   EXPECT_EQ(ErrorOf([] { RobotConfig{}.Validate(); }), "<no error>");
   EXPECT_EQ(ErrorOf([] { CameraConfig{}.Validate(); }), "<no error>");

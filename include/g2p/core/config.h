@@ -158,8 +158,10 @@ class Reader {
                            T& value) {
     int64_t wide = 0;
     DecodeScalar(node, source, path, wide);
+    // (compared as unsigned only when positive: a negative value is in range of a signed T)
     if (wide < static_cast<int64_t>(std::numeric_limits<T>::min()) ||
-        static_cast<uint64_t>(wide) > static_cast<uint64_t>(std::numeric_limits<T>::max()))
+        (wide > 0 &&
+         static_cast<uint64_t>(wide) > static_cast<uint64_t>(std::numeric_limits<T>::max())))
       Fail("{}: key '{}' = {} is out of range", source.Where(path, node), path, wide);
     value = static_cast<T>(wide);
   }

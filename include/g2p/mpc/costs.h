@@ -4,7 +4,7 @@
 ///
 /// Stage t of a horizon T is l_t(x_t, u_t) for t = 0..T-1 and the terminal l_T(x_T) (u is
 /// ignored there: control terms return 0 at t = T). Every derivative is exact (checked against
-/// central differences in tests/mpc/derivatives_test.cc), including the state-control cross term.
+/// central differences in tests/mpc/costs_test.cc), including the state-control cross term.
 
 #include <Eigen/Core>
 #include <array>
