@@ -47,6 +47,12 @@ void AddConfigOptions(CLI::App* cmd, ConfigArgs* args,
                   "override a config key, e.g. --set mpc.horizon=40 (repeatable)");
 }
 
+namespace {
+int exit_status = 0;  // what Main returns when the command raised no error
+}  // namespace
+
+void SetExitStatus(int status) { exit_status = status; }
+
 int Main(int argc, char** argv) {
   CLI::App app{"gesture2path: gesture-aware navigation by imitation learning + iLQR MPC"};
   app.require_subcommand(1);
@@ -87,7 +93,7 @@ int Main(int argc, char** argv) {
     std::fprintf(stderr, "gesture2path: unexpected error: %s\n", e.what());
     return 2;
   }
-  return 0;
+  return exit_status;
 }
 
 }  // namespace g2p::apps

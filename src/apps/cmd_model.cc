@@ -84,6 +84,16 @@ bool IsProjectConfig(const std::vector<std::string>& paths) {
   return false;
 }
 
+// a training stopped by Ctrl-C kept its finished epochs: say where, and exit with 130
+void ReportInterrupt(const model::TrainResult& result, const std::string& out) {
+  if (!result.interrupted) return;
+  std::fprintf(stderr,
+               "train: interrupted; %s/last.pt holds the finished epochs (rerun with --resume to "
+               "continue)\n",
+               out.c_str());
+  SetExitStatus(130);
+}
+
 void RunTrain(const TrainArgs& a) {
   model::TrainConfig config;
   model::TrainRun run;
@@ -107,7 +117,7 @@ void RunTrain(const TrainArgs& a) {
     const int n_val = a.synthetic_val > 0 ? a.synthetic_val : std::max(1, a.synthetic / 4);
     const auto train = model::MakeSyntheticWindows(shape, a.synthetic, a.synthetic_seed);
     const auto val = model::MakeSyntheticWindows(shape, n_val, a.synthetic_seed + 1000003);
-    model::TrainFromSources(config, train, val, run);
+    ReportInterrupt(model::TrainFromSources(config, train, val, run), a.out);
     return;
   }
   Require(!a.data.empty(), "train needs --data FILE.h5 [...] or --synthetic N");
@@ -123,7 +133,7 @@ void RunTrain(const TrainArgs& a) {
   const auto train = data::Hdf5Windows::Open(a.data, options);
   options.split = "valid";
   const auto val = data::Hdf5Windows::Open(a.data, options);
-  model::TrainFromSources(config, *train, *val, run);
+  ReportInterrupt(model::TrainFromSources(config, *train, *val, run), a.out);
 #else
   Fail("--data needs the data module's HDF5 reader, which this build lacks; use --synthetic N");
 #endif

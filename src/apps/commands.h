@@ -25,7 +25,11 @@ void AddConfigOptions(CLI::App* cmd, ConfigArgs* args,
 std::vector<double> ParseNumberList(const std::string& text, const std::string& flag);
 
 /// Runs the CLI: catches g2p::Error (and other exceptions), prints one line, returns non-zero.
+/// Exit status: 0 done, 1 an error (g2p::Error: bad input, a missing file ...), 2 an unexpected
+/// error or bad flags, 130 stopped by Ctrl-C with what was done kept (as a shell reports SIGINT).
 int Main(int argc, char** argv);
+/// For a command that ends without an error but not complete (130 after Ctrl-C): Main's status.
+void SetExitStatus(int status);
 
 void AddGridCommands(CLI::App& app, CLI::App& bench);
 void AddMpcCommands(CLI::App& app, CLI::App& bench);

@@ -1,6 +1,7 @@
 // The model commands of the CLI (train --synthetic, bench).
 #include <gtest/gtest.h>
 #include <torch/torch.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include <functional>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "g2p/core/config.h"
 #include "g2p/core/error.h"
@@ -25,6 +27,43 @@
 
 namespace g2p::model {
 namespace {
+
+// Ctrl-C during `train`: the finished epochs are kept in last.pt, the exit status is 130 (as a
+// shell reports SIGINT), and --resume goes on from there
+TEST(ModelCli, CtrlCKeepsTheEpochsAndExitsWith130) {
+  const char* cli = std::getenv("G2P_CLI");
+  ASSERT_NE(cli, nullptr);
+  const std::string dir = TempDir("cli_sigint");
+  const std::vector<std::string> args = {
+      cli, "--log-level", "warn", "train", "--synthetic", "16", "--out", dir,
+      "--set", "epochs=100000", "--set", "net.k=2", "--set", "net.l=3",
+      "--set", "net.image_size=16", "--set", "net.grid_size=16", "--set",
+      "net.rgb_channels=[8,16]", "--set", "net.grid_channels=[4,8]", "--set", "threads=1"};
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  // wait until an epoch is done (metrics.csv has a row), at most 120 s
+  const std::string csv = dir + "/metrics.csv";
+  for (int i = 0; i < 1200; ++i) {
+    if (std::filesystem::exists(csv) && ReadMetricsCsv(csv).size() >= 1) break;
+    usleep(100 * 1000);
+  }
+  ASSERT_EQ(kill(pid, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed instead of stopping cleanly";
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  const size_t done = ReadMetricsCsv(csv).size();
+  EXPECT_GE(done, 1u);
+  EXPECT_LT(done, 100000u);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/last.pt"));
+}
 
 // the CLI: train on synthetic windows, then bench at a small size
 TEST(ModelCli, TrainSyntheticAndBench) {
