@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -38,7 +39,18 @@ std::vector<double> ParseNumbers(const std::string& text, size_t count, const ch
   const std::vector<double> out = ParseNumberList(text, flag);
   Require(out.size() == count, "{}: expected {} comma-separated numbers, got '{}'", flag, count,
           text);
+  for (const double x : out) Require(std::isfinite(x), "{}: '{}' is not finite", flag, text);
   return out;
+}
+
+// a start or goal the plan can use: on the map, in a free cell, clear of the walls
+void RequireFreePoint(const grid::OccupancyGrid& map, const grid::DistanceField& field,
+                      const Eigen::Vector2d& p, const char* flag, const std::string& map_path) {
+  int cx = 0, cy = 0;
+  Require(map.WorldToCell(p, &cx, &cy), "{}: ({}, {}) is outside the map {}", flag, p.x(), p.y(),
+          map_path);
+  Require(field.Distance(p) > 0.0, "{}: ({}, {}) is inside an obstacle of {}", flag, p.x(), p.y(),
+          map_path);
 }
 
 struct PlanArgs {
@@ -57,6 +69,11 @@ void RunPlan(const PlanArgs& args) {
   mpc::MpcController controller(file.mpc, file.robot);
   const Pose2 start(s[0], s[1], s[2]);
   const Eigen::Vector2d goal(g[0], g[1]);
+  RequireFreePoint(map, field, start.translation(), "--start", args.map);
+  RequireFreePoint(map, field, goal, "--goal", args.map);
+  Require(args.max_steps >= 1, "--max-steps must be >= 1, got {}", args.max_steps);
+  Require(std::isfinite(args.tolerance) && args.tolerance > 0,
+          "--tolerance must be finite and > 0, got {}", args.tolerance);
   mpc::ClosedLoopOptions loop;
   loop.max_steps = args.max_steps;
   loop.goal_tolerance = args.tolerance;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -70,6 +71,28 @@ TEST(GridCli, MapRenderWritesAPng) {
   const std::string png = g2p::ReadFile(out);
   ASSERT_GT(png.size(), 1000u);
   EXPECT_EQ(png.substr(1, 3), "PNG");
+}
+
+// `mpc plan` refuses a start or goal it cannot use, naming the flag (it once reported
+// "reached": true for a NaN start, or a start inside a wall)
+TEST(MpcPlanCli, RefusesStartsAndGoalsItCannotUse) {
+  const std::string map = std::string(G2P_SOURCE_DIR) + "/configs/maps/atrium.yaml";
+  const std::string out = " --out " + (std::filesystem::temp_directory_path() /
+                                       ("g2p_plan_" + std::to_string(getpid()) + ".png"))
+                                          .string();
+  const std::string base = "mpc plan --map " + map + out;
+  CliRun r = RunCli(base + " --start=nan,4.5,0 --goal 10.5,4.5");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_TRUE(Contains(r.output, "--start: 'nan,4.5,0' is not finite")) << r.output;
+  r = RunCli(base + " --start=-100,4.5,0 --goal 10.5,4.5");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_TRUE(Contains(r.output, "--start: (-100, 4.5) is outside the map")) << r.output;
+  r = RunCli(base + " --start=1.5,4.5,0 --goal 0.02,4.5");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_TRUE(Contains(r.output, "--goal: (0.02, 4.5) is inside an obstacle")) << r.output;
+  r = RunCli(base + " --start=1.5,4.5,0 --goal 10.5,4.5 --max-steps -1");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_TRUE(Contains(r.output, "--max-steps must be >= 1")) << r.output;
 }
 
 }  // namespace
