@@ -85,7 +85,8 @@ int Main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version are 0; every bad flag is 2 (CLI11's own codes are 100-127)
+    return app.exit(e) == 0 ? 0 : 2;
   } catch (const Error& e) {
     std::fprintf(stderr, "gesture2path: error: %s\n", e.what());
     return 1;

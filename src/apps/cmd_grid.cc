@@ -79,7 +79,8 @@ void AddGridCommands(CLI::App& app, CLI::App& bench) {
     auto field_opts = std::make_shared<grid::DistanceFieldOptions>();
     cmd->add_option("map", *path, "map_server YAML file")->required();
     cmd->add_option("--out,-o", *out, "PNG to write")->required();
-    cmd->add_option("--size", opts->map_size_px, "pixels along the map's longer side")
+    cmd->add_option("--size", opts->map_size_px, "pixels along the map's longer side (16-8192)")
+        ->check(CLI::Range(16, 8192))
         ->capture_default_str();
     cmd->add_option("--max-distance", opts->max_distance,
                     "clearance (m) at which the colour map saturates")

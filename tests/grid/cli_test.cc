@@ -95,4 +95,16 @@ TEST(MpcPlanCli, RefusesStartsAndGoalsItCannotUse) {
   EXPECT_TRUE(Contains(r.output, "--max-steps must be >= 1")) << r.output;
 }
 
+// bad flags exit with 2 and name the flag; --help with 0
+TEST(GridCli, BadFlagsExitWith2) {
+  const std::string map = kData + "tiny_trinary.yaml";
+  CliRun r = RunCli("map render " + map + " --out /dev/null --size 100000");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_TRUE(Contains(r.output, "--size")) << r.output;
+  r = RunCli("map render " + map + " --out /dev/null --no-such-flag");
+  EXPECT_EQ(r.status, 2) << r.output;
+  r = RunCli("map render --help");
+  EXPECT_EQ(r.status, 0) << r.output;
+}
+
 }  // namespace
