@@ -25,8 +25,8 @@ void LineTo(std::vector<Eigen::Vector2d>* path, const Eigen::Vector2d& p, double
   for (int i = 1; i <= n; ++i) path->push_back(a + (p - a) * (double(i) / n));
 }
 
-// What an answer's path is drawn from: the operator, and the robot and goal in the person's
-// frame at the reaction.
+// What an answer's path is drawn from: the operator's config and draw, and the goal in the
+// person's frame at the reaction (the path itself starts at the robot).
 struct PathContext {
   const ExpertConfig& config;
   const OperatorDraw& draw;

@@ -12,27 +12,14 @@
 #include "g2p/mpc/ilqr.h"
 #include "g2p/mpc/mpc_controller.h"
 #include "g2p/mpc/reference/scenes.h"
+#include "mpc_test_support.h"
 
 namespace g2p::mpc {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-struct OpenProblem {
-  UnicycleModel model{0.1};
-  CostSum cost{CostsConfig{}, Footprint::Of(RobotDescription{}, 3)};
-  std::vector<Control> lower = std::vector<Control>(30, Control(-0.2, -1.2));
-  std::vector<Control> upper = std::vector<Control>(30, Control(0.8, 1.2));
-  Problem problem;
-  OpenProblem(const Eigen::Vector2d& goal) {
-    cost.context().horizon = 30;
-    cost.context().goal = goal;
-    problem.model = &model;
-    problem.cost = &cost;
-    problem.lower = lower;
-    problem.upper = upper;
-  }
-};
+using mpc_testing::OpenProblem;
 
 TEST(IlqrTest, ConvergesTowardsAGoalWithoutObstacles) {
   OpenProblem p({2.0, 1.0});

@@ -7,26 +7,13 @@
 
 #include "g2p/mpc/ilqr.h"
 #include "g2p_test_support.h"
+#include "../mpc_test_support.h"
 
 namespace g2p::mpc::reference {
 namespace {
 
 // the goal cost alone, no obstacles: a smooth problem both solvers must agree on
-struct OpenProblem {
-  UnicycleModel model{0.1};
-  CostSum cost{CostsConfig{}, Footprint::Of(RobotDescription{}, 3)};
-  std::vector<Control> lower = std::vector<Control>(30, Control(-0.2, -1.2));
-  std::vector<Control> upper = std::vector<Control>(30, Control(0.8, 1.2));
-  Problem problem;
-  explicit OpenProblem(const Eigen::Vector2d& goal) {
-    cost.context().horizon = 30;
-    cost.context().goal = goal;
-    problem.model = &model;
-    problem.cost = &cost;
-    problem.lower = lower;
-    problem.upper = upper;
-  }
-};
+using mpc_testing::OpenProblem;
 
 TEST(IpoptReferenceTest, AgreesWithIlqrOnAnOpenProblemInsideTheBoxes) {
   OpenProblem p({2.0, 1.0});
