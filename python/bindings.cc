@@ -3,6 +3,7 @@
 // file only converts between numpy and the C++ types. Every g2p::Error becomes a Python
 // exception with the C++ message (RuntimeError; ValueError for bad arguments).
 
+#include <fmt/format.h>
 #include <pybind11/functional.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -11,6 +12,8 @@
 #include <atomic>
 #include <chrono>
 #include <mutex>
+#include <set>
+#include <span>
 #include <thread>
 #include <cmath>
 #include <cstring>
@@ -75,6 +78,8 @@ py::dict ObsToDict(const sim::Observation& o) {
   d["velocity"] = Vec({o.velocity.v, o.velocity.w});
   d["t"] = o.t;
   d["step"] = o.step;
+  for (const Channel& c : o.channels)  // the low-dimensional sensors, one key each
+    d[py::str(c.name)] = Array<float>({py::ssize_t(c.values.size())}, c.values.data());
   return d;
 }
 
@@ -105,6 +110,16 @@ void DictToObs(const py::dict& d, const sim::SimConfig& sim, sim::Observation* o
   if (d.contains("velocity")) {
     const auto v = Pair(d["velocity"], "observation 'velocity'");
     o->velocity = {v[0], v[1]};
+  }
+  // every further key with a 1-D array of numbers is an observation channel (as ObsToDict gives)
+  for (const auto& [key, value] : d) {
+    const std::string name = py::str(key);
+    static const std::set<std::string> fixed = {"rgb", "occupancy", "pose", "goal",
+                                                "velocity", "t", "step"};
+    if (fixed.count(name) || !py::isinstance<py::array>(value)) continue;
+    const auto a = Input<float>(value, ("observation '" + name + "'").c_str());
+    if (a.ndim() != 1) continue;
+    SetChannel(&o->channels, name, std::span<const float>(a.data(), size_t(a.size())));
   }
   o->t = d.contains("t") ? d["t"].cast<double>() : 0.0;
   o->step = d.contains("step") ? d["step"].cast<int64_t>() : 0;
@@ -330,6 +345,7 @@ py::dict WindowToDict(const data::Window& w, const data::WindowShape& s) {
   d["occupancy"] = Array<int8_t>({s.k, s.grid_size, s.grid_size}, w.occupancy.data());
   d["tau"] = Array<float>({2}, w.tau.data());
   d["deltas"] = Array<float>({s.l, 2}, w.deltas.data());
+  d["inputs"] = Array<float>({s.k, s.input_dim()}, w.inputs.data());
   d["gesture"] = w.gesture;
   d["since_onset_s"] = w.since_onset_s;
   return d;
@@ -345,6 +361,9 @@ py::dict WindowBatch(const data::Hdf5Windows& w, const std::vector<int64_t>& ind
   py::array_t<uint8_t> rgb({b, py::ssize_t(s.k), py::ssize_t(s.image_size), py::ssize_t(s.image_size), py::ssize_t(3)});
   py::array_t<int8_t> grid({b, py::ssize_t(s.k), py::ssize_t(s.grid_size), py::ssize_t(s.grid_size)});
   py::array_t<float> tau({b, py::ssize_t(2)}), deltas({b, py::ssize_t(s.l), py::ssize_t(2)});
+  py::array_t<float> inputs({b, py::ssize_t(s.k), py::ssize_t(s.input_dim())});
+  float* in_p = inputs.mutable_data();
+  const size_t in_n = size_t(s.k) * size_t(s.input_dim());
   uint8_t* rgb_p = rgb.mutable_data();
   int8_t* grid_p = grid.mutable_data();
   float* tau_p = tau.mutable_data();
@@ -372,6 +391,7 @@ py::dict WindowBatch(const data::Hdf5Windows& w, const std::vector<int64_t>& ind
         tau_p[2 * j] = win.tau[0];
         tau_p[2 * j + 1] = win.tau[1];
         std::memcpy(d_p + j * d_n, win.deltas.data(), d_n * sizeof(float));
+        std::memcpy(in_p + j * in_n, win.inputs.data(), in_n * sizeof(float));
       }
     };
     std::vector<std::thread> pool;
@@ -382,12 +402,14 @@ py::dict WindowBatch(const data::Hdf5Windows& w, const std::vector<int64_t>& ind
   }
   py::dict d;
   d["rgb"] = rgb, d["occupancy"] = grid, d["tau"] = tau, d["deltas"] = deltas;
+  d["inputs"] = inputs;
   return d;
 }
 
 py::dict ShapeDict(const data::WindowShape& s) {
   py::dict d;
   d["k"] = s.k, d["l"] = s.l, d["image_size"] = s.image_size, d["grid_size"] = s.grid_size;
+  d["inputs"] = s.inputs, d["input_dim"] = s.input_dim();
   return d;
 }
 
@@ -584,17 +606,19 @@ void BindStudy(py::module_& m) {
 void BindDataset(py::module_& m) {
   py::class_<data::Hdf5Windows>(m, "Windows")
       .def(py::init([](const std::vector<std::string>& files, const std::string& split,
-                       const std::vector<std::string>& gestures, int k, int l, bool pad_end) {
+                       const std::vector<std::string>& gestures, int k, int l, bool pad_end,
+                       const std::vector<std::string>& inputs) {
              data::WindowOptions o;
              o.split = split;
              o.gestures = gestures;
              o.k = k;
              o.l = l;
              o.pad_end = pad_end;
+             o.inputs = inputs;
              return data::Hdf5Windows::Open(files, o);
            }),
            py::arg("files"), py::arg("split"), py::arg("gestures"), py::arg("k"), py::arg("l"),
-           py::arg("pad_end"))
+           py::arg("pad_end"), py::arg("inputs") = std::vector<std::string>{})
       .def("__len__", &data::Hdf5Windows::size)
       .def("get",
            [](const data::Hdf5Windows& w, int64_t i) {
@@ -633,7 +657,7 @@ void BindPredictor(py::module_& m) {
            py::arg("path"), py::arg("threads") = 1)
       .def_property_readonly("shape", [](const policy::DeltaPredictor& p) { return ShapeDict(p.shape()); })
       .def("predict", [](policy::DeltaPredictor& p, const py::handle& rgb_h, const py::handle& grid_h,
-                         const py::handle& tau_h) {
+                         const py::handle& tau_h, const py::object& inputs_h) {
         const auto s = p.shape();
         auto rgb = Input<uint8_t>(rgb_h, "rgb");
         auto grid = Input<int8_t>(grid_h, "occupancy");
@@ -648,10 +672,25 @@ void BindPredictor(py::module_& m) {
           frames[size_t(t)] = rgb.data() + size_t(t) * s.image_size * s.image_size * 3;
           grids[size_t(t)] = grid.data() + size_t(t) * s.grid_size * s.grid_size;
         }
+        // the input channels (k, input_dim) float32, when the network reads some
+        const size_t D = size_t(s.input_dim());
+        std::vector<float> in_values(size_t(s.k) * D);
+        if (D > 0) {
+          if (inputs_h.is_none())
+            throw py::value_error(fmt::format("the network reads the channels [{}]: pass inputs "
+                                              "({}, {}) float32", fmt::join(s.inputs, ", "), s.k, D));
+          auto in = Input<float>(inputs_h, "inputs");
+          if (size_t(in.size()) != in_values.size())
+            throw py::value_error(fmt::format("inputs must be ({}, {}) float32", s.k, D));
+          std::memcpy(in_values.data(), in.data(), in_values.size() * sizeof(float));
+        }
+        std::vector<const float*> in_ptrs(size_t(s.k));
+        for (int t = 0; t < s.k; ++t) in_ptrs[size_t(t)] = in_values.data() + size_t(t) * D;
         std::vector<float> out(size_t(s.l) * 2);
-        p.Predict(frames.data(), grids.data(), {float(tau[0]), float(tau[1])}, out.data());
+        p.Predict(frames.data(), grids.data(), {float(tau[0]), float(tau[1])}, out.data(),
+                  D > 0 ? in_ptrs.data() : nullptr);
         return Array<float>({s.l, 2}, out.data());
-      });
+      }, py::arg("rgb"), py::arg("occupancy"), py::arg("tau"), py::arg("inputs") = py::none());
 }
 
 }  // namespace

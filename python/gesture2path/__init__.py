@@ -327,14 +327,17 @@ class Dataset:
     (g2p/data/sampler.h): window i is a dict with ``rgb`` (k, H, W, 3) uint8 and ``occupancy``
     (k, G, G) int8 (oldest first, the first frame repeated before the episode), ``tau`` (2,)
     float32 goal in the robot frame at step n, ``deltas`` (l, 2) float32 future steps in that
-    frame (zero after the end), ``gesture`` and ``since_onset_s``. ``split``: train | valid | all
-    (the file's /mask). ``torch()`` gives a torch.utils.data.Dataset of tensors."""
+    frame (zero after the end), ``inputs`` (k, D) float32 the observation channels named in
+    ``inputs`` (obs/<name> of the demos, e.g. ``["odometry"]``; D = 0 without), ``gesture`` and
+    ``since_onset_s``. ``split``: train | valid | all (the file's /mask). ``torch()`` gives a
+    torch.utils.data.Dataset of tensors."""
 
-    def __init__(self, files, split="train", gestures=None, k=10, l=10, pad_end=True):
+    def __init__(self, files, split="train", gestures=None, k=10, l=10, pad_end=True,
+                 inputs=None):
         if isinstance(files, (str, os.PathLike)):
             files = [files]
         self._args = ([os.fspath(f) for f in files], split, list(gestures or []), int(k), int(l),
-                      bool(pad_end))
+                      bool(pad_end), list(inputs or []))
         self._w = None
         self._open()
 
@@ -399,8 +402,11 @@ class Dataset:
 
     def torch_batches(self, batch_size=32, shuffle=True, seed=0, drop_last=True, threads=2):
         """One epoch of (rgb, occupancy, tau, deltas) tensor batches from batch(): what a
-        training loop iterates (several times faster than a DataLoader over torch())."""
+        training loop iterates (several times faster than a DataLoader over torch()); with input
+        channels a fifth tensor, the inputs (B, k, input_dim)."""
         import torch
         for b in self.batches(batch_size, shuffle, seed, drop_last, threads):
-            yield (torch.from_numpy(b["rgb"]), torch.from_numpy(b["occupancy"]),
+            out = (torch.from_numpy(b["rgb"]), torch.from_numpy(b["occupancy"]),
                    torch.from_numpy(b["tau"]), torch.from_numpy(b["deltas"]))
+            # with input channels a fifth tensor (B, k, input_dim)
+            yield out + (torch.from_numpy(b["inputs"]),) if b["inputs"].shape[2] > 0 else out

@@ -6,7 +6,8 @@ Fig. 3), so that weights cross the language boundary both ways:
     ... train it on gesture2path.Dataset(...).torch() ...
     export(net, "mine.ts")    # TorchScript; the C++ Gesture2PathPolicy and `study` load it
 
-forward(rgb uint8 (B, k, H, W, 3), grid int8 (B, k, G, G), tau float (B, 2)) -> float (B, l, 2)
+forward(rgb uint8 (B, k, H, W, 3), grid int8 (B, k, G, G), tau float (B, 2)[, inputs float
+(B, k, input_dim): the observation channels of NetConfig.inputs]) -> float (B, l, 2)
 deltas in metres, in the robot frame at the newest frame: the same signature and normalization
 buffers as the C++ net (pixel * rgb_scale + rgb_offset per channel; grid free 0 / occupied 1 /
 unknown 0.5, then (x - grid_mean) / grid_std; (tau - tau_mean) / tau_std; outputs
@@ -16,6 +17,7 @@ tested (tests/python/test_torch_net.py).
 
 import json
 import os
+from typing import Optional
 
 import torch
 from torch import nn
@@ -38,7 +40,7 @@ NET_DEFAULTS = {
     "k": 10, "l": 10, "image_size": 64, "grid_size": 64,
     "rgb_channels": [16, 32, 48], "grid_channels": [8, 16, 32],
     "rgb_patch": 0, "grid_patch": 0, "pool_depth": 2, "pool_size": 4,
-    "embed_dim": 64, "hidden": 256, "blind": False,
+    "embed_dim": 64, "hidden": 256, "blind": False, "inputs": [], "input_dim": 0,
 }
 
 
@@ -76,6 +78,31 @@ class ConvBranch(nn.Module):
         return self.proj(x.flatten(1))
 
 
+class InputBranch(nn.Module):
+    """The observation channels (B, k, input_dim), standardized, through Linear to embed_dim and
+    added to the other embeddings (the C++ net's input_proj, input_mean, input_std)."""
+
+    def __init__(self, k, input_dim, embed_dim):
+        super().__init__()
+        self.k, self.input_dim = k, input_dim
+        self.proj = nn.Linear(k * input_dim, embed_dim)
+        self.register_buffer("mean", torch.zeros(1, 1, input_dim))
+        self.register_buffer("std", torch.ones(1, 1, input_dim))
+
+    def forward(self, inputs: Optional[torch.Tensor], z):
+        if inputs is None:
+            raise ValueError("the network reads input channels: pass inputs (B, k, input_dim)")
+        x = (inputs.to(torch.float32) - self.mean) / self.std
+        return z + self.proj(x.flatten(1))
+
+
+class NoInputs(nn.Module):
+    """The input branch of a network without input channels (the paper's)."""
+
+    def forward(self, inputs: Optional[torch.Tensor], z):
+        return z
+
+
 class Gesture2PathNet(nn.Module):
     def __init__(self, **config):
         super().__init__()
@@ -97,6 +124,11 @@ class Gesture2PathNet(nn.Module):
         self.fc1 = nn.Linear(c["embed_dim"], c["hidden"])
         self.fc2 = nn.Linear(c["hidden"], c["hidden"])
         self.fc3 = nn.Linear(c["hidden"], self.l * 2)
+        self.input_dim = int(c["input_dim"])
+        if bool(c["inputs"]) != (self.input_dim > 0):
+            raise ValueError("inputs and input_dim go together (input_dim: their values per step)")
+        self.input_branch = (InputBranch(self.k, self.input_dim, c["embed_dim"])
+                             if self.input_dim > 0 else NoInputs())
         self.register_buffer("rgb_scale", torch.full((1, 3, 1, 1, 1), 1.0 / 255.0))
         self.register_buffer("rgb_offset", torch.zeros(1, 3, 1, 1, 1))
         self.register_buffer("grid_mean", torch.zeros(1))
@@ -116,7 +148,7 @@ class Gesture2PathNet(nn.Module):
         v = (grid >= 50).to(torch.float32) + (grid < 0).to(torch.float32) * 0.5
         return ((v - self.grid_mean) / self.grid_std).unsqueeze(1)
 
-    def forward(self, rgb, grid, tau):
+    def forward(self, rgb, grid, tau, inputs: Optional[torch.Tensor] = None):
         rgb_n = self.normalize_rgb(rgb)
         grid_n = self.normalize_grid(grid)
         if self.blind:
@@ -124,13 +156,14 @@ class Gesture2PathNet(nn.Module):
             grid_n = torch.zeros_like(grid_n)
         z = (self.rgb_branch(rgb_n) + self.grid_branch(grid_n)
              + self.tau_proj((tau.to(torch.float32) - self.tau_mean) / self.tau_std))
+        z = self.input_branch(inputs, z)
         z = F.relu(self.fc1(z))
         z = F.relu(self.fc2(z))
         z = self.fc3(z)
         return (z * self.delta_std + self.delta_mean).view(-1, self.l, 2)
 
     def set_stats(self, rgb_mean, rgb_std, grid_mean, grid_std, tau_mean, tau_std,
-                  delta_mean=None, delta_std=None):
+                  delta_mean=None, delta_std=None, input_mean=None, input_std=None):
         """The normalization from data statistics, as the C++ SetStats computes it (rgb in
         [0, 1] units)."""
         with torch.no_grad():
@@ -145,10 +178,21 @@ class Gesture2PathNet(nn.Module):
                 self.delta_mean.copy_(torch.as_tensor(delta_mean, dtype=torch.float32).view(1, -1))
             if delta_std is not None:
                 self.delta_std.copy_(torch.as_tensor(delta_std, dtype=torch.float32).view(1, -1))
+            if input_mean is not None:
+                self.input_branch.mean.copy_(
+                    torch.as_tensor(input_mean, dtype=torch.float32).view(1, 1, -1))
+            if input_std is not None:
+                self.input_branch.std.copy_(
+                    torch.as_tensor(input_std, dtype=torch.float32).view(1, 1, -1))
 
 
 def _cpp_name(name):
-    # C++ registers the branch convolutions as conv0, conv1, ...; here they are convs.0, ...
+    # C++ registers the branch convolutions as conv0, conv1, ...; here they are convs.0, ...;
+    # its input_proj, input_mean and input_std are input_branch.proj, .mean and .std here
+    for cpp, py in (("input_proj.", "input_branch.proj."), ("input_mean", "input_branch.mean"),
+                    ("input_std", "input_branch.std")):
+        if name.startswith(cpp):
+            return py + name[len(cpp):]
     parts = name.split(".")
     out = []
     for p in parts:
@@ -211,5 +255,7 @@ class WindowDataset(torch.utils.data.Dataset):
 
     def __getitem__(self, i):
         w = self.windows[i]
-        return (torch.from_numpy(w["rgb"]), torch.from_numpy(w["occupancy"]),
-                torch.from_numpy(w["tau"]), torch.from_numpy(w["deltas"]))
+        out = (torch.from_numpy(w["rgb"]), torch.from_numpy(w["occupancy"]),
+               torch.from_numpy(w["tau"]), torch.from_numpy(w["deltas"]))
+        # the input channels as a fifth tensor, when the dataset was opened with some
+        return out + (torch.from_numpy(w["inputs"]),) if w["inputs"].shape[1] > 0 else out

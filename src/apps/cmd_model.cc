@@ -126,6 +126,7 @@ void RunTrain(const TrainArgs& a) {
   data::WindowOptions options;
   options.k = config.net.k;
   options.l = config.net.l;
+  options.inputs = config.net.inputs;
   options.pad_end = config.pad_end;
   options.frame_cache_mb = config.frame_cache_mb;
   options.gestures = GestureList(a.gestures);
@@ -170,6 +171,7 @@ void RunScore(const ScoreArgs& a) {
     data::WindowOptions wo;
     wo.k = info.net.k;
     wo.l = info.net.l;
+    wo.inputs = info.net.inputs;
     wo.split = a.split;
     wo.pad_end = a.pad_end;
     wo.gestures = GestureList(a.gestures);

@@ -184,6 +184,7 @@ AttemptResult RunAttempt(sim::World& world, const CollectConfig& config,
     e.goal.insert(e.goal.end(), {o.goal.x(), o.goal.y()});
     e.actions.insert(e.actions.end(), {cmd.v, cmd.w});
     e.person.insert(e.person.end(), {in.X_WH.x, in.X_WH.y, in.X_WH.theta});
+    e.AppendChannels(o.channels);
   };
   while (!run.done()) {
     expert.Observe(world.info());

@@ -101,6 +101,16 @@ void WriteDoubleAttr(hid_t obj, const std::string& name, double value, const std
   WriteScalarAttr(obj, name, H5T_NATIVE_DOUBLE, &value, file);
 }
 
+void WriteFloatsAttr(hid_t obj, const std::string& name, const std::vector<float>& values,
+                     const std::string& file) {
+  const hsize_t n = values.size();
+  Id space = Check(H5Screate_simple(1, &n, nullptr), file, "H5Screate_simple");
+  Id attr = Check(H5Acreate2(obj, name.c_str(), H5T_IEEE_F32LE, space, H5P_DEFAULT, H5P_DEFAULT),
+                  file, "cannot create attribute '" + name + "'");
+  Check(H5Awrite(attr, H5T_NATIVE_FLOAT, values.data()), file,
+        "cannot write attribute '" + name + "'");
+}
+
 void WriteDataset(hid_t loc, const std::string& name, hid_t type, const std::vector<hsize_t>& dims,
                   const std::vector<hsize_t>& chunk, int deflate_level, bool shuffle,
                   const void* data, const std::string& file) {
@@ -217,6 +227,19 @@ double ReadDoubleAttr(hid_t obj, const std::string& name, const std::string& fil
   double v = 0;
   Check(H5Aread(attr, H5T_NATIVE_DOUBLE, &v), file,
         where + ": attribute '" + name + "' is not a number");
+  return v;
+}
+
+std::vector<float> ReadFloatsAttr(hid_t obj, const std::string& name, size_t count,
+                                  const std::string& file, const std::string& where) {
+  Id attr = OpenAttr(obj, name, file, where);
+  Id space = Check(H5Aget_space(attr), file, where + ": attribute '" + name + "'");
+  const hssize_t n = H5Sget_simple_extent_npoints(space);
+  if (n != hssize_t(count))
+    Fail("{}: {}: attribute '{}' has {} values, expected {}", file, where, name, n, count);
+  std::vector<float> v(count);
+  Check(H5Aread(attr, H5T_NATIVE_FLOAT, v.data()), file,
+        where + ": attribute '" + name + "' is not numeric");
   return v;
 }
 

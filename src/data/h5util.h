@@ -72,6 +72,9 @@ void WriteStringAttr(hid_t obj, const std::string& name, const std::string& valu
 void WriteInt64Attr(hid_t obj, const std::string& name, int64_t value, const std::string& file);
 void WriteUint64Attr(hid_t obj, const std::string& name, uint64_t value, const std::string& file);
 void WriteDoubleAttr(hid_t obj, const std::string& name, double value, const std::string& file);
+/// A 1-D float32 attribute of `values.size()` elements.
+void WriteFloatsAttr(hid_t obj, const std::string& name, const std::vector<float>& values,
+                     const std::string& file);
 /// A chunked, shuffled, deflated dataset of `dims` with element type `type` from `data`.
 void WriteDataset(hid_t loc, const std::string& name, hid_t type, const std::vector<hsize_t>& dims,
                   const std::vector<hsize_t>& chunk, int deflate_level, bool shuffle,
@@ -90,6 +93,9 @@ uint64_t ReadUint64Attr(hid_t obj, const std::string& name, const std::string& f
                         const std::string& where);
 double ReadDoubleAttr(hid_t obj, const std::string& name, const std::string& file,
                       const std::string& where);
+/// A 1-D numeric attribute as floats; throws naming where and name unless it has `count` values.
+std::vector<float> ReadFloatsAttr(hid_t obj, const std::string& name, size_t count,
+                                  const std::string& file, const std::string& where);
 std::vector<std::string> ReadStringList(hid_t loc, const std::string& name,
                                         const std::string& file);
 /// The dims of dataset `ds`.

@@ -74,6 +74,18 @@ Id OpenChecked(hid_t group, const std::string& file, const std::string& where,
   return ds;
 }
 
+// whether obs/<name> is an observation channel: a float dataset of (T, dim >= 1) with a name
+// that is not a fixed field
+bool IsChannel(hid_t obs, const std::string& name, int64_t T) {
+  if (name == "rgb" || name == "occupancy" || name == "pose" || name == "goal") return false;
+  Id ds(H5Dopen2(obs, name.c_str(), H5P_DEFAULT));  // fails quietly on a group
+  if (!ds.valid()) return false;
+  Id type(H5Dget_type(ds));
+  const auto dims = h5::Dims(ds);
+  return H5Tget_class(type) == H5T_FLOAT && dims.size() == 2 && int64_t(dims[0]) == T &&
+         dims[1] >= 1;
+}
+
 DemoInfo InspectDemo(hid_t data, const std::string& file, const std::string& name) {
   const std::string where = "/data/" + name;
   Id g = Check(H5Gopen2(data, name.c_str(), H5P_DEFAULT), file, "cannot open " + where);
@@ -95,6 +107,11 @@ DemoInfo InspectDemo(hid_t data, const std::string& file, const std::string& nam
   d.grid_size = int(dims[1]);
   OpenChecked(g, file, where, "obs/goal", Kind::kFloat, {T, 2}, &dims);
   OpenChecked(g, file, where, "actions", Kind::kFloat, {T, 2}, &dims);
+  // every further obs/<name> of floats (T, dim) is an observation channel; other fields (of
+  // datasets written by other tools) are not the project's and are left alone
+  Id obs = Check(H5Gopen2(g, "obs", H5P_DEFAULT), file, "cannot open " + where + "/obs");
+  for (const std::string& name : h5::Children(obs, file, where + "/obs"))
+    if (IsChannel(obs, name, T)) d.channels.push_back(name);
   // attributes
   d.gesture = h5::ReadStringAttr(g, "gesture", file, where);
   d.participant = h5::ReadStringAttr(g, "participant", file, where);
@@ -150,6 +167,48 @@ void ReadAll(hid_t g, const std::string& name, hid_t mem, std::vector<T>* out, s
         where + ": cannot read '" + name + "'");
 }
 
+// the observation channel `name` of demo group `g` (T samples; InspectDemo checked its shape)
+ChannelTrack ReadChannel(hid_t g, const std::string& name, int64_t T, const std::string& file,
+                         const std::string& where) {
+  const std::string path = "obs/" + name;
+  Id ds = Check(H5Dopen2(g, path.c_str(), H5P_DEFAULT), file, where + ": cannot open " + path);
+  ChannelTrack c;
+  c.name = name;
+  c.dim = int(h5::Dims(ds).at(1));
+  c.mirror = h5::HasAttr(ds, "mirror")
+                 ? h5::ReadFloatsAttr(ds, "mirror", size_t(c.dim), file, where + "/" + path)
+                 : std::vector<float>(size_t(c.dim), 1.f);
+  MirrorSigns(c.mirror, size_t(c.dim), file + ": " + where + "/" + path);
+  ds.Reset();
+  ReadAll(g, path, H5T_NATIVE_FLOAT, &c.values, size_t(T) * size_t(c.dim), file, where);
+  return c;
+}
+
+// the channels `names` of demo `d` (group `g`), interleaved per sample (T * the sum of their
+// dims), and their mirror signs in that order
+std::vector<float> ReadInputs(hid_t g, const DemoInfo& d, const std::vector<std::string>& names,
+                              std::vector<float>* mirror) {
+  const std::string where = "/data/" + d.name;
+  std::vector<ChannelTrack> tracks;
+  mirror->clear();
+  for (const std::string& name : names) {
+    if (std::find(d.channels.begin(), d.channels.end(), name) == d.channels.end())
+      Fail("{}: {} has no observation channel '{}' (the network's inputs name it; the demo has {})",
+           d.file, where, name,
+           d.channels.empty() ? "none" : fmt::format("{}", fmt::join(d.channels, ", ")));
+    tracks.push_back(ReadChannel(g, name, d.length, d.file, where));
+    mirror->insert(mirror->end(), tracks.back().mirror.begin(), tracks.back().mirror.end());
+  }
+  const size_t D = mirror->size();
+  std::vector<float> out(size_t(d.length) * D);
+  for (int64_t t = 0; t < d.length; ++t) {
+    float* dst = out.data() + size_t(t) * D;
+    for (const ChannelTrack& c : tracks)
+      dst = std::copy_n(c.values.data() + size_t(t) * size_t(c.dim), c.dim, dst);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<DemoInfo> ListDemos(const std::vector<std::string>& files) {
@@ -193,6 +252,8 @@ Episode ReadEpisode(const std::string& file, const std::string& demo, bool with_
   ReadAll(g, "actions", H5T_NATIVE_DOUBLE, &e.actions, 2 * T, file, where);
   if (h5::Exists(g, "person"))
     ReadAll(g, "person", H5T_NATIVE_DOUBLE, &e.person, 3 * T, file, where);
+  for (const std::string& name : info.channels)
+    e.channels.push_back(ReadChannel(g, name, info.length, file, where));
   e.index = info.index;
   e.gesture = info.gesture;
   e.participant = info.participant;
@@ -214,6 +275,7 @@ struct Hdf5Windows::Impl {
   struct Demo {
     int file = 0;
     std::vector<double> pose, goal;
+    std::vector<float> inputs;  // T * input_dim: the channels of WindowOptions::inputs
   };
   // one per-step dataset: its handle and whether its chunks can be inflated outside the lock
   struct Stream {
@@ -454,6 +516,12 @@ std::unique_ptr<Hdf5Windows> Hdf5Windows::Open(const std::vector<std::string>& f
           "windows: split must be train, valid or all, got '{}'", options.split);
   Require(options.k > 0 && options.l > 0, "windows: k and l must be > 0 (got {}, {})", options.k,
           options.l);
+  for (size_t i = 0; i < options.inputs.size(); ++i) {
+    CheckChannelName(options.inputs[i], "windows: inputs");
+    for (size_t j = 0; j < i; ++j)
+      Require(options.inputs[j] != options.inputs[i], "windows: input '{}' is named twice",
+              options.inputs[i]);
+  }
   std::unique_ptr<Hdf5Windows> w(new Hdf5Windows());
   w->options_ = options;
   w->impl_ = std::make_unique<Impl>();
@@ -492,6 +560,16 @@ std::unique_ptr<Hdf5Windows> Hdf5Windows::Open(const std::vector<std::string>& f
               "/data/" + d.name);
       ReadAll(g, "obs/goal", H5T_NATIVE_DOUBLE, &demo.goal, size_t(2 * d.length), file,
               "/data/" + d.name);
+      std::vector<float> mirror;
+      demo.inputs = ReadInputs(g, d, options.inputs, &mirror);
+      if (w->demos_.empty()) {
+        w->shape_.inputs = options.inputs;
+        w->shape_.input_mirror = mirror;
+      }
+      Require(mirror == w->shape_.input_mirror,
+              "{}: /data/{}: the input channels {} have other sizes or mirror signs than in {}",
+              file, d.name, fmt::join(options.inputs, ", "),
+              w->demos_.empty() ? file : w->demos_.front().file);
       impl.demos.push_back(std::move(demo));
       impl.offsets.push_back(impl.offsets.back() + count);
       w->demos_.push_back(std::move(d));
@@ -584,6 +662,12 @@ void Hdf5Windows::Get(int64_t index, Window* out) const {
   }
   const Impl::Demo& demo = impl_->demos[size_t(d)];
   WindowTargets(demo.pose, demo.goal, n, shape_.l, &out->tau, &out->deltas);
+  // the input channels of the k history steps, oldest first (before 0 the first repeats)
+  const size_t D = size_t(shape_.input_dim());
+  out->inputs.resize(size_t(k) * D);
+  for (int j = 0; j < k; ++j)
+    std::copy_n(demo.inputs.data() + size_t(std::max<int64_t>(0, n - (k - 1) + j)) * D, D,
+                out->inputs.data() + size_t(j) * D);
   out->gesture = info.gesture;
   out->since_onset_s = SinceOnset(index);
 }

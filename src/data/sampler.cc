@@ -41,6 +41,23 @@ void WindowTargets(std::span<const double> pose, std::span<const double> goal, i
   }
 }
 
+void Episode::AppendChannels(const std::vector<Channel>& obs) {
+  if (channels.empty())
+    for (const Channel& c : obs)
+      channels.push_back({c.name, int(c.values.size()),
+                          MirrorSigns(c.mirror, c.values.size(), "obs/" + c.name), {}});
+  const size_t sample = channels.empty() ? 0 : channels[0].values.size() / size_t(channels[0].dim);
+  Require(obs.size() == channels.size(), "episode {}: {} channels at sample {}, {} at the first",
+          name(), obs.size(), sample, channels.size());
+  for (size_t i = 0; i < obs.size(); ++i) {
+    ChannelTrack& t = channels[i];
+    Require(obs[i].name == t.name && int(obs[i].values.size()) == t.dim,
+            "episode {}: channel {} is '{}' ({} values) at sample {}, '{}' ({}) at the first",
+            name(), i, obs[i].name, obs[i].values.size(), sample, t.name, t.dim);
+    t.values.insert(t.values.end(), obs[i].values.begin(), obs[i].values.end());
+  }
+}
+
 void Episode::Validate() const {
   const int64_t T = length();
   Require(T > 0, "episode {}: no samples", name());
@@ -57,6 +74,18 @@ void Episode::Validate() const {
   check(goal.size(), size_t(2 * T), "obs/goal");
   check(actions.size(), size_t(2 * T), "actions");
   if (!person.empty()) check(person.size(), size_t(3 * T), "person");
+  for (size_t i = 0; i < channels.size(); ++i) {
+    const ChannelTrack& c = channels[i];
+    const std::string where = fmt::format("episode {}: obs/{}", name(), c.name);
+    CheckChannelName(c.name, where);
+    Require(c.dim > 0, "{}: dim must be > 0, got {}", where, c.dim);
+    MirrorSigns(c.mirror, size_t(c.dim), where);
+    Require(c.values.size() == size_t(T) * size_t(c.dim),
+            "{} has {} values, expected {} for T = {} and dim {}", where, c.values.size(),
+            size_t(T) * size_t(c.dim), T, c.dim);
+    for (size_t j = 0; j < i; ++j)
+      Require(channels[j].name != c.name, "{}: the channel appears twice", where);
+  }
   Require(split == "train" || split == "valid",
           "episode {}: split must be train or valid, got '{}'", name(), split);
   Require(!gesture.empty(), "episode {}: gesture is empty", name());

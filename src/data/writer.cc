@@ -88,6 +88,14 @@ void DatasetWriter::Add(const Episode& e) {
   h5::WriteDataset(g, "actions", H5T_NATIVE_DOUBLE, {T, 2}, {cs, 2}, z, sh, e.actions.data(), f);
   if (!e.person.empty())
     h5::WriteDataset(g, "person", H5T_NATIVE_DOUBLE, {T, 3}, {cs, 3}, z, sh, e.person.data(), f);
+  // one float32 (T, dim) dataset per observation channel, its mirror signs as an attribute
+  for (const ChannelTrack& ch : e.channels) {
+    const std::string name = "obs/" + ch.name;
+    const hsize_t D = hsize_t(ch.dim);
+    h5::WriteDataset(g, name, H5T_NATIVE_FLOAT, {T, D}, {cs, D}, z, sh, ch.values.data(), f);
+    Id ds = Check(H5Dopen2(g, name.c_str(), H5P_DEFAULT), f, "cannot open /" + group + "/" + name);
+    h5::WriteFloatsAttr(ds, "mirror", MirrorSigns(ch.mirror, D, name), f);
+  }
   // attributes
   h5::WriteInt64Attr(g, "num_samples", e.length(), f);
   h5::WriteStringAttr(g, "gesture", e.gesture, f);

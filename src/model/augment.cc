@@ -39,6 +39,12 @@ void MirrorWindow(const data::WindowShape& shape, data::Window* w) {
   FlipColumns(w->occupancy.data(), size_t(shape.k) * G, G, 1);
   w->tau[1] = -w->tau[1];
   for (size_t i = 1; i < w->deltas.size(); i += 2) w->deltas[i] = -w->deltas[i];
+  // the input channels by their mirror signs
+  const size_t D = size_t(shape.input_dim());
+  Require(w->inputs.size() == size_t(shape.k) * D,
+          "mirror: window has {} input values; the shape needs k * {} = {}", w->inputs.size(), D,
+          size_t(shape.k) * D);
+  for (size_t i = 0; i < w->inputs.size(); ++i) w->inputs[i] *= shape.input_mirror[i % D];
   w->gesture = MirroredGesture(w->gesture);
 }
 

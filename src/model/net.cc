@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "convert.h"
@@ -162,6 +163,24 @@ Gesture2PathNetImpl::Gesture2PathNetImpl(const NetConfig& config) : config_(conf
   tau_std = register_buffer("tau_std", torch::ones({1, 2}));
   delta_mean = register_buffer("delta_mean", torch::zeros({1, config.l * 2}));
   delta_std = register_buffer("delta_std", torch::ones({1, config.l * 2}));
+  // registered last, so a net without inputs is initialised exactly as before they existed
+  Require(config.inputs.empty() || config.input_dim > 0,
+          "the network reads inputs [{}] but input_dim is 0 (training sets it from the data)",
+          fmt::join(config.inputs, ", "));
+  if (config.input_dim > 0) {
+    input_proj = register_module("input_proj", nn::Linear(k * config.input_dim, config.embed_dim));
+    input_mean = register_buffer("input_mean", torch::zeros({1, 1, config.input_dim}));
+    input_std = register_buffer("input_std", torch::ones({1, 1, config.input_dim}));
+  }
+}
+
+torch::Tensor Gesture2PathNetImpl::EmbedInputs(const torch::Tensor& inputs) {
+  const auto& c = config_;
+  Require(inputs.defined() && inputs.dim() == 3 && inputs.size(1) == c.k &&
+              inputs.size(2) == c.input_dim,
+          "inputs must be float (B, {}, {}): the channels [{}]", c.k, c.input_dim,
+          fmt::join(c.inputs, ", "));
+  return input_proj->forward(((inputs.to(torch::kFloat) - input_mean) / input_std).flatten(1));
 }
 
 void Gesture2PathNetImpl::CheckRgb(const torch::Tensor& rgb) const {
@@ -232,13 +251,15 @@ torch::Tensor Gesture2PathNetImpl::NormalizeGridReference(const torch::Tensor& g
 
 torch::Tensor Gesture2PathNetImpl::ForwardNormalized(const torch::Tensor& rgb_n,
                                                      const torch::Tensor& grid_n,
-                                                     const torch::Tensor& tau) {
+                                                     const torch::Tensor& tau,
+                                                     const torch::Tensor& inputs) {
   // the ablation sees blank images and grids
   const auto rgb_in = config_.blind ? torch::zeros_like(rgb_n) : rgb_n;
   const auto grid_in = config_.blind ? torch::zeros_like(grid_n) : grid_n;
   // three 64-d embeddings, summed
   auto z = rgb_branch->forward(rgb_in) + grid_branch->forward(grid_in) +
            tau_proj->forward((tau - tau_mean) / tau_std);
+  if (config_.input_dim > 0) z = z + EmbedInputs(inputs);
   // three dense layers, the last linear
   z = fc1->forward(z).relu_();
   z = fc2->forward(z).relu_();
@@ -248,11 +269,11 @@ torch::Tensor Gesture2PathNetImpl::ForwardNormalized(const torch::Tensor& rgb_n,
 }
 
 torch::Tensor Gesture2PathNetImpl::forward(const torch::Tensor& rgb, const torch::Tensor& grid,
-                                           const torch::Tensor& tau) {
+                                           const torch::Tensor& tau, const torch::Tensor& inputs) {
   Require(tau.dim() == 2 && tau.size(1) == 2 && tau.size(0) == rgb.size(0) &&
               tau.size(0) == grid.size(0),
           "tau must be float (B, 2) with the batch size of rgb and grid");
-  return ForwardNormalized(NormalizeRgb(rgb), NormalizeGrid(grid), tau.to(torch::kFloat));
+  return ForwardNormalized(NormalizeRgb(rgb), NormalizeGrid(grid), tau.to(torch::kFloat), inputs);
 }
 
 void Gesture2PathNetImpl::SetStats(const NormStats& s) {
@@ -278,6 +299,15 @@ void Gesture2PathNetImpl::SetStats(const NormStats& s) {
     delta_mean.view(-1)[i] = s.delta_mean.empty() ? 0.f : s.delta_mean[i];
     delta_std.view(-1)[i] = s.delta_std.empty() ? 1.f : s.delta_std[i];
   }
+  const int d = config_.input_dim;
+  Require((s.input_mean.empty() || int(s.input_mean.size()) == d) &&
+              (s.input_std.empty() || int(s.input_std.size()) == d),
+          "input stats need input_dim = {} values, got {} and {}", d, s.input_mean.size(),
+          s.input_std.size());
+  for (int i = 0; i < d; ++i) {
+    input_mean.view(-1)[i] = s.input_mean.empty() ? 0.f : s.input_mean[i];
+    input_std.view(-1)[i] = s.input_std.empty() ? 1.f : s.input_std[i];
+  }
 }
 
 NormStats Gesture2PathNetImpl::GetStats() const {
@@ -296,6 +326,11 @@ NormStats Gesture2PathNetImpl::GetStats() const {
   const auto dm = delta_mean.view(-1).contiguous(), ds = delta_std.view(-1).contiguous();
   s.delta_mean.assign(dm.data_ptr<float>(), dm.data_ptr<float>() + dm.numel());
   s.delta_std.assign(ds.data_ptr<float>(), ds.data_ptr<float>() + ds.numel());
+  if (config_.input_dim > 0) {
+    const auto im = input_mean.view(-1).contiguous(), is = input_std.view(-1).contiguous();
+    s.input_mean.assign(im.data_ptr<float>(), im.data_ptr<float>() + im.numel());
+    s.input_std.assign(is.data_ptr<float>(), is.data_ptr<float>() + is.numel());
+  }
   return s;
 }
 
@@ -320,6 +355,35 @@ int64_t Gesture2PathNetImpl::ParameterCount() const {
   return n;
 }
 
+namespace {
+
+// per-value sums of the input channels over windows, for their normalization statistics
+struct InputMoments {
+  std::vector<double> sum, sq;
+  int64_t steps = 0;
+  explicit InputMoments(int dim) : sum(size_t(dim), 0.0), sq(size_t(dim), 0.0) {}
+  void Add(const std::vector<float>& inputs) {
+    const size_t d = sum.size();
+    if (d == 0) return;
+    for (size_t j = 0; j < inputs.size(); ++j) {
+      sum[j % d] += inputs[j];
+      sq[j % d] += double(inputs[j]) * inputs[j];
+    }
+    steps += int64_t(inputs.size() / d);
+  }
+  // mean and std (with a floor, so a constant channel does not blow up) of every value
+  void Finish(NormStats* s) const {
+    for (size_t j = 0; j < sum.size(); ++j) {
+      const double n = double(std::max<int64_t>(1, steps)), mean = sum[j] / n;
+      s->input_mean.push_back(float(mean));
+      s->input_std.push_back(
+          float(std::max(1e-2, std::sqrt(std::max(0.0, sq[j] / n - mean * mean)))));
+    }
+  }
+};
+
+}  // namespace
+
 NormStats ComputeNormStats(const data::WindowSource& source, int max_windows) {
   const int64_t n = source.size();
   Require(n > 0, "cannot compute normalization statistics on an empty window source");
@@ -329,6 +393,7 @@ NormStats ComputeNormStats(const data::WindowSource& source, int max_windows) {
   double tau_sum[2] = {0, 0}, tau_sq[2] = {0, 0};
   std::vector<double> d_sum(size_t(shape.l) * 2, 0.0), d_sq(size_t(shape.l) * 2, 0.0);
   int64_t pixels = 0, cells = 0;
+  InputMoments inputs(shape.input_dim());
   data::Window w;
   for (int64_t i = 0; i < m; ++i) {
     // evenly spaced windows over the whole source
@@ -348,6 +413,7 @@ NormStats ComputeNormStats(const data::WindowSource& source, int max_windows) {
       grid_sq += v * v;
     }
     cells += int64_t(w.occupancy.size());
+    inputs.Add(w.inputs);
     for (int j = 0; j < 2; ++j) {
       tau_sum[j] += w.tau[j];
       tau_sq[j] += double(w.tau[j]) * w.tau[j];
@@ -379,6 +445,7 @@ NormStats ComputeNormStats(const data::WindowSource& source, int max_windows) {
     s.delta_mean[j] = float(d_sum[j] / m);
     s.delta_std[j] = stdev(d_sum[j], d_sq[j], double(m), 1e-3);
   }
+  inputs.Finish(&s);
   return s;
 }
 
@@ -459,6 +526,8 @@ Batch AssembleBatch(const data::WindowSource& source, const std::vector<int64_t>
   batch.grid = torch::empty({b, s.k, s.grid_size, s.grid_size}, torch::kInt8);
   batch.tau = torch::empty({b, 2}, torch::kFloat);
   batch.deltas = torch::empty({b, s.l, 2}, torch::kFloat);
+  const size_t input_n = size_t(s.k) * size_t(s.input_dim());
+  if (input_n > 0) batch.inputs = torch::empty({b, s.k, s.input_dim()}, torch::kFloat);
   const size_t rgb_n = size_t(s.k) * s.image_size * s.image_size * 3;
   const size_t grid_n = size_t(s.k) * s.grid_size * s.grid_size;
   const size_t delta_n = size_t(s.l) * 2;
@@ -475,6 +544,11 @@ Batch AssembleBatch(const data::WindowSource& source, const std::vector<int64_t>
     std::memcpy(batch.tau.data_ptr<float>() + size_t(i) * 2, w.tau.data(), 2 * sizeof(float));
     std::memcpy(batch.deltas.data_ptr<float>() + size_t(i) * delta_n, w.deltas.data(),
                 delta_n * sizeof(float));
+    if (input_n == 0) continue;
+    Require(w.inputs.size() == input_n, "window {} has {} input values; the source's shape needs {}",
+            indices[size_t(i)], w.inputs.size(), input_n);
+    std::memcpy(batch.inputs.data_ptr<float>() + size_t(i) * input_n, w.inputs.data(),
+                input_n * sizeof(float));
   }
   return batch;
 }
@@ -496,7 +570,7 @@ std::vector<std::array<double, 2>> WindowL2(Gesture2PathNetImpl& net,
     const size_t end = std::min(indices.size(), start + size_t(batch_size));
     const std::vector<int64_t> chunk(indices.begin() + long(start), indices.begin() + long(end));
     const Batch batch = AssembleBatch(source, chunk);
-    const auto pred = net.forward(batch.rgb, batch.grid, batch.tau);
+    const auto pred = net.forward(batch.rgb, batch.grid, batch.tau, batch.inputs);
     const auto per_axis = (pred - batch.deltas).pow(2).sum(1).contiguous();  // (B, 2)
     const float* l2 = per_axis.data_ptr<float>();
     for (size_t j = 0; j < chunk.size(); ++j) out.push_back({l2[2 * j], l2[2 * j + 1]});

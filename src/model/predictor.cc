@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <optional>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include <caffe2/serialize/inline_container.h>
@@ -31,6 +32,7 @@ struct Predictor::Impl {
   CheckpointInfo info;
   // preallocated, already-normalized network inputs (batch 1)
   torch::Tensor rgb_n, grid_n, tau;
+  torch::Tensor inputs;  // raw channel values (1, k, input_dim); undefined without inputs
   InputMaps maps;  // raw value -> normalized value
   // a TorchScript module instead of `net`: it takes the raw inputs (batch 1), preallocated
   std::optional<torch::jit::Module> script;
@@ -41,6 +43,14 @@ namespace {
 
 constexpr const char* kScriptMeta = "g2p_meta.json";
 constexpr const char* kScriptFormat = "gesture2path-torchscript-v1";
+
+// the TorchScript module's arguments: rgb, grid, tau (and the inputs when the net has them)
+std::vector<torch::jit::IValue> ScriptArgs(const torch::Tensor& rgb, const torch::Tensor& grid,
+                                           const torch::Tensor& tau, const torch::Tensor& inputs) {
+  std::vector<torch::jit::IValue> args{rgb, grid, tau};
+  if (inputs.defined()) args.emplace_back(inputs);
+  return args;
+}
 
 }  // namespace
 
@@ -86,11 +96,12 @@ void Predictor::LoadScript(const std::string& path, const NetConfig* expected) {
   m.rgb_raw = torch::zeros({1, c.k, c.image_size, c.image_size, 3}, torch::kUInt8);
   m.grid_raw = torch::zeros({1, c.k, c.grid_size, c.grid_size}, torch::kInt8);
   m.tau = torch::zeros({1, 2});
+  if (c.input_dim > 0) m.inputs = torch::zeros({1, c.k, c.input_dim});
   // one call checks the module's signature and output shape now, not at the first step
   torch::Tensor out;
   try {
     c10::InferenceMode guard;
-    out = m.script->forward({m.rgb_raw, m.grid_raw, m.tau}).toTensor();
+    out = m.script->forward(ScriptArgs(m.rgb_raw, m.grid_raw, m.tau, m.inputs)).toTensor();
   } catch (const std::exception& e) {
     const std::string what = e.what();
     Fail("TorchScript model '{}': forward(rgb uint8 (1, {}, {}, {}, 3), grid int8 (1, {}, {}, {}), "
@@ -119,7 +130,7 @@ void Predictor::PredictScript(const uint8_t* const* rgb_frames, const int8_t* co
   tau_p[0] = tau[0];
   tau_p[1] = tau[1];
   const torch::Tensor out =
-      m.script->forward({m.rgb_raw, m.grid_raw, m.tau}).toTensor().to(torch::kFloat).contiguous();
+      m.script->forward(ScriptArgs(m.rgb_raw, m.grid_raw, m.tau, m.inputs)).toTensor().to(torch::kFloat).contiguous();
   std::memcpy(deltas_out, out.data_ptr<float>(), sizeof(float) * size_t(c.l) * 2);
 }
 
@@ -142,10 +153,11 @@ Predictor::Predictor(const std::string& checkpoint_path, const PredictorOptions&
   m.rgb_n = torch::zeros({1, 3, c.k, c.image_size, c.image_size});
   m.grid_n = torch::zeros({1, 1, c.k, c.grid_size, c.grid_size});
   m.tau = torch::zeros({1, 2});
+  if (c.input_dim > 0) m.inputs = torch::zeros({1, c.k, c.input_dim});
   m.maps = m.net->Maps();  // the maps of NormalizeRgb / NormalizeGrid
   if (options.warm_up) {
     c10::InferenceMode guard;
-    m.net->ForwardNormalized(m.rgb_n, m.grid_n, m.tau);
+    m.net->ForwardNormalized(m.rgb_n, m.grid_n, m.tau, m.inputs);
   }
 }
 
@@ -158,12 +170,25 @@ const CheckpointInfo& Predictor::info() const { return impl_->info; }
 
 data::WindowShape Predictor::shape() const {
   const NetConfig& c = impl_->info.net;
-  return {c.k, c.l, c.image_size, c.grid_size};
+  return {c.k, c.l, c.image_size, c.grid_size, c.inputs,
+          std::vector<float>(size_t(c.input_dim), 1.f)};
+}
+
+void Predictor::CopyInputs(const float* const* inputs) {
+  Impl& m = *impl_;
+  const NetConfig& c = m.info.net;
+  if (c.input_dim == 0) return;
+  Require(inputs != nullptr, "the network reads the input channels [{}]: Predict needs them",
+          fmt::join(c.inputs, ", "));
+  float* dst = m.inputs.data_ptr<float>();
+  for (int t = 0; t < c.k; ++t)
+    std::memcpy(dst + size_t(t) * c.input_dim, inputs[t], sizeof(float) * size_t(c.input_dim));
 }
 
 void Predictor::Predict(const uint8_t* const* rgb_frames, const int8_t* const* grids,
-                        std::array<float, 2> tau, float* deltas_out) {
+                        std::array<float, 2> tau, float* deltas_out, const float* const* inputs) {
   Impl& m = *impl_;
+  CopyInputs(inputs);
   if (m.script) return PredictScript(rgb_frames, grids, tau, deltas_out);
   const NetConfig& c = m.info.net;
   c10::InferenceMode guard;
@@ -185,7 +210,8 @@ void Predictor::Predict(const uint8_t* const* rgb_frames, const int8_t* const* g
   float* tau_p = m.tau.data_ptr<float>();
   tau_p[0] = tau[0];
   tau_p[1] = tau[1];
-  const torch::Tensor out = m.net->ForwardNormalized(m.rgb_n, m.grid_n, m.tau).contiguous();
+  const torch::Tensor out =
+      m.net->ForwardNormalized(m.rgb_n, m.grid_n, m.tau, m.inputs).contiguous();
   std::memcpy(deltas_out, out.data_ptr<float>(), sizeof(float) * size_t(c.l) * 2);
 }
 
@@ -199,14 +225,19 @@ std::vector<float> Predictor::Predict(const data::Window& window) {
   Require(window.occupancy.size() == cells * c.k,
           "window occupancy has {} cells, the network needs k * {} * {} = {}",
           window.occupancy.size(), c.grid_size, c.grid_size, cells * c.k);
+  Require(window.inputs.size() == size_t(c.k) * size_t(c.input_dim),
+          "window inputs have {} values, the network needs k * {} = {}", window.inputs.size(),
+          c.input_dim, size_t(c.k) * size_t(c.input_dim));
   std::vector<const uint8_t*> frames(size_t(c.k));
   std::vector<const int8_t*> grids(size_t(c.k));
+  std::vector<const float*> inputs(size_t(c.k));
   for (int t = 0; t < c.k; ++t) {
     frames[size_t(t)] = window.rgb.data() + size_t(t) * frame;
     grids[size_t(t)] = window.occupancy.data() + size_t(t) * cells;
+    inputs[size_t(t)] = window.inputs.data() + size_t(t) * size_t(c.input_dim);
   }
   std::vector<float> out(size_t(c.l) * 2);
-  Predict(frames.data(), grids.data(), window.tau, out.data());
+  Predict(frames.data(), grids.data(), window.tau, out.data(), inputs.data());
   return out;
 }
 
@@ -319,7 +350,7 @@ double TrainSamplesPerS(const BenchOptions& o, Gesture2PathNet& model) {
   batch.deltas = torch::randn({b, o.l, 2}) * 0.05;
   auto step = [&] {
     optimizer.zero_grad();
-    DeltaL2(model->forward(batch.rgb, batch.grid, batch.tau), batch.deltas).backward();
+    DeltaL2(model->forward(batch.rgb, batch.grid, batch.tau, batch.inputs), batch.deltas).backward();
     optimizer.step();
   };
   step();

@@ -8,6 +8,7 @@
 #include <future>
 #include <limits>
 #include <map>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <unistd.h>
@@ -272,6 +273,10 @@ TrainConfig ConfigForData(const TrainConfig& config_in, const data::WindowSource
   config.net.l = shape.l;
   config.net.image_size = shape.image_size;
   config.net.grid_size = shape.grid_size;
+  Require(shape.inputs == config.net.inputs,
+          "the windows carry the input channels [{}] but train.net.inputs is [{}]",
+          fmt::join(shape.inputs, ", "), fmt::join(config.net.inputs, ", "));
+  config.net.input_dim = shape.input_dim();
   config.Validate();
   return config;
 }
@@ -489,7 +494,7 @@ EpochLoss TrainSession::TrainEpoch(int epoch, double lr,
 
 bool TrainSession::Step(const Batch& batch) {
   optimizer_->zero_grad();
-  const auto loss = DeltaL2(net_->forward(batch.rgb, batch.grid, batch.tau), batch.deltas);
+  const auto loss = DeltaL2(net_->forward(batch.rgb, batch.grid, batch.tau, batch.inputs), batch.deltas);
   loss.backward();
   bool stop_now = false;
   if (dp_) {

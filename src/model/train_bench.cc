@@ -92,7 +92,7 @@ PathResult RunPath(const TrainBenchOptions& o, const NetConfig& net_config,
     at::autocast::set_cpu_enabled(bf16);
     if (bf16) at::autocast::set_autocast_cpu_dtype(at::kBFloat16);
     torch::Tensor loss =
-        DeltaL2(net->ForwardNormalized(rgb_n, grid_n, batch.tau).to(torch::kFloat), batch.deltas);
+        DeltaL2(net->ForwardNormalized(rgb_n, grid_n, batch.tau, batch.inputs).to(torch::kFloat), batch.deltas);
     at::autocast::set_cpu_enabled(false);
     at::autocast::clear_cache();
     return loss;

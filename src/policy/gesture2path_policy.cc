@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "g2p/core/error.h"
 #include "g2p/model/predictor.h"
 
@@ -16,8 +18,8 @@ class ModelPredictor : public DeltaPredictor {
       : predictor_(path, model::PredictorOptions{.threads = threads}) {}
   data::WindowShape shape() const override { return predictor_.shape(); }
   void Predict(const uint8_t* const* rgb, const int8_t* const* grids, std::array<float, 2> tau,
-               float* deltas) override {
-    predictor_.Predict(rgb, grids, tau, deltas);
+               float* deltas, const float* const* inputs) override {
+    predictor_.Predict(rgb, grids, tau, deltas, inputs);
   }
 
  private:
@@ -42,8 +44,10 @@ Gesture2PathPolicy::Gesture2PathPolicy(std::unique_ptr<DeltaPredictor> net,
   // the history ring and the network's inputs, allocated once
   rgb_ring_.assign(shape_.k, std::vector<uint8_t>(size_t(shape_.image_size) * shape_.image_size * 3));
   grid_ring_.assign(shape_.k, std::vector<int8_t>(size_t(shape_.grid_size) * shape_.grid_size));
+  input_ring_.assign(shape_.k, std::vector<float>(size_t(shape_.input_dim())));
   rgb_ptrs_.resize(shape_.k);
   grid_ptrs_.resize(shape_.k);
+  input_ptrs_.resize(shape_.k);
   deltas_.resize(size_t(shape_.l) * 2);
   record_.predicted_path_W.reserve(shape_.l);
 }
@@ -70,6 +74,21 @@ void Gesture2PathPolicy::Push(const sim::Observation& obs) {
   std::copy(obs.rgb.begin(), obs.rgb.end(), rgb_ring_[slot].begin());
   const auto cells = obs.occupancy.data();
   std::copy(cells.begin(), cells.end(), grid_ring_[slot].begin());
+  // the input channels the network reads, in its order
+  float* in = input_ring_[slot].data();
+  for (const std::string& name : shape_.inputs) {
+    const Channel* c = FindChannel(obs.channels, name);
+    Require(c != nullptr,
+            "Gesture2Path: the network reads the observation channel '{}', which the world does "
+            "not give (enable it in sim.sensors)", name);
+    Require(in + c->values.size() <= input_ring_[slot].data() + input_ring_[slot].size(),
+            "Gesture2Path: channel '{}' has {} values, more than the network's inputs hold", name,
+            c->values.size());
+    in = std::copy(c->values.begin(), c->values.end(), in);
+  }
+  Require(in == input_ring_[slot].data() + input_ring_[slot].size(),
+          "Gesture2Path: the channels [{}] give fewer values than the network's {} inputs",
+          fmt::join(shape_.inputs, ", "), shape_.input_dim());
   ++pushed_;
 }
 
@@ -81,11 +100,13 @@ bool Gesture2PathPolicy::PredictTarget(const sim::Observation& obs) {
     const int slot = static_cast<int>(index % k);
     rgb_ptrs_[i] = rgb_ring_[slot].data();
     grid_ptrs_[i] = grid_ring_[slot].data();
+    input_ptrs_[i] = input_ring_[slot].data();
   }
   const Eigen::Vector2d tau = obs.pose.InverseTransformPoint(goal_W_);
   const auto t0 = std::chrono::steady_clock::now();
   net_->Predict(rgb_ptrs_.data(), grid_ptrs_.data(),
-                {static_cast<float>(tau.x()), static_cast<float>(tau.y())}, deltas_.data());
+                {static_cast<float>(tau.x()), static_cast<float>(tau.y())}, deltas_.data(),
+                shape_.input_dim() > 0 ? input_ptrs_.data() : nullptr);
   record_.net_ms = MsSince(t0);
   record_.predicted = true;
   // p_t = p_n + R_n sum(delta); the path through the partial sums is kept for pictures

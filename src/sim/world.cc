@@ -9,6 +9,8 @@
 #include <ctime>
 #include <mutex>
 #include <numbers>
+#include <span>
+#include <string_view>
 
 #include "egl_context.h"
 #include "g2p/core/error.h"
@@ -368,6 +370,55 @@ struct World::Impl {
     timings.render_ms = Ms(t3, t4);
   }
 
+  // the low-dimensional sensors, by name (sim.sensors): each sets its observation channel. A
+  // new sensor is one entry here.
+  struct Sensor {
+    std::string_view name;
+    void (*sense)(Impl& w);
+  };
+  static std::span<const Sensor> Sensors() {
+    static const Sensor table[] = {
+        {"odometry",
+         [](Impl& w) {
+           const float values[2] = {float(w.vel_achieved.v), float(w.vel_achieved.w)};
+           const float mirror[2] = {1.f, -1.f};  // a yaw rate turns the other way in the mirror
+           SetChannel(&w.obs.channels, "odometry", values, mirror);
+         }},
+        {"bumper",
+         [](Impl& w) {
+           const float contact = w.info.collision ? 1.f : 0.f;
+           SetChannel(&w.obs.channels, "bumper", std::span<const float>(&contact, 1));
+         }},
+    };
+    return table;
+  }
+  std::vector<void (*)(Impl&)> sensing;  // the sensors of cfg.sensors, in its order
+
+  // cfg.sensors to their functions; throws naming an unknown or repeated sensor
+  void ResolveSensors() {
+    sensing.clear();
+    for (size_t i = 0; i < cfg.sensors.size(); ++i) {
+      const std::string& name = cfg.sensors[i];
+      Require(std::find(cfg.sensors.begin(), cfg.sensors.begin() + long(i), name) ==
+                  cfg.sensors.begin() + long(i),
+              "sim.sensors: '{}' is listed twice", name);
+      const auto table = Sensors();
+      auto it = std::find_if(table.begin(), table.end(),
+                             [&](const Sensor& s) { return s.name == name; });
+      if (it == table.end()) {
+        std::string known;
+        for (const Sensor& s : table) known += (known.empty() ? "" : ", ") + std::string(s.name);
+        Fail("sim.sensors: unknown sensor '{}' (known: {})", name, known);
+      }
+      sensing.push_back(it->sense);
+    }
+  }
+
+  // the sensors' channels (after Clearances: the bumper reads the contact)
+  void SenseChannels() {
+    for (auto* sense : sensing) sense(*this);
+  }
+
   void FillInfo() {
     obs.step = step;
     obs.t = t;
@@ -389,6 +440,7 @@ struct World::Impl {
     info.robot_moving_t = t_moving;
     info.gesture_onset_t = person.onset();
     Clearances();
+    SenseChannels();
     info.ever_collided = ever_collided;
     info.goal_distance = (X_WR.translation() - scenario.goal).norm();
     info.at_goal = info.goal_distance <= scenario.goal_radius;
@@ -417,6 +469,7 @@ World World::Create(const SimConfig& config) {
   ValidateConfig(config);
   auto impl = std::make_unique<Impl>();
   impl->cfg = config;
+  impl->ResolveSensors();
   impl->BuildModel(config.room);
   impl->ranges.assign(config.lidar.heights.size() * size_t(config.lidar.beams), -1.0);
   impl->obs.occupancy = MakeEgocentricGrid(config.occupancy);

@@ -39,4 +39,18 @@ inline Episode MakeEpisode(int64_t index, int T, const std::string& gesture,
   return e;
 }
 
+// `e` with two observation channels: "speed" (2 values per sample: t, -t; mirror +1, -1) and
+// "bump" (1 value: 10 * index + t)
+inline Episode WithChannels(Episode e) {
+  for (int64_t t = 0; t < e.length(); ++t) {
+    const float speed[2] = {float(t), -float(t)}, mirror[2] = {1.f, -1.f};
+    const float bump = float(10 * e.index + t);
+    std::vector<Channel> obs;
+    SetChannel(&obs, "speed", speed, mirror);
+    SetChannel(&obs, "bump", std::span<const float>(&bump, 1));
+    e.AppendChannels(obs);
+  }
+  return e;
+}
+
 }  // namespace g2p::data

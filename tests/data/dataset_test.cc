@@ -303,6 +303,88 @@ TEST(WindowLayoutsTest, EveryWindowHasTheRightFrames) {
   }
 }
 
+TEST(ChannelsTest, ChannelsRoundTripAndOpenInH5py) {
+  const std::string dir = TempDir("channels");
+  const std::string path = dir + "/demos.h5";
+  WriteDataset(path, {WithChannels(MakeEpisode(0, 5, "left", "train")),
+                      WithChannels(MakeEpisode(1, 4, "right", "valid"))});
+  const std::vector<DemoInfo> demos = ListDemos({path});
+  ASSERT_EQ(demos.size(), 2u);
+  EXPECT_EQ(demos[0].channels, (std::vector<std::string>{"bump", "speed"}));  // name order
+  const Episode e = ReadEpisode(path, "demo_1", false);
+  ASSERT_EQ(e.channels.size(), 2u);
+  EXPECT_EQ(e.channels[1].name, "speed");
+  EXPECT_EQ(e.channels[1].mirror, (std::vector<float>{1.f, -1.f}));
+  EXPECT_EQ(e.channels[1].values, (std::vector<float>{0, 0, 1, -1, 2, -2, 3, -3}));
+  EXPECT_EQ(e.channels[0].values, (std::vector<float>{10, 11, 12, 13}));
+  // a demo without channels reads as before, and h5py sees obs/<name> (T, dim) float32
+  WriteDataset(dir + "/plain.h5", {MakeEpisode(0, 3, "left", "train")});
+  EXPECT_TRUE(ReadEpisode(dir + "/plain.h5", "demo_0", false).channels.empty());
+  const std::string py = dir + "/check.py";
+  WriteFileAtomic(py, R"(
+import h5py, sys
+g = h5py.File(sys.argv[1], 'r')['data/demo_1/obs']
+assert g['speed'].shape == (4, 2) and g['speed'].dtype == 'float32', g['speed']
+assert list(g['speed'].attrs['mirror']) == [1.0, -1.0]
+assert float(g['bump'][3, 0]) == 13.0
+print('channels ok')
+)");
+  int rc = 0;
+  const std::string out = RunShell("/usr/bin/python3 " + py + " " + path, &rc);
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("channels ok"), std::string::npos) << out;
+}
+
+TEST(ChannelsTest, WindowsCarryTheNamedChannelsOldestFirst) {
+  const std::string dir = TempDir("channel_windows");
+  WriteDataset(dir + "/a.h5", {WithChannels(MakeEpisode(0, 6, "left", "train")),
+                               WithChannels(MakeEpisode(2, 4, "right", "train"))});
+  WindowOptions o;
+  o.k = 3;
+  o.l = 2;
+  o.inputs = {"speed", "bump"};
+  auto w = Hdf5Windows::Open({dir + "/a.h5"}, o);
+  EXPECT_EQ(w->shape().inputs, o.inputs);
+  EXPECT_EQ(w->shape().input_mirror, (std::vector<float>{1.f, -1.f, 1.f}));
+  Window win;
+  w->Get(1, &win);  // steps 0, 0, 1 (the first repeats), per step (t, -t, 10 * index + t)
+  EXPECT_EQ(win.inputs, (std::vector<float>{0, 0, 0, 0, 0, 0, 1, -1, 1}));
+  w->Get(6 + 3, &win);  // the second demo's last step: 1, 2, 3
+  EXPECT_EQ(win.inputs, (std::vector<float>{1, -1, 21, 2, -2, 22, 3, -3, 23}));
+  // without inputs the windows carry none, as before
+  o.inputs.clear();
+  auto plain = Hdf5Windows::Open({dir + "/a.h5"}, o);
+  plain->Get(1, &win);
+  EXPECT_TRUE(win.inputs.empty());
+  EXPECT_EQ(plain->shape().input_dim(), 0);
+}
+
+TEST(ChannelsTest, AMissingOrDifferentChannelIsAnErrorNamingTheDemo) {
+  const std::string dir = TempDir("channel_errors");
+  WriteDataset(dir + "/a.h5", {WithChannels(MakeEpisode(0, 4, "left", "train"))});
+  WriteDataset(dir + "/plain.h5", {MakeEpisode(5, 4, "left", "train")});
+  Episode flipped = WithChannels(MakeEpisode(7, 4, "left", "train"));
+  flipped.channels[0].mirror = {-1.f, -1.f};
+  WriteDataset(dir + "/flipped.h5", {flipped});
+  WindowOptions o;
+  o.k = 2;
+  o.l = 2;
+  o.inputs = {"speed"};
+  const std::string missing = ErrorOf([&] { Hdf5Windows::Open({dir + "/a.h5", dir + "/plain.h5"}, o); });
+  EXPECT_NE(missing.find("plain.h5: /data/demo_5 has no observation channel 'speed'"),
+            std::string::npos) << missing;
+  const std::string other =
+      ErrorOf([&] { Hdf5Windows::Open({dir + "/a.h5", dir + "/flipped.h5"}, o); });
+  EXPECT_NE(other.find("/data/demo_7: the input channels speed have other sizes or mirror signs"),
+            std::string::npos) << other;
+  o.inputs = {"speed", "speed"};
+  EXPECT_NE(ErrorOf([&] { Hdf5Windows::Open({dir + "/a.h5"}, o); }).find("named twice"),
+            std::string::npos);
+  o.inputs = {"rgb"};
+  EXPECT_NE(ErrorOf([&] { Hdf5Windows::Open({dir + "/a.h5"}, o); }).find("reserved"),
+            std::string::npos);
+}
+
 TEST(DatasetErrorsTest, CorruptAndTruncatedFilesNameTheFile) {
   const std::string dir = TempDir("corrupt");
   const std::string path = dir + "/demos.h5";

@@ -57,5 +57,42 @@ TEST(EpisodeTest, ValidateNamesTheEpisodeAndTheField) {
   EXPECT_TRUE(Contains(error([](Episode& e) { e.gesture.clear(); }), "gesture is empty"));
 }
 
+TEST(EpisodeTest, AppendChannelsBuildsOneTrackPerChannel) {
+  const Episode e = WithChannels(MakeEpisode(2, 3, "left", "train"));
+  ASSERT_EQ(e.channels.size(), 2u);
+  EXPECT_EQ(e.channels[0].name, "speed");
+  EXPECT_EQ(e.channels[0].dim, 2);
+  EXPECT_EQ(e.channels[0].mirror, (std::vector<float>{1.f, -1.f}));
+  EXPECT_EQ(e.channels[0].values, (std::vector<float>{0, 0, 1, -1, 2, -2}));
+  EXPECT_EQ(e.channels[1].mirror, (std::vector<float>{1.f}));  // unset: +1
+  EXPECT_EQ(e.channels[1].values, (std::vector<float>{20, 21, 22}));
+  EXPECT_EQ(ErrorOf([&] { e.Validate(); }), "<no error>");
+}
+
+TEST(EpisodeTest, ChannelsThatChangeOrDoNotFitAreErrors) {
+  Episode e = MakeEpisode(4, 2, "left", "train");
+  const float one = 1.f, two[2] = {1.f, 2.f};
+  std::vector<Channel> a, b;
+  SetChannel(&a, "bump", std::span<const float>(&one, 1));
+  SetChannel(&b, "bump", two);
+  e.AppendChannels(a);
+  EXPECT_TRUE(Contains(ErrorOf([&] { e.AppendChannels(b); }), "channel 0 is 'bump' (2 values)"));
+  EXPECT_TRUE(Contains(ErrorOf([&] { e.AppendChannels({}); }), "0 channels at sample 1"));
+  // one sample of two: the track is short
+  EXPECT_TRUE(Contains(ErrorOf([&] { e.Validate(); }),
+                       "demo_4: obs/bump has 1 values, expected 2 for T = 2 and dim 1"));
+  e.AppendChannels(a);
+  EXPECT_EQ(ErrorOf([&] { e.Validate(); }), "<no error>");
+  Episode twice = e;
+  twice.channels.push_back(e.channels[0]);
+  EXPECT_TRUE(Contains(ErrorOf([&] { twice.Validate(); }), "the channel appears twice"));
+  Episode reserved = e;
+  reserved.channels[0].name = "pose";
+  EXPECT_TRUE(Contains(ErrorOf([&] { reserved.Validate(); }), "'pose' is reserved"));
+  Episode signs = e;
+  signs.channels[0].mirror = {0.5f};
+  EXPECT_TRUE(Contains(ErrorOf([&] { signs.Validate(); }), "mirror signs must be +1 or -1"));
+}
+
 }  // namespace
 }  // namespace g2p::data

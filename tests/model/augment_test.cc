@@ -82,6 +82,21 @@ TEST(MirrorTest, FlipsFramesGridsTargetsAndGesture) {
 }
 
 // MirroredWindows appends a mirrored copy of each left/right window and nothing else.
+TEST(MirrorTest, InputChannelsFlipByTheirMirrorSigns) {
+  data::WindowShape shape{2, 1, 8, 8};
+  shape.inputs = {"odometry"};
+  shape.input_mirror = {1.f, -1.f};  // (v, w): a yaw rate turns the other way
+  data::Window w;
+  w.rgb.assign(2 * 8 * 8 * 3, 0);
+  w.occupancy.assign(2 * 8 * 8, 0);
+  w.deltas = {0.1f, 0.0f};
+  w.inputs = {0.5f, 0.2f, 0.6f, -0.1f};
+  MirrorWindow(shape, &w);
+  EXPECT_EQ(w.inputs, (std::vector<float>{0.5f, -0.2f, 0.6f, 0.1f}));
+  w.inputs.pop_back();
+  EXPECT_NE(ErrorOf([&] { MirrorWindow(shape, &w); }).find("3 input values"), std::string::npos);
+}
+
 TEST(MirrorTest, MirroredWindowsAddTheLeftRightWindowsOnly) {
   const data::WindowShape shape{1, 1, 4, 4};
   data::InMemoryWindows base(shape);

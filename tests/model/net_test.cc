@@ -50,6 +50,31 @@ TEST(ModelNet, OutputShapesForSeveralConfigs) {
   }
 }
 
+// the input branch exists only with inputs: a net without them has the paper's parameters only
+TEST(ModelNet, InputBranchOnlyWithInputs) {
+  Gesture2PathNet plain(TinyNet());
+  for (const auto& item : plain->named_parameters())
+    EXPECT_EQ(item.key().find("input"), std::string::npos) << item.key();
+  NetConfig c = TinyNet();
+  c.inputs = {"odometry"};
+  c.input_dim = 2;
+  Gesture2PathNet net(c);
+  EXPECT_EQ(net->ParameterCount() - plain->ParameterCount(), int64_t(c.k) * 2 * c.embed_dim + c.embed_dim);
+  const auto rgb = torch::zeros({3, c.k, 16, 16, 3}, torch::kUInt8);
+  const auto grid = torch::zeros({3, c.k, 16, 16}, torch::kInt8);
+  const auto tau = torch::zeros({3, 2});
+  torch::NoGradGuard no_grad;
+  const auto a = net->forward(rgb, grid, tau, torch::zeros({3, c.k, 2}));
+  const auto b = net->forward(rgb, grid, tau, torch::ones({3, c.k, 2}));
+  EXPECT_EQ(a.size(0), 3);
+  EXPECT_FALSE(torch::equal(a, b)) << "the inputs change the output";
+  EXPECT_NE(ErrorOf([&] { net->forward(rgb, grid, tau); }).find("inputs must be float (B, 2, 2)"),
+            std::string::npos);
+  EXPECT_THROW(net->forward(rgb, grid, tau, torch::zeros({3, c.k, 3})), Error);
+  c.input_dim = 0;
+  EXPECT_NE(ErrorOf([&] { Gesture2PathNet bad(c); }).find("input_dim is 0"), std::string::npos);
+}
+
 TEST(ModelNet, RejectsWrongInputShapes) {
   Gesture2PathNet net(TinyNet());
   const auto tau = torch::zeros({1, 2});

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <random>
 #include <set>
 #include <string>
 
@@ -194,6 +195,87 @@ TEST(ModelTrain, SeeingNetBeatsBlindAblation) {
   EXPECT_GT(blind.best_val_l2, 0.0015);
   EXPECT_LT(seeing.best_val_l2 * 4, blind.best_val_l2)
       << "seeing " << seeing.best_val_l2 << " blind " << blind.best_val_l2;
+}
+
+// windows whose frames are blank and whose one input channel "side" (+1 / -1, constant over the
+// k steps) decides the answer: l deltas of (0.05, 0.03 * side)
+data::InMemoryWindows SideWindows(const NetConfig& net, int count, uint64_t seed) {
+  data::WindowShape shape = ShapeOf(net);
+  shape.inputs = {"side"};
+  shape.input_mirror = {-1.f};
+  data::InMemoryWindows windows(shape);
+  std::mt19937_64 rng(seed);
+  for (int i = 0; i < count; ++i) {
+    const float side = (rng() & 1) ? 1.f : -1.f;
+    data::Window w;
+    w.rgb.assign(size_t(net.k) * net.image_size * net.image_size * 3, 128);
+    w.occupancy.assign(size_t(net.k) * net.grid_size * net.grid_size, 0);
+    w.tau = {4.f, 0.f};
+    for (int j = 0; j < net.l; ++j) w.deltas.insert(w.deltas.end(), {0.05f, 0.03f * side});
+    w.inputs.assign(size_t(net.k), side);
+    w.gesture = side > 0 ? "left" : "right";
+    windows.Add(std::move(w));
+  }
+  return windows;
+}
+
+// an observation channel is learned from: with only the channel (blind to frames) the net finds
+// the side; without it it cannot. The checkpoint keeps the inputs, and the Predictor needs them.
+TEST(ModelTrain, LearnsFromAnInputChannel) {
+  TrainConfig config = TinyTrain(15);
+  config.net.blind = true;
+  config.net.inputs = {"side"};
+  const auto train = SideWindows(config.net, 64, 71);
+  const auto val = SideWindows(config.net, 32, 72);
+  const std::string dir = TempDir("inputs");
+  const TrainResult with = Train(config, train, val, QuietRun(dir));
+  EXPECT_LT(with.best_val_l2, 2e-4) << "with the channel";
+  // the same windows without the channel: the side is a coin flip, L2 near l * 0.03^2 = 0.0027
+  data::WindowShape plain_shape = ShapeOf(config.net);
+  data::InMemoryWindows plain_train(plain_shape), plain_val(plain_shape);
+  for (int64_t i = 0; i < train.size(); ++i) {
+    data::Window w;
+    train.Get(i, &w);
+    w.inputs.clear();
+    plain_train.Add(w);
+  }
+  for (int64_t i = 0; i < val.size(); ++i) {
+    data::Window w;
+    val.Get(i, &w);
+    w.inputs.clear();
+    plain_val.Add(w);
+  }
+  TrainConfig plain = config;
+  plain.net.inputs.clear();
+  const TrainResult without = Train(plain, plain_train, plain_val, QuietRun(TempDir("noinputs")));
+  EXPECT_GT(without.best_val_l2, 10 * with.best_val_l2)
+      << "without " << without.best_val_l2 << " with " << with.best_val_l2;
+  // the checkpoint: inputs and their size, the statistics of the channel
+  const CheckpointInfo info = ReadCheckpointInfo(with.best_path);
+  EXPECT_EQ(info.net.inputs, std::vector<std::string>{"side"});
+  EXPECT_EQ(info.net.input_dim, 1);
+  ASSERT_EQ(info.stats.input_mean.size(), 1u);
+  EXPECT_NEAR(info.stats.input_std[0], 1.0, 0.1);
+  Predictor predictor(with.best_path);
+  EXPECT_EQ(predictor.shape().inputs, std::vector<std::string>{"side"});
+  data::Window w;
+  val.Get(0, &w);
+  const std::vector<float> out = predictor.Predict(w);
+  EXPECT_NEAR(out[1], w.deltas[1], 0.01) << "the predicted side";
+  // the low-level call without the channel values is an error naming them
+  std::vector<const uint8_t*> frames(2, w.rgb.data());
+  std::vector<const int8_t*> grids(2, w.occupancy.data());
+  std::vector<float> deltas(6);
+  EXPECT_NE(ErrorOf([&] { predictor.Predict(frames.data(), grids.data(), w.tau, deltas.data()); })
+                .find("reads the input channels [side]"),
+            std::string::npos);
+  // training asks the windows for exactly the configured channels
+  TrainConfig other = config;
+  other.net.inputs = {"odometry"};
+  EXPECT_NE(ErrorOf([&] { Train(other, train, val, QuietRun(TempDir("other"))); })
+                .find("the windows carry the input channels [side] but train.net.inputs is "
+                      "[odometry]"),
+            std::string::npos);
 }
 
 TEST(ModelTrain, RejectsBadInput) {

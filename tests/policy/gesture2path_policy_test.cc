@@ -17,7 +17,7 @@ class NanNet : public DeltaPredictor {
  public:
   data::WindowShape shape() const override { return {10, 10, 64, 128}; }
   void Predict(const uint8_t* const*, const int8_t* const*, std::array<float, 2>,
-               float* deltas) override {
+               float* deltas, const float* const*) override {
     for (int i = 0; i < 20; ++i) deltas[i] = std::numeric_limits<float>::quiet_NaN();
     ++calls;
   }
@@ -49,7 +49,7 @@ class StraightNet : public DeltaPredictor {
  public:
   data::WindowShape shape() const override { return {10, 10, 64, 128}; }
   void Predict(const uint8_t* const*, const int8_t* const*, std::array<float, 2>,
-               float* deltas) override {
+               float* deltas, const float* const*) override {
     for (int i = 0; i < 10; ++i) {
       deltas[2 * i] = 0.08f;
       deltas[2 * i + 1] = 0.0f;
@@ -123,6 +123,48 @@ TEST_F(PolicyTest, WrongObservationSizeIsAClearError) {
     FAIL();
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("the network expects 32x32"), std::string::npos) << e.what();
+  }
+}
+
+// a network that reads the "odometry" channel gets its k newest values, oldest first
+TEST_F(PolicyTest, TheNetworkGetsItsInputChannels) {
+  struct OdometryNet : StraightNet {
+    data::WindowShape shape() const override {
+      data::WindowShape s{10, 10, 64, 128};
+      s.inputs = {"odometry"};
+      s.input_mirror = {1.f, -1.f};
+      return s;
+    }
+    void Predict(const uint8_t* const* rgb, const int8_t* const* grids, std::array<float, 2> tau,
+                 float* deltas, const float* const* inputs) override {
+      StraightNet::Predict(rgb, grids, tau, deltas, inputs);
+      ASSERT_NE(inputs, nullptr);
+      newest_v.push_back(inputs[9][0]);
+      oldest_v.push_back(inputs[0][0]);
+    }
+    std::vector<float> newest_v, oldest_v;
+  };
+  Gesture2PathConfig config;
+  config.period = 1;
+  auto net = std::make_unique<OdometryNet>();
+  OdometryNet* seen = net.get();
+  Gesture2PathPolicy g2p(std::move(net), config, mpc::MpcConfig{});
+  // the default world has no odometry: one clear error naming the channel and the fix
+  const std::string error = test_support::ErrorOf(
+      [&] { RunEpisode(*world_, g2p, ScenarioFor(sim::Gesture::kNone), 5); });
+  EXPECT_NE(error.find("reads the observation channel 'odometry'"), std::string::npos) << error;
+  EXPECT_NE(error.find("sim.sensors"), std::string::npos) << error;
+  sim::SimConfig sc = TestSim();
+  sc.sensors = {"odometry"};
+  sim::World world = sim::World::Create(sc);
+  EpisodeOptions options;
+  options.max_time_s = 3.0;
+  const auto log = RunEpisode(world, g2p, ScenarioFor(sim::Gesture::kNone), 5, options);
+  ASSERT_GT(seen->newest_v.size(), 20u);
+  // step i's newest value is the speed measured at step i; the oldest lags by k - 1 = 9 steps
+  for (size_t i = 10; i < 20; ++i) {
+    EXPECT_FLOAT_EQ(seen->newest_v[i], float(log.steps[i].velocity.v)) << i;
+    EXPECT_FLOAT_EQ(seen->oldest_v[i], seen->newest_v[i - 9]) << i;
   }
 }
 

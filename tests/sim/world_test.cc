@@ -10,12 +10,14 @@
 
 #include "g2p/core/error.h"
 #include "g2p/sim/lidar.h"
+#include "g2p_test_support.h"
 
 namespace g2p::sim {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
 using ::testing::HasSubstr;
+using test_support::ErrorOf;
 
 // person at the origin facing the robot, which starts at -x looking at the person
 Scenario StraightScenario(Gesture g, double start_x = -4.5, int participant = 3) {
@@ -272,6 +274,39 @@ TEST(World, DrivingIntoThePersonIsFlagged) {
   EXPECT_TRUE(info.ever_collided);
   // the robot base front is within a few cm of the person's body when first flagged
   EXPECT_LT(info.X_WR.x + 0.3, 0.0 + 0.25);
+}
+
+// sim.sensors: none by default; odometry is the measured (v, w) and the bumper closes on contact
+TEST(World, SensorsAreObservationChannels) {
+  SimConfig cfg;
+  cfg.camera.enabled = false;
+  {
+    World plain = World::Create(cfg);
+    EXPECT_TRUE(plain.Reset(StraightScenario(Gesture::kNone, -2.0), 1).channels.empty());
+  }
+  cfg.sensors = {"odometry", "bumper"};
+  World w = World::Create(cfg);
+  const Observation& first = w.Reset(StraightScenario(Gesture::kNone, -2.0), 1);
+  ASSERT_EQ(first.channels.size(), 2u);
+  EXPECT_EQ(first.channels[0].name, "odometry");
+  EXPECT_EQ(first.channels[0].mirror, (std::vector<float>{1.f, -1.f}));
+  EXPECT_EQ(FindChannel(first.channels, "bumper")->values, std::vector<float>{0.f});
+  bool closed = false;
+  for (int i = 0; i < 40 && !closed; ++i) {
+    const Observation& o = w.Step({0.8, 0.02});
+    const Channel* odo = FindChannel(o.channels, "odometry");
+    ASSERT_NE(odo, nullptr);
+    EXPECT_FLOAT_EQ(odo->values[0], float(o.velocity.v));
+    EXPECT_FLOAT_EQ(odo->values[1], float(o.velocity.w));
+    closed = FindChannel(o.channels, "bumper")->values[0] == 1.f;
+    EXPECT_EQ(closed, w.info().collision) << "step " << i;
+  }
+  EXPECT_TRUE(closed) << "the bumper closes when the base touches the person";
+  cfg.sensors = {"odometry", "sonar"};
+  EXPECT_THAT(ErrorOf([&] { World::Create(cfg); }),
+              HasSubstr("sim.sensors: unknown sensor 'sonar' (known: odometry, bumper)"));
+  cfg.sensors = {"bumper", "bumper"};
+  EXPECT_THAT(ErrorOf([&] { World::Create(cfg); }), HasSubstr("'bumper' is listed twice"));
 }
 
 TEST(World, DrivingIntoAWallIsFlagged) {

@@ -98,10 +98,12 @@ struct DemoInfo {
                                  // file written before the attribute existed
   bool judge_passed = false;
   double judge_score = 0.0;
+  std::vector<std::string> channels;  // its observation channels (obs/<name>), in name order
 };
 
 /// Opens each file and checks its structure: every demo has obs/rgb (T,H,W,3) uint8,
-/// obs/occupancy (T,G,G) int8, obs/pose (T,3), obs/goal (T,2), actions (T,2) with one T, the
+/// obs/occupancy (T,G,G) int8, obs/pose (T,3), obs/goal (T,2), actions (T,2) with one T (and
+/// every further obs/<channel> has T rows), the
 /// attributes above, and appears in exactly one of /mask/train and /mask/valid. Throws
 /// g2p::Error naming the file and the field ("<file>: /data/demo_3: missing dataset
 /// 'obs/occupancy'"), also for files that are not HDF5 or are truncated.
@@ -118,6 +120,7 @@ struct WindowOptions {
   std::vector<std::string> gestures;    // keep demos of these gestures; empty = all
   int k = 10;                           // history length
   int l = 10;                           // prediction length
+  std::vector<std::string> inputs;      // observation channels the windows carry (obs/<name>)
   bool pad_end = true;                  // see sampler.h
   int cache_demos = 8;                  // open demos kept (HDF5 handles + chunk cache)
   int64_t chunk_cache_bytes = 8 << 20;  // HDF5 chunk cache per open dataset (fallback reads)
@@ -135,7 +138,8 @@ struct WindowOptions {
 class Hdf5Windows : public WindowSource {
  public:
   /// Validates the files (ListDemos) and indexes the windows. Throws g2p::Error on a bad file, an
-  /// unknown split, images of different sizes, or when no window is selected.
+  /// unknown split, images of different sizes, a demo without one of `inputs` (or with another
+  /// size or mirror than the first demo's), or when no window is selected.
   static std::unique_ptr<Hdf5Windows> Open(const std::vector<std::string>& files,
                                            const WindowOptions& options);
   ~Hdf5Windows() override;

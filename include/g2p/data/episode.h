@@ -8,6 +8,9 @@
 ///   /data/demo_<index>/actions        (T, 2)       float64 command (v m/s, w rad/s) sent at step t
 ///   /data/demo_<index>/person         (T, 3)       float64 X_WH of the person (privileged truth,
 ///                                                  for figures and re-judging; not an observation)
+///   /data/demo_<index>/obs/<channel>  (T, dim)     float32 one per observation channel
+///                                                  (g2p/core/channel.h; attribute `mirror`: the
+///                                                  dim signs under the left-right mirror)
 ///   attributes of demo_<index>: num_samples, gesture, participant, seed, duration (s), dt (s),
 ///   split ("train"/"valid"), episode_index, retries, judge_passed (0/1), judge_score,
 ///   verdict (judge::Verdict as JSON), scenario (JSON).
@@ -17,7 +20,17 @@
 #include <string>
 #include <vector>
 
+#include "g2p/core/channel.h"
+
 namespace g2p::data {
+
+/// One observation channel over a whole demonstration.
+struct ChannelTrack {
+  std::string name;
+  int dim = 0;                // values per sample
+  std::vector<float> mirror;  // dim signs (+1 / -1) under the left-right mirror
+  std::vector<float> values;  // T * dim, sample-major
+};
 
 struct Episode {
   int image_size = 0;             // H = W of rgb
@@ -28,6 +41,7 @@ struct Episode {
   std::vector<double> goal;       // T * 2
   std::vector<double> actions;    // T * 2
   std::vector<double> person;     // T * 3
+  std::vector<ChannelTrack> channels;  // the observation channels, in the world's order
 
   int64_t index = 0;            // episode index in the collection plan (names demo_<index>)
   std::string gesture;          // "left", "right", "circle", "follow", "none"
@@ -45,6 +59,9 @@ struct Episode {
   int64_t length() const { return int64_t(pose.size() / 3); }
   double duration_s() const { return length() > 0 ? double(length() - 1) * dt : 0.0; }
   std::string name() const { return "demo_" + std::to_string(index); }
+  /// Appends the values of `channels` (one observation) to the tracks, creating them at the first
+  /// sample. Throws g2p::Error when the channels differ from the first sample's.
+  void AppendChannels(const std::vector<Channel>& channels);
   /// Throws g2p::Error naming the field whose size does not match length().
   void Validate() const;
 };

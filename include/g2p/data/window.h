@@ -19,6 +19,11 @@ struct WindowShape {
   int l = 10;            // prediction length (deltas per window)
   int image_size = 64;   // RGB frames are image_size x image_size x 3
   int grid_size = 64;    // occupancy grids are grid_size x grid_size
+  // the observation channels the windows carry (WindowOptions::inputs), and the mirror sign of
+  // each of their values, concatenated in that order: input_dim() values per step
+  std::vector<std::string> inputs;
+  std::vector<float> input_mirror;
+  int input_dim() const { return int(input_mirror.size()); }
   bool operator==(const WindowShape&) const = default;
 };
 
@@ -30,6 +35,7 @@ struct Window {
   std::vector<int8_t> occupancy;   // k * grid_size * grid_size, values 0 / 100 / -1
   std::array<float, 2> tau{};      // g - p_n in the robot frame at step n, metres
   std::vector<float> deltas;       // l * 2: (dx, dy) per future step in the robot frame at n, metres
+  std::vector<float> inputs;       // k * input_dim: the channels of WindowShape::inputs, oldest first
   std::string gesture;             // the demonstration's gesture ("left", "circle", ...)
   double since_onset_s = kNoOnset;  // s from the gesture onset to step n (kNoOnset: unknown)
 };

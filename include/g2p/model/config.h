@@ -34,6 +34,11 @@ struct NetConfig {
   int embed_dim = 64;  // the paper's 64-d embeddings of images, grids and tau
   int hidden = 256;    // width of the first two dense layers (ReLU); the third is linear
   bool blind = false;  // ablation: the network sees tau but zero images and grids
+  // observation channels (g2p/core/channel.h, sim.sensors) the network also reads: their k newest
+  // values, standardized, through Linear -> embed_dim, added to the other embeddings; none in
+  // the paper
+  std::vector<std::string> inputs;
+  int input_dim = 0;  // values per step of `inputs` together (training: from the data)
 
   template <class V>
   void Visit(V& v) {
@@ -50,6 +55,8 @@ struct NetConfig {
     v("embed_dim", embed_dim, "embedding width of images, grids and tau (paper: 64)");
     v("hidden", hidden, "width of the first two dense layers");
     v("blind", blind, "ablation: zero images and grids, the network sees only tau");
+    v("inputs", inputs, "observation channels the network also reads, e.g. [odometry]");
+    v("input_dim", input_dim, "values per step of those channels (set from the data)");
   }
   void Validate() const {
     Require(k >= 1 && l >= 1, "k and l must be >= 1 (got k={}, l={})", k, l);
@@ -67,6 +74,9 @@ struct NetConfig {
             "grid_patch must be 0 or >= 4 and divide grid_size, got {}", grid_patch);
     Require(pool_depth >= 1 && pool_size >= 1, "pool_depth and pool_size must be >= 1");
     Require(embed_dim >= 1 && hidden >= 1, "embed_dim and hidden must be >= 1");
+    Require(input_dim >= 0 && (!inputs.empty() || input_dim == 0),
+            "input_dim must be >= 0, and 0 without inputs (got {} for {} inputs)", input_dim,
+            inputs.size());
   }
   bool operator==(const NetConfig&) const = default;
 };
@@ -186,6 +196,8 @@ struct NormStats {
   std::vector<float> tau_std = {1.f, 1.f};
   std::vector<float> delta_mean;  // l * 2 values (one per output), metres; empty = 0
   std::vector<float> delta_std;   // l * 2 values; empty = 1
+  std::vector<float> input_mean;  // input_dim values of the input channels; empty = 0
+  std::vector<float> input_std;   // empty = 1
 
   template <class V>
   void Visit(V& v) {
@@ -197,6 +209,8 @@ struct NormStats {
     v("tau_std", tau_std);
     v("delta_mean", delta_mean);
     v("delta_std", delta_std);
+    v("input_mean", input_mean);
+    v("input_std", input_std);
   }
 };
 

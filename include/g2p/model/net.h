@@ -45,9 +45,10 @@ struct Gesture2PathNetImpl : torch::nn::Module {
 
   /// rgb: uint8 (B, k, image_size, image_size, 3), oldest frame first, raw pixels.
   /// grid: int8 (B, k, grid_size, grid_size), 0 free / 100 occupied / -1 unknown.
-  /// tau: float (B, 2), metres. Returns float (B, l, 2) deltas in metres.
+  /// tau: float (B, 2), metres. inputs: float (B, k, input_dim) raw channel values, oldest
+  /// first (undefined when the net has no inputs). Returns float (B, l, 2) deltas in metres.
   torch::Tensor forward(const torch::Tensor& rgb, const torch::Tensor& grid,
-                        const torch::Tensor& tau);
+                        const torch::Tensor& tau, const torch::Tensor& inputs = {});
 
   /// rgb uint8 (B, k, H, W, 3) -> normalized float (B, 3, k, H, W), contiguous: one parallel
   /// pass per frame.
@@ -62,9 +63,10 @@ struct Gesture2PathNetImpl : torch::nn::Module {
   /// forward() normalizes with the reference ops (for the baseline of `bench train`).
   void UseReferenceNormalization(bool on) { reference_normalization_ = on; }
   /// The part after normalization: rgb_n (B, 3, k, H, W) and grid_n (B, 1, k, G, G) normalized
-  /// float, tau float (B, 2) raw metres -> (B, l, 2) metres. Blind nets ignore rgb_n and grid_n.
+  /// float, tau float (B, 2) raw metres, inputs as in forward() -> (B, l, 2) metres. Blind nets
+  /// ignore rgb_n and grid_n.
   torch::Tensor ForwardNormalized(const torch::Tensor& rgb_n, const torch::Tensor& grid_n,
-                                  const torch::Tensor& tau);
+                                  const torch::Tensor& tau, const torch::Tensor& inputs = {});
 
   void SetStats(const NormStats& stats);
   NormStats GetStats() const;
@@ -76,15 +78,19 @@ struct Gesture2PathNetImpl : torch::nn::Module {
   NetConfig config_;
   ConvBranch rgb_branch{nullptr}, grid_branch{nullptr};
   torch::nn::Linear tau_proj{nullptr}, fc1{nullptr}, fc2{nullptr}, fc3{nullptr};
+  torch::nn::Linear input_proj{nullptr};  // only with inputs: Linear(k * input_dim -> embed_dim)
   // normalization buffers
   torch::Tensor rgb_scale, rgb_offset;  // (1, 3, 1, 1, 1): x_norm = pixel * scale + offset
   torch::Tensor grid_mean, grid_std;    // (1)
   torch::Tensor tau_mean, tau_std;      // (1, 2)
   torch::Tensor delta_mean, delta_std;  // (1, l*2)
+  torch::Tensor input_mean, input_std;  // (1, 1, input_dim), only with inputs
 
  private:
   void CheckRgb(const torch::Tensor& rgb) const;
   void CheckGrid(const torch::Tensor& grid) const;
+  // the embedding of the input channels (B, embed_dim); checks their shape
+  torch::Tensor EmbedInputs(const torch::Tensor& inputs);
   bool reference_normalization_ = false;
 };
 TORCH_MODULE(Gesture2PathNet);
@@ -130,6 +136,7 @@ struct Batch {
   torch::Tensor grid;    // int8 (B, k, G, G)
   torch::Tensor tau;     // float (B, 2)
   torch::Tensor deltas;  // float (B, l, 2)
+  torch::Tensor inputs;  // float (B, k, input_dim); undefined when the windows carry none
 };
 
 /// Copies the windows `indices` of `source` into a Batch. Throws g2p::Error on a window whose

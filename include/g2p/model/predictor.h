@@ -68,7 +68,8 @@ class Predictor {
 
   const NetConfig& net_config() const;
   const CheckpointInfo& info() const;
-  /// The window shape the network expects (k, l, image_size, grid_size).
+  /// The window shape the network expects (k, l, image_size, grid_size, the input channels;
+  /// their mirror signs are not stored in a checkpoint and read +1).
   data::WindowShape shape() const;
 
   /// Predicts the l future deltas (metres, robot frame at the newest frame).
@@ -76,8 +77,10 @@ class Predictor {
   /// `grids`: k pointers, oldest first, each grid_size*grid_size int8 (0 / 100 / -1).
   /// `tau`: goal minus current position in the robot frame, metres.
   /// `deltas_out`: room for l*2 floats, (dx, dy) per step. Allocates nothing after the first call.
+  /// `inputs`: k pointers, oldest first, each input_dim floats (the channels of
+  /// net_config().inputs, concatenated); nullptr for a network without inputs.
   void Predict(const uint8_t* const* rgb_frames, const int8_t* const* grids,
-               std::array<float, 2> tau, float* deltas_out);
+               std::array<float, 2> tau, float* deltas_out, const float* const* inputs = nullptr);
 
   /// Convenience for a whole Window (checks sizes; throws g2p::Error on a mismatch).
   std::vector<float> Predict(const data::Window& window);
@@ -86,6 +89,8 @@ class Predictor {
   void LoadScript(const std::string& path, const NetConfig* expected);
   void PredictScript(const uint8_t* const* rgb_frames, const int8_t* const* grids,
                      std::array<float, 2> tau, float* deltas_out);
+  // copies the k input rows into the preallocated inputs tensor (checks them)
+  void CopyInputs(const float* const* inputs);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

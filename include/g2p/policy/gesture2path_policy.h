@@ -32,9 +32,10 @@ class DeltaPredictor {
  public:
   virtual ~DeltaPredictor() = default;
   virtual data::WindowShape shape() const = 0;
-  /// See model::Predictor::Predict: k frame pointers oldest first, tau in metres, l*2 outputs.
+  /// See model::Predictor::Predict: k frame pointers oldest first, tau in metres, l*2 outputs;
+  /// `inputs`: k pointers to shape().input_dim() channel values (nullptr when it has none).
   virtual void Predict(const uint8_t* const* rgb, const int8_t* const* grids,
-                       std::array<float, 2> tau, float* deltas) = 0;
+                       std::array<float, 2> tau, float* deltas, const float* const* inputs) = 0;
 };
 
 /// Loads a checkpoint into a DeltaPredictor backed by model::Predictor. Throws g2p::Error naming
@@ -102,9 +103,11 @@ class Gesture2PathPolicy : public Policy {
   // history ring of the last k observations
   std::vector<std::vector<uint8_t>> rgb_ring_;
   std::vector<std::vector<int8_t>> grid_ring_;
+  std::vector<std::vector<float>> input_ring_;  // the channels of shape_.inputs, concatenated
   int64_t pushed_ = 0;
   std::vector<const uint8_t*> rgb_ptrs_;
   std::vector<const int8_t*> grid_ptrs_;
+  std::vector<const float*> input_ptrs_;
   std::vector<float> deltas_;
   // current intermediate target
   bool has_target_ = false;

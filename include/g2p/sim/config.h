@@ -213,6 +213,11 @@ struct SimConfig {
   OccupancyConfig occupancy;
   RenderConfig render;
   PersonConfig person;
+  // the low-dimensional sensors by name, each an observation channel (g2p/core/channel.h):
+  // recorded into datasets as obs/<name>, seen by Python, learned from when named in
+  // train.net.inputs. Built in: "odometry" (the measured v, w), "bumper" (1 while the base is in
+  // contact). A new one is one entry in World's sensor table (src/sim/world.cc).
+  std::vector<std::string> sensors;
   template <class V>
   void Visit(V& v) {
     v("room", room);
@@ -222,6 +227,7 @@ struct SimConfig {
     v("occupancy", occupancy);
     v("render", render);
     v("person", person);
+    v("sensors", sensors, "observation channels to produce: odometry, bumper (none by default)");
   }
   double dt() const { return robot.dt; }  // the control period: one step of the world
 };

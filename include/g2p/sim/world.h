@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "g2p/core/channel.h"
 #include "g2p/core/pose2.h"
 #include "g2p/grid/occupancy_grid.h"
 #include "g2p/sim/config.h"
@@ -49,6 +50,7 @@ struct Observation {
   int image_size = 0;             // image is image_size x image_size (0 when the camera is off)
   std::vector<uint8_t> rgb;       // H*W*3, row 0 = top, interleaved RGB
   grid::OccupancyGrid occupancy;  // egocentric, see above
+  std::vector<Channel> channels;  // the low-dimensional sensors of sim.sensors (none by default)
 };
 
 /// Privileged truth after a Reset or Step (for experts, judges and metrics). Allocation-free.
