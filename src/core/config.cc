@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <spdlog/spdlog.h>
+
 #include <filesystem>
 
 namespace g2p::config_internal {
@@ -71,8 +73,12 @@ void Reader::CheckUnknown() const {
     for (const auto& k : seen_) known += (known.empty() ? "" : ", ") + k;
     // a key merged in from an overlay has no mark of its own; its value has the overlay's line
     const YAML::Node at = it->first.Mark().is_null() ? it->second : it->first;
-    Fail("{}: unknown key '{}' (known keys here: {})", source_.Where(Join(prefix_, key), at),
-         Join(prefix_, key), known.empty() ? "none" : known);
+    // a --set whose key lies inside the unknown one made it: name the override
+    std::string where = source_.Where(Join(prefix_, key), at);
+    for (const auto& [k, text] : source_.overrides)
+      if (Under(k, Join(prefix_, key))) where = fmt::format("command-line override '{}'", text);
+    Fail("{}: unknown key '{}' (known keys here: {})", where, Join(prefix_, key),
+         known.empty() ? "none" : known);
   }
 }
 
@@ -215,6 +221,9 @@ YAML::Node LoadYamlFile(const std::string& path) {
     if (node.IsDefined() && !node.IsNull() && !node.IsMap())
       Fail("{}: a config file must be a map of keys, got {}", path, TypeName(node));
     RejectDuplicateKeys(node, "", path);
+    // an empty file (or only comments) is legal but is rarely what was meant
+    if (!node.IsDefined() || node.IsNull() || node.size() == 0)
+      spdlog::warn("config file '{}' sets nothing: every value is the default", path);
     return node;
   } catch (const YAML::ParserException& e) {
     Fail("{}:{}: malformed YAML: {}", path, e.mark.line + 1, e.msg);

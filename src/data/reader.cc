@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <list>
@@ -167,6 +168,17 @@ void ReadAll(hid_t g, const std::string& name, hid_t mem, std::vector<T>* out, s
         where + ": cannot read '" + name + "'");
 }
 
+// throws naming the field and the sample unless every value of `v` (`per` values per sample) is
+// finite: NaN or inf in a demonstration is caught where it enters, not as a NaN loss
+template <class T>
+void RequireFinite(const std::vector<T>& v, size_t per, const std::string& file,
+                   const std::string& where, const std::string& field) {
+  for (size_t i = 0; i < v.size(); ++i)
+    if (!std::isfinite(v[i]))
+      Fail("{}: {}/{} has a non-finite value ({}) at sample {}", file, where, field, double(v[i]),
+           i / per);
+}
+
 // the observation channel `name` of demo group `g` (T samples; InspectDemo checked its shape)
 ChannelTrack ReadChannel(hid_t g, const std::string& name, int64_t T, const std::string& file,
                          const std::string& where) {
@@ -181,6 +193,7 @@ ChannelTrack ReadChannel(hid_t g, const std::string& name, int64_t T, const std:
   MirrorSigns(c.mirror, size_t(c.dim), file + ": " + where + "/" + path);
   ds.Reset();
   ReadAll(g, path, H5T_NATIVE_FLOAT, &c.values, size_t(T) * size_t(c.dim), file, where);
+  RequireFinite(c.values, size_t(c.dim), file, where, path);
   return c;
 }
 
@@ -252,6 +265,10 @@ Episode ReadEpisode(const std::string& file, const std::string& demo, bool with_
   ReadAll(g, "actions", H5T_NATIVE_DOUBLE, &e.actions, 2 * T, file, where);
   if (h5::Exists(g, "person"))
     ReadAll(g, "person", H5T_NATIVE_DOUBLE, &e.person, 3 * T, file, where);
+  RequireFinite(e.pose, 3, file, where, "obs/pose");
+  RequireFinite(e.goal, 2, file, where, "obs/goal");
+  RequireFinite(e.actions, 2, file, where, "actions");
+  RequireFinite(e.person, 3, file, where, "person");
   for (const std::string& name : info.channels)
     e.channels.push_back(ReadChannel(g, name, info.length, file, where));
   e.index = info.index;
@@ -560,6 +577,8 @@ std::unique_ptr<Hdf5Windows> Hdf5Windows::Open(const std::vector<std::string>& f
               "/data/" + d.name);
       ReadAll(g, "obs/goal", H5T_NATIVE_DOUBLE, &demo.goal, size_t(2 * d.length), file,
               "/data/" + d.name);
+      RequireFinite(demo.pose, 3, file, "/data/" + d.name, "obs/pose");
+      RequireFinite(demo.goal, 2, file, "/data/" + d.name, "obs/goal");
       std::vector<float> mirror;
       demo.inputs = ReadInputs(g, d, options.inputs, &mirror);
       if (w->demos_.empty()) {

@@ -59,6 +59,13 @@ double ReadScalar(torch::serialize::InputArchive& archive, const std::string& ke
   return t.to(torch::kDouble).item<double>();
 }
 
+void RequireFiniteTensor(const torch::Tensor& t, const std::string& name, const std::string& path) {
+  const int64_t bad = t.numel() - torch::isfinite(t).sum().item<int64_t>();
+  if (bad > 0)
+    Fail("checkpoint '{}' is corrupt: tensor '{}' has {} non-finite values (of {})", path, name,
+         bad, t.numel());
+}
+
 torch::serialize::InputArchive OpenArchive(const std::string& path) {
   if (!std::filesystem::exists(path)) Fail("checkpoint '{}' does not exist", path);
   torch::serialize::InputArchive archive;
@@ -493,6 +500,9 @@ LoadedCheckpoint LoadCheckpoint(const std::string& path, const NetConfig* expect
   } catch (const std::exception& e) {
     Fail("checkpoint '{}' is corrupt: cannot load the weights: {}", path, FirstLine(e.what()));
   }
+  // NaN or inf weights would only show as a policy that always falls back to the MPC
+  for (const auto& item : out.net->named_parameters()) RequireFiniteTensor(item.value(), item.key(), path);
+  for (const auto& item : out.net->named_buffers()) RequireFiniteTensor(item.value(), item.key(), path);
   out.net->eval();
   return out;
 }

@@ -255,6 +255,19 @@ std::vector<EpochMetrics> ReadMetricsCsv(const std::string& path) {
 
 namespace {
 
+// throws before any allocation when one batch's inputs (the raw bytes and their float copies)
+// would not fit in this machine's memory ("train.net.k=100000" once ran for hours silently)
+void CheckBatchMemory(const TrainConfig& c) {
+  const double frame = double(c.net.image_size) * c.net.image_size * 3 +
+                       double(c.net.grid_size) * c.net.grid_size;
+  const double bytes = double(c.batch_size) * c.net.k * frame * (1 + 4);
+  const double memory = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
+  Require(bytes < memory,
+          "a batch of {} windows of k = {} frames at {}x{} needs {:.3g} GB for its inputs alone, "
+          "more than this machine's {:.3g} GB: lower train.batch_size or train.net.k",
+          c.batch_size, c.net.k, c.net.image_size, c.net.image_size, bytes / 1e9, memory / 1e9);
+}
+
 // `config_in` with the network shape of the data; throws when the windows do not fit together
 TrainConfig ConfigForData(const TrainConfig& config_in, const data::WindowSource& train,
                           const data::WindowSource& val, const TrainRun& run) {
@@ -278,6 +291,7 @@ TrainConfig ConfigForData(const TrainConfig& config_in, const data::WindowSource
           fmt::join(shape.inputs, ", "), fmt::join(config.net.inputs, ", "));
   config.net.input_dim = shape.input_dim();
   config.Validate();
+  CheckBatchMemory(config);
   return config;
 }
 
@@ -540,6 +554,11 @@ void TrainSession::EndEpoch(int epoch, double lr, std::chrono::steady_clock::tim
   m.val_l2_gesture = v.gesture;
   m.lr = lr;
   m.seconds = Seconds(t0);
+  // a diverged run (or non-finite data that got past the reader) is an error, not a run without
+  // best.pt that exits 0
+  Require(std::isfinite(m.train_l2) && std::isfinite(m.val_l2),
+          "training diverged in epoch {}: train L2 {}, validation L2 {} (non-finite); lower "
+          "train.lr, or check the data", epoch, m.train_l2, m.val_l2);
   last_val_ = m.val_l2;
   last_gesture_ = m.val_l2_gesture;
   result_.history.push_back(m);

@@ -16,10 +16,16 @@ void RequireRange(const std::array<double, 2>& r, const char* name) {
 }  // namespace
 
 void RoomConfig::Validate() const {
-  Require(width > 0 && depth > 0, "room width and depth must be > 0 m (got {}, {})", width, depth);
-  Require(wall_height > 0, "room wall_height must be > 0 m, got {}", wall_height);
-  Require(wall_thickness > 0, "room wall_thickness must be > 0 m, got {}", wall_thickness);
-  Require(floor_tile > 0, "room floor_tile must be > 0 m, got {}", floor_tile);
+  // finite and bounded: an infinite room once made `run` spin forever building its floor
+  Require(width > 0 && depth > 0 && width <= 1000 && depth <= 1000,
+          "room width and depth must be in (0, 1000] m (got {}, {})", width, depth);
+  Require(wall_height > 0 && wall_height <= 100, "room wall_height must be in (0, 100] m, got {}",
+          wall_height);
+  Require(wall_thickness > 0 && wall_thickness <= 10,
+          "room wall_thickness must be in (0, 10] m, got {}", wall_thickness);
+  Require(floor_tile > 0 && width / floor_tile * (depth / floor_tile) <= 1e6,
+          "room floor_tile must be > 0 m and give at most 1e6 tiles, got {} m ({:.3g} tiles)",
+          floor_tile, width / floor_tile * (depth / floor_tile));
   RequireRgb(floor_rgb1, "room floor_rgb1");
   RequireRgb(floor_rgb2, "room floor_rgb2");
   RequireRgb(wall_rgb, "room wall_rgb");

@@ -143,6 +143,21 @@ TEST_F(ConfigFileTest, OverridesApplyAndAreNamedInErrors) {
   EXPECT_NE(e.find("expected key.sub=value"), std::string::npos) << e;
   // defaults only, plus overrides
   EXPECT_EQ(LoadConfig<TestConfig>("", {"name=x"}).name, "x");
+  // a --set that makes an unknown section is named, not the file it was applied to
+  e = ErrorOf([&] { LoadConfig<TestConfig>(path, {"sim.sensors=[odometry]"}); });
+  EXPECT_NE(e.find("command-line override 'sim.sensors=[odometry]': unknown key 'sim'"),
+            std::string::npos) << e;
+}
+
+TEST_F(ConfigFileTest, AFileThatSetsNothingIsWarnedAbout) {
+  const auto path = Write("# only a comment\n");
+  ::testing::internal::CaptureStdout();
+  ::testing::internal::CaptureStderr();
+  const auto c = LoadConfig<TestConfig>(std::vector<std::string>{path, Write("name: y\n", "_2")});
+  const std::string out = ::testing::internal::GetCapturedStdout() +
+                          ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(c.name, "y");
+  EXPECT_NE(out.find("config file '" + path + "' sets nothing"), std::string::npos) << out;
 }
 
 // Overlays: later files override earlier ones key by key (maps merge, scalars and lists

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <thread>
 
@@ -382,6 +383,35 @@ TEST(ChannelsTest, AMissingOrDifferentChannelIsAnErrorNamingTheDemo) {
             std::string::npos);
   o.inputs = {"rgb"};
   EXPECT_NE(ErrorOf([&] { Hdf5Windows::Open({dir + "/a.h5"}, o); }).find("reserved"),
+            std::string::npos);
+}
+
+// NaN or inf in a demonstration is an error where it enters, naming the demo, field and sample
+TEST(DatasetErrorsTest, NonFiniteValuesNameTheDemoFieldAndSample) {
+  const std::string dir = TempDir("nonfinite");
+  Episode e = MakeEpisode(3, 6, "left", "train");
+  e.pose[3 * 4 + 1] = std::nan("");
+  WriteDataset(dir + "/pose.h5", {e});
+  WindowOptions o;
+  o.k = 2;
+  o.l = 2;
+  const std::string w = ErrorOf([&] { Hdf5Windows::Open({dir + "/pose.h5"}, o); });
+  EXPECT_NE(w.find("pose.h5: /data/demo_3/obs/pose has a non-finite value (nan) at sample 4"),
+            std::string::npos) << w;
+  EXPECT_NE(ErrorOf([&] { ReadEpisode(dir + "/pose.h5", "demo_3", false); }).find("obs/pose"),
+            std::string::npos);
+  Episode a = MakeEpisode(1, 4, "left", "train");
+  a.actions[5] = std::numeric_limits<double>::infinity();
+  WriteDataset(dir + "/actions.h5", {a});
+  EXPECT_NE(ErrorOf([&] { ReadEpisode(dir + "/actions.h5", "demo_1", false); })
+                .find("/data/demo_1/actions has a non-finite value (inf) at sample 2"),
+            std::string::npos);
+  Episode c = WithChannels(MakeEpisode(2, 4, "left", "train"));
+  c.channels[0].values[1] = std::nanf("");  // "speed", sample 0
+  WriteDataset(dir + "/channel.h5", {c});
+  o.inputs = {"speed"};
+  EXPECT_NE(ErrorOf([&] { Hdf5Windows::Open({dir + "/channel.h5"}, o); })
+                .find("/data/demo_2/obs/speed has a non-finite value (nan) at sample 0"),
             std::string::npos);
 }
 

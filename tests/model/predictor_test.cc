@@ -12,6 +12,7 @@
 #include <fstream>
 #include <functional>
 #include <set>
+#include <limits>
 #include <string>
 
 #include "g2p/core/config.h"
@@ -119,6 +120,19 @@ TEST(ModelCheckpoint, ClearErrorsForMissingTruncatedCorruptAndOtherConfig) {
             std::string::npos);
   // the good one still loads
   EXPECT_NO_THROW(LoadCheckpoint(path, &c));
+  // NaN weights: the file is readable, the tensor is named (it once loaded, and the policy
+  // silently fell back to the MPC at every step)
+  {
+    torch::NoGradGuard no_grad;
+    net->fc1->weight[0][3] = std::numeric_limits<float>::quiet_NaN();
+  }
+  const std::string nan_path = dir + "/nan.pt";
+  SaveCheckpoint(nan_path, *net, CheckpointMeta{});
+  m = message([&] { LoadCheckpoint(nan_path); });
+  EXPECT_NE(m.find("checkpoint '" + nan_path + "' is corrupt: tensor 'fc1.weight' has 1 "
+                   "non-finite values"),
+            std::string::npos) << m;
+  EXPECT_NE(message([&] { Predictor p(nan_path); }).find("fc1.weight"), std::string::npos);
 }
 
 

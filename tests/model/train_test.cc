@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <random>
 #include <set>
 #include <string>
@@ -276,6 +277,27 @@ TEST(ModelTrain, LearnsFromAnInputChannel) {
                 .find("the windows carry the input channels [side] but train.net.inputs is "
                       "[odometry]"),
             std::string::npos);
+}
+
+// a run whose loss turns non-finite stops with an error naming the epoch, and a batch that cannot
+// fit in memory is refused before any allocation
+TEST(ModelTrain, DivergenceAndHugeBatchesAreErrors) {
+  TrainConfig config = TinyTrain(2);
+  data::InMemoryWindows train = MakeSyntheticWindows(ShapeOf(config.net), 16, 81);
+  data::InMemoryWindows poisoned(ShapeOf(config.net));
+  for (int64_t i = 0; i < train.size(); ++i) {
+    data::Window w;
+    train.Get(i, &w);
+    if (i == 5) w.deltas[0] = std::numeric_limits<float>::infinity();
+    poisoned.Add(w);
+  }
+  const std::string e = ErrorOf([&] { Train(config, poisoned, train, QuietRun(TempDir("nan"))); });
+  EXPECT_NE(e.find("training diverged in epoch 1"), std::string::npos) << e;
+  config.batch_size = 100000000;
+  const std::string big = ErrorOf([&] { Train(config, train, train, QuietRun(TempDir("big"))); });
+  EXPECT_NE(big.find("a batch of 100000000 windows of k = 2 frames at 16x16 needs"),
+            std::string::npos) << big;
+  EXPECT_NE(big.find("lower train.batch_size or train.net.k"), std::string::npos) << big;
 }
 
 TEST(ModelTrain, RejectsBadInput) {

@@ -63,7 +63,8 @@ def test_torchscript_export_runs_in_cpp_with_the_python_outputs(tmp_path):
     module, meta = torch_net.load_exported(path)
     assert meta["format"] == torch_net.FORMAT and meta["net"]["k"] == 4 and meta["epoch"] == 3
     cpp = g2p.Predictor(path)
-    assert cpp.shape == {"k": 4, "l": 5, "image_size": 32, "grid_size": 32}
+    assert cpp.shape == {"k": 4, "l": 5, "image_size": 32, "grid_size": 32, "inputs": [],
+                         "input_dim": 0}
     net.eval()
     for i in range(3):
         rgb, grid, tau = random_inputs(cpp.shape, seed=10 + i)

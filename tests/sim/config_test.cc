@@ -60,7 +60,12 @@ TEST(Validation, EachSectionNamesItsFieldAndValue) {
   EXPECT_THAT(ErrorAfter<RobotConfig>([](RobotConfig& c) { c.dt = 0; }),
               HasSubstr("dt must be in (0, 1] s, got 0"));
   EXPECT_THAT(ErrorAfter<RoomConfig>([](RoomConfig& c) { c.floor_tile = -1; }),
-              HasSubstr("room floor_tile must be > 0 m, got -1"));
+              HasSubstr("room floor_tile must be > 0 m and give at most 1e6 tiles, got -1"));
+  EXPECT_THAT(ErrorAfter<RoomConfig>(
+                  [](RoomConfig& c) { c.width = std::numeric_limits<double>::infinity(); }),
+              HasSubstr("room width and depth must be in (0, 1000] m (got inf, 9)"));
+  EXPECT_THAT(ErrorAfter<RoomConfig>([](RoomConfig& c) { c.floor_tile = 0.001; }),
+              HasSubstr("at most 1e6 tiles, got 0.001 m (1.08e+08 tiles)"));
   EXPECT_THAT(ErrorAfter<RoomConfig>([](RoomConfig& c) { c.wall_rgb[1] = 1.5; }),
               HasSubstr("room wall_rgb components must be in [0, 1]"));
   EXPECT_THAT(ErrorAfter<RoomConfig>([](RoomConfig& c) { c.map_occupied_threshold = 0; }),
