@@ -325,6 +325,12 @@ OccupancyGrid LoadMap(const std::string& yaml_path, MapMetadata* metadata) {
   return grid;
 }
 
+DistanceFieldOptions MapFieldOptions(bool allow_unknown) {
+  DistanceFieldOptions options;
+  options.unknown_is_occupied = !allow_unknown;
+  return options;
+}
+
 void SaveMap(const OccupancyGrid& grid, const std::string& yaml_path, double occupied_thresh,
              double free_thresh) {
   Require(!grid.empty(), "{}: cannot save an empty occupancy grid", yaml_path);

@@ -92,6 +92,64 @@ TEST(MapIo, AsciiPgmReadsLikeBinary) {
   EXPECT_EQ(LoadMap(kData + "tiny_ascii.yaml"), LoadMap(kData + "tiny_trinary.yaml"));
 }
 
+// a map with thresholds occupied 0.6, free 0.2 and one row of pixels where p lands exactly on
+// them (102: p = 153/255 = 0.6, 204: p = 0.2, both exact in doubles) and just beside
+std::string WriteThresholdMap(const std::string& name, const std::string& extra) {
+  const fs::path dir = fs::path(G2P_BINARY_DIR) / "tmp" / "grid_map_io" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  WriteFileAtomic((dir / "t.pgm").string(), "P2\n8 1\n255\n0 101 102 103 153 203 204 205\n");
+  WriteFileAtomic((dir / "t.yaml").string(),
+                  "image: t.pgm\nresolution: 0.1\norigin: [0, 0, 0]\noccupied_thresh: 0.6\n"
+                  "free_thresh: 0.2\n" + extra);
+  return (dir / "t.yaml").string();
+}
+
+std::vector<int> Row0(const OccupancyGrid& g) {
+  std::vector<int> row;
+  for (int cx = 0; cx < g.width(); ++cx) row.push_back(g.at(cx, 0));
+  return row;
+}
+
+// map_server compares strictly (p > occupied, p < free): p on a threshold is neither
+TEST(MapIo, ThresholdsAreStrictAndReadFromTheYaml) {
+  ASSERT_EQ((255 - 102) / 255.0, 0.6);
+  ASSERT_EQ((255 - 204) / 255.0, 0.2);
+  MapMetadata meta;
+  const OccupancyGrid t = LoadMap(WriteThresholdMap("thresh_trinary", ""), &meta);
+  EXPECT_EQ(meta.occupied_thresh, 0.6);
+  EXPECT_EQ(meta.free_thresh, 0.2);
+  // p:                    1  0.604 0.6  0.596 0.4 0.204 0.2 0.196
+  EXPECT_EQ(Row0(t), (std::vector<int>{100, 100, -1, -1, -1, -1, -1, 0}));
+  // scale: 99 (p - free) / (occupied - free), rounded, between the thresholds
+  const OccupancyGrid s = LoadMap(WriteThresholdMap("thresh_scale", "mode: scale\n"));
+  EXPECT_EQ(Row0(s), (std::vector<int>{100, 100, 99, 98, 50, 1, 0, 0}));
+  // negate: p = pixel / 255 (0, 0.396, 0.4, 0.404, 0.6, 0.796, 0.8, 0.804)
+  const OccupancyGrid n = LoadMap(WriteThresholdMap("thresh_negate", "negate: 1\n"));
+  EXPECT_EQ(Row0(n), (std::vector<int>{0, -1, -1, -1, -1, 100, 100, 100}));
+  const OccupancyGrid ns =
+      LoadMap(WriteThresholdMap("thresh_negate_scale", "negate: 1\nmode: scale\n"));
+  EXPECT_EQ(Row0(ns), (std::vector<int>{0, 49, 50, 50, 99, 100, 100, 100}));
+  // raw: the pixel itself, values above 100 unknown; negate does not apply (as in Nav2)
+  const OccupancyGrid r = LoadMap(WriteThresholdMap("thresh_raw", "negate: 1\nmode: raw\n"));
+  EXPECT_EQ(Row0(r), (std::vector<int>{0, -1, -1, -1, -1, -1, -1, -1}));
+}
+
+// map files: unknown is an obstacle for the distance field unless allow_unknown
+TEST(MapIo, MapFieldOptionsMakeUnknownLethal) {
+  EXPECT_TRUE(MapFieldOptions().unknown_is_occupied);
+  EXPECT_TRUE(MapFieldOptions(false).unknown_is_occupied);
+  EXPECT_FALSE(MapFieldOptions(true).unknown_is_occupied);
+  // the rest as DistanceFieldOptions' defaults (egocentric grids keep unknown free)
+  EXPECT_FALSE(DistanceFieldOptions().unknown_is_occupied);
+  EXPECT_EQ(MapFieldOptions().occupied_threshold, DistanceFieldOptions().occupied_threshold);
+  EXPECT_EQ(MapFieldOptions().max_distance, DistanceFieldOptions().max_distance);
+  const OccupancyGrid g = LoadMap(kData + "tiny_trinary.yaml");
+  ASSERT_EQ(g.at(2, 2), -1);
+  EXPECT_LT(DistanceField(g, MapFieldOptions()).AtCell(2, 2), 0.0);
+  EXPECT_GT(DistanceField(g, MapFieldOptions(true)).AtCell(2, 2), 0.0);
+}
+
 TEST(MapIo, LoadSaveLoadRoundTripsExactly) {
   const std::string dir = TempDir("roundtrip");
   // the fixture

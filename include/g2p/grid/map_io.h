@@ -7,7 +7,10 @@
 /// Semantics as map_server: p = (255 - pixel) / 255 (or pixel / 255 when negate);
 /// trinary: p > occupied_thresh -> 100, p < free_thresh -> 0, else -1;
 /// scale: as trinary but in-between values become 99 * (p - free) / (occupied - free) (rounded);
-/// raw: the pixel value itself (0..100, others -1; negate does not apply).
+/// raw: the pixel value itself (0..100, others -1; negate does not apply, as in Nav2's
+/// map_server; ROS 1's map_server negated raw pixels too).
+/// The comparisons are strict, as in map_server: p == occupied_thresh is not occupied and
+/// p == free_thresh is not free.
 /// Keys image, resolution and origin are required; negate (0), occupied_thresh (0.65),
 /// free_thresh (0.196) and mode (trinary) default as shown; other keys are ignored.
 /// Images: 8-bit PGM, binary P5 or ascii P2 (maxval < 255 is rescaled to 0..255), or PNG (the
@@ -15,6 +18,7 @@
 
 #include <string>
 
+#include "g2p/grid/distance_field.h"
 #include "g2p/grid/occupancy_grid.h"
 
 namespace g2p::grid {
@@ -36,6 +40,12 @@ struct MapMetadata {
 /// an origin that is not [x, y, yaw], thresholds outside [0, 1] or free >= occupied, a missing
 /// image, a bad PGM header, or a wrong pixel count.
 OccupancyGrid LoadMap(const std::string& yaml_path, MapMetadata* metadata = nullptr);
+
+/// The distance field options for a map loaded from a file: unknown cells are obstacles (lethal,
+/// and kept clear of like any obstacle) unless `allow_unknown` (Nav2's name for planning through
+/// them), which counts them free. Egocentric LiDAR grids, mostly unknown, keep
+/// DistanceFieldOptions' own default (unknown free) and do not use this.
+DistanceFieldOptions MapFieldOptions(bool allow_unknown = false);
 
 /// Writes `<yaml_path>` and a PGM beside it (same stem), as map_saver does (trinary, 254 free,
 /// 0 occupied, 205 unknown): cells in [0, 100 free_thresh] are free, cells >= 100
