@@ -1,6 +1,7 @@
 # Example config of `mpc plan` and `bench mpc`: the robot and the `mpc:` section
 # (include/g2p/mpc/mpc_controller.h, MpcConfig). Every key is optional; absent keys take the
-# defaults shown here.
+# defaults shown here (`mpc plan`'s: global_path.enabled is true for it, false in a project
+# config, where the policies drive as before unless their config turns it on).
 robot:               # the robot planned for (g2p/core/robot.h; in a project config: sim.robot)
   length: 0.6        # m, base along x
   width: 0.5         # m
@@ -32,3 +33,11 @@ mpc:
     alpha_min: 5.0e-5
     regularization_min: 1.0e-9
     regularization_max: 1.0e+8
+  global_path:       # a global route for the MPC (include/g2p/mpc/global_path.h): A* on the grid
+                     # inflated by `inflation`, the MPC's target a carrot `lookahead` m along it
+    enabled: true        # `mpc plan` on a map (--no-global-path: the MPC alone)
+    allow_unknown: false # unknown cells are lethal (--allow-unknown plans through them)
+    inflation: 0.4       # m, clearance of the path's cells (the base's disc radius is 0.39 m)
+    cost_weight: 3.0     # extra cost factor at the inflation radius: prefer clearance
+    cost_decay: 3.0      # 1/m, decay of that cost with clearance (Nav2's cost_scaling_factor)
+    lookahead: 1.5       # m along the path from the closest point to the MPC's target

@@ -35,7 +35,7 @@ const char* ModeName(grid::MapMode m) {
 void PrintMapInfo(const std::string& path) {
   grid::MapMetadata meta;
   const grid::OccupancyGrid g = grid::LoadMap(path, &meta);
-  const grid::DistanceField field(g);
+  const grid::DistanceField field(g, grid::MapFieldOptions());
   const auto c = g.Count();
   const double n = double(g.size());
   const double clearance = *std::max_element(field.values().begin(), field.values().end());
@@ -54,8 +54,10 @@ void PrintMapInfo(const std::string& path) {
     std::printf("other:       %lld (%.1f%%, values 1..64)\n", (long long)c.other,
                 100.0 * c.other / n);
   }
-  std::printf("clearance:   %.3f m at most (signed distance field, max_distance %g m)\n", clearance,
-              field.options().max_distance);
+  std::printf(
+      "clearance:   %.3f m at most (signed distance field, unknown cells lethal, max_distance %g "
+      "m)\n",
+      clearance, field.options().max_distance);
 }
 
 }  // namespace
@@ -76,7 +78,8 @@ void AddGridCommands(CLI::App& app, CLI::App& bench) {
     auto path = std::make_shared<std::string>();
     auto out = std::make_shared<std::string>();
     auto opts = std::make_shared<grid::MapRenderOptions>();
-    auto field_opts = std::make_shared<grid::DistanceFieldOptions>();
+    auto allow_unknown = std::make_shared<bool>(false);
+    auto unknown_occupied = std::make_shared<bool>(false);
     cmd->add_option("map", *path, "map_server YAML file")->required();
     cmd->add_option("--out,-o", *out, "PNG to write")->required();
     cmd->add_option("--size", opts->map_size_px, "pixels along the map's longer side (16-8192)")
@@ -87,11 +90,13 @@ void AddGridCommands(CLI::App& app, CLI::App& bench) {
         ->capture_default_str();
     cmd->add_option("--contour", opts->contour_step, "metres between contour lines (0: none)")
         ->capture_default_str();
-    cmd->add_flag("--unknown-is-occupied", field_opts->unknown_is_occupied,
-                  "treat unknown cells as obstacles in the distance field");
+    cmd->add_flag("--allow-unknown", *allow_unknown,
+                  "count unknown cells free in the distance field (default: lethal obstacles)");
+    cmd->add_flag("--unknown-is-occupied", *unknown_occupied,
+                  "unknown cells are obstacles: the default now (kept for old scripts)");
     cmd->callback([=] {
       const grid::OccupancyGrid g = grid::LoadMap(*path);
-      const grid::DistanceField field(g, *field_opts);
+      const grid::DistanceField field(g, grid::MapFieldOptions(*allow_unknown));
       grid::MapRenderOptions o = *opts;
       o.title = fmt::format("{}  ({} x {} cells, {:g} m/cell)",
                             std::filesystem::path(*path).filename().string(), g.width(), g.height(),

@@ -43,12 +43,24 @@ std::vector<double> ParseNumbers(const std::string& text, size_t count, const ch
   return out;
 }
 
-// a start or goal the plan can use: on the map, in a free cell, clear of the walls
+// `mpc plan`'s config: as MpcFile, but the global path is on by default (maps are where a
+// global route matters; the policies keep mpc.global_path off unless their config turns it on)
+struct PlanFile : MpcFile {
+  PlanFile() { mpc.global_path.enabled = true; }
+};
+
+// a start or goal the plan can use: on the map, in a known cell (unless unknown cells are
+// allowed), clear of the walls
 void RequireFreePoint(const grid::OccupancyGrid& map, const grid::DistanceField& field,
-                      const Eigen::Vector2d& p, const char* flag, const std::string& map_path) {
+                      const Eigen::Vector2d& p, const char* flag, const std::string& map_path,
+                      bool allow_unknown) {
   int cx = 0, cy = 0;
   Require(map.WorldToCell(p, &cx, &cy), "{}: ({}, {}) is outside the map {}", flag, p.x(), p.y(),
           map_path);
+  Require(allow_unknown || map.at(cx, cy) != grid::OccupancyGrid::kUnknown,
+          "{}: ({}, {}) is in an unknown cell of {} (unknown cells are lethal; --allow-unknown "
+          "plans through them)",
+          flag, p.x(), p.y(), map_path);
   Require(field.Distance(p) > 0.0, "{}: ({}, {}) is inside an obstacle of {}", flag, p.x(), p.y(),
           map_path);
 }
@@ -58,27 +70,14 @@ struct PlanArgs {
   std::string map, start, goal, out = "plan.png";
   int max_steps = 600;
   double tolerance = 0.1;
+  bool no_global_path = false, allow_unknown = false;
 };
 
-void RunPlan(const PlanArgs& args) {
-  const MpcFile file = LoadConfig<MpcFile>(args.config.configs, args.config.overrides);
-  const std::vector<double> s = ParseNumbers(args.start, 3, "--start");
-  const std::vector<double> g = ParseNumbers(args.goal, 2, "--goal");
-  const grid::OccupancyGrid map = grid::LoadMap(args.map);
-  const grid::DistanceField field(map);
-  mpc::MpcController controller(file.mpc, file.robot);
-  const Pose2 start(s[0], s[1], s[2]);
-  const Eigen::Vector2d goal(g[0], g[1]);
-  RequireFreePoint(map, field, start.translation(), "--start", args.map);
-  RequireFreePoint(map, field, goal, "--goal", args.map);
-  Require(args.max_steps >= 1, "--max-steps must be >= 1, got {}", args.max_steps);
-  Require(std::isfinite(args.tolerance) && args.tolerance > 0,
-          "--tolerance must be finite and > 0, got {}", args.tolerance);
-  mpc::ClosedLoopOptions loop;
-  loop.max_steps = args.max_steps;
-  loop.goal_tolerance = args.tolerance;
-  const mpc::ClosedLoopResult r = mpc::RunClosedLoop(controller, start, goal, field, loop);
-  // the figure, the resolved config beside it, and a one-line summary
+// the figure, the resolved config beside it, and a one-line JSON summary
+void ReportPlan(const PlanArgs& args, const PlanFile& file, const grid::OccupancyGrid& map,
+                const grid::DistanceField& field, const mpc::MpcController& controller,
+                const mpc::MapRunResult& run, const Eigen::Vector2d& goal) {
+  const mpc::ClosedLoopResult& r = run.loop;
   mpc::PlanFigure fig;
   fig.path = r.poses;
   fig.goal = goal;
@@ -86,11 +85,18 @@ void RunPlan(const PlanArgs& args) {
                           std::filesystem::path(args.map).filename().string(), goal.x(), goal.y(),
                           r.reached ? "reached" : "NOT reached", file.robot.dt * r.commands.size(),
                           r.min_clearance);
+  if (run.followed_path) {
+    fig.global_path = run.path.points;
+    fig.title += fmt::format(", global path {:.1f} m", run.path.length);
+  }
   mpc::WritePlanFigure(args.out, map, field, controller.cost().collision().footprint(), fig);
   WriteConfig(file, args.out + ".config.yaml");
   int failures = 0;
   for (const mpc::MpcStatus st : r.statuses)
     failures += st == mpc::MpcStatus::kSolveFailed || st == mpc::MpcStatus::kInvalidInput;
+  double driven = 0.0;
+  for (size_t i = 1; i < r.poses.size(); ++i)
+    driven += (r.poses[i].translation() - r.poses[i - 1].translation()).norm();
   nlohmann::ordered_json j;
   j["reached"] = r.reached;
   j["steps"] = r.commands.size();
@@ -100,7 +106,40 @@ void RunPlan(const PlanArgs& args) {
   j["solve_ms_max"] = r.solve_ms_max;
   j["failed_cycles"] = failures;
   j["figure"] = args.out;
+  j["global_path"] = run.followed_path;
+  j["global_path_length_m"] = run.followed_path ? nlohmann::ordered_json(run.path.length) : nullptr;
+  j["global_path_ms"] = run.followed_path ? nlohmann::ordered_json(run.plan_ms) : nullptr;
+  j["driven_length_m"] = driven;
   std::printf("%s\n", j.dump().c_str());
+}
+
+void RunPlan(const PlanArgs& args) {
+  PlanFile file = LoadConfig<PlanFile>(args.config.configs, args.config.overrides);
+  if (args.no_global_path) file.mpc.global_path.enabled = false;
+  if (args.allow_unknown) file.mpc.global_path.allow_unknown = true;
+  const bool allow_unknown = file.mpc.global_path.allow_unknown;
+  const std::vector<double> s = ParseNumbers(args.start, 3, "--start");
+  const std::vector<double> g = ParseNumbers(args.goal, 2, "--goal");
+  const grid::OccupancyGrid map = grid::LoadMap(args.map);
+  // a map file: unknown cells are obstacles for the MPC and the planner unless allowed
+  const grid::DistanceField field(map, grid::MapFieldOptions(allow_unknown));
+  mpc::MpcController controller(file.mpc, file.robot);
+  const Pose2 start(s[0], s[1], s[2]);
+  const Eigen::Vector2d goal(g[0], g[1]);
+  RequireFreePoint(map, field, start.translation(), "--start", args.map, allow_unknown);
+  RequireFreePoint(map, field, goal, "--goal", args.map, allow_unknown);
+  Require(args.max_steps >= 1, "--max-steps must be >= 1, got {}", args.max_steps);
+  Require(std::isfinite(args.tolerance) && args.tolerance > 0,
+          "--tolerance must be finite and > 0, got {}", args.tolerance);
+  mpc::ClosedLoopOptions loop;
+  loop.max_steps = args.max_steps;
+  loop.goal_tolerance = args.tolerance;
+  const mpc::MapRunResult run = mpc::RunClosedLoopOnMap(controller, map, field, start, goal, loop);
+  Require(!file.mpc.global_path.enabled || run.followed_path,
+          "global path: {} (mpc.global_path.inflation {} m; --no-global-path drives the MPC "
+          "alone)",
+          run.path.message, file.mpc.global_path.inflation);
+  ReportPlan(args, file, map, field, controller, run, goal);
 }
 
 struct BenchArgs {
@@ -134,8 +173,9 @@ void AddMpcCommands(CLI::App& app, CLI::App& bench) {
 
   auto plan_args = std::make_shared<PlanArgs>();
   CLI::App* plan = mpc->add_subcommand(
-      "plan", "closed loop (kinematic robot) on a map_server map; writes a PNG of map, distance "
-              "field and path, and prints a JSON summary");
+      "plan", "closed loop (kinematic robot) on a map_server map, following a global A* path "
+              "(mpc.global_path); writes a PNG of map, distance field and paths, and prints a "
+              "JSON summary");
   plan->add_option("--map", plan_args->map, "map_server YAML")->required();
   plan->add_option("--start", plan_args->start, "x,y,yaw in the map frame (m, rad)")->required();
   plan->add_option("--goal", plan_args->goal, "x,y in the map frame (m)")->required();
@@ -144,6 +184,10 @@ void AddMpcCommands(CLI::App& app, CLI::App& bench) {
   plan->add_option("--max-steps", plan_args->max_steps, "cycles of 0.1 s")->capture_default_str();
   plan->add_option("--tolerance", plan_args->tolerance, "m, goal reached within")
       ->capture_default_str();
+  plan->add_flag("--no-global-path", plan_args->no_global_path,
+                 "the MPC alone, straight at the goal (mpc.global_path.enabled=false)");
+  plan->add_flag("--allow-unknown", plan_args->allow_unknown,
+                 "plan through unknown cells (mpc.global_path.allow_unknown=true); else lethal");
   AddConfigOptions(plan, &plan_args->config);
   plan->callback([plan_args] { RunPlan(*plan_args); });
 

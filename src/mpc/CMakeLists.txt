@@ -1,5 +1,5 @@
 g2p_module(NAME mpc
-  SOURCES model.cc costs.cc ilqr.cc mpc_controller.cc plot.cc
+  SOURCES model.cc costs.cc ilqr.cc mpc_controller.cc global_path.cc plot.cc
   DEPS g2p::core g2p::grid Eigen3::Eigen)
 
 # IPOPT reference (verification only: tests, the bench and `gesture2path bench mpc`), kept out of

@@ -212,6 +212,7 @@ ClosedLoopResult RunClosedLoop(MpcController& controller, const Pose2& start,
                                const ClosedLoopOptions& options,
                                const ClosedLoopObserver& observer) {
   controller.Reset();
+  if (options.follower != nullptr) options.follower->Reset();
   ClosedLoopResult out;
   out.poses.reserve(options.max_steps + 1);
   out.commands.reserve(options.max_steps);
@@ -228,13 +229,16 @@ ClosedLoopResult RunClosedLoop(MpcController& controller, const Pose2& start,
       out.reached = true;
       break;
     }
-    // one cycle: solve, then the kinematic robot executes the command for dt
+    // one cycle: solve (towards the goal, or the carrot on the path), then the kinematic robot
+    // executes the command for dt
+    const Eigen::Vector2d target =
+        options.follower != nullptr ? options.follower->Target(pose.translation()) : p_PG;
     const double c0 = observer ? ThreadCpuMs() : 0.0;
     const auto t0 = std::chrono::steady_clock::now();
-    const MpcResult& r = controller.Solve(pose, velocity, p_PG, field);
+    const MpcResult& r = controller.Solve(pose, velocity, target, field);
     bool go_on = true;
     if (observer)
-      go_on = observer({step, &pose, &velocity, &r, MsSince(t0), ThreadCpuMs() - c0});
+      go_on = observer({step, &pose, &velocity, &r, MsSince(t0), ThreadCpuMs() - c0, target});
     out.commands.push_back(r.command);
     out.statuses.push_back(r.status);
     out.solve_ms_max = std::max(out.solve_ms_max, r.solve_ms);

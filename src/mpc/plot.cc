@@ -45,6 +45,8 @@ void WritePlanFigure(const std::string& path, const grid::OccupancyGrid& grid,
       for (int c = 0; c < footprint.count; ++c)
         canvas.WorldCircleOutline(figure.path[i].TransformPoint(footprint.centers[c]),
                                   footprint.radius, Color::Rgb(255, 140, 0, 0.7), 1.0);
+    if (!figure.global_path.empty())
+      canvas.WorldPolyline(figure.global_path, Color::Rgb(30, 90, 255, 0.85), 1.5);
     canvas.WorldPolyline(line, Color::Rgb(220, 20, 60), 2.5);
     if (!figure.path.empty()) {
       const Pose2& s = figure.path.front();
@@ -55,7 +57,10 @@ void WritePlanFigure(const std::string& path, const grid::OccupancyGrid& grid,
     canvas.WorldCircle(figure.goal, 0.12, Color::Rgb(50, 205, 50));
     canvas.WorldCircleOutline(figure.goal, 0.2, Color::Rgb(0, 100, 0), 1.5);
     canvas.Text(10 + k * (panel + 10), top + panel * aspect + 25,
-                k == 0 ? "occupancy map + closed-loop path (footprint every 1 s)"
+                k == 0 ? (figure.global_path.empty()
+                              ? "occupancy map + closed-loop path (footprint every 1 s)"
+                              : "occupancy map + global path (blue) + closed-loop path (red, "
+                                "footprint every 1 s)")
                        : "signed distance field (0 .. 2 m) + path",
                 13);
   }

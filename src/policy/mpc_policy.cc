@@ -2,10 +2,12 @@
 
 #include <chrono>
 
+#include "g2p/mpc/global_path.h"
+
 namespace g2p::policy {
 
 MpcDriver::MpcDriver(const mpc::MpcConfig& config, const RobotDescription& robot)
-    : mpc_(config, robot) {}
+    : mpc_(config, robot), planner_(config.global_path.planner()) {}
 
 void MpcDriver::Reset() { mpc_.Reset(); }
 
@@ -14,7 +16,8 @@ Twist MpcDriver::Drive(const sim::Observation& obs, const Eigen::Vector2d& targe
   const auto t0 = std::chrono::steady_clock::now();
   // the grid is egocentric: plan in the robot frame of this step (the pose is the identity)
   field_.Update(obs.occupancy);
-  const Eigen::Vector2d target_R = obs.pose.InverseTransformPoint(target_W);
+  Eigen::Vector2d target_R = obs.pose.InverseTransformPoint(target_W);
+  if (mpc_.config().global_path.enabled) target_R = Carrot(obs.occupancy, target_R);
   mpc_.SetSpeedCap(speed_cap);
   const mpc::MpcResult& r = mpc_.Solve(Pose2(), obs.velocity, target_R, field_);
   record->command = r.command;
@@ -25,6 +28,13 @@ Twist MpcDriver::Drive(const sim::Observation& obs, const Eigen::Vector2d& targe
     record->planned_W[i] = obs.pose * Eigen::Vector2d(r.planned_states[i].x(), r.planned_states[i].y());
   record->mpc_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return r.command;
+}
+
+Eigen::Vector2d MpcDriver::Carrot(const grid::OccupancyGrid& grid, const Eigen::Vector2d& target_R) {
+  const grid::GlobalPath& path = planner_.Plan(grid, field_, Eigen::Vector2d::Zero(), target_R);
+  if (!path.ok()) return target_R;
+  mpc::PathFollower follower(path.points, mpc_.config().global_path.lookahead);
+  return follower.Target(Eigen::Vector2d::Zero());
 }
 
 MpcPolicy::MpcPolicy(const mpc::MpcConfig& config, double cruise_mps,

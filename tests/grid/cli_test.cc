@@ -95,6 +95,54 @@ TEST(MpcPlanCli, RefusesStartsAndGoalsItCannotUse) {
   EXPECT_TRUE(Contains(r.output, "--max-steps must be >= 1")) << r.output;
 }
 
+// the acceptance check from the command line: through configs/maps/maze.yaml (the test
+// maze) `mpc plan` follows its global path to the goal; with --no-global-path the MPC alone does
+// not get there
+TEST(MpcPlanCli, GlobalPathThroughTheMaze) {
+  const std::string map = std::string(G2P_SOURCE_DIR) + "/configs/maps/maze.yaml";
+  const std::string out = (std::filesystem::temp_directory_path() /
+                           ("g2p_maze_" + std::to_string(getpid()) + ".png")).string();
+  const std::string base =
+      "mpc plan --map " + map + " --start 1.2,1.3,0 --goal 8.8,6.6 --out " + out;
+  CliRun r = RunCli(base);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(Contains(r.output, "\"reached\":true")) << r.output;
+  EXPECT_TRUE(Contains(r.output, "\"global_path\":true")) << r.output;
+  EXPECT_TRUE(Contains(r.output, "\"global_path_length_m\":")) << r.output;
+  EXPECT_TRUE(Contains(g2p::ReadFile(out + ".config.yaml"), "global_path")) << r.output;
+  r = RunCli(base + " --no-global-path --max-steps 300");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(Contains(r.output, "\"reached\":false")) << r.output;
+  EXPECT_TRUE(Contains(r.output, "\"global_path\":false")) << r.output;
+  EXPECT_TRUE(Contains(r.output, "\"global_path_length_m\":null")) << r.output;
+  // a path the planner cannot find is an error that says why and how to go without it
+  r = RunCli(base + " --set mpc.global_path.inflation=1.5");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_TRUE(Contains(r.output, "global path: ")) << r.output;
+  EXPECT_TRUE(Contains(r.output, "--no-global-path")) << r.output;
+  std::filesystem::remove(out);
+  std::filesystem::remove(out + ".config.yaml");
+}
+
+// unknown cells of a map file are lethal: a goal in the atrium's unknown corner is refused,
+// naming --allow-unknown, which plans through them
+TEST(MpcPlanCli, UnknownCellsAreLethalUnlessAllowed) {
+  const std::string map = std::string(G2P_SOURCE_DIR) + "/configs/maps/atrium.yaml";
+  const std::string out = (std::filesystem::temp_directory_path() /
+                           ("g2p_unknown_" + std::to_string(getpid()) + ".png")).string();
+  const std::string base =
+      "mpc plan --map " + map + " --start 8.5,1,0 --goal 11,0.9 --out " + out;
+  CliRun r = RunCli(base);
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_TRUE(Contains(r.output, "--goal: (11, 0.9) is in an unknown cell")) << r.output;
+  EXPECT_TRUE(Contains(r.output, "--allow-unknown")) << r.output;
+  r = RunCli(base + " --allow-unknown");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(Contains(r.output, "\"reached\":true")) << r.output;
+  std::filesystem::remove(out);
+  std::filesystem::remove(out + ".config.yaml");
+}
+
 // bad flags exit with 2 and name the flag; --help with 0
 TEST(GridCli, BadFlagsExitWith2) {
   const std::string map = kData + "tiny_trinary.yaml";

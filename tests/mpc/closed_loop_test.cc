@@ -1,15 +1,20 @@
 // Closed loop with the kinematic model: the robot reaches the goal, keeps the margin and sends
-// only commands inside the limits, on the person scene and on a map_server map file.
+// only commands inside the limits, on the person scene and on a map_server map file; on
+// the maps the tests make (a maze, pillars, an unknown doorway), with and without the global path.
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <limits>
+#include <string>
+#include <vector>
 
 #include "g2p/grid/distance_field.h"
 #include "g2p/grid/map_io.h"
 #include "g2p/mpc/mpc_controller.h"
 #include "g2p/mpc/reference/scenes.h"
+#include "../grid/test_maps.h"
 
 namespace g2p::mpc {
 namespace {
@@ -163,6 +168,126 @@ TEST(ClosedLoopTest, SpeedCapBoundsTheCommandAndBrakesFromAbove) {
   EXPECT_NEAR(braking.command.v, 1.2 - robot.a_max * robot.dt, 1e-6);
   fast.SetSpeedCap(std::numeric_limits<double>::infinity());
   EXPECT_GT(fast.Solve(scene.start, Twist{1.2, 0.0}, scene.goal, field).command.v, 0.3);
+}
+
+}  // namespace
+}  // namespace g2p::mpc
+
+namespace g2p::mpc {
+namespace {
+
+namespace test_maps = grid::test_maps;
+
+// the maps through the project's map writer and reader, as `mpc plan` reads them
+grid::OccupancyGrid MapFile(const grid::OccupancyGrid& grid, const std::string& name) {
+  const std::filesystem::path dir =
+      std::filesystem::path(G2P_BINARY_DIR) / "tmp" / "mpc_closed_loop" / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return test_maps::ThroughMapFile(grid, dir.string(), name);
+}
+
+// stops the loop when the robot has moved less than 0.2 m in the last 10 s: it stalled
+struct StallWatch {
+  std::vector<Eigen::Vector2d> positions;
+  bool stalled = false;
+  ClosedLoopObserver Observer() {
+    return [this](const ClosedLoopCycle& c) {
+      positions.push_back(c.pose->translation());
+      const size_t n = positions.size();
+      if (n > 100 && (positions[n - 1] - positions[n - 101]).norm() < 0.2) stalled = true;
+      return !stalled;
+    };
+  }
+};
+
+// The acceptance test: through the maze the MPC alone runs into wall B from below and
+// stays there (a local minimum: the goal is straight above, the way round 12 m back); following
+// the global path it reaches the goal.
+TEST(ClosedLoopOnMap, TheGlobalPathGetsThroughTheMazeWhereTheMpcAloneStalls) {
+  const grid::OccupancyGrid maze = MapFile(test_maps::MakeMaze(), "maze");
+  const grid::DistanceField field(maze, grid::MapFieldOptions());
+  MpcConfig config;
+  config.global_path.enabled = true;
+  MpcController guided(config);
+  ClosedLoopOptions loop;
+  loop.max_steps = 900;
+  StallWatch watch;
+  const MapRunResult with =
+      RunClosedLoopOnMap(guided, maze, field, test_maps::kMazeStart, test_maps::kMazeGoal, loop,
+                         watch.Observer());
+  ASSERT_TRUE(with.path.ok()) << with.path.message;
+  EXPECT_TRUE(with.followed_path);
+  EXPECT_TRUE(with.loop.reached);
+  EXPECT_FALSE(watch.stalled);
+  EXPECT_GE(with.loop.min_clearance, config.costs.collision.margin);
+  ExpectCommandsInLimits(with.loop, guided.limits());
+  config.global_path.enabled = false;
+  MpcController alone(config);
+  StallWatch watch_alone;
+  const MapRunResult without =
+      RunClosedLoopOnMap(alone, maze, field, test_maps::kMazeStart, test_maps::kMazeGoal, loop,
+                         watch_alone.Observer());
+  EXPECT_FALSE(without.followed_path);
+  EXPECT_FALSE(without.loop.reached);
+  EXPECT_TRUE(watch_alone.stalled);
+  // stuck in the middle corridor, under the goal
+  const Eigen::Vector2d stuck = without.loop.poses.back().translation();
+  EXPECT_GT(stuck.y(), 2.7);
+  EXPECT_LT(stuck.y(), 5.1);
+  EXPECT_GE(without.loop.min_clearance, config.costs.collision.margin);
+  std::printf("maze: with the global path (%.1f m) reached in %zu steps; the MPC alone stalled "
+              "at (%.2f, %.2f) after %zu steps, %.2f m from the goal\n",
+              with.path.length, with.loop.commands.size(), stuck.x(), stuck.y(),
+              without.loop.commands.size(), without.loop.final_distance);
+}
+
+TEST(ClosedLoopOnMap, ThroughThePillars) {
+  const grid::OccupancyGrid pillars = MapFile(test_maps::MakePillars(), "pillars");
+  const grid::DistanceField field(pillars, grid::MapFieldOptions());
+  MpcConfig config;
+  config.global_path.enabled = true;
+  MpcController mpc(config);
+  const MapRunResult r = RunClosedLoopOnMap(mpc, pillars, field, Pose2(0.8, 2.25, 0.0),
+                                            Eigen::Vector2d(9.0, 3.75));
+  ASSERT_TRUE(r.path.ok()) << r.path.message;
+  EXPECT_TRUE(r.loop.reached);
+  EXPECT_GE(r.loop.min_clearance, config.costs.collision.margin);
+}
+
+// unknown cells are lethal on a map file: the robot goes round by the known opening; with
+// allow_unknown it drives through the unknown doorway; with the known opening closed there is no
+// path, said before the loop runs
+TEST(ClosedLoopOnMap, UnknownIsLethalUnlessAllowed) {
+  const grid::OccupancyGrid door = MapFile(test_maps::MakeUnknownDoor(), "door");
+  const Pose2 start(test_maps::kUnknownStart.x(), test_maps::kUnknownStart.y(), 0.0);
+  MpcConfig config;
+  config.global_path.enabled = true;
+  MpcController lethal(config);
+  const MapRunResult round = RunClosedLoopOnMap(
+      lethal, door, grid::DistanceField(door, grid::MapFieldOptions(false)), start,
+      test_maps::kUnknownGoal);
+  ASSERT_TRUE(round.loop.reached);
+  double lowest = 10.0;
+  for (const Pose2& p : round.loop.poses)
+    if (std::abs(p.x - 5.0) < 0.3) lowest = std::min(lowest, p.y);
+  EXPECT_LT(lowest, 1.6);
+  config.global_path.allow_unknown = true;
+  MpcController through(config);
+  const MapRunResult straight = RunClosedLoopOnMap(
+      through, door, grid::DistanceField(door, grid::MapFieldOptions(true)), start,
+      test_maps::kUnknownGoal);
+  ASSERT_TRUE(straight.loop.reached);
+  EXPECT_LT(straight.loop.commands.size(), round.loop.commands.size());
+  const grid::OccupancyGrid closed = MapFile(test_maps::MakeUnknownDoor(false), "closed");
+  const MapRunResult none = RunClosedLoopOnMap(
+      lethal, closed, grid::DistanceField(closed, grid::MapFieldOptions(false)), start,
+      test_maps::kUnknownGoal);
+  EXPECT_EQ(none.path.status, grid::PathStatus::kNoPath);
+  EXPECT_FALSE(none.followed_path);
+  EXPECT_FALSE(none.loop.reached);
+  EXPECT_EQ(none.loop.poses.size(), 1u);
+  EXPECT_TRUE(none.loop.commands.empty());
 }
 
 }  // namespace

@@ -18,6 +18,23 @@ TEST_F(PolicyTest, BaselineReachesTheGoalWithoutCollision) {
   ExpectCommandsWithinLimits(log, RobotDescription{});
 }
 
+// A policy may opt in to the global path (mpc.global_path, off by default): planned on each
+// step's egocentric grid (allow_unknown: a LiDAR grid is mostly unknown), the MPC's target its
+// carrot. The baseline with it still reaches the goal without a collision.
+TEST_F(PolicyTest, BaselineWithTheGlobalPathReachesTheGoal) {
+  mpc::MpcConfig config;
+  config.global_path.enabled = true;
+  config.global_path.allow_unknown = true;
+  MpcPolicy mpc(config);
+  const auto scenario = ScenarioFor(sim::Gesture::kNone);
+  const auto log = RunEpisode(*world_, mpc, scenario, 5);
+  const auto verdict = judge::Judge(JudgeInputOf(log, *world_));
+  EXPECT_TRUE(verdict.goal_reached) << verdict.reason;
+  EXPECT_EQ(verdict.collisions, 0);
+  EXPECT_FALSE(log.timed_out);
+  ExpectCommandsWithinLimits(log, RobotDescription{});
+}
+
 // The baseline's nominal speed: the same controller and limits, its forward speed held to the
 // cruise speed (the demonstrators'), so it still reaches the goal, only later.
 TEST_F(PolicyTest, BaselineCruisesAtItsNominalSpeed) {

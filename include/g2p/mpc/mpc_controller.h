@@ -23,7 +23,9 @@
 #include <vector>
 
 #include "g2p/core/pose2.h"
+#include "g2p/grid/global_planner.h"
 #include "g2p/mpc/costs.h"
+#include "g2p/mpc/global_path.h"
 #include "g2p/mpc/ilqr.h"
 #include "g2p/mpc/model.h"
 
@@ -84,6 +86,7 @@ struct MpcConfig {
   CostsConfig costs;
   IlqrOptions solver;
   CandidatesConfig candidates;
+  GlobalPathConfig global_path;  // read by whoever runs the loop (RunClosedLoopOnMap, policies)
 
   template <class V>
   void Visit(V& v) {
@@ -95,6 +98,8 @@ struct MpcConfig {
     v("costs", costs, "cost terms");
     v("solver", solver, "iLQR options");
     v("candidates", candidates, "swerving restarts near obstacles");
+    v("global_path", global_path,
+      "a global path to follow (A* on the inflated grid); off: the MPC alone");
   }
   void Validate() const {
     Require(horizon >= 2 && horizon <= 1000, "horizon must be in 2..1000, got {}", horizon);
@@ -197,6 +202,8 @@ class MpcController {
 struct ClosedLoopOptions {
   int max_steps = 600;          // 60 s at 10 Hz
   double goal_tolerance = 0.1;  // m, stop when the position is this close to the goal
+  // when set, each cycle's MPC target is its carrot (reset first); reaching still means p_PG
+  PathFollower* follower = nullptr;
 };
 
 struct ClosedLoopResult {
@@ -216,6 +223,7 @@ struct ClosedLoopCycle {
   const Twist* velocity = nullptr;  // its current velocity (the last command)
   const MpcResult* result = nullptr;
   double wall_ms = 0.0, cpu_ms = 0.0;  // this Solve's wall time and the thread's CPU time
+  Eigen::Vector2d target = Eigen::Vector2d::Zero();  // the MPC's target (goal or carrot)
 };
 /// Called once per cycle; returning false ends the loop after this cycle's step.
 using ClosedLoopObserver = std::function<bool(const ClosedLoopCycle&)>;
@@ -228,5 +236,23 @@ ClosedLoopResult RunClosedLoop(MpcController& controller, const Pose2& start,
                                const Eigen::Vector2d& p_PG, const grid::DistanceField& field,
                                const ClosedLoopOptions& options = {},
                                const ClosedLoopObserver& observer = {});
+
+/// The closed loop on a map (`mpc plan`, the tests): with controller.config().global_path
+/// enabled, first a grid::GlobalPlanner path from start to goal on (map, field) with the block's
+/// options, then RunClosedLoop following it (a PathFollower's carrot each cycle); else
+/// RunClosedLoop alone. `field` is the map's distance field: for a map file
+/// grid::MapFieldOptions(global_path.allow_unknown), so that the MPC too keeps out of unknown
+/// space. When no path is found, `path` says why (status, message) and the loop does not run
+/// (loop.poses holds only the start, reached is false).
+struct MapRunResult {
+  grid::GlobalPath path;       // the global path (status kInvalidInput and empty when disabled)
+  bool followed_path = false;  // a path was planned and followed
+  double plan_ms = 0.0;        // wall time of the global planner
+  ClosedLoopResult loop;
+};
+MapRunResult RunClosedLoopOnMap(MpcController& controller, const grid::OccupancyGrid& map,
+                                const grid::DistanceField& field, const Pose2& start,
+                                const Eigen::Vector2d& goal, const ClosedLoopOptions& options = {},
+                                const ClosedLoopObserver& observer = {});
 
 }  // namespace g2p::mpc

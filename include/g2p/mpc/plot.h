@@ -15,6 +15,7 @@ namespace g2p::mpc {
 struct PlanFigure {
   std::string title;
   std::vector<Pose2> path;               // frame of the grid's parent
+  std::vector<Eigen::Vector2d> global_path;  // the path the MPC followed; empty: none
   Eigen::Vector2d goal = Eigen::Vector2d::Zero();
   double max_distance = 2.0;             // m, the colour map saturates here
   int footprint_every = 10;              // draw the footprint circles every n poses
