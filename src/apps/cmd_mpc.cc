@@ -71,6 +71,7 @@ struct PlanArgs {
   int max_steps = 600;
   double tolerance = 0.1;
   bool no_global_path = false, allow_unknown = false;
+  int panel_px = 700;
 };
 
 // the figure, the resolved config beside it, and a one-line JSON summary
@@ -81,6 +82,7 @@ void ReportPlan(const PlanArgs& args, const PlanFile& file, const grid::Occupanc
   mpc::PlanFigure fig;
   fig.path = r.poses;
   fig.goal = goal;
+  fig.panel_px = args.panel_px;
   fig.title = fmt::format("mpc plan: {} -> ({:.2f}, {:.2f}): {} in {:.1f} s, min clearance {:.3f} m",
                           std::filesystem::path(args.map).filename().string(), goal.x(), goal.y(),
                           r.reached ? "reached" : "NOT reached", file.robot.dt * r.commands.size(),
@@ -183,6 +185,9 @@ void AddMpcCommands(CLI::App& app, CLI::App& bench) {
       ->capture_default_str();
   plan->add_option("--max-steps", plan_args->max_steps, "cycles of 0.1 s")->capture_default_str();
   plan->add_option("--tolerance", plan_args->tolerance, "m, goal reached within")
+      ->capture_default_str();
+  plan->add_option("--panel-px", plan_args->panel_px, "width of each of the figure's two panels")
+      ->check(CLI::Range(100, 4000))
       ->capture_default_str();
   plan->add_flag("--no-global-path", plan_args->no_global_path,
                  "the MPC alone, straight at the goal (mpc.global_path.enabled=false)");

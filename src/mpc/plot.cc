@@ -30,7 +30,9 @@ void WritePlanFigure(const std::string& path, const grid::OccupancyGrid& grid,
   const Eigen::Vector2d lo = grid.GridToWorld({0.0, 0.0}), hi = grid.GridToWorld({double(w), double(h)});
   const double x0 = std::min(lo.x(), hi.x()), x1 = std::max(lo.x(), hi.x());
   const double y0 = std::min(lo.y(), hi.y()), y1 = std::max(lo.y(), hi.y());
-  const int panel = 700, top = 40;
+  Require(figure.panel_px >= 100 && figure.panel_px <= 4000,
+          "WritePlanFigure: panel_px must be in 100..4000, got {}", figure.panel_px);
+  const int panel = figure.panel_px, top = 40;
   const double aspect = (y1 - y0) / (x1 - x0);
   Canvas canvas(2 * panel + 30, int(panel * aspect) + top + 40);
   canvas.Clear({1, 1, 1});
@@ -59,8 +61,7 @@ void WritePlanFigure(const std::string& path, const grid::OccupancyGrid& grid,
     canvas.Text(10 + k * (panel + 10), top + panel * aspect + 25,
                 k == 0 ? (figure.global_path.empty()
                               ? "occupancy map + closed-loop path (footprint every 1 s)"
-                              : "occupancy map + global path (blue) + closed-loop path (red, "
-                                "footprint every 1 s)")
+                              : "map + global path (blue) + closed loop (red, footprint 1 s)")
                        : "signed distance field (0 .. 2 m) + path",
                 13);
   }

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -327,12 +328,14 @@ TEST(GlobalPlanner, PlansAcrossTheBenchmarkRoom) {
   };
   const Eigen::Vector2d a = clear_cell(0, 1), b = clear_cell(255, -1);
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();
   const GlobalPath& p = planner.Plan(g, f, a, b);
+  const double cpu_ms = 1000.0 * double(std::clock() - c0) / CLOCKS_PER_SEC;
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   ExpectClearPath(p, f, 0.3, 0.05);
-  std::printf("256 x 256 room: %.2f ms, %d cells expanded, path %.2f m\n", ms, p.expanded,
-              p.length);
+  std::printf("256 x 256 room: %.2f ms wall, %.2f ms CPU, %d cells expanded, path %.2f m\n", ms,
+              cpu_ms, p.expanded, p.length);
   EXPECT_LT(ms, 1000.0);
 }
 

@@ -19,6 +19,7 @@ struct PlanFigure {
   Eigen::Vector2d goal = Eigen::Vector2d::Zero();
   double max_distance = 2.0;             // m, the colour map saturates here
   int footprint_every = 10;              // draw the footprint circles every n poses
+  int panel_px = 700;                    // width of each of the two panels, pixels
 };
 
 /// Writes the figure as PNG (atomic). Throws g2p::Error when the grid is empty or the file cannot
