@@ -30,7 +30,9 @@ void WritePlanFigure(const std::string& path, const grid::OccupancyGrid& grid,
   const Eigen::Vector2d lo = grid.GridToWorld({0.0, 0.0}), hi = grid.GridToWorld({double(w), double(h)});
   const double x0 = std::min(lo.x(), hi.x()), x1 = std::max(lo.x(), hi.x());
   const double y0 = std::min(lo.y(), hi.y()), y1 = std::max(lo.y(), hi.y());
-  const int panel = 700, top = 40;
+  Require(figure.panel_px >= 100 && figure.panel_px <= 4000,
+          "WritePlanFigure: panel_px must be in 100..4000, got {}", figure.panel_px);
+  const int panel = figure.panel_px, top = 40;
   const double aspect = (y1 - y0) / (x1 - x0);
   Canvas canvas(2 * panel + 30, int(panel * aspect) + top + 40);
   canvas.Clear({1, 1, 1});
@@ -45,6 +47,8 @@ void WritePlanFigure(const std::string& path, const grid::OccupancyGrid& grid,
       for (int c = 0; c < footprint.count; ++c)
         canvas.WorldCircleOutline(figure.path[i].TransformPoint(footprint.centers[c]),
                                   footprint.radius, Color::Rgb(255, 140, 0, 0.7), 1.0);
+    if (!figure.global_path.empty())
+      canvas.WorldPolyline(figure.global_path, Color::Rgb(30, 90, 255, 0.85), 1.5);
     canvas.WorldPolyline(line, Color::Rgb(220, 20, 60), 2.5);
     if (!figure.path.empty()) {
       const Pose2& s = figure.path.front();
@@ -55,7 +59,9 @@ void WritePlanFigure(const std::string& path, const grid::OccupancyGrid& grid,
     canvas.WorldCircle(figure.goal, 0.12, Color::Rgb(50, 205, 50));
     canvas.WorldCircleOutline(figure.goal, 0.2, Color::Rgb(0, 100, 0), 1.5);
     canvas.Text(10 + k * (panel + 10), top + panel * aspect + 25,
-                k == 0 ? "occupancy map + closed-loop path (footprint every 1 s)"
+                k == 0 ? (figure.global_path.empty()
+                              ? "occupancy map + closed-loop path (footprint every 1 s)"
+                              : "map + global path (blue) + closed loop (red, footprint 1 s)")
                        : "signed distance field (0 .. 2 m) + path",
                 13);
   }
