@@ -21,8 +21,8 @@ struct WindowShape {
   int grid_size = 64;    // occupancy grids are grid_size x grid_size
   // the observation channels the windows carry (WindowOptions::inputs), and the mirror sign of
   // each of their values, concatenated in that order: input_dim() values per step
-  std::vector<std::string> inputs;
-  std::vector<float> input_mirror;
+  std::vector<std::string> inputs{};
+  std::vector<float> input_mirror{};
   int input_dim() const { return int(input_mirror.size()); }
   bool operator==(const WindowShape&) const = default;
 };
