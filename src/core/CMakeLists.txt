@@ -1,4 +1,4 @@
 g2p_module(NAME core
-  SOURCES rng.cc config.cc fileio.cc progress.cc log.cc canvas.cc gesture.cc
+  SOURCES rng.cc config.cc fileio.cc progress.cc log.cc canvas.cc gesture.cc output_guard.cc
   DEPS Eigen3::Eigen yaml-cpp spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json
   PRIVATE_DEPS PkgConfig::CAIRO)

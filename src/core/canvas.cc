@@ -45,17 +45,36 @@ cairo_surface_t* ToSurface(const Image& image) {
 
 }  // namespace
 
+namespace {
+
+// the PNG encoded in memory, then written by WriteFileAtomic (whose errors name the cause, a full
+// disk among them; cairo's file writer only says "error while writing to output stream")
+void SaveSurfacePng(cairo_surface_t* surface, const std::string& path) {
+  std::string bytes;
+  auto append = [](void* closure, const unsigned char* data, unsigned int length) {
+    static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+    return CAIRO_STATUS_SUCCESS;
+  };
+  const cairo_status_t st = cairo_surface_write_to_png_stream(surface, append, &bytes);
+  if (st != CAIRO_STATUS_SUCCESS)
+    Fail("cannot write PNG '{}': {}", path, cairo_status_to_string(st));
+  WriteFileAtomic(path, bytes);
+}
+
+}  // namespace
+
 void WritePng(const std::string& path, const Image& image) {
   Require(image.width > 0 && image.height > 0 &&
               image.pixels.size() == size_t(image.width) * image.height * image.channels,
           "cannot write '{}': image of {}x{}x{} has {} bytes", path, image.width, image.height,
           image.channels, image.pixels.size());
   cairo_surface_t* s = ToSurface(image);
-  WriteAtomically(path, [&](const std::string& tmp) {
-    const cairo_status_t st = cairo_surface_write_to_png(s, tmp.c_str());
-    if (st != CAIRO_STATUS_SUCCESS)
-      Fail("cannot write PNG '{}': {}", path, cairo_status_to_string(st));
-  });
+  try {
+    SaveSurfacePng(s, path);
+  } catch (...) {
+    cairo_surface_destroy(s);
+    throw;
+  }
   cairo_surface_destroy(s);
 }
 
@@ -249,11 +268,7 @@ void Canvas::WorldImage(const Image& image, double x0, double y0, double x1, dou
 
 void Canvas::SavePng(const std::string& path) const {
   cairo_surface_flush(impl_->surface);
-  WriteAtomically(path, [&](const std::string& tmp) {
-    const cairo_status_t st = cairo_surface_write_to_png(impl_->surface, tmp.c_str());
-    if (st != CAIRO_STATUS_SUCCESS)
-      Fail("cannot write PNG '{}': {}", path, cairo_status_to_string(st));
-  });
+  SaveSurfacePng(impl_->surface, path);
 }
 
 Image Canvas::ToImage() const {

@@ -48,9 +48,11 @@ void WriteFileAtomic(const std::string& path, std::string_view bytes) {
   WriteAtomically(path, [&](const std::string& tmp) {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) Fail("cannot open '{}' for writing: {}", tmp, std::strerror(errno));
+    errno = 0;
     out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) Fail("cannot write '{}': {}", tmp, std::strerror(errno));
+    out.close();  // the last buffer is written here: a full disk shows now, not later
+    if (!out)
+      Fail("cannot write '{}': {}", path, errno ? std::strerror(errno) : "write error");
   });
 }
 

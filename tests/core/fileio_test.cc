@@ -3,8 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <random>
 
+#include "g2p/core/canvas.h"
 #include "g2p/core/error.h"
+#include "g2p_test_support.h"
 
 namespace g2p {
 namespace {
@@ -30,6 +33,38 @@ TEST(FileIo, FailedWriterKeepsThePreviousFile) {
                Error);
   EXPECT_EQ(ReadFile(path), "old");
   EXPECT_FALSE(fs::exists(TempPathFor(path)));
+}
+
+// a full disk: one error naming the file and the cause, the previous file intact, no temporary
+// (a PNG too: it is encoded in memory and written the same way)
+TEST(FileIo, AFullDiskIsAnErrorThatKeepsThePreviousFile) {
+  test_support::SmallTmpfs tmpfs(5);
+  if (!tmpfs.ok()) GTEST_SKIP() << tmpfs.why();
+  const std::string path = tmpfs.dir() + "/summary.json", png = tmpfs.dir() + "/figure.png";
+  WriteFileAtomic(path, "old");
+  WritePng(png, Image(8, 8, 3, 7));
+  const std::string old_png = ReadFile(png);
+  tmpfs.FillLeaving(0);
+  std::string e = "<no error>";
+  try {
+    WriteFileAtomic(path, std::string(1 << 20, 'x'));
+  } catch (const Error& err) {
+    e = err.what();
+  }
+  EXPECT_EQ(e, "cannot write '" + path + "': No space left on device");
+  e = "<no error>";
+  Image noise(256, 256, 3);
+  std::mt19937 bits(1);  // noise does not compress: about 200 KB of PNG
+  for (auto& p : noise.pixels) p = uint8_t(bits());
+  try {
+    WritePng(png, noise);
+  } catch (const Error& err) {
+    e = err.what();
+  }
+  EXPECT_EQ(e, "cannot write '" + png + "': No space left on device");
+  EXPECT_EQ(ReadFile(path), "old");
+  EXPECT_TRUE(ReadFile(png) == old_png);
+  EXPECT_EQ(test_support::SmallTmpfs::Temporaries(tmpfs.dir()), std::vector<std::string>{});
 }
 
 TEST(FileIo, MissingFileErrorNamesPath) {
