@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <thread>
@@ -11,6 +12,7 @@
 #include "g2p/core/config.h"
 #include "g2p/core/error.h"
 #include "g2p/core/fileio.h"
+#include "g2p/core/output_guard.h"
 #ifdef G2P_HAVE_COLLECT
 #include "g2p/collect/collect.h"
 #endif
@@ -51,7 +53,12 @@ void AddCollectCommand(CLI::App& app) {
   cmd->add_option("--out", req->out, "dataset file (.h5)")->required();
   cmd->add_option("--shard", *shard, "collect episodes i, i+n, ... of the plan (i/n)")
       ->capture_default_str();
-  cmd->add_flag("--resume", req->resume, "continue an interrupted collection");
+  auto resume = cmd->add_flag("--resume", req->resume,
+                              "continue an interrupted collection (a finished one: nothing to do)");
+  cmd->add_flag("--overwrite", req->overwrite,
+                "replace a finished dataset at --out (once the new one is complete) or start an "
+                "interrupted collection over")
+      ->excludes(resume);
   cmd->add_option("--plot", *plot, "also write the top-down figure of the demos (PNG)");
   cmd->add_option("--summary-json", *json, "also write the summary as JSON");
   cmd->add_option("--failed-dir", req->failed_dir,
@@ -95,7 +102,12 @@ void AddDataMergeCommand(CLI::App* cmd) {
   auto merge_out = std::make_shared<std::string>();
   merge->add_option("files", *merge_files, "shard files")->required();
   merge->add_option("--out", *merge_out, "merged dataset file")->required();
+  auto overwrite = std::make_shared<bool>(false);
+  merge->add_flag("--overwrite", *overwrite,
+                  "replace a dataset at --out (once the merged file is complete)");
   merge->callback([=] {
+    const OutputLock lock(*merge_out, OutputKind::kFile);
+    RefuseOverwrite(*merge_out, std::filesystem::exists(*merge_out), *overwrite, "a dataset");
     const data::MergeSummary m = data::MergeDatasets(*merge_files, *merge_out);
     std::printf("merged %zu files: %lld demos, %lld samples into %s\n", merge_files->size(),
                 static_cast<long long>(m.demos), static_cast<long long>(m.samples),

@@ -6,12 +6,14 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 
 #include "g2p/core/canvas.h"
 #include "g2p/core/config.h"
 #include "g2p/core/error.h"
 #include "g2p/core/fileio.h"
 #include "g2p/core/log.h"
+#include "g2p/core/output_guard.h"
 #include "g2p/core/progress.h"
 #include "g2p/core/rng.h"
 #include "g2p/expert/truth.h"
@@ -223,7 +225,12 @@ AttemptResult RunAttempt(sim::World& world, const CollectConfig& config,
 
 std::string CollectSummary::Text() const {
   std::string s =
-      fmt::format("collected {} demos ({} train, {} valid) into {}\n", demos, train, valid, out);
+      already_complete
+          ? fmt::format("{} is already complete: {} demos ({} train, {} valid) of this config; "
+                        "nothing to collect\n",
+                        out, demos, train, valid)
+          : fmt::format("collected {} demos ({} train, {} valid) into {}\n", demos, train, valid,
+                        out);
   s += fmt::format("  {:<8} {:>5} {:>8} {:>8} {:>15} {:>13}\n", "gesture", "demos", "retries",
                    "samples", "duration (s)", "min clear (m)");
   for (const auto& [g, gs] : per_gesture)
@@ -255,6 +262,7 @@ nlohmann::ordered_json CollectSummary::Json() const {
   j["seconds"] = seconds;
   j["judge_failures_kept"] = judge_failures_kept;
   j["collisions_kept"] = collisions_kept;
+  j["already_complete"] = already_complete;
   for (const auto& [g, gs] : per_gesture)
     j["per_gesture"][g] = {{"demos", gs.demos},
                            {"retries", gs.retries},
@@ -277,14 +285,26 @@ void PrepareParts(const std::string& parts, const std::string& config_json,
   mark["config"] = config_json;
   mark["shard"] = request.shard;
   mark["num_shards"] = request.num_shards;
+  if (fs::exists(marker) && request.overwrite) fs::remove_all(parts);  // start over
   if (fs::exists(marker)) {
     Require(request.resume,
-            "{} holds an interrupted collection: pass --resume to continue it, or delete it",
+            "{} holds an interrupted collection: pass --resume to continue it, or --overwrite to "
+            "start over",
             parts);
+    const auto was = nlohmann::ordered_json::parse(ReadFile(marker));
+    std::string diff =
+        was.value("config", "") == config_json
+            ? ""
+            : DescribeConfigDiff(nlohmann::ordered_json::parse(was.value("config", "{}")),
+                                 nlohmann::ordered_json::parse(config_json));
+    if (was.value("shard", -1) != request.shard || was.value("num_shards", -1) != request.num_shards)
+      diff += fmt::format("{}shard: {}/{} -> {}/{}", diff.empty() ? "" : ", ",
+                          was.value("shard", -1), was.value("num_shards", -1), request.shard,
+                          request.num_shards);
     Require(ReadFile(marker) == mark.dump(),
-            "collect --resume: {} was collected with another config or shard; delete it or use "
-            "the same config",
-            parts);
+            "collect --resume: {} was collected with another config or shard ({}); use the same "
+            "config, or --overwrite to start over",
+            parts, diff.empty() ? "the stored config differs" : diff);
   } else {
     MakeDirs(parts);
     WriteFileAtomic(marker, mark.dump());
@@ -345,12 +365,13 @@ void CollectEpisode(sim::World& world, const CollectConfig& config, const Collec
 void MergeParts(const CollectConfig& config, const CollectRequest& request,
                 const std::vector<PlannedEpisode>& mine, const std::string& parts,
                 const std::string& config_json) {
-  {
+  // in a child process: libhdf5's H5Ocopy segfaults when the disk fills up during the copy
+  WriteInChildProcess(request.out, [&] {
     DatasetWriter w(request.out, {config.collect.deflate_level, config.collect.chunk_frames, true});
     for (const PlannedEpisode& p : mine)
       w.CopyDemosFrom(fmt::format("{}/demo_{}.h5", parts, p.index));
     w.Finish(config_json);
-  }
+  });
   WriteConfig(config, request.out + ".config.yaml");
 }
 
@@ -383,6 +404,54 @@ void SummarizeFile(const std::string& path, CollectSummary* sum) {
   for (auto& [g, gs] : sum->per_gesture) gs.mean_duration_s = duration_sum[g] / gs.demos;
 }
 
+// a finished dataset at --out: refused without --overwrite or --resume; with --resume and the
+// config (and shard) it was collected with, its summary (nothing is collected)
+std::optional<CollectSummary> FinishedDataset(const CollectRequest& request,
+                                              const std::string& config_json,
+                                              const std::vector<PlannedEpisode>& mine) {
+  if (!fs::exists(request.out) || request.overwrite) return std::nullopt;
+  RefuseOverwrite(request.out, !request.resume, false, "a finished dataset",
+                  ", --resume to check that it is complete");
+  const std::string was = data::ReadConfigJson(request.out);
+  if (was != config_json) {
+    const std::string diff = DescribeConfigDiff(nlohmann::ordered_json::parse(was),
+                                                nlohmann::ordered_json::parse(config_json));
+    Fail("collect --resume: {} was collected with another config ({}); use the same config, pass "
+         "--overwrite to replace it, or choose another --out",
+         request.out, diff.empty() ? "its /data attribute 'config' differs" : diff);
+  }
+  CollectSummary sum;
+  sum.out = request.out;
+  SummarizeFile(request.out, &sum);
+  Require(sum.demos == int(mine.size()),
+          "collect --resume: {} holds {} demos, but shard {}/{} of this config plans {}; pass "
+          "--overwrite to replace it, or choose another --out",
+          request.out, sum.demos, request.shard, request.num_shards, mine.size());
+  sum.already_complete = true;
+  sum.resumed = sum.demos;
+  sum.bytes = int64_t(fs::file_size(request.out));
+  // parts left by a run stopped between the merge and their removal are in the file already
+  const std::string parts = request.out + ".parts";
+  if (fs::exists(parts + "/collection.json")) {
+    nlohmann::ordered_json mark;
+    mark["config"] = config_json;
+    mark["shard"] = request.shard;
+    mark["num_shards"] = request.num_shards;
+    if (ReadFile(parts + "/collection.json") == mark.dump()) fs::remove_all(parts);
+  }
+  return sum;
+}
+
+// the temporary files of a killed run: "<out>.tmp-<pid>", "<out>.config.yaml.tmp-<pid>" and those
+// in the parts folder (the lock is held: no live writer owns them)
+void RemoveCollectTemps(const std::string& out) {
+  const fs::path p(out);
+  const std::string dir = p.parent_path().empty() ? "." : p.parent_path().string();
+  const int n = RemoveStaleTemps(dir, p.filename().string() + ".") +
+                RemoveStaleTemps(out + ".parts");
+  if (n > 0) log::info("collect: removed {} temporary file(s) of an interrupted run", n);
+}
+
 }  // namespace
 
 CollectSummary Collect(const CollectConfig& config, const CollectRequest& request) {
@@ -396,8 +465,15 @@ CollectSummary Collect(const CollectConfig& config, const CollectRequest& reques
   const std::string config_json =
       request.config_json.empty() ? ToJson(config).dump() : request.config_json;
   const std::string parts = request.out + ".parts";
-  PrepareParts(parts, config_json, request);
+  const OutputLock lock(request.out, OutputKind::kFile);
+  RemoveCollectTemps(request.out);
   const std::vector<PlannedEpisode> mine = ShardOfPlan(config.collect, request);
+  if (auto finished = FinishedDataset(request, config_json, mine)) {
+    finished->seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return *finished;
+  }
+  PrepareParts(parts, config_json, request);
 
   CollectSummary sum;
   sum.out = request.out;
@@ -415,13 +491,23 @@ CollectSummary Collect(const CollectConfig& config, const CollectRequest& reques
       progress.Update(++done, fmt::format("resumed {}", sum.resumed));
       continue;
     }
-    CollectEpisode(world, config, request, p, part, config_json, noisy, &sum);
+    try {
+      CollectEpisode(world, config, request, p, part, config_json, noisy, &sum);
+    } catch (const Error& e) {
+      Fail("{}; the finished demos are kept in {} (rerun with --resume)", e.what(), parts);
+    }
     int retries = 0;
     for (const auto& [k, v] : sum.retry_reasons) retries += v;
     progress.Update(++done, fmt::format("retries {}", retries));
   }
   progress.Finish();
-  MergeParts(config, request, mine, parts, config_json);
+  const bool had_out = fs::exists(request.out);
+  try {
+    MergeParts(config, request, mine, parts, config_json);
+  } catch (const Error& e) {
+    Fail("{}; {} {}, the demos are kept in {} (rerun with --resume)", e.what(), request.out,
+         had_out ? "is unchanged" : "was not written", parts);
+  }
   fs::remove_all(parts);  // only once the merged file is complete
   SummarizeFile(request.out, &sum);
   sum.bytes = int64_t(fs::file_size(request.out));

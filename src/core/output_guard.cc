@@ -4,6 +4,8 @@
 #include <signal.h>
 #include <sys/file.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <fmt/format.h>
@@ -11,6 +13,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <thread>
@@ -166,6 +169,73 @@ int RemoveStaleTemps(const std::string& dir, const std::string& prefix) {
     if (!alive && fs::remove(entry.path(), ec)) ++removed;
   }
   return removed;
+}
+
+namespace {
+
+// the bytes free for new data on the file system that holds `path` (-1: unknown)
+long long FreeBytesAt(const std::string& path) {
+  fs::path dir = fs::path(path).parent_path();
+  if (dir.empty()) dir = ".";
+  struct statvfs s {};
+  if (::statvfs(dir.c_str(), &s) != 0) return -1;
+  return static_cast<long long>(s.f_bavail) * static_cast<long long>(s.f_frsize);
+}
+
+// all of `fd` (the child's error message)
+std::string ReadAll(int fd) {
+  std::string text;
+  char buf[4096];
+  for (ssize_t n; (n = ::read(fd, buf, sizeof(buf))) != 0;) {
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) break;
+    text.append(buf, size_t(n));
+  }
+  return text;
+}
+
+}  // namespace
+
+void WriteInChildProcess(const std::string& path, const std::function<void()>& write) {
+  int pipe_fds[2];
+  Require(::pipe2(pipe_fds, O_CLOEXEC) == 0, "cannot write '{}': pipe: {}", path,
+          std::strerror(errno));
+  std::fflush(nullptr);
+  const pid_t child = ::fork();
+  if (child < 0) {
+    ::close(pipe_fds[0]), ::close(pipe_fds[1]);
+    Fail("cannot write '{}': fork: {}", path, std::strerror(errno));
+  }
+  if (child == 0) {
+    ::close(pipe_fds[0]);
+    int code = 0;
+    try {
+      write();
+    } catch (const std::exception& e) {
+      const std::string message = e.what();
+      [[maybe_unused]] const ssize_t n = ::write(pipe_fds[1], message.data(), message.size());
+      code = 1;
+    }
+    std::fflush(nullptr);
+    ::_exit(code);
+  }
+  ::close(pipe_fds[1]);
+  const std::string message = ReadAll(pipe_fds[0]);
+  ::close(pipe_fds[0]);
+  int status = 0;
+  while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return;
+  std::error_code ec;
+  fs::remove(path + ".tmp-" + std::to_string(child), ec);
+  if (WIFEXITED(status)) Fail("{}", message.empty() ? "cannot write '" + path + "'" : message);
+  const long long free_bytes = FreeBytesAt(path);
+  const std::string cause = free_bytes >= 0 && free_bytes < (1 << 20)
+                                ? "No space left on device"
+                                : fmt::format("{} bytes free", free_bytes);
+  Fail("cannot write '{}': {} (the writer died of signal {}: {})", path, cause,
+       WIFSIGNALED(status) ? WTERMSIG(status) : -1,
+       WIFSIGNALED(status) ? ::strsignal(WTERMSIG(status)) : "?");
 }
 
 }  // namespace g2p

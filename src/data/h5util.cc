@@ -14,17 +14,38 @@ std::recursive_mutex& H5Mutex() {
 
 void Quiet() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
+namespace {
+// No library shutdown at exit: after a write failed for lack of space, libhdf5 1.10 keeps the
+// dataset whose close failed and segfaulted closing it again at exit (every file of this project
+// is closed explicitly; H5dont_atexit must run before the library initializes: at load time)
+[[maybe_unused]] const herr_t kNoShutdownAtExit = H5dont_atexit();
+}  // namespace
+
 std::string LastError() {
-  std::string innermost;
+  // the innermost message, and the operating system's reason when an entry carries one (the
+  // sec2 driver's "file write failed: ..., errno = 28, error message = 'No space left on
+  // device', ...")
+  struct Found {
+    std::string innermost, system;
+  } found;
   auto walk = [](unsigned n, const H5E_error2_t* err, void* data) -> herr_t {
-    auto* out = static_cast<std::string*>(data);
+    auto* out = static_cast<Found*>(data);
+    if (!err->desc) return 0;
+    const std::string desc = err->desc;
     // walking upward, entry 0 is where HDF5 detected the error
-    if (n == 0 && err->desc) *out = err->desc;
+    if (n == 0) out->innermost = desc;
+    const std::string key = "error message = '";
+    const size_t at = desc.find(key);
+    if (out->system.empty() && at != std::string::npos) {
+      const size_t end = desc.find('\'', at + key.size());
+      const size_t from = at + key.size();
+      out->system = desc.substr(from, end == std::string::npos ? end : end - from);
+    }
     return 0;
   };
-  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, walk, &innermost);
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, walk, &found);
   H5Eclear2(H5E_DEFAULT);
-  return innermost;
+  return found.system.empty() ? found.innermost : found.system;
 }
 
 void Throw(const std::string& file, const std::string& what) {

@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <utility>
 #include <nlohmann/json.hpp>
 
 #include "g2p/core/error.h"
 #include "g2p/core/fileio.h"
+#include "g2p/core/output_guard.h"
 #include "g2p/data/dataset.h"
 #include "h5util.h"
 
@@ -29,18 +31,24 @@ DatasetWriter::DatasetWriter(std::string path, WriterOptions options)
   h5::Quiet();
   // the file creation list is a group creation list: no times on the root group either
   Id fcpl = h5::NoTimesPlist(H5P_FILE_CREATE);
-  file_ = Check(H5Fcreate(tmp_path_.c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT), tmp_path_,
+  file_ = Check(H5Fcreate(tmp_path_.c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT), path_,
                 "cannot create the dataset file")
               .release();
   Id gcpl = h5::NoTimesPlist(H5P_GROUP_CREATE);
-  Check(H5Gcreate2(file_, "data", H5P_DEFAULT, gcpl, H5P_DEFAULT), tmp_path_,
-        "cannot create /data");
+  const hid_t data = H5Gcreate2(file_, "data", H5P_DEFAULT, gcpl, H5P_DEFAULT);
+  if (data < 0) {  // the destructor does not run for a constructor that throws
+    H5Fclose(std::exchange(file_, H5I_INVALID_HID));
+    std::error_code ec;
+    std::filesystem::remove(tmp_path_, ec);
+  }
+  Check(data, path_, "cannot create /data");
 }
 
 DatasetWriter::~DatasetWriter() {
   if (finished_) return;
   std::lock_guard lock(h5::H5Mutex());
-  if (file_ >= 0) H5Fclose(file_);
+  if (file_ >= 0) H5Fclose(file_);  // after an error: its status does not matter any more
+  H5Eclear2(H5E_DEFAULT);
   std::error_code ec;
   std::filesystem::remove(tmp_path_, ec);
 }
@@ -67,7 +75,7 @@ void DatasetWriter::Add(const Episode& e) {
   const std::string name = e.name();
   Register(name, e.split, e.length(), e.image_size, e.grid_size);
   std::lock_guard lock(h5::H5Mutex());
-  const std::string& f = tmp_path_;
+  const std::string& f = path_;
   Id gcpl = h5::NoTimesPlist(H5P_GROUP_CREATE);
   const std::string group = "data/" + name;
   Id g = Check(H5Gcreate2(file_, group.c_str(), H5P_DEFAULT, gcpl, H5P_DEFAULT), f,
@@ -114,11 +122,11 @@ void DatasetWriter::CopyDemosFrom(const std::string& file) {
   std::lock_guard lock(h5::H5Mutex());
   Id src = Check(H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), file, "cannot open");
   Id src_data = Check(H5Gopen2(src, "data", H5P_DEFAULT), file, "cannot open /data");
-  Id dst_data = Check(H5Gopen2(file_, "data", H5P_DEFAULT), tmp_path_, "cannot open /data");
+  Id dst_data = Check(H5Gopen2(file_, "data", H5P_DEFAULT), path_, "cannot open /data");
   for (const DemoInfo& d : demos) {
     Register(d.name, d.split, d.length, d.image_size, d.grid_size);
     Check(H5Ocopy(src_data, d.name.c_str(), dst_data, d.name.c_str(), H5P_DEFAULT, H5P_DEFAULT),
-          tmp_path_, "cannot copy " + d.name + " from " + file);
+          path_, "cannot copy " + d.name + " from " + file);
   }
 }
 
@@ -126,7 +134,7 @@ void DatasetWriter::Finish(const std::string& config_json) {
   Require(!finished_, "{}: Finish called twice", path_);
   {
     std::lock_guard lock(h5::H5Mutex());
-    const std::string& f = tmp_path_;
+    const std::string& f = path_;
     // the 90/10 split as robomimic masks
     h5::WriteStringList(file_, "mask/train", train_, f);
     h5::WriteStringList(file_, "mask/valid", valid_, f);
@@ -143,8 +151,9 @@ void DatasetWriter::Finish(const std::string& config_json) {
     h5::WriteInt64Attr(data, "image_size", image_size_, f);
     h5::WriteInt64Attr(data, "grid_size", grid_size_, f);
     data.Reset();
-    Check(H5Fclose(file_), f, "cannot close the dataset file");
-    file_ = -1;
+    // a failed close (the last writes of a full disk) is not retried: the id is gone either way
+    const herr_t closed = H5Fclose(std::exchange(file_, H5I_INVALID_HID));
+    Check(closed, f, "cannot write the dataset file");
   }
   std::error_code ec;
   std::filesystem::rename(tmp_path_, path_, ec);
@@ -171,10 +180,14 @@ MergeSummary MergeDatasets(const std::vector<std::string>& inputs, const std::st
             "data merge: '{}' was collected with another config than '{}' (the /data attribute "
             "'config' differs); only shards of one collection merge",
             inputs[i], inputs.front());
-  DatasetWriter w(out);
-  for (const auto& in : inputs) w.CopyDemosFrom(in);  // throws on a demo name seen twice
-  MergeSummary summary{w.num_demos(), w.total_samples()};
-  w.Finish(config);
+  // in a child process: libhdf5's H5Ocopy segfaults when the disk fills up during the copy
+  WriteInChildProcess(out, [&] {
+    DatasetWriter w(out);
+    for (const auto& in : inputs) w.CopyDemosFrom(in);  // throws on a demo name seen twice
+    w.Finish(config);
+  });
+  MergeSummary summary;
+  for (const DemoInfo& d : ListDemos({out})) ++summary.demos, summary.samples += d.length;
   return summary;
 }
 

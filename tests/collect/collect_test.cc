@@ -1,3 +1,4 @@
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "g2p/collect/collect.h"
@@ -14,6 +15,7 @@
 #include "g2p/core/config.h"
 #include "g2p/core/error.h"
 #include "g2p/core/fileio.h"
+#include "g2p/core/output_guard.h"
 #include "g2p/core/rng.h"
 #include "g2p/data/dataset.h"
 #include "g2p_test_support.h"
@@ -263,6 +265,135 @@ TEST_F(CollectTest, InterruptedCollectionResumesToTheSameDataset) {
   EXPECT_GE(s.resumed, 2);
   EXPECT_EQ(s.demos, 5);
   EXPECT_EQ(ReadFile(out), ReadFile(*dir_ + "/a.h5"));
+}
+
+// the PID of a process that has exited (for temporaries of a killed run)
+pid_t DeadPid() {
+  const pid_t pid = ::fork();
+  if (pid == 0) ::_exit(0);
+  ::waitpid(pid, nullptr, 0);
+  return pid;
+}
+
+// a finished dataset is not written over: without a flag, with --resume and another config (the
+// keys named), and --resume with its own config finds it complete without collecting anything;
+// --overwrite replaces it
+TEST_F(CollectTest, AFinishedDatasetIsNeverWrittenOverWithoutOverwrite) {
+  const std::string dir = TempDir("finished");
+  const std::string out = dir + "/c.h5";
+  fs::copy_file(*dir_ + "/a.h5", out);
+  const std::string before = ReadFile(out);
+  const std::string stale = out + ".tmp-" + std::to_string(DeadPid());
+  WriteFileAtomic(stale, "half a file of a killed run");
+  CollectRequest r;
+  r.out = out;
+  r.progress = false;
+  std::string e = ErrorOf([&] { Collect(SmallConfig(), r); });
+  EXPECT_NE(e.find(out + " already holds a finished dataset; pass --overwrite"), std::string::npos)
+      << e;
+  EXPECT_NE(e.find("--resume"), std::string::npos) << e;
+  CollectConfig fewer = SmallConfig();
+  fewer.collect.counts = Counts(1, 0, 0, 0, 0);
+  r.resume = true;
+  e = ErrorOf([&] { Collect(fewer, r); });
+  EXPECT_NE(e.find("collected with another config (collect.counts.left: 2 -> 1, "
+                   "collect.counts.right: 1 -> 0"),
+            std::string::npos)
+      << e;
+  EXPECT_EQ(ReadFile(out), before);
+  EXPECT_FALSE(fs::exists(out + ".parts"));
+  const CollectSummary done = Collect(SmallConfig(), r);
+  EXPECT_TRUE(done.already_complete);
+  EXPECT_EQ(done.demos, 5);
+  EXPECT_EQ(done.resumed, 5);
+  EXPECT_TRUE(done.retry_reasons.empty());
+  EXPECT_NE(done.Text().find(out + " is already complete: 5 demos"), std::string::npos)
+      << done.Text();
+  EXPECT_EQ(ReadFile(out), before);
+  EXPECT_FALSE(fs::exists(stale)) << "the temporary of the killed run is removed";
+  r.resume = false;
+  r.overwrite = true;
+  EXPECT_EQ(Collect(fewer, r).demos, 1);
+  EXPECT_EQ(ListDemos({out}).size(), 1u);
+  EXPECT_FALSE(fs::exists(out + ".lock"));
+}
+
+// one writer per output: a second collect on an output in use is told who holds it and exits 1
+// without touching it
+TEST_F(CollectTest, ASecondWriterIsToldThePidOfTheFirstAndExitsWithOne) {
+  const char* cli = std::getenv("G2P_CLI");
+  ASSERT_NE(cli, nullptr);
+  const std::string dir = TempDir("lock");
+  const std::string out = dir + "/c.h5", cfg = dir + "/small.yaml";
+  WriteConfig(SmallConfig(), cfg);
+  const OutputLock lock(out, OutputKind::kFile);  // this test process is the first writer
+  for (const char* resume : {"", " --resume"}) {
+    const int status = std::system(
+        fmt::format("{} collect --config {} --out {}{} >{}/log 2>&1", cli, cfg, out, resume, dir)
+            .c_str());
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 1);
+    const std::string log = ReadFile(dir + "/log");
+    EXPECT_NE(log.find(fmt::format("gesture2path: error: {} is in use by PID {} (another "
+                                   "gesture2path run); wait for it or stop it",
+                                   out, ::getpid())),
+              std::string::npos)
+        << log;
+    EXPECT_FALSE(fs::exists(out + ".parts"));
+  }
+}
+
+// a full disk while collecting, and again while merging: one error naming the file and the
+// cause, no crash, no temporary left, the finished dataset there before intact, the finished demos
+// kept; with space again --resume ends with the same dataset as an undisturbed collection
+TEST_F(CollectTest, AFullDiskIsAnErrorThatKeepsWhatWasFinished) {
+  test_support::SmallTmpfs tmpfs(5);
+  if (!tmpfs.ok()) GTEST_SKIP() << tmpfs.why();
+  const int64_t size = summary_->bytes;
+  // while collecting: a finished dataset is at --out (--overwrite), half its size is free
+  const std::string out = tmpfs.dir() + "/c.h5";
+  fs::copy_file(*dir_ + "/a.h5", out);
+  const std::string before = ReadFile(out);
+  CollectRequest r;
+  r.out = out;
+  r.progress = false;
+  r.overwrite = true;
+  tmpfs.FillLeaving(size / 2);
+  std::string e = ErrorOf([&] { Collect(SmallConfig(), r); });
+  EXPECT_NE(e.find("No space left on device"), std::string::npos) << e;
+  EXPECT_NE(e.find(out + ".parts/demo_"), std::string::npos) << e;
+  EXPECT_NE(e.find("rerun with --resume"), std::string::npos) << e;
+  EXPECT_EQ(ReadFile(out), before);
+  EXPECT_EQ(test_support::SmallTmpfs::Temporaries(tmpfs.dir()), std::vector<std::string>{});
+
+  // while merging: every part is there, a third of the merged file's size is free. The parts
+  // come from a collection elsewhere whose merged file could not be renamed (a folder in the way)
+  const std::string blocked = TempDir("parts_for_merge") + "/c.h5";
+  fs::create_directories(blocked);
+  CollectRequest b;
+  b.out = blocked;
+  b.progress = false;
+  b.overwrite = true;
+  EXPECT_NE(ErrorOf([&] { Collect(SmallConfig(), b); }).find("the demos are kept in"),
+            std::string::npos);
+  tmpfs.Unfill();
+  fs::remove(out);
+  fs::remove_all(out + ".parts");
+  fs::copy(blocked + ".parts", out + ".parts");
+  r.overwrite = false;
+  r.resume = true;
+  tmpfs.FillLeaving(size / 3);
+  e = ErrorOf([&] { Collect(SmallConfig(), r); });
+  EXPECT_NE(e.find("No space left on device"), std::string::npos) << e;
+  EXPECT_NE(e.find("cannot write '" + out + "': No space left on device"), std::string::npos) << e;
+  EXPECT_NE(e.find(out + " was not written"), std::string::npos) << e;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(test_support::SmallTmpfs::Temporaries(tmpfs.dir()), std::vector<std::string>{});
+  tmpfs.Unfill();
+  const CollectSummary resumed = Collect(SmallConfig(), r);
+  EXPECT_EQ(resumed.resumed, 5);
+  EXPECT_EQ(ReadFile(out), ReadFile(*dir_ + "/a.h5"));
+  EXPECT_FALSE(fs::exists(out + ".parts"));
 }
 
 TEST_F(CollectTest, ShardsTogetherHoldTheWholeCollection) {

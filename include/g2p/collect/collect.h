@@ -15,6 +15,11 @@
 /// `<out>.parts/demo_<i>.h5` (temporary name, then rename); at the end the parts are copied into
 /// `<out>` (again under a temporary name) and the parts folder is removed. With --resume an
 /// interrupted collection skips the episodes whose part exists (its config must be the same).
+/// A finished `<out>` is never written over without --overwrite (and then only when the new
+/// file is complete); --resume of a finished `<out>` with the same config says it is complete and
+/// runs nothing; another config is refused naming the keys that differ. One process at a time
+/// writes an output (OutputLock on `<out>.lock`); a full disk or an I/O error is a g2p::Error
+/// naming the file and the cause, with the finished parts kept for --resume.
 /// --shard s/n collects every n-th episode (from s) of a seeded permutation of the plan
 /// (Rng::Stream(collect.seed, "shard")), so each shard holds a mix of all gestures; the shards
 /// together hold the whole plan, and the reader takes the shard files as a list.
@@ -145,6 +150,8 @@ struct CollectRequest {
   int shard = 0;    // this process collects episodes with index % num_shards == shard
   int num_shards = 1;
   bool resume = false;      // continue an interrupted collection of the same config
+  bool overwrite = false;   // replace a finished dataset at `out` (kept until the new one is
+                            // complete) and start over an interrupted collection
   bool progress = true;     // progress bar on stderr
   std::string config_json;  // stored in /data attrs; "" = ToJson(config)
   std::string failed_dir;   // when set, every attempt not kept is written there for inspection
@@ -171,6 +178,7 @@ struct CollectSummary {
   double seconds = 0.0;
   int judge_failures_kept = 0;  // kept demos that fail their judge: always 0
   int collisions_kept = 0;      // kept demos with a collision: always 0
+  bool already_complete = false;  // --resume found `out` finished with this config: nothing run
   std::string Text() const;     // the printed summary
   nlohmann::ordered_json Json() const;
 };

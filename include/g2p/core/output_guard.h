@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -61,5 +62,12 @@ std::string DescribeConfigDiff(const nlohmann::ordered_json& was,
 /// `prefix` and whose writing process no longer runs; returns how many. Call it with the output's
 /// lock held: no live writer of the output can own them then. A missing `dir` is no error.
 int RemoveStaleTemps(const std::string& dir, const std::string& prefix = "");
+
+/// Runs `write` (which writes `path`) in a forked child process and waits for it. A g2p::Error it
+/// throws is thrown here with the same message; a crash is a g2p::Error naming `path`, the signal
+/// and the cause ("No space left on device" when its file system is full), and the child's
+/// temporary file of `path` (TempPathFor with the child's PID) is removed. For a library that
+/// fails hard on an I/O error: libhdf5 1.10's H5Ocopy segfaults when the disk fills up.
+void WriteInChildProcess(const std::string& path, const std::function<void()>& write);
 
 }  // namespace g2p
