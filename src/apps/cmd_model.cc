@@ -38,6 +38,7 @@ struct TrainArgs {
   std::string gestures;
   std::string out;
   bool resume = false;
+  bool overwrite = false;
   bool blind = false;
   int synthetic = 0;
   int synthetic_val = 0;
@@ -107,6 +108,7 @@ void RunTrain(const TrainArgs& a) {
   if (a.blind) config.net.blind = true;
   run.out_dir = a.out;
   run.resume = a.resume;
+  run.overwrite = a.overwrite;
   // one rank of a data-parallel job when torchrun's variables are set
   if (const auto job = model::DistributedFromEnv(a.dist_timeout_s)) run.distributed = *job;
   if (a.synthetic > 0) {
@@ -240,7 +242,12 @@ void AddTrainCommand(CLI::App& app) {
                     "comma-separated gestures to train on, e.g. left,right ('all' or omitted: every gesture)");
   train->add_option("--out", targs->out, "run folder (config.yaml, metrics.csv, curve.png, *.pt)")
       ->required();
-  train->add_flag("--resume", targs->resume, "continue from OUT/last.pt");
+  auto resume = train->add_flag("--resume", targs->resume,
+                                "continue from OUT/last.pt (the same config: a finished run does "
+                                "nothing)");
+  train->add_flag("--overwrite", targs->overwrite,
+                  "replace a finished run in OUT (its checkpoints, metrics.csv, curve.png)")
+      ->excludes(resume);
   train->add_option("--dist-timeout", targs->dist_timeout_s,
                     "data-parallel jobs (RANK, WORLD_SIZE, MASTER_ADDR, MASTER_PORT set): seconds "
                     "the rendezvous and each collective wait for a peer before failing")

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "convert.h"
 #include "g2p/core/config.h"
@@ -400,13 +401,15 @@ void SaveCheckpoint(const std::string& path, Gesture2PathNetImpl& net, const Che
     optimizer->save(optim);
     archive.write("optimizer", optim);
   }
-  WriteAtomically(path, [&](const std::string& tmp) {
-    try {
-      archive.save_to(tmp);
-    } catch (const std::exception& e) {
-      Fail("cannot write checkpoint '{}': {}", path, FirstLine(e.what()));
-    }
-  });
+  // serialized in memory, then written by WriteFileAtomic: torch's file writer aborts the process
+  // (an exception from a destructor) when the disk fills up, and its errors do not name the cause
+  std::ostringstream bytes;
+  try {
+    archive.save_to(bytes);
+  } catch (const std::exception& e) {
+    Fail("cannot write checkpoint '{}': {}", path, FirstLine(e.what()));
+  }
+  WriteFileAtomic(path, bytes.str());
 }
 
 CheckpointInfo ReadCheckpointInfo(const std::string& path, const NetConfig* expected) {

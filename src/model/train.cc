@@ -16,6 +16,7 @@
 #include "g2p/core/error.h"
 #include "g2p/core/fileio.h"
 #include "g2p/core/log.h"
+#include "g2p/core/output_guard.h"
 #include "g2p/core/progress.h"
 #include "g2p/core/rng.h"
 #include "g2p/model/augment.h"
@@ -315,6 +316,9 @@ class TrainSession {
   void Finish();
 
  private:
+  // rank 0: the lock on the run folder, stale temporary files removed, and the refusals: a
+  // finished run without --resume or --overwrite, --resume of a run of another config
+  void GuardRunFolder();
   // the checkpoint to resume from: last.pt, or on the other ranks of a job rank 0's last.pt
   // sent over the process group into a temporary file
   std::string ResumePath();
@@ -332,6 +336,7 @@ class TrainSession {
   const data::WindowSource& train_;
   const data::WindowSource& val_;
   const TrainRun& run_;
+  std::optional<OutputLock> lock_;  // rank 0: the run folder's
   std::optional<internal::DataParallel> dp_;
   bool root_ = true;
   std::string metrics_path_, curve_path_, run_config_;
@@ -349,7 +354,56 @@ class TrainSession {
   double last_train_ = std::nan(""), last_val_ = std::nan(""), last_gesture_ = std::nan("");
 };
 
+// the keys of TrainConfig that say how a run is computed, not what it learns: --resume may change
+// them
+constexpr const char* kRuntimeKeys[] = {"threads", "prefetch", "progress_period_s",
+                                        "frame_cache_mb"};
+
+// what a run folder holds that --overwrite removes (epoch_<e>.pt too)
+constexpr const char* kRunFiles[] = {"best.pt", "last.pt", "metrics.csv", "curve.png",
+                                     "config.yaml"};
+
+void TrainSession::GuardRunFolder() {
+  Require(!(run_.resume && run_.overwrite), "train: --resume and --overwrite exclude each other");
+  const std::filesystem::path dir(run_.out_dir);
+  lock_.emplace(run_.out_dir, OutputKind::kFolder);
+  if (RemoveStaleTemps(run_.out_dir) > 0)
+    log::info("train: removed the temporary files of an interrupted run in {}", run_.out_dir);
+  const bool holds_run = std::filesystem::exists(dir / "last.pt") ||
+                         std::filesystem::exists(dir / "best.pt") ||
+                         std::filesystem::exists(dir / "metrics.csv");
+  if (!run_.resume) {
+    RefuseOverwrite(run_.out_dir, holds_run, run_.overwrite,
+                    "a training run (best.pt, last.pt, metrics.csv)", ", --resume to continue it");
+    // the old run goes as a whole: no checkpoint of it stays beside the new run's
+    std::vector<std::filesystem::path> old;
+    for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+      const std::string name = entry.path().filename().string();
+      if (std::find(std::begin(kRunFiles), std::end(kRunFiles), name) != std::end(kRunFiles) ||
+          (name.starts_with("epoch_") && name.ends_with(".pt")))
+        old.push_back(entry.path());
+    }
+    for (const auto& path : old) std::filesystem::remove(path);
+    return;
+  }
+  const std::string yaml = (dir / "config.yaml").string();
+  if (!std::filesystem::exists(yaml)) return;  // LoadCheckpoint checks the network
+  auto was = ToJson(ParseConfigString<TrainConfig>(ReadFile(yaml), yaml));
+  auto now = ToJson(config_);
+  for (const char* key : kRuntimeKeys) was.erase(key), now.erase(key);
+  const std::string diff = DescribeConfigDiff(was, now);
+  Require(diff.empty(),
+          "train --resume: the run in {} (config.yaml, last.pt) was trained with another config "
+          "({}); use the same config, pass --overwrite to start it over, or choose another --out",
+          run_.out_dir, diff);
+}
+
 void TrainSession::StartJob() {
+  // rank 0 owns the run folder: it checks and locks it before any rank meets the others
+  if (run_.distributed.rank == 0) {
+    MakeDirs(run_.out_dir);
+    GuardRunFolder();
+  }
   if (run_.distributed.enabled()) {
     Require(config_.batch_size % run_.distributed.world_size == 0,
             "data-parallel training: batch_size {} is not divisible by WORLD_SIZE {} (every rank "

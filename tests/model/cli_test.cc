@@ -17,6 +17,7 @@
 #include "g2p/core/config.h"
 #include "g2p/core/error.h"
 #include "g2p/core/fileio.h"
+#include "g2p/core/output_guard.h"
 #include "g2p/model/augment.h"
 #include "g2p/model/net.h"
 #include "g2p/model/predictor.h"
@@ -79,6 +80,21 @@ TEST(ModelCli, TrainSyntheticAndBench) {
   EXPECT_EQ(ReadCheckpointInfo(dir + "/last.pt").net.k, 2);
   // resume after the end is a no-op that succeeds; a bad key is a clear error
   EXPECT_EQ(std::system((train_cmd + " --resume").c_str()), 0);
+  // the finished run is not written over (exit 1); --overwrite with --resume is a flag error (2)
+  const std::string csv = ReadFile(dir + "/metrics.csv");
+  EXPECT_EQ(WEXITSTATUS(std::system((train_cmd + " >/dev/null").c_str())), 1);
+  EXPECT_EQ(WEXITSTATUS(std::system((train_cmd + " --resume --overwrite >/dev/null").c_str())), 2);
+  EXPECT_EQ(ReadFile(dir + "/metrics.csv"), csv);
+  {
+    // a second writer of the run folder is told who holds it
+    const OutputLock lock(dir, OutputKind::kFolder);
+    const std::string log = dir + "/../cli_lock.log";
+    EXPECT_EQ(WEXITSTATUS(std::system((train_cmd + " --resume >" + log + " 2>&1").c_str())), 1);
+    EXPECT_NE(ReadFile(log).find(dir + " is in use by PID " + std::to_string(::getpid())),
+              std::string::npos)
+        << ReadFile(log);
+  }
+  EXPECT_EQ(std::system((train_cmd + " --overwrite >/dev/null").c_str()), 0);
   EXPECT_NE(std::system((std::string(cli) + " train --synthetic 4 --out " + dir +
                          " --set nope=1 2>/dev/null")
                             .c_str()),

@@ -163,6 +163,71 @@ TEST(ModelTrain, InterruptAndResumeMatchesUninterruptedRun) {
   }
 }
 
+// a finished run is not written over: without --resume or --overwrite it is refused, --resume
+// with another config names the keys (the runtime keys may change), --overwrite starts over
+TEST(ModelTrain, AFinishedRunIsNeverWrittenOverWithoutOverwrite) {
+  const TrainConfig config = TinyTrain(1);
+  const auto train = MakeSyntheticWindows(ShapeOf(config.net), 16, 71);
+  const auto val = MakeSyntheticWindows(ShapeOf(config.net), 8, 72);
+  const std::string dir = TempDir("finished");
+  Train(config, train, val, QuietRun(dir));
+  const std::string best = ReadFile(dir + "/best.pt"), csv = ReadFile(dir + "/metrics.csv");
+  std::string e = ErrorOf([&] { Train(config, train, val, QuietRun(dir)); });
+  EXPECT_NE(e.find(dir + " already holds a training run"), std::string::npos) << e;
+  EXPECT_NE(e.find("pass --overwrite to replace it, --resume to continue it"), std::string::npos)
+      << e;
+  TrainRun resume = QuietRun(dir);
+  resume.resume = true;
+  TrainConfig other = config;
+  other.lr = 1e-3;
+  other.threads = 2;
+  e = ErrorOf([&] { Train(other, train, val, resume); });
+  EXPECT_NE(e.find("trained with another config (lr: 0.003 -> 0.001)"), std::string::npos) << e;
+  EXPECT_EQ(ReadFile(dir + "/best.pt"), best);
+  EXPECT_EQ(ReadFile(dir + "/metrics.csv"), csv);
+  other.lr = config.lr;  // threads alone: how, not what
+  EXPECT_EQ(Train(other, train, val, resume).history.size(), 1u);
+  EXPECT_EQ(ReadFile(dir + "/metrics.csv"), csv);
+  // --overwrite: the old run goes as a whole (an epoch_<e>.pt of it too)
+  WriteFileAtomic(dir + "/epoch_005.pt", "of the old run");
+  TrainRun over = QuietRun(dir);
+  over.overwrite = true;
+  EXPECT_EQ(Train(TinyTrain(2), train, val, over).history.size(), 2u);
+  EXPECT_EQ(ReadMetricsCsv(dir + "/metrics.csv").size(), 2u);
+  EXPECT_FALSE(fs::exists(dir + "/epoch_005.pt"));
+  EXPECT_FALSE(fs::exists(dir + "/.lock"));
+  over.resume = true;
+  EXPECT_NE(ErrorOf([&] { Train(config, train, val, over); }).find("exclude each other"),
+            std::string::npos);
+}
+
+// a full disk while saving: one error naming the file and the cause (no abort inside torch),
+// last.pt of the finished epochs intact, no temporary left; with space again --resume goes on
+TEST(ModelTrain, AFullDiskIsAnErrorThatKeepsTheFinishedEpochs) {
+  test_support::SmallTmpfs tmpfs(5);
+  if (!tmpfs.ok()) GTEST_SKIP() << tmpfs.why();
+  const TrainConfig config = TinyTrain(2);
+  const auto train = MakeSyntheticWindows(ShapeOf(config.net), 16, 81);
+  const auto val = MakeSyntheticWindows(ShapeOf(config.net), 8, 82);
+  const std::string dir = tmpfs.dir() + "/run";
+  std::atomic<bool> stop{false};
+  TrainRun first = QuietRun(dir);
+  first.stop = &stop;
+  first.on_epoch = [&](const EpochMetrics& m) { stop = m.epoch == 1; };
+  ASSERT_TRUE(Train(config, train, val, first).interrupted);
+  const std::string last = ReadFile(dir + "/last.pt");
+  tmpfs.FillLeaving(8192);
+  TrainRun again = QuietRun(dir);
+  again.resume = true;
+  const std::string e = ErrorOf([&] { Train(config, train, val, again); });
+  EXPECT_NE(e.find("No space left on device"), std::string::npos) << e;
+  EXPECT_NE(e.find(dir + "/"), std::string::npos) << e;
+  EXPECT_EQ(ReadFile(dir + "/last.pt"), last);
+  EXPECT_EQ(test_support::SmallTmpfs::Temporaries(tmpfs.dir()), std::vector<std::string>{});
+  tmpfs.Unfill();
+  EXPECT_EQ(Train(config, train, val, again).history.size(), 2u);
+}
+
 // Ctrl-C: SIGINT during training saves last.pt and returns cleanly
 TEST(ModelTrain, SigintSavesLastAndReturns) {
   TrainConfig config = TinyTrain(5);

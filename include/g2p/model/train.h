@@ -37,7 +37,12 @@ struct EpochMetrics {
 /// Where and how a training run goes (everything that is not a hyper-parameter).
 struct TrainRun {
   std::string out_dir;          // run folder, created when missing
-  bool resume = false;          // continue from out_dir/last.pt
+  bool resume = false;          // continue from out_dir/last.pt (refused when out_dir/config.yaml
+                                // differs from this run's config in more than threads, prefetch,
+                                // progress_period_s, frame_cache_mb)
+  bool overwrite = false;       // replace a finished run in out_dir (its best.pt, last.pt,
+                                // metrics.csv, curve.png, config.yaml, epoch_<e>.pt are removed
+                                // first); without it and without resume such a folder is refused
   std::string run_config_json;  // stored in checkpoints (e.g. the CLI's full resolved config);
                                 // empty: ToJson(TrainConfig)
   bool handle_sigint = true;    // Ctrl-C saves last.pt and returns with interrupted = true
