@@ -53,7 +53,12 @@ void AddEvalCommands(CLI::App& app, CLI::App& bench) {
       ->capture_default_str();
   cmd->add_option("--shard", *shard, "run trials i, i+n, ... only (i/n), no report")
       ->capture_default_str();
-  cmd->add_flag("--report-only", *report_only, "only rewrite the report from finished trials");
+  auto only = cmd->add_flag("--report-only", *report_only,
+                            "only rewrite the report from finished trials");
+  cmd->add_flag("--overwrite", req->overwrite,
+                "replace a study of another config or plan in --out (its trials, figures and "
+                "report); the same config resumes without it")
+      ->excludes(only);
   cmd->add_option("--merge", *merge,
                   "gather the trials of shard folders (each run with --shard i/n --out DIR_i) "
                   "into --out and write the report (repeatable or several folders)");
@@ -80,6 +85,9 @@ void AddEvalCommands(CLI::App& app, CLI::App& bench) {
                   req->out_dir.c_str());
       return;
     }
+    std::unique_ptr<OutputLock> lock;  // RunStudy takes its own
+    if (*report_only)
+      lock = eval::GuardStudyFolder(*req, eval::MakeTrials(cfg.study, req->policies));
     const eval::StudyOutcome o =
         *report_only ? eval::WriteReport(cfg, *req) : eval::RunStudy(cfg, *req);
     if (!*report_only)

@@ -10,6 +10,7 @@
 #include "commands.h"
 #include "g2p/core/config.h"
 #include "g2p/core/fileio.h"
+#include "g2p/core/output_guard.h"
 #include "g2p/eval/metrics.h"
 #include "g2p/eval/policies.h"
 #include "g2p/eval/project_config.h"
@@ -29,10 +30,16 @@ struct RunArgs {
   int participant = 0;
   uint64_t seed = 1;
   std::string out;
+  bool overwrite = false;
 };
 
 void RunOne(const ConfigArgs& cargs, const RunArgs& a) {
   const auto cfg = LoadConfig<eval::ProjectConfig>(cargs.configs, cargs.overrides);
+  // one writer per folder; an episode written before stays unless --overwrite
+  const OutputLock lock(a.out, OutputKind::kFolder);
+  RemoveStaleTemps(a.out);
+  RefuseOverwrite(a.out, fs::exists(fs::path(a.out) / "episode.json"), a.overwrite,
+                  "an episode (episode.json, verdict.json)");
   const std::unique_ptr<policy::Policy> pol = eval::MakePolicy(cfg, a.policy, a.model);
   const sim::Gesture gesture = sim::ParseGesture(a.scenario);
   const sim::Pool pool = sim::ParsePool(a.pool);
@@ -93,6 +100,7 @@ void AddPolicyCommands(CLI::App& app, CLI::App& bench) {
       ->capture_default_str();
   cmd->add_option("--seed", a->seed, "scenario seed")->capture_default_str();
   cmd->add_option("--out", a->out, "output folder")->required();
+  cmd->add_flag("--overwrite", a->overwrite, "replace an episode written before in --out");
   cmd->callback([=] { RunOne(*cargs, *a); });
 
   auto b = bench.add_subcommand("policy", "time one full Gesture2Path cycle (network + MPC)");

@@ -19,6 +19,7 @@
 #include "g2p/core/error.h"
 #include "g2p/core/fileio.h"
 #include "g2p/core/log.h"
+#include "g2p/core/config.h"
 #include "g2p/core/percentile.h"
 #include "g2p/core/progress.h"
 #include "g2p/core/rng.h"
@@ -190,7 +191,67 @@ void RunShard(const ProjectConfig& config, const StudyRequest& request,
   }
 }
 
+// a finished trial that is not the plan's trial of its index: "trial 3 is mpc/left/participant
+// 0/trial 0 there, g2p/left/... now" ("" when it is)
+std::string PlanMismatch(const nlohmann::json& j, const std::vector<TrialSpec>& plan, int index) {
+  auto describe = [](const std::string& policy, const std::string& gesture, int participant,
+                     int trial) {
+    return fmt::format("{}/{} participant {} trial {}", policy, gesture, participant, trial);
+  };
+  const std::string there =
+      describe(j.value("policy", "?"), j.value("gesture", "?"), j.value("participant", -1),
+               j.value("trial", -1));
+  if (index < 0 || index >= int(plan.size()))
+    return fmt::format("trial {} ({}) is not in this plan of {} trials", index, there,
+                       plan.size());
+  const TrialSpec& t = plan[size_t(index)];
+  const std::string now =
+      describe(t.policy, std::string(sim::GestureName(t.gesture)), t.participant, t.trial);
+  if (there == now && j.value("seed", uint64_t(0)) == t.seed) return "";
+  return fmt::format("trial {} is {} there, {} now", index, there, now);
+}
+
+// the study's own contents of a report folder (what --overwrite removes)
+void RemoveStudy(const std::string& out_dir) {
+  for (const char* name :
+       {"trials", "figures", "index.html", "README.md", "summary.json", "config.yaml"})
+    fs::remove_all(fs::path(out_dir) / name);
+}
+
 }  // namespace
+
+std::unique_ptr<OutputLock> GuardStudyFolder(const StudyRequest& request,
+                                             const std::vector<TrialSpec>& plan) {
+  auto lock = std::make_unique<OutputLock>(request.out_dir, OutputKind::kFolder);
+  for (const char* sub : {"", "trials", "figures"})
+    RemoveStaleTemps((fs::path(request.out_dir) / sub).string());
+  if (request.overwrite) {
+    RemoveStudy(request.out_dir);
+    return lock;
+  }
+  const fs::path yaml = fs::path(request.out_dir) / "config.yaml";
+  if (!request.config_yaml.empty() && fs::exists(yaml) &&
+      ReadFile(yaml.string()) != request.config_yaml) {
+    auto was =
+        g2p::ToJson(ParseConfigString<ProjectConfig>(ReadFile(yaml.string()), yaml.string()));
+    auto now =
+        g2p::ToJson(ParseConfigString<ProjectConfig>(request.config_yaml, "this run's config"));
+    was["study"].erase("workers"), now["study"].erase("workers");
+    const std::string diff = DescribeConfigDiff(was, now);
+    Require(diff.empty(),
+            "study: {} holds a study of another config ({}); pass --overwrite to replace it, or "
+            "choose another --out",
+            request.out_dir, diff);
+  }
+  for (const auto& [index, trial] : ReadTrialResults(request.out_dir)) {
+    const std::string mismatch = PlanMismatch(trial, plan, index);
+    Require(mismatch.empty(),
+            "study: {} holds trials of another plan ({}: another --policies or config?); pass "
+            "--overwrite to replace them, or choose another --out",
+            request.out_dir, mismatch);
+  }
+  return lock;
+}
 
 MeasuredEpisode Measure(judge::JudgeInput input, std::vector<double> speeds,
                         const ProjectConfig& config) {
@@ -263,6 +324,7 @@ StudyOutcome RunStudy(const ProjectConfig& config, const StudyRequest& request) 
   for (const auto& path : checkpoints)
     Require(fs::exists(path), "study: missing checkpoint '{}' for the '{}' policy", path,
             fs::path(path).parent_path().filename().string());
+  const auto lock = GuardStudyFolder(request, trials);
   MakeDirs((fs::path(request.out_dir) / "figures").string());
   MakeDirs((fs::path(request.out_dir) / "trials").string());
   if (!request.config_yaml.empty())
@@ -352,6 +414,7 @@ StudyOutcome MergeStudy(const ProjectConfig& config, const std::vector<std::stri
           "(a shard not finished? rerun it with the same --shard and --out)", missing, plan.size());
   Require(merged.size() == plan.size(), "study --merge: the folders hold {} trials, the plan {} "
           "(another --policies or config?)", merged.size(), plan.size());
+  const auto lock = GuardStudyFolder(request, plan);
   MakeDirs((fs::path(request.out_dir) / "trials").string());
   MakeDirs((fs::path(request.out_dir) / "figures").string());
   std::string lines;

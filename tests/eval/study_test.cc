@@ -131,5 +131,62 @@ TEST(Study, LoadsTheConfiguredCheckpointOfEachRun) {
   fs::remove_all(dir);
 }
 
+// a report folder of another config or plan is refused naming what differs (study.workers may
+// change), the same config resumes, --overwrite removes the old study, and a second writer is
+// told who holds the folder
+TEST(Study, TheReportFolderOfAnotherConfigOrPlanIsRefused) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("g2p_study_guard_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  ProjectConfig c = LoadConfig<ProjectConfig>(std::string(G2P_SOURCE_DIR) + "/configs/demo.yaml");
+  c.study.participants = 2;
+  c.study.workers = 1;
+  StudyRequest r;
+  r.out_dir = (dir / "report").string();
+  r.policies = {"mpc"};
+  r.config_yaml = ToYaml(c);
+  const std::vector<TrialSpec> plan = MakeTrials(c.study, r.policies);
+  ASSERT_FALSE(plan.empty());
+  // the folder as a run of this study leaves it: its config and one finished trial
+  fs::create_directories(dir / "report" / "trials");
+  WriteFileAtomic((dir / "report" / "config.yaml").string(), r.config_yaml);
+  const nlohmann::json trial = {{"index", 0},
+                                {"policy", plan[0].policy},
+                                {"gesture", std::string(sim::GestureName(plan[0].gesture))},
+                                {"participant", plan[0].participant},
+                                {"trial", plan[0].trial},
+                                {"seed", plan[0].seed}};
+  WriteFileAtomic((dir / "report" / "trials" / "shard_0.jsonl").string(), trial.dump() + "\n");
+  {
+    const auto lock = GuardStudyFolder(r, plan);
+    EXPECT_NE(ErrorOf([&] { GuardStudyFolder(r, plan); })
+                  .find(r.out_dir + " is in use by PID " + std::to_string(::getpid())),
+              std::string::npos);
+  }
+  StudyRequest workers = r;
+  ProjectConfig more = c;
+  more.study.workers = 4;
+  workers.config_yaml = ToYaml(more);
+  EXPECT_EQ(ErrorOf([&] { GuardStudyFolder(workers, plan); }), "<no error>");
+  StudyRequest other = r;
+  ProjectConfig lead = c;
+  lead.policy.g2p.lead_steps += 1;
+  other.config_yaml = ToYaml(lead);
+  std::string e = ErrorOf([&] { GuardStudyFolder(other, plan); });
+  EXPECT_NE(e.find(r.out_dir + " holds a study of another config (policy.g2p.lead_steps: "),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("pass --overwrite"), std::string::npos) << e;
+  e = ErrorOf([&] { GuardStudyFolder(r, MakeTrials(c.study, {"expert"})); });
+  EXPECT_NE(e.find("holds trials of another plan (trial 0 is mpc/"), std::string::npos) << e;
+  EXPECT_NE(e.find(", expert/"), std::string::npos) << e;
+  other.overwrite = true;
+  GuardStudyFolder(other, plan);
+  EXPECT_FALSE(fs::exists(dir / "report" / "trials"));
+  EXPECT_FALSE(fs::exists(dir / "report" / "config.yaml"));
+  EXPECT_FALSE(fs::exists(dir / "report" / ".lock"));
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace g2p::eval

@@ -21,11 +21,13 @@
 /// participant means used by the tests, and the report says how many were censored.
 
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "g2p/core/output_guard.h"
 #include "g2p/eval/project_config.h"
 #include "g2p/policy/episode.h"
 
@@ -73,7 +75,19 @@ struct StudyRequest {
   bool report = true;                   // write the report after the trials
   bool progress = true;
   std::string config_yaml;              // the resolved config, written to out/config.yaml
+  bool overwrite = false;               // replace a study of another config or plan in out_dir
+                                        // (its trials, figures and report are removed first)
 };
+
+/// Guards the report folder of RunStudy and MergeStudy (both call it; `study --report-only` too):
+/// takes the folder's OutputLock, removes stale temporary files, and refuses a folder that holds
+/// a study of another config (config.yaml differs from request.config_yaml in more than
+/// study.workers; the message lists the keys) or of another plan (a finished trial whose policy,
+/// gesture, participant, trial or seed is not the plan's: another --policies) unless
+/// request.overwrite, which removes its trials, figures and report first. The same config
+/// resumes. Returns the lock; hold it while writing.
+std::unique_ptr<OutputLock> GuardStudyFolder(const StudyRequest& request,
+                                             const std::vector<TrialSpec>& plan);
 
 struct StudyOutcome {
   int trials = 0, run_now = 0, resumed = 0;
