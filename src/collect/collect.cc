@@ -344,8 +344,12 @@ void CollectEpisode(sim::World& world, const CollectConfig& config, const Collec
     AttemptResult r = RunAttempt(world, config, p, seed);
     if (r.kept) {
       r.episode.retries = a;
-      WriteDataset(part, {r.episode}, config_json,
-                   {config.collect.deflate_level, config.collect.chunk_frames, true});
+      // in a child process, as the merge: after a failed write (a full disk) libhdf5 keeps a
+      // dataset it cannot close, and the space of its unlinked temporary, until the process ends
+      WriteInChildProcess(part, [&] {
+        WriteDataset(part, {r.episode}, config_json,
+                     {config.collect.deflate_level, config.collect.chunk_frames, true});
+      });
       return;
     }
     last_reason = r.reason;
@@ -410,8 +414,9 @@ std::optional<CollectSummary> FinishedDataset(const CollectRequest& request,
                                               const std::string& config_json,
                                               const std::vector<PlannedEpisode>& mine) {
   if (!fs::exists(request.out) || request.overwrite) return std::nullopt;
-  RefuseOverwrite(request.out, !request.resume, false, "a finished dataset",
-                  ", --resume to check that it is complete");
+  if (!request.resume)
+    RefuseOverwrite(request.out, true, false, "a finished dataset",
+                    ", --resume to check that it is complete");
   const std::string was = data::ReadConfigJson(request.out);
   if (was != config_json) {
     const std::string diff = DescribeConfigDiff(nlohmann::ordered_json::parse(was),

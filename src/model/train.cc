@@ -354,10 +354,10 @@ class TrainSession {
   double last_train_ = std::nan(""), last_val_ = std::nan(""), last_gesture_ = std::nan("");
 };
 
-// the keys of TrainConfig that say how a run is computed, not what it learns: --resume may change
-// them
+// the keys of TrainConfig that --resume may change: how a run is computed, not what it learns,
+// and `epochs` (a finished run resumed with more epochs trains on)
 constexpr const char* kRuntimeKeys[] = {"threads", "prefetch", "progress_period_s",
-                                        "frame_cache_mb"};
+                                        "frame_cache_mb", "epochs"};
 
 // what a run folder holds that --overwrite removes (epoch_<e>.pt too)
 constexpr const char* kRunFiles[] = {"best.pt", "last.pt", "metrics.csv", "curve.png",

@@ -39,7 +39,7 @@ struct TrainRun {
   std::string out_dir;          // run folder, created when missing
   bool resume = false;          // continue from out_dir/last.pt (refused when out_dir/config.yaml
                                 // differs from this run's config in more than threads, prefetch,
-                                // progress_period_s, frame_cache_mb)
+                                // progress_period_s, frame_cache_mb, epochs)
   bool overwrite = false;       // replace a finished run in out_dir (its best.pt, last.pt,
                                 // metrics.csv, curve.png, config.yaml, epoch_<e>.pt are removed
                                 // first); without it and without resume such a folder is refused
