@@ -84,7 +84,9 @@ void ExpectClearPath(const GlobalPath& path, const DistanceField& f, double radi
     const double step = (path.points[i] - path.points[i - 1]).norm();
     EXPECT_LE(step, res * (i == 1 ? 1.5 : 1.0) * std::sqrt(2.0) + 1e-9) << "point " << i;
   }
-  if (n >= 2) EXPECT_LE((path.points[n - 1] - path.points[n - 2]).norm(), res * 1.5 * std::sqrt(2.0));
+  if (n >= 2) {
+    EXPECT_LE((path.points[n - 1] - path.points[n - 2]).norm(), res * 1.5 * std::sqrt(2.0));
+  }
 }
 
 TEST(GlobalPlanner, EmptyGridGivesTheOctileDistance) {
