@@ -3,6 +3,7 @@ docs/ARCHITECTURE.md promises: a sensor listed in sim.sensors is seen by Python,
 by `collect` as obs/<name>, read into windows, learned from by `train` (train.net.inputs), kept
 in the checkpoint, equal in the Python network, and fed to the policy by `run`."""
 import json
+import subprocess
 
 import h5py
 import numpy as np
@@ -11,7 +12,7 @@ import torch
 
 import gesture2path as g2p
 from gesture2path import torch_net
-from conftest import run_cli
+from conftest import CLI, run_cli
 
 ODOMETRY = ["--set", "sim.sensors=[odometry]"]
 
@@ -89,3 +90,11 @@ def test_the_trained_network_reads_the_channel_in_cpp_python_and_the_policy(odom
     run_cli("run", "--policy", "g2p", "--model", best, "--out", str(out), *ODOMETRY)
     episode = json.loads((out / "episode.json").read_text())
     assert episode["steps"], "no steps recorded"
+    # a finished episode folder is not written over without --overwrite (exit 1, file unchanged)
+    before = (out / "episode.json").read_bytes()
+    again = subprocess.run([CLI, "run", "--policy", "mpc", "--out", str(out)], capture_output=True,
+                           text=True)
+    assert again.returncode == 1 and "already holds an episode" in again.stderr, again.stderr
+    assert (out / "episode.json").read_bytes() == before
+    run_cli("run", "--policy", "mpc", "--out", str(out), "--overwrite")
+    assert json.loads((out / "episode.json").read_text())["policy"] == "mpc"
