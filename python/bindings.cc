@@ -12,7 +12,6 @@
 #include <atomic>
 #include <chrono>
 #include <mutex>
-#include <set>
 #include <span>
 #include <thread>
 #include <cmath>
@@ -114,9 +113,7 @@ void DictToObs(const py::dict& d, const sim::SimConfig& sim, sim::Observation* o
   // every further key with a 1-D array of numbers is an observation channel (as ObsToDict gives)
   for (const auto& [key, value] : d) {
     const std::string name = py::str(key);
-    static const std::set<std::string> fixed = {"rgb", "occupancy", "pose", "goal",
-                                                "velocity", "t", "step"};
-    if (fixed.count(name) || !py::isinstance<py::array>(value)) continue;
+    if (IsReservedChannelName(name) || !py::isinstance<py::array>(value)) continue;
     const auto a = Input<float>(value, ("observation '" + name + "'").c_str());
     if (a.ndim() != 1) continue;
     SetChannel(&o->channels, name, std::span<const float>(a.data(), size_t(a.size())));

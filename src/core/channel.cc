@@ -14,6 +14,10 @@ constexpr std::string_view kReserved[] = {"rgb", "occupancy", "pose", "goal",
                                           "velocity", "t", "step"};
 }  // namespace
 
+bool IsReservedChannelName(std::string_view name) {
+  return std::find(std::begin(kReserved), std::end(kReserved), name) != std::end(kReserved);
+}
+
 void CheckChannelName(std::string_view name, std::string_view where) {
   Require(!name.empty(), "{}: a channel needs a name", where);
   const bool plain = std::all_of(name.begin(), name.end(), [](char c) {
@@ -22,8 +26,8 @@ void CheckChannelName(std::string_view name, std::string_view where) {
   Require(plain && !std::isdigit(static_cast<unsigned char>(name.front())),
           "{}: channel name '{}' must be letters, digits and '_' (not starting with a digit)",
           where, name);
-  Require(std::find(std::begin(kReserved), std::end(kReserved), name) == std::end(kReserved),
-          "{}: channel name '{}' is reserved for an observation field", where, name);
+  Require(!IsReservedChannelName(name), "{}: channel name '{}' is reserved for an observation field",
+          where, name);
 }
 
 std::vector<float> MirrorSigns(std::span<const float> mirror, size_t dim, std::string_view where) {

@@ -78,7 +78,7 @@ Id OpenChecked(hid_t group, const std::string& file, const std::string& where,
 // whether obs/<name> is an observation channel: a float dataset of (T, dim >= 1) with a name
 // that is not a fixed field
 bool IsChannel(hid_t obs, const std::string& name, int64_t T) {
-  if (name == "rgb" || name == "occupancy" || name == "pose" || name == "goal") return false;
+  if (IsReservedChannelName(name)) return false;
   Id ds(H5Dopen2(obs, name.c_str(), H5P_DEFAULT));  // fails quietly on a group
   if (!ds.valid()) return false;
   Id type(H5Dget_type(ds));

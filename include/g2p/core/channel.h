@@ -33,6 +33,10 @@ const Channel* FindChannel(const std::vector<Channel>& channels, std::string_vie
 void SetChannel(std::vector<Channel>* channels, std::string_view name,
                 std::span<const float> values, std::span<const float> mirror = {});
 
+/// Whether `name` is one of the fixed fields of an observation and a dataset's obs group (rgb,
+/// occupancy, pose, goal, velocity, t, step), which no channel may take.
+bool IsReservedChannelName(std::string_view name);
+
 /// Throws g2p::Error (naming `where` and the channel) unless `name` is a valid channel name.
 void CheckChannelName(std::string_view name, std::string_view where);
 
