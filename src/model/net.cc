@@ -60,13 +60,6 @@ double ReadScalar(torch::serialize::InputArchive& archive, const std::string& ke
   return t.to(torch::kDouble).item<double>();
 }
 
-void RequireFiniteTensor(const torch::Tensor& t, const std::string& name, const std::string& path) {
-  const int64_t bad = t.numel() - torch::isfinite(t).sum().item<int64_t>();
-  if (bad > 0)
-    Fail("checkpoint '{}' is corrupt: tensor '{}' has {} non-finite values (of {})", path, name,
-         bad, t.numel());
-}
-
 torch::serialize::InputArchive OpenArchive(const std::string& path) {
   if (!std::filesystem::exists(path)) Fail("checkpoint '{}' does not exist", path);
   torch::serialize::InputArchive archive;
@@ -114,6 +107,14 @@ CheckpointInfo ReadInfo(torch::serialize::InputArchive& archive, const std::stri
 }
 
 }  // namespace
+
+void RequireFiniteTensor(const torch::Tensor& t, const std::string& name, const std::string& file,
+                         const std::string& kind) {
+  const int64_t bad = t.numel() - torch::isfinite(t).sum().item<int64_t>();
+  if (bad > 0)
+    Fail("{} '{}' is corrupt: tensor '{}' has {} non-finite values (of {})", kind, file, name, bad,
+         t.numel());
+}
 
 ConvBranchImpl::ConvBranchImpl(int in_channels, const std::vector<int>& channels, int patch, int k,
                                int size, const NetConfig& config)
@@ -365,6 +366,13 @@ int64_t Gesture2PathNetImpl::ParameterCount() const {
 
 namespace {
 
+// the standard deviation of `count` values from their sum and sum of squares, at least `floor`
+// (so constant inputs do not blow up)
+float StdWithFloor(double sum, double sq, double count, double floor) {
+  const double mean = sum / count;
+  return float(std::max(floor, std::sqrt(std::max(0.0, sq / count - mean * mean))));
+}
+
 // per-value sums of the input channels over windows, for their normalization statistics
 struct InputMoments {
   std::vector<double> sum, sq;
@@ -381,11 +389,10 @@ struct InputMoments {
   }
   // mean and std (with a floor, so a constant channel does not blow up) of every value
   void Finish(NormStats* s) const {
+    const double n = double(std::max<int64_t>(1, steps));
     for (size_t j = 0; j < sum.size(); ++j) {
-      const double n = double(std::max<int64_t>(1, steps)), mean = sum[j] / n;
-      s->input_mean.push_back(float(mean));
-      s->input_std.push_back(
-          float(std::max(1e-2, std::sqrt(std::max(0.0, sq[j] / n - mean * mean)))));
+      s->input_mean.push_back(float(sum[j] / n));
+      s->input_std.push_back(StdWithFloor(sum[j], sq[j], n, 1e-2));
     }
   }
 };
@@ -431,27 +438,22 @@ NormStats ComputeNormStats(const data::WindowSource& source, int max_windows) {
       d_sq[j] += double(w.deltas[j]) * w.deltas[j];
     }
   }
-  // std with a floor, so constant inputs do not blow up
-  auto stdev = [](double sum, double sq, double count, double floor) {
-    const double mean = sum / count;
-    return float(std::max(floor, std::sqrt(std::max(0.0, sq / count - mean * mean))));
-  };
   NormStats s;
   for (int c = 0; c < 3; ++c) {
     s.rgb_mean[c] = float(rgb_sum[c] / std::max<int64_t>(1, pixels));
-    s.rgb_std[c] = stdev(rgb_sum[c], rgb_sq[c], double(std::max<int64_t>(1, pixels)), 1e-2);
+    s.rgb_std[c] = StdWithFloor(rgb_sum[c], rgb_sq[c], double(std::max<int64_t>(1, pixels)), 1e-2);
   }
   s.grid_mean = float(grid_sum / std::max<int64_t>(1, cells));
-  s.grid_std = stdev(grid_sum, grid_sq, double(std::max<int64_t>(1, cells)), 1e-2);
+  s.grid_std = StdWithFloor(grid_sum, grid_sq, double(std::max<int64_t>(1, cells)), 1e-2);
   for (int j = 0; j < 2; ++j) {
     s.tau_mean[j] = float(tau_sum[j] / m);
-    s.tau_std[j] = stdev(tau_sum[j], tau_sq[j], double(m), 1e-2);
+    s.tau_std[j] = StdWithFloor(tau_sum[j], tau_sq[j], double(m), 1e-2);
   }
   s.delta_mean.resize(d_sum.size());
   s.delta_std.resize(d_sum.size());
   for (size_t j = 0; j < d_sum.size(); ++j) {
     s.delta_mean[j] = float(d_sum[j] / m);
-    s.delta_std[j] = stdev(d_sum[j], d_sq[j], double(m), 1e-3);
+    s.delta_std[j] = StdWithFloor(d_sum[j], d_sq[j], double(m), 1e-3);
   }
   inputs.Finish(&s);
   return s;
@@ -504,8 +506,10 @@ LoadedCheckpoint LoadCheckpoint(const std::string& path, const NetConfig* expect
     Fail("checkpoint '{}' is corrupt: cannot load the weights: {}", path, FirstLine(e.what()));
   }
   // NaN or inf weights would only show as a policy that always falls back to the MPC
-  for (const auto& item : out.net->named_parameters()) RequireFiniteTensor(item.value(), item.key(), path);
-  for (const auto& item : out.net->named_buffers()) RequireFiniteTensor(item.value(), item.key(), path);
+  for (const auto& item : out.net->named_parameters())
+    RequireFiniteTensor(item.value(), item.key(), path);
+  for (const auto& item : out.net->named_buffers())
+    RequireFiniteTensor(item.value(), item.key(), path);
   out.net->eval();
   return out;
 }

@@ -92,11 +92,8 @@ void Predictor::LoadScript(const std::string& path, const NetConfig* expected) {
     Require(m.info.net == *expected, "TorchScript model '{}' was exported for a different network",
             path);
   m.script->eval();
-  for (const auto& p : m.script->named_parameters()) {
-    const int64_t bad = p.value.numel() - torch::isfinite(p.value).sum().item<int64_t>();
-    Require(bad == 0, "TorchScript model '{}' is corrupt: tensor '{}' has {} non-finite values",
-            path, p.name, bad);
-  }
+  for (const auto& p : m.script->named_parameters())
+    RequireFiniteTensor(p.value, p.name, path, "TorchScript model");
   const NetConfig& c = m.info.net;
   m.rgb_raw = torch::zeros({1, c.k, c.image_size, c.image_size, 3}, torch::kUInt8);
   m.grid_raw = torch::zeros({1, c.k, c.grid_size, c.grid_size}, torch::kInt8);

@@ -98,6 +98,11 @@ TORCH_MODULE(Gesture2PathNet);
 /// Maps raw int8 occupancy values to 0 (free), 1 (occupied), 0.5 (unknown); same rule as the net.
 inline float GridValue(int8_t v) { return v < 0 ? 0.5f : (v >= 50 ? 1.f : 0.f); }
 
+/// Throws g2p::Error "<kind> '<file>' is corrupt: tensor '<name>' has N non-finite values" when
+/// `t` holds NaN or inf (loaded weights: they would only show as a policy that always falls back).
+void RequireFiniteTensor(const torch::Tensor& t, const std::string& name, const std::string& file,
+                         const std::string& kind = "checkpoint");
+
 /// Computes normalization statistics on up to `max_windows` windows of `source` (evenly spaced).
 NormStats ComputeNormStats(const data::WindowSource& source, int max_windows);
 
