@@ -18,13 +18,7 @@ namespace {
 namespace fs = std::filesystem;
 using test_support::ErrorOf;
 
-std::string TempDir(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("g2p_output_guard_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
-}
+std::string TempDir(const std::string& name) { return test_support::FreshTempDir("output_guard", name); }
 
 TEST(OutputLock, SecondWriterIsToldThePidAndTheLockGoesWithTheFirst) {
   const std::string out = TempDir("lock") + "/demos.h5";

@@ -23,13 +23,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string TempDir(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("g2p_ddp_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
-}
+std::string TempDir(const std::string& name) { return test_support::FreshTempDir("ddp_test", name); }
 
 std::string Cli() {
   const char* cli = std::getenv("G2P_CLI");

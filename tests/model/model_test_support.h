@@ -17,11 +17,7 @@ namespace fs = std::filesystem;
 
 // a fresh empty folder per test
 inline std::string TempDir(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("g2p_model_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
+  return test_support::FreshTempDir("model_test", name);
 }
 
 inline NetConfig TinyNet(int k = 2, int l = 3, int image = 16, int grid = 16) {

@@ -27,6 +27,16 @@ inline std::string ErrorOf(const std::function<void()>& f) {
   return "<no error>";
 }
 
+/// A fresh, empty folder `<tmp>/g2p_<prefix>_<name>_<pid>` (per process: ctest runs the cases of
+/// one file in parallel processes).
+inline std::string FreshTempDir(const std::string& prefix, const std::string& name) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("g2p_" + prefix + "_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
 /// A small tmpfs of its own (`mount -t tmpfs -o size=<mb>m`) for disk-full tests, unmounted when
 /// the object goes. Needs root (or CAP_SYS_ADMIN): `ok()` is false otherwise and `why()` says
 /// why, for GTEST_SKIP.
