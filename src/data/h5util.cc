@@ -186,6 +186,17 @@ Id OpenAttr(hid_t obj, const std::string& name, const std::string& file, const s
                where + ": cannot open attribute '" + name + "'");
 }
 
+// an attribute holding exactly one value (HDF5 would write an array attribute's every element
+// into the one-value buffer)
+Id OpenScalarAttr(hid_t obj, const std::string& name, const std::string& file,
+                  const std::string& where) {
+  Id attr = OpenAttr(obj, name, file, where);
+  Id space = Check(H5Aget_space(attr), file, where + ": attribute '" + name + "'");
+  const hssize_t n = H5Sget_simple_extent_npoints(space);
+  if (n != 1) Fail("{}: {}: attribute '{}' has {} values, expected one", file, where, name, n);
+  return attr;
+}
+
 // reads a string from a fixed- or variable-length string attribute or dataset
 template <class ReadFn>
 std::vector<std::string> ReadStrings(hid_t type, size_t n, ReadFn&& read, const std::string& file,
@@ -218,7 +229,7 @@ std::vector<std::string> ReadStrings(hid_t type, size_t n, ReadFn&& read, const 
 
 std::string ReadStringAttr(hid_t obj, const std::string& name, const std::string& file,
                            const std::string& where) {
-  Id attr = OpenAttr(obj, name, file, where);
+  Id attr = OpenScalarAttr(obj, name, file, where);
   Id type = Check(H5Aget_type(attr), file, "H5Aget_type " + name);
   auto read = [&](hid_t mem, void* buf) { return H5Aread(attr, mem, buf); };
   return ReadStrings(type, 1, read, file, where + ": attribute '" + name + "'")[0];
@@ -226,7 +237,7 @@ std::string ReadStringAttr(hid_t obj, const std::string& name, const std::string
 
 int64_t ReadInt64Attr(hid_t obj, const std::string& name, const std::string& file,
                       const std::string& where) {
-  Id attr = OpenAttr(obj, name, file, where);
+  Id attr = OpenScalarAttr(obj, name, file, where);
   int64_t v = 0;
   Check(H5Aread(attr, H5T_NATIVE_INT64, &v), file,
         where + ": attribute '" + name + "' is not an integer");
@@ -235,7 +246,7 @@ int64_t ReadInt64Attr(hid_t obj, const std::string& name, const std::string& fil
 
 uint64_t ReadUint64Attr(hid_t obj, const std::string& name, const std::string& file,
                         const std::string& where) {
-  Id attr = OpenAttr(obj, name, file, where);
+  Id attr = OpenScalarAttr(obj, name, file, where);
   uint64_t v = 0;
   Check(H5Aread(attr, H5T_NATIVE_UINT64, &v), file,
         where + ": attribute '" + name + "' is not an unsigned integer");
@@ -244,7 +255,7 @@ uint64_t ReadUint64Attr(hid_t obj, const std::string& name, const std::string& f
 
 double ReadDoubleAttr(hid_t obj, const std::string& name, const std::string& file,
                       const std::string& where) {
-  Id attr = OpenAttr(obj, name, file, where);
+  Id attr = OpenScalarAttr(obj, name, file, where);
   double v = 0;
   Check(H5Aread(attr, H5T_NATIVE_DOUBLE, &v), file,
         where + ": attribute '" + name + "' is not a number");

@@ -162,8 +162,13 @@ std::vector<DemoInfo> ListFile(const std::string& file) {
 template <class T>
 void ReadAll(hid_t g, const std::string& name, hid_t mem, std::vector<T>* out, size_t count,
              const std::string& file, const std::string& where) {
-  out->resize(count);
   Id ds = Check(H5Dopen2(g, name.c_str(), H5P_DEFAULT), file, where + ": cannot open " + name);
+  // HDF5 writes every element of the dataset: one of another size would overrun the buffer
+  Id space = Check(H5Dget_space(ds), file, where + ": cannot read the shape of " + name);
+  const hssize_t n = H5Sget_simple_extent_npoints(space);
+  if (n != hssize_t(count))
+    Fail("{}: {}/{} has {} values, expected {}", file, where, name, n, count);
+  out->resize(count);
   Check(H5Dread(ds, mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, out->data()), file,
         where + ": cannot read '" + name + "'");
 }

@@ -87,7 +87,10 @@ CheckpointInfo ReadInfo(torch::serialize::InputArchive& archive, const std::stri
   } catch (const Error& e) {
     Fail("checkpoint '{}' is corrupt: {}", path, e.what());
   }
-  info.epoch = int(ReadScalar(archive, "g2p_epoch", path));
+  const double epoch = ReadScalar(archive, "g2p_epoch", path);
+  if (!(epoch >= 0 && epoch <= 1e9 && epoch == std::floor(epoch)))
+    Fail("checkpoint '{}' is corrupt: epoch {} is not a count of epochs", path, epoch);
+  info.epoch = int(epoch);
   info.best_val_l2 = ReadScalar(archive, "g2p_best_val_l2", path);
   info.run_config_json = ReadString(archive, "g2p_run_config", path);
   if (train_state) *train_state = ReadString(archive, "g2p_train_state", path);
@@ -107,6 +110,52 @@ CheckpointInfo ReadInfo(torch::serialize::InputArchive& archive, const std::stri
 }
 
 }  // namespace
+
+void NetConfig::Validate() const {
+  Require(k >= 1 && l >= 1 && k <= 10000 && l <= 10000,
+          "k and l must be in [1, 10000] (got k={}, l={})", k, l);
+  Require(image_size >= 4 && image_size <= 4096 && image_size % 4 == 0,
+          "image_size must be a multiple of 4 in [4, 4096], got {}", image_size);
+  Require(grid_size >= 4 && grid_size <= 4096 && grid_size % 4 == 0,
+          "grid_size must be a multiple of 4 in [4, 4096], got {}", grid_size);
+  Require(!rgb_channels.empty() && !grid_channels.empty() && rgb_channels.size() <= 8 &&
+              grid_channels.size() <= 8,
+          "rgb_channels and grid_channels need 1 to 8 entries");
+  for (int c : rgb_channels) Require(c >= 1 && c <= 4096, "rgb_channels entries must be in [1, 4096]");
+  for (int c : grid_channels) Require(c >= 1 && c <= 4096, "grid_channels entries must be in [1, 4096]");
+  Require(rgb_patch == 0 || (rgb_patch >= 4 && image_size % rgb_patch == 0),
+          "rgb_patch must be 0 or >= 4 and divide image_size, got {}", rgb_patch);
+  Require(grid_patch == 0 || (grid_patch >= 4 && grid_size % grid_patch == 0),
+          "grid_patch must be 0 or >= 4 and divide grid_size, got {}", grid_patch);
+  Require(pool_depth >= 1 && pool_size >= 1 && pool_depth <= 1024 && pool_size <= 256,
+          "pool_depth and pool_size must be in [1, 1024] and [1, 256]");
+  Require(embed_dim >= 1 && hidden >= 1 && embed_dim <= 65536 && hidden <= 65536,
+          "embed_dim and hidden must be in [1, 65536]");
+  Require(input_dim >= 0 && input_dim <= 65536 && (!inputs.empty() || input_dim == 0),
+          "input_dim must be in [0, 65536], and 0 without inputs (got {} for {} inputs)", input_dim,
+          inputs.size());
+  const int64_t params = ParameterEstimate();
+  Require(params <= 2'000'000'000, "the network would have {} parameters ({:.1f} GB of weights); "
+          "at most 2e9: reduce hidden, embed_dim, the channels or the pooling", params,
+          double(params) * 4 / 1e9);
+}
+
+int64_t NetConfig::ParameterEstimate() const {
+  // each branch: a 1xPxP stem, then 3x4x4 convolutions, then Linear(C * depth * size^2 -> embed)
+  auto branch = [&](const std::vector<int>& channels, int in, int patch) {
+    int64_t n = 0, c_in = in;
+    for (size_t i = 0; i < channels.size(); ++i) {
+      const int64_t kernel = i == 0 ? int64_t(patch) * patch : 48;
+      n += c_in * channels[i] * kernel + channels[i];
+      c_in = channels[i];
+    }
+    return n + c_in * int64_t(pool_depth) * pool_size * pool_size * embed_dim + embed_dim;
+  };
+  const int64_t e = embed_dim, h = hidden;
+  return branch(rgb_channels, 3, ResolvedPatch(rgb_patch, image_size)) +
+         branch(grid_channels, 1, ResolvedPatch(grid_patch, grid_size)) + 3 * e +
+         int64_t(k) * input_dim * e + (input_dim > 0 ? e : 0) + e * h + h * h + h * 2 * l + 3 * h;
+}
 
 void RequireFiniteTensor(const torch::Tensor& t, const std::string& name, const std::string& file,
                          const std::string& kind) {

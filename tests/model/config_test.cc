@@ -25,18 +25,23 @@ TEST(NetConfigTest, DefaultsValidateAndBadShapesNameTheField) {
     return ErrorOf([&] { c.Validate(); });
   };
   EXPECT_TRUE(
-      Contains(error([](NetConfig& c) { c.l = 0; }), "k and l must be >= 1 (got k=10, l=0)"));
+      Contains(error([](NetConfig& c) { c.l = 0; }), "k and l must be in [1, 10000] (got k=10, l=0)"));
   EXPECT_TRUE(Contains(error([](NetConfig& c) { c.image_size = 30; }),
-                       "image_size must be a multiple of 4, got 30"));
+                       "image_size must be a multiple of 4 in [4, 4096], got 30"));
   EXPECT_TRUE(Contains(error([](NetConfig& c) { c.grid_size = 2; }), "grid_size"));
-  EXPECT_TRUE(Contains(error([](NetConfig& c) { c.rgb_channels.clear(); }), "at least one entry"));
+  EXPECT_TRUE(Contains(error([](NetConfig& c) { c.rgb_channels.clear(); }), "need 1 to 8 entries"));
   EXPECT_TRUE(Contains(error([](NetConfig& c) { c.grid_channels = {8, 0}; }),
-                       "grid_channels entries must be >= 1"));
+                       "grid_channels entries must be in [1, 4096]"));
   EXPECT_TRUE(
       Contains(error([](NetConfig& c) { c.rgb_patch = 3; }), "rgb_patch must be 0 or >= 4"));
   EXPECT_TRUE(Contains(error([](NetConfig& c) { c.grid_patch = 12; }), "divide grid_size, got 12"));
   EXPECT_TRUE(Contains(error([](NetConfig& c) { c.pool_size = 0; }), "pool_depth and pool_size"));
   EXPECT_TRUE(Contains(error([](NetConfig& c) { c.hidden = 0; }), "embed_dim and hidden"));
+  // sizes a corrupt checkpoint or a typo could give are refused before anything is allocated
+  EXPECT_TRUE(Contains(error([](NetConfig& c) { c.image_size = 1 << 20; }), "[4, 4096]"));
+  EXPECT_TRUE(Contains(error([](NetConfig& c) { c.hidden = 65536; }),
+                       "the network would have "));
+  EXPECT_TRUE(Contains(error([](NetConfig& c) { c.hidden = 65536; }), "GB of weights"));
   NetConfig a, b;
   b.blind = true;
   EXPECT_FALSE(a == b);
@@ -59,7 +64,7 @@ TEST(TrainConfigTest, ValidateChecksTheNetAndEveryHyperParameter) {
     edit(c);
     return ErrorOf([&] { c.Validate(); });
   };
-  EXPECT_TRUE(Contains(error([](TrainConfig& c) { c.net.k = 0; }), "k and l must be >= 1"));
+  EXPECT_TRUE(Contains(error([](TrainConfig& c) { c.net.k = 0; }), "k and l must be in [1, 10000]"));
   EXPECT_TRUE(Contains(error([](TrainConfig& c) { c.epochs = 0; }), "epochs must be >= 1, got 0"));
   EXPECT_TRUE(Contains(error([](TrainConfig& c) { c.batch_size = -2; }), "batch_size"));
   EXPECT_TRUE(Contains(error([](TrainConfig& c) { c.lr = 0; }), "lr must be > 0"));
@@ -86,7 +91,7 @@ TEST(TrainConfigTest, ParsesFromYamlAndNamesUnknownKeys) {
   const std::string e = ErrorOf([] { ParseConfigString<TrainConfig>("net:\n  hiden: 3\n"); });
   EXPECT_TRUE(Contains(e, "net.hiden")) << e;
   EXPECT_TRUE(Contains(ErrorOf([] { ParseConfigString<TrainConfig>("net:\n  k: 0\n"); }),
-                       "k and l must be >= 1"));
+                       "k and l must be in [1, 10000]"));
 }
 
 }  // namespace

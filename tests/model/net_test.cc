@@ -50,6 +50,21 @@ TEST(ModelNet, OutputShapesForSeveralConfigs) {
   }
 }
 
+// NetConfig::Validate bounds the network by ParameterEstimate, computed without building it: it
+// may round up (the stem and tau layers) but never under-counts
+TEST(ModelNet, ParameterEstimateBoundsTheRealCount) {
+  NetConfig with_inputs = TinyNet(3, 4, 16, 16);
+  with_inputs.inputs = {"odometry"};
+  with_inputs.input_dim = 2;
+  NetConfig paper;
+  paper.image_size = paper.grid_size = 256;
+  for (const NetConfig& c : {TinyNet(2, 3, 16, 16), with_inputs, NetConfig{}, paper}) {
+    const int64_t real = Gesture2PathNet(c)->ParameterCount();
+    EXPECT_GE(c.ParameterEstimate(), real);
+    EXPECT_LE(c.ParameterEstimate(), real + real / 20 + 1000) << "within 5 %";
+  }
+}
+
 // the input branch exists only with inputs: a net without them has the paper's parameters only
 TEST(ModelNet, InputBranchOnlyWithInputs) {
   Gesture2PathNet plain(TinyNet());

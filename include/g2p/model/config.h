@@ -58,26 +58,11 @@ struct NetConfig {
     v("inputs", inputs, "observation channels the network also reads, e.g. [odometry]");
     v("input_dim", input_dim, "values per step of those channels (set from the data)");
   }
-  void Validate() const {
-    Require(k >= 1 && l >= 1, "k and l must be >= 1 (got k={}, l={})", k, l);
-    Require(image_size >= 4 && image_size % 4 == 0, "image_size must be a multiple of 4, got {}",
-            image_size);
-    Require(grid_size >= 4 && grid_size % 4 == 0, "grid_size must be a multiple of 4, got {}",
-            grid_size);
-    Require(!rgb_channels.empty() && !grid_channels.empty(),
-            "rgb_channels and grid_channels need at least one entry");
-    for (int c : rgb_channels) Require(c >= 1, "rgb_channels entries must be >= 1");
-    for (int c : grid_channels) Require(c >= 1, "grid_channels entries must be >= 1");
-    Require(rgb_patch == 0 || (rgb_patch >= 4 && image_size % rgb_patch == 0),
-            "rgb_patch must be 0 or >= 4 and divide image_size, got {}", rgb_patch);
-    Require(grid_patch == 0 || (grid_patch >= 4 && grid_size % grid_patch == 0),
-            "grid_patch must be 0 or >= 4 and divide grid_size, got {}", grid_patch);
-    Require(pool_depth >= 1 && pool_size >= 1, "pool_depth and pool_size must be >= 1");
-    Require(embed_dim >= 1 && hidden >= 1, "embed_dim and hidden must be >= 1");
-    Require(input_dim >= 0 && (!inputs.empty() || input_dim == 0),
-            "input_dim must be >= 0, and 0 without inputs (got {} for {} inputs)", input_dim,
-            inputs.size());
-  }
+  /// Throws naming the field: sizes positive and bounded, and the whole network within 2e9
+  /// parameters (8 GB of float weights), checked before anything is allocated.
+  void Validate() const;
+  /// The network's parameter count, from the config alone (no allocation).
+  int64_t ParameterEstimate() const;
   bool operator==(const NetConfig&) const = default;
 };
 
