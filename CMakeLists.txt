@@ -12,6 +12,7 @@ endif()
 option(G2P_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(G2P_BUILD_TESTS "Build the unit tests" ON)
 option(G2P_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+option(G2P_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; every module gets coverage + ASan/UBSan)" OFF)
 option(G2P_BUILD_PYTHON "Build the Python package (pybind11, /usr/bin/python3; off under asan: the interpreter is not sanitized)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
@@ -50,7 +51,11 @@ foreach(module IN LISTS G2P_MODULES)
     endif()
   endif()
 endforeach()
-add_subdirectory(src/apps)
+if(G2P_FUZZ)
+  add_subdirectory(fuzz)  # the fuzz build makes only the libraries and the fuzz targets
+else()
+  add_subdirectory(src/apps)
+endif()
 if(G2P_BUILD_TESTS)
   # the one-way module rule (scripts/check_modules.py), also run by scripts/test.sh before building
   add_test(NAME modules_check COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_modules.py

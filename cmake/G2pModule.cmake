@@ -12,6 +12,13 @@ function(g2p_apply_flags target)
                                              -fno-sanitize-recover=undefined)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
   endif()
+  if(G2P_FUZZ)
+    # coverage for libFuzzer in every library; the fuzz targets link -fsanitize=fuzzer themselves.
+    # vptr is off: LibTorch's and MuJoCo's classes come from uninstrumented gcc-built libraries
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link,address,undefined
+                                             -fno-sanitize=vptr -fno-omit-frame-pointer
+                                             -fno-sanitize-recover=undefined)
+  endif()
 endfunction()
 
 # g2p_module(NAME core SOURCES a.cc b.cc DEPS Eigen3::Eigen PRIVATE_DEPS yaml-cpp)

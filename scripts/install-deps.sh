@@ -11,6 +11,7 @@ packages=(
   libtorch-dev libgloo-dev
   coinor-libipopt-dev
   googletest libgtest-dev libgmock-dev libbenchmark-dev
+  clang libclang-rt-14-dev
   python3-h5py python3-scipy python3-statsmodels python3-pandas python3-numpy
   pybind11-dev python3-dev python3-torch python3-pytest
 )
