@@ -77,6 +77,8 @@ py::dict ObsToDict(const sim::Observation& o) {
   d["velocity"] = Vec({o.velocity.v, o.velocity.w});
   d["t"] = o.t;
   d["step"] = o.step;
+  d["frame_t"] = o.frame_t;          // capture time of rgb (older than t when frames drop)
+  d["lidar_valid"] = o.lidar_valid;  // fraction of the scan's beams with a valid reading
   for (const Channel& c : o.channels)  // the low-dimensional sensors, one key each
     d[py::str(c.name)] = Array<float>({py::ssize_t(c.values.size())}, c.values.data());
   return d;
@@ -120,6 +122,9 @@ void DictToObs(const py::dict& d, const sim::SimConfig& sim, sim::Observation* o
   }
   o->t = d.contains("t") ? d["t"].cast<double>() : 0.0;
   o->step = d.contains("step") ? d["step"].cast<int64_t>() : 0;
+  // a frame without a stamp is taken as fresh, a scan without a count as whole
+  o->frame_t = d.contains("frame_t") ? d["frame_t"].cast<double>() : o->t;
+  o->lidar_valid = d.contains("lidar_valid") ? d["lidar_valid"].cast<double>() : 1.0;
 }
 
 py::array_t<double> Points(const std::vector<Eigen::Vector2d>& pts) {

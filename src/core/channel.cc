@@ -10,8 +10,8 @@ namespace g2p {
 
 namespace {
 // the fixed fields of an observation (and of a dataset's obs group)
-constexpr std::string_view kReserved[] = {"rgb", "occupancy", "pose", "goal",
-                                          "velocity", "t", "step"};
+constexpr std::string_view kReserved[] = {"rgb",  "occupancy", "pose",    "goal",       "velocity",
+                                          "t",    "step",      "frame_t", "lidar_valid"};
 }  // namespace
 
 bool IsReservedChannelName(std::string_view name) {

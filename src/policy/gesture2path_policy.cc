@@ -28,6 +28,30 @@ class ModelPredictor : public DeltaPredictor {
 
 }  // namespace
 
+void SensorSafetyConfig::Validate() const {
+  auto finite_pos = [](double x) { return std::isfinite(x) && x > 0; };
+  Require(finite_pos(max_frame_age_s), "safety.max_frame_age_s must be finite and > 0, got {}",
+          max_frame_age_s);
+  Require(std::isfinite(black_level) && black_level >= 0 && black_level <= 255,
+          "safety.black_level must be in [0, 255], got {}", black_level);
+  Require(std::isfinite(moving_mps) && moving_mps >= 0, "safety.moving_mps must be >= 0, got {}",
+          moving_mps);
+  Require(std::isfinite(frozen_min_std) && frozen_min_std >= 0,
+          "safety.frozen_min_std must be finite and >= 0, got {}", frozen_min_std);
+  Require(max_bad_frames >= 0, "safety.max_bad_frames must be >= 0, got {}", max_bad_frames);
+  Require(std::isfinite(min_lidar_valid) && min_lidar_valid >= 0 && min_lidar_valid <= 1,
+          "safety.min_lidar_valid must be in [0, 1], got {}", min_lidar_valid);
+  Require(std::isfinite(slow_mps) && slow_mps >= 0, "safety.slow_mps must be finite and >= 0, got {}",
+          slow_mps);
+}
+
+void FaultInjectionConfig::Validate() const {
+  Require(std::isfinite(late_probability) && late_probability >= 0 && late_probability <= 1,
+          "inject.late_probability must be in [0, 1], got {}", late_probability);
+  Require(std::isfinite(late_ms) && late_ms >= 0, "inject.late_ms must be finite and >= 0, got {}",
+          late_ms);
+}
+
 std::unique_ptr<DeltaPredictor> LoadDeltaPredictor(const std::string& checkpoint_path, int threads) {
   return std::make_unique<ModelPredictor>(checkpoint_path, threads);
 }
@@ -45,6 +69,7 @@ Gesture2PathPolicy::Gesture2PathPolicy(std::unique_ptr<DeltaPredictor> net,
   rgb_ring_.assign(shape_.k, std::vector<uint8_t>(size_t(shape_.image_size) * shape_.image_size * 3));
   grid_ring_.assign(shape_.k, std::vector<int8_t>(size_t(shape_.grid_size) * shape_.grid_size));
   input_ring_.assign(shape_.k, std::vector<float>(size_t(shape_.input_dim())));
+  frame_fault_.assign(shape_.k, nullptr);
   rgb_ptrs_.resize(shape_.k);
   grid_ptrs_.resize(shape_.k);
   input_ptrs_.resize(shape_.k);
@@ -52,12 +77,16 @@ Gesture2PathPolicy::Gesture2PathPolicy(std::unique_ptr<DeltaPredictor> net,
   record_.predicted_path_W.reserve(shape_.l);
 }
 
-void Gesture2PathPolicy::Reset(const Eigen::Vector2d& goal_W, uint64_t) {
+void Gesture2PathPolicy::Reset(const Eigen::Vector2d& goal_W, uint64_t seed) {
   goal_W_ = goal_W;
+  inject_rng_ = Rng::Stream(seed, "policy.g2p.inject");
+  std::fill(frame_fault_.begin(), frame_fault_.end(), nullptr);
   driver_.Reset();
   pushed_ = 0;
   steps_ = 0;
   has_target_ = false;
+  failing_ = false;
+  target_t_ = -1;
   record_.predicted_path_W.clear();
   record_.reason.clear();
 }
@@ -71,7 +100,11 @@ void Gesture2PathPolicy::Push(const sim::Observation& obs) {
           "Gesture2Path: the occupancy grid is {}x{}, the network expects {}x{}",
           obs.occupancy.width(), obs.occupancy.height(), shape_.grid_size, shape_.grid_size);
   const int slot = static_cast<int>(pushed_ % shape_.k);
-  std::copy(obs.rgb.begin(), obs.rgb.end(), rgb_ring_[slot].begin());
+  frame_fault_[slot] = CheckFrame(obs, slot);
+  if (frame_fault_[slot] && pushed_ > 0)  // a bad frame: the one before it stands in
+    rgb_ring_[slot] = rgb_ring_[size_t((slot + shape_.k - 1) % shape_.k)];
+  else
+    std::copy(obs.rgb.begin(), obs.rgb.end(), rgb_ring_[slot].begin());
   const auto cells = obs.occupancy.data();
   std::copy(cells.begin(), cells.end(), grid_ring_[slot].begin());
   // the input channels the network reads, in its order
@@ -92,6 +125,34 @@ void Gesture2PathPolicy::Push(const sim::Observation& obs) {
   ++pushed_;
 }
 
+const char* Gesture2PathPolicy::CheckFrame(const sim::Observation& obs, int slot) const {
+  const SensorSafetyConfig& s = config_.safety;
+  if (!s.enabled || obs.rgb.empty()) return nullptr;
+  if (obs.t - obs.frame_t > s.max_frame_age_s) return "camera: frames dropped";
+  uint64_t sum = 0, sum_sq = 0;
+  for (uint8_t b : obs.rgb) sum += b, sum_sq += uint64_t(b) * b;
+  const double n = double(obs.rgb.size()), mean = double(sum) / n;
+  if (mean < s.black_level) return "camera: black frames";
+  const double std = std::sqrt(std::max(0.0, double(sum_sq) / n - mean * mean));
+  const auto& previous = rgb_ring_[size_t((slot + shape_.k - 1) % shape_.k)];
+  if (pushed_ > 0 && std::abs(obs.velocity.v) > s.moving_mps && std >= s.frozen_min_std &&
+      std::equal(obs.rgb.begin(), obs.rgb.end(), previous.begin()))
+    return "camera: frozen frames";
+  return nullptr;
+}
+
+std::pair<int, const char*> Gesture2PathPolicy::CameraFault() const {
+  const int64_t n = std::min<int64_t>(pushed_, shape_.k);
+  int bad = 0;
+  const char* newest = nullptr;
+  for (int64_t i = 0; i < n; ++i) {
+    const char* why = frame_fault_[size_t((pushed_ - 1 - i) % shape_.k)];
+    if (why && !newest) newest = why;
+    bad += why != nullptr;
+  }
+  return {bad, newest};
+}
+
 bool Gesture2PathPolicy::PredictTarget(const sim::Observation& obs) {
   // the k newest frames, oldest first; before k frames exist, the first one repeats
   const int k = shape_.k;
@@ -108,6 +169,9 @@ bool Gesture2PathPolicy::PredictTarget(const sim::Observation& obs) {
                 {static_cast<float>(tau.x()), static_cast<float>(tau.y())}, deltas_.data(),
                 shape_.input_dim() > 0 ? input_ptrs_.data() : nullptr);
   record_.net_ms = MsSince(t0);
+  if (config_.inject.late_probability > 0 &&
+      inject_rng_.Uniform01() < config_.inject.late_probability)
+    record_.net_ms += config_.inject.late_ms;  // an injected fault: this answer comes late
   record_.predicted = true;
   // p_t = p_n + R_n sum(delta); the path through the partial sums is kept for pictures
   Eigen::Vector2d sum_R = Eigen::Vector2d::Zero();
@@ -143,19 +207,38 @@ Twist Gesture2PathPolicy::Act(const sim::Observation& obs) {
   record_.predicted = false;
   record_.net_ms = 0.0;
   Push(obs);
-  // planning loop: a new intermediate target every `period` steps
-  if (steps_ % config_.period == 0) {
-    has_target_ = PredictTarget(obs);
-    if (has_target_) record_.reason.clear();
+  // bad frames among those the network reads: too many, and no prediction is made or used
+  const auto [bad_frames, camera_fault] = CameraFault();
+  const bool lidar_degraded =
+      config_.safety.enabled && obs.lidar_valid < config_.safety.min_lidar_valid;
+  if (bad_frames > config_.safety.max_bad_frames) {
+    failing_ = true;
+  } else if (steps_ % config_.period == 0) {
+    // planning loop: a new intermediate target every `period` steps
+    if (PredictTarget(obs)) {
+      has_target_ = true;
+      failing_ = false;
+      target_t_ = obs.t;
+      record_.reason.clear();
+    } else {
+      failing_ = true;
+    }
   }
+  // after a failure the last good target is held while it is recent, then the goal takes over
+  if (failing_) has_target_ = target_t_ >= 0 && obs.t - target_t_ <= config_.hold_target_s;
   ++steps_;
+  if (camera_fault)
+    record_.reason = camera_fault;
+  else if (lidar_degraded)
+    record_.reason = "lidar: degraded scan";
   // control loop: the MPC towards p_t, the final goal near the end or when the net failed
   const bool near_goal = (goal_W_ - obs.pose.translation()).norm() < config_.handover_radius_m;
   record_.fallback = !has_target_;
   const Eigen::Vector2d target = (near_goal || !has_target_) ? goal_W_ : target_W_;
-  const double cap = config_.speed_cap_factor > 0 && has_target_ && !near_goal
-                        ? config_.speed_cap_factor * predicted_speed_
-                        : std::numeric_limits<double>::infinity();
+  double cap = config_.speed_cap_factor > 0 && has_target_ && !near_goal
+                   ? config_.speed_cap_factor * predicted_speed_
+                   : std::numeric_limits<double>::infinity();
+  if (camera_fault || lidar_degraded) cap = std::min(cap, config_.safety.slow_mps);
   const Twist cmd = driver_.Drive(obs, target, &record_, cap);
   record_.cycle_ms = MsSince(t0);
   return cmd;

@@ -42,7 +42,21 @@ void RobotConfig::Validate() const {
   RequireRgb(rgb, "robot rgb");
 }
 
+void CameraFaultsConfig::Validate() const {
+  Require(std::isfinite(rate_hz) && rate_hz >= 0 && rate_hz <= 100,
+          "camera faults rate_hz must be in [0, 100], got {}", rate_hz);
+  Require(std::isfinite(duration_s[0]) && duration_s[0] > 0 && duration_s[0] <= duration_s[1] &&
+              duration_s[1] <= 3600,
+          "camera faults duration_s must be [lo, hi] with 0 < lo <= hi <= 3600, got [{}, {}]",
+          duration_s[0], duration_s[1]);
+  Require(!kinds.empty(), "camera faults kinds must list at least one of drop, freeze, black");
+  for (const std::string& k : kinds)
+    Require(k == "drop" || k == "freeze" || k == "black",
+            "camera faults kinds: unknown kind '{}' (known: drop, freeze, black)", k);
+}
+
 void CameraConfig::Validate() const {
+  faults.Validate();
   Require(resolution >= 8 && resolution <= 1024, "camera resolution must be in [8, 1024], got {}",
           resolution);
   Require(height > 0 && height < 3, "camera height must be in (0, 3) m, got {}", height);

@@ -45,12 +45,15 @@ void ScanToOccupancy(std::span<const double> ranges, int planes, int beams, doub
   // free space: one trace per beam direction, out to the farthest return over the planes
   for (int b = 0; b < beams; ++b) {
     double r = -1.0;
-    bool any_miss = false;
+    bool any_miss = false, any_valid = false;
     for (int p = 0; p < planes; ++p) {
       const double v = ranges[size_t(p) * beams + b];
+      if (std::isnan(v)) continue;  // a missing beam says nothing
+      any_valid = true;
       if (v < 0) any_miss = true;
       else r = std::max(r, v);
     }
+    if (!any_valid) continue;
     if (any_miss) r = range_max;
     const double a = b * step;
     double fx, fy;
@@ -74,7 +77,7 @@ void ScanToOccupancy(std::span<const double> ranges, int planes, int beams, doub
   for (int p = 0; p < planes; ++p) {
     for (int b = 0; b < beams; ++b) {
       const double r = ranges[size_t(p) * beams + b];
-      if (r < 0) continue;
+      if (!(r >= 0)) continue;  // no return, or a missing beam (NaN)
       const double a = b * step;
       double fx, fy;
       ToCellF(g, sensor_forward + r * std::cos(a), r * std::sin(a), &fx, &fy);

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <ctime>
+#include <limits>
 #include <mutex>
 #include <numbers>
 #include <span>
@@ -81,7 +82,10 @@ struct World::Impl {
   // episode
   Scenario scenario;
   PersonAnimator person;
-  Rng rng_lidar{0}, rng_act{0};
+  Rng rng_lidar{0}, rng_act{0}, rng_camera_faults{0};
+  // the injected camera fault now (sim.camera.faults): its kind ("" none) and end time
+  std::string camera_fault;
+  double camera_fault_until = 0.0;
   Pose2 X_WR;
   Twist vel_state, vel_achieved;
   int64_t step = 0;
@@ -296,6 +300,7 @@ struct World::Impl {
     const int planes = static_cast<int>(L.heights.size());
     const double c = std::cos(X_WR.theta), s = std::sin(X_WR.theta);
     const double ox = X_WR.x + c * L.forward, oy = X_WR.y + s * L.forward;
+    size_t valid = 0;
     for (int p = 0; p < planes; ++p) {
       for (int b = 0; b < L.beams; ++b) {
         const double a = X_WR.theta + 2.0 * kPi * b / L.beams;
@@ -307,10 +312,37 @@ struct World::Impl {
         const double noise = rng_lidar.Normal(0.0, 1.0);
         const bool drop = rng_lidar.Uniform01() < L.dropout;
         if (r >= 0) r += L.noise_std * noise;
-        if (r < L.range_min || r > L.range_max || drop) r = -1.0;
+        if (r < L.range_min || r > L.range_max) r = -1.0;
+        if (drop) r = std::numeric_limits<double>::quiet_NaN();  // missing: unknown, not free
         ranges[size_t(p) * L.beams + b] = r;
+        valid += !drop;
       }
     }
+    obs.lidar_valid = double(valid) / double(std::max<size_t>(1, ranges.size()));
+  }
+
+  // the camera fault of this step: a burst in progress, or a new one (a Poisson process); the
+  // stream is drawn only when faults are on, so a world without them is unchanged
+  void UpdateCameraFault() {
+    const CameraFaultsConfig& f = cfg.camera.faults;
+    if (f.rate_hz <= 0 || step == 0) return;
+    if (!camera_fault.empty() && t < camera_fault_until) return;
+    camera_fault.clear();
+    if (rng_camera_faults.Uniform01() >= 1.0 - std::exp(-f.rate_hz * cfg.dt())) return;
+    camera_fault = f.kinds[size_t(rng_camera_faults.UniformInt(0, int64_t(f.kinds.size()) - 1))];
+    camera_fault_until = t + rng_camera_faults.Uniform(f.duration_s[0], f.duration_s[1]);
+  }
+
+  // renders this step's frame, or what the injected fault leaves in its place
+  void Capture() {
+    UpdateCameraFault();
+    if (camera_fault == "drop") return;  // no new frame: image and stamp stay
+    obs.frame_t = t;
+    if (camera_fault == "freeze") return;  // the old image with a fresh stamp
+    if (camera_fault == "black")
+      std::fill(obs.rgb.begin(), obs.rgb.end(), uint8_t(0));
+    else
+      Render();
   }
 
   void Render() {
@@ -362,7 +394,7 @@ struct World::Impl {
       ScanToOccupancy(ranges, static_cast<int>(cfg.lidar.heights.size()), cfg.lidar.beams,
                       cfg.lidar.range_max, cfg.lidar.forward, &obs.occupancy);
     auto t3 = Clock::now();
-    if (render_ready) Render();
+    if (render_ready) Capture();
     auto t4 = Clock::now();
     timings.kinematics_ms = Ms(t0, t1);
     timings.lidar_ms = Ms(t1, t2);
@@ -491,6 +523,8 @@ const Observation& World::Reset(const Scenario& sc, uint64_t seed) {
                             seed);
   w.rng_lidar = Rng::Stream(seed, "sim.lidar");
   w.rng_act = Rng::Stream(seed, "sim.actuation");
+  w.rng_camera_faults = Rng::Stream(seed, "sim.camera_faults");
+  w.camera_fault.clear();
   w.X_WR = sc.start;
   w.vel_state = w.vel_achieved = Twist{};
   w.step = 0;

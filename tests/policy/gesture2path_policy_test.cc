@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -109,6 +110,127 @@ TEST_F(PolicyTest, SpeedCapHoldsTheRobotToThePredictedSpeed) {
   Gesture2PathConfig bad;
   bad.speed_cap_factor = -1;
   EXPECT_NE(test_support::ErrorOf([&] { bad.Validate(); }).find("speed_cap_factor must be >= 0"),
+            std::string::npos);
+}
+
+// StraightNet that counts its predictions
+class CountingNet : public StraightNet {
+ public:
+  void Predict(const uint8_t* const* rgb, const int8_t* const* grids, std::array<float, 2> tau,
+               float* deltas, const float* const* inputs) override {
+    StraightNet::Predict(rgb, grids, tau, deltas, inputs);
+    ++calls;
+  }
+  int calls = 0;
+};
+
+// runs Gesture2Path (period 1) for 8 s in a world with `sim`'s faults
+EpisodeLog RunWithFaults(const sim::SimConfig& sim, const Gesture2PathConfig& config,
+                         int* predictions = nullptr) {
+  sim::World world = sim::World::Create(sim);
+  auto net = std::make_unique<CountingNet>();
+  CountingNet* raw = net.get();
+  Gesture2PathPolicy g2p(std::move(net), config, mpc::MpcConfig{});
+  EpisodeOptions options;
+  options.max_time_s = 8.0;
+  auto log = RunEpisode(world, g2p, ScenarioFor(sim::Gesture::kNone), 5, options);
+  if (predictions) *predictions = raw->calls;
+  return log;
+}
+
+bool HasReason(const EpisodeLog& log, const std::string& reason) {
+  return std::find(log.fallback_reasons.begin(), log.fallback_reasons.end(), reason) !=
+         log.fallback_reasons.end();
+}
+
+// dropped, frozen or black frames: no prediction is made or used while one is among the k frames
+// the network reads; the MPC drives to the last good target (held for hold_target_s, then the
+// goal) at no more than safety.slow_mps, and says why
+TEST_F(PolicyTest, CameraFaultsMakeItHoldAndSlowDown) {
+  Gesture2PathConfig config;
+  config.period = 1;
+  const std::pair<const char*, const char*> kinds[] = {{"drop", "camera: frames dropped"},
+                                                       {"freeze", "camera: frozen frames"},
+                                                       {"black", "camera: black frames"}};
+  for (const auto& [kind, reason] : kinds) {
+    sim::SimConfig sim = TestSim();
+    sim.camera.faults.rate_hz = 0.5;
+    sim.camera.faults.duration_s = {0.5, 1.0};
+    sim.camera.faults.kinds = {kind};
+    int predictions = 0;
+    const EpisodeLog log = RunWithFaults(sim, config, &predictions);
+    EXPECT_TRUE(HasReason(log, reason)) << kind;
+    int faulty = 0, holding = 0;
+    for (size_t i = 0; i + 1 < log.steps.size(); ++i) {
+      const EpisodeStep& s = log.steps[i];
+      if (s.predicted) continue;  // with period 1 a step without a prediction is a faulty one
+      ++faulty;
+      holding += !s.fallback;
+      EXPECT_LE(s.command.v, config.safety.slow_mps + 1e-9) << kind << " t " << s.t;
+    }
+    EXPECT_EQ(predictions + faulty, int(log.steps.size()) - 1) << kind;
+    EXPECT_GT(faulty, 10) << kind;
+    EXPECT_GT(holding, 5) << kind << ": the last good target is held first";
+    EXPECT_GT(log.steps.back().X_WR.translation().x() - log.steps.front().X_WR.translation().x(), 1.0)
+        << kind << ": it still makes progress";
+    ExpectCommandsWithinLimits(log, RobotDescription{});
+  }
+  // without holding, a fault hands the robot to the MPC towards the goal at once
+  sim::SimConfig sim = TestSim();
+  sim.camera.faults.rate_hz = 0.5;
+  sim.camera.faults.kinds = {"black"};
+  config.hold_target_s = 0;
+  const EpisodeLog at_once = RunWithFaults(sim, config);
+  for (size_t i = 0; i + 1 < at_once.steps.size(); ++i)
+    EXPECT_EQ(at_once.steps[i].fallback, !at_once.steps[i].predicted) << at_once.steps[i].t;
+  // with the checks off the faults go unnoticed (what the checks are for)
+  config.safety.enabled = false;
+  EXPECT_TRUE(RunWithFaults(sim, config).fallback_reasons.empty());
+}
+
+// a LiDAR scan with too few valid beams caps the speed; the network still steers
+TEST_F(PolicyTest, DegradedLidarSlowsTheRobot) {
+  sim::SimConfig sim = TestSim();
+  sim.lidar.dropout = 0.3;
+  Gesture2PathConfig config;
+  config.period = 1;
+  int predictions = 0;
+  const EpisodeLog log = RunWithFaults(sim, config, &predictions);
+  EXPECT_TRUE(HasReason(log, "lidar: degraded scan"));
+  double v_max = 0;
+  for (size_t i = 0; i + 1 < log.steps.size(); ++i) v_max = std::max(v_max, log.steps[i].command.v);
+  EXPECT_LE(v_max, config.safety.slow_mps + 1e-9);
+  EXPECT_GT(v_max, 0.2);
+  EXPECT_EQ(predictions, int(log.steps.size()) - 1);
+}
+
+// policy.g2p.inject.late_probability: late answers are discarded; the last good target is held
+// for hold_target_s, and without one the MPC drives to the goal
+TEST_F(PolicyTest, LatePredictionsAreDiscarded) {
+  Gesture2PathConfig config;
+  config.inject.late_probability = 1.0;
+  const EpisodeLog log = RunWithFaults(TestSim(), config);
+  ASSERT_EQ(log.fallback_reasons.size(), 1u);
+  EXPECT_EQ(log.fallback_reasons[0], "late prediction");
+  for (size_t i = 0; i + 1 < log.steps.size(); ++i) EXPECT_TRUE(log.steps[i].fallback);
+  config.period = 1;
+  config.inject.late_probability = 0.3;
+  int held = 0, fallback = 0;
+  const EpisodeLog some = RunWithFaults(TestSim(), config);
+  for (size_t i = 0; i + 1 < some.steps.size(); ++i) {
+    const bool late = some.steps[i].net_ms > config.max_net_ms;  // the injected delay is in it
+    held += late && !some.steps[i].fallback;
+    fallback += some.steps[i].fallback;
+  }
+  EXPECT_GT(held, 10) << "a late answer keeps the previous target";
+  EXPECT_LE(fallback, 1) << "only before the first good prediction";
+  Gesture2PathConfig bad;
+  bad.inject.late_probability = 2;
+  EXPECT_NE(test_support::ErrorOf([&] { bad.Validate(); }).find("late_probability must be in [0, 1]"),
+            std::string::npos);
+  bad = {};
+  bad.safety.slow_mps = std::numeric_limits<double>::infinity();
+  EXPECT_NE(test_support::ErrorOf([&] { bad.Validate(); }).find("slow_mps must be finite"),
             std::string::npos);
 }
 

@@ -19,6 +19,7 @@ def test_reset_and_step_shapes_and_dtypes(env):
     for key, n in (("pose", 3), ("goal", 2), ("velocity", 2)):
         assert obs[key].shape == (n,) and obs[key].dtype == np.float64
     assert obs["t"] == 0.0 and obs["step"] == 0
+    assert obs["frame_t"] == 0.0 and obs["lidar_valid"] == 1.0  # a fresh frame, a whole scan
     assert obs["rgb"].std() > 5, "the camera frame is blank"
     # privileged truth is in info only
     assert "keypoints" not in obs and info["keypoints"].shape == (len(info["keypoint_names"]), 3)
@@ -28,6 +29,7 @@ def test_reset_and_step_shapes_and_dtypes(env):
             assert env.observation_space[space_key].shape == np.shape(arr)
     obs2, reward, terminated, truncated, info2 = env.step(np.array([0.3, 0.0]))
     assert obs2["step"] == 1 and obs2["t"] == pytest.approx(c.dt)
+    assert obs2["frame_t"] == obs2["t"]
     assert isinstance(reward, float) and not terminated and not truncated
     assert env.action_space.shape == (2,)
     assert env.action_space.high[0] == pytest.approx(c.v_max)

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <cmath>
 #include <vector>
 
@@ -69,6 +71,27 @@ TEST(ScanToOccupancy, FreeAlongBeamsOccupiedAtReturnsUnknownElsewhere) {
   const auto counts = g.Count();
   EXPECT_EQ(counts.occupied, 4);  // 2 m and 1.5 m ahead, 1 m left (both planes), 3 m behind
   EXPECT_GT(counts.unknown, counts.free);
+}
+
+// a missing beam (NaN: an invalid reading) marks nothing, where "no return" (-1) is free space
+TEST(ScanToOccupancy, MissingBeamsLeaveTheirCellsUnknown) {
+  grid::OccupancyGrid g = MakeEgocentricGrid(OccupancyConfig{});
+  const int beams = 4;  // ahead, left, behind, right
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  // ahead missing in both planes; left missing in plane 0 only (plane 1 sees a return at 2 m);
+  // behind: no return; right: a return at 1 m
+  std::vector<double> r = {nan, nan, -1.0, 1.0, nan, 2.0, -1.0, 1.0};
+  ScanToOccupancy(r, 2, beams, 5.0, 0.0, &g);
+  int cx, cy;
+  ASSERT_TRUE(RobotPointToCell(g, {1.0, 0.0}, &cx, &cy));
+  EXPECT_EQ(g.at(cx, cy), grid::OccupancyGrid::kUnknown) << "a missing beam is not free space";
+  ASSERT_TRUE(RobotPointToCell(g, {0.03, 2.0}, &cx, &cy));
+  EXPECT_EQ(g.at(cx, cy), grid::OccupancyGrid::kOccupied) << "the valid plane still counts";
+  ASSERT_TRUE(RobotPointToCell(g, {0.03, 1.0}, &cx, &cy));
+  EXPECT_EQ(g.at(cx, cy), grid::OccupancyGrid::kFree);
+  ASSERT_TRUE(RobotPointToCell(g, {-4.0, 0.03}, &cx, &cy));
+  EXPECT_EQ(g.at(cx, cy), grid::OccupancyGrid::kFree);
+  EXPECT_EQ(g.Count().occupied, 2);  // left at 2 m, right at 1 m
 }
 
 TEST(OccupancyImage, HeadingIsUp) {

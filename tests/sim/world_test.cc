@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -307,6 +308,67 @@ TEST(World, SensorsAreObservationChannels) {
               HasSubstr("sim.sensors: unknown sensor 'sonar' (known: odometry, bumper)"));
   cfg.sensors = {"bumper", "bumper"};
   EXPECT_THAT(ErrorOf([&] { World::Create(cfg); }), HasSubstr("'bumper' is listed twice"));
+}
+
+// sim.camera.faults: frames dropped (stamp and image stay), frozen (image stays, stamp fresh) or
+// black; none by default, where every frame is fresh
+TEST(World, CameraFaultsDropFreezeOrBlackenFrames) {
+  auto run = [](const std::string& kind, int* faulty) {
+    SimConfig cfg;
+    cfg.occupancy.size = 64;
+    if (!kind.empty()) {
+      cfg.camera.faults.rate_hz = 2.0;
+      cfg.camera.faults.duration_s = {0.2, 0.4};
+      cfg.camera.faults.kinds = {kind};
+    }
+    World w = World::Create(cfg);
+    std::vector<uint8_t> previous = w.Reset(StraightScenario(Gesture::kNone), 3).rgb;
+    *faulty = 0;
+    for (int i = 0; i < 60; ++i) {
+      const Observation& o = w.Step({0.6, 0.0});
+      const bool same = o.rgb == previous, black = std::all_of(o.rgb.begin(), o.rgb.end(),
+                                                               [](uint8_t b) { return b == 0; });
+      const bool stale = o.frame_t < o.t - 1e-9;
+      if (kind.empty()) {
+        EXPECT_FALSE(same || black || stale) << "step " << i;
+      } else if (kind == "drop") {
+        EXPECT_EQ(stale, same) << "a dropped frame keeps the old image and stamp, step " << i;
+      } else if (kind == "freeze") {
+        EXPECT_FALSE(stale);
+      } else {
+        EXPECT_FALSE(stale || (same && !black));
+      }
+      *faulty += kind == "black" ? black : same;
+      previous = o.rgb;
+    }
+  };
+  int faulty = 0;
+  run("", &faulty);
+  EXPECT_EQ(faulty, 0);
+  for (const char* kind : {"drop", "freeze", "black"}) {
+    run(kind, &faulty);
+    EXPECT_GT(faulty, 3) << kind;  // 2 bursts/s of 0.2-0.4 s over 6 s: about half the steps
+    EXPECT_LT(faulty, 55) << kind;
+  }
+  SimConfig bad;
+  bad.camera.faults.kinds = {"smudge"};
+  EXPECT_THAT(ErrorOf([&] { World::Create(bad); }), HasSubstr("unknown kind 'smudge'"));
+}
+
+// sim.lidar.dropout: missing beams are invalid readings, counted in lidar_valid, left unknown
+TEST(World, MissingLidarBeamsAreCountedAndUnknown) {
+  SimConfig cfg;
+  cfg.camera.enabled = false;
+  World clean = World::Create(cfg);
+  cfg.lidar.dropout = 1.0;
+  World dead = World::Create(cfg);
+  const Observation& a = clean.Reset(StraightScenario(Gesture::kNone), 1);
+  EXPECT_DOUBLE_EQ(a.lidar_valid, 1.0);
+  EXPECT_GT(a.occupancy.Count().free, 1000);
+  const Observation& b = dead.Reset(StraightScenario(Gesture::kNone), 1);
+  EXPECT_DOUBLE_EQ(b.lidar_valid, 0.0);
+  EXPECT_EQ(b.occupancy.Count().free + b.occupancy.Count().occupied, 0)
+      << "no beam, no knowledge: every cell unknown";
 }
 
 TEST(World, DrivingIntoAWallIsFlagged) {

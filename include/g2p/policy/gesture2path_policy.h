@@ -12,15 +12,32 @@
 ///
 /// Hand-over: within `handover_radius_m` of the final goal the MPC drives to the goal itself.
 /// Fallback (documented): when a prediction is non-finite, or took longer than `max_net_ms`
-/// (a late answer in a real 10 Hz loop), it is discarded and the plain MPC drives to the final
-/// goal until the next prediction succeeds; StepRecord::fallback and ::reason say so.
+/// (a late answer in a real 10 Hz loop), it is discarded; the MPC keeps driving to the last good
+/// target while it is at most `hold_target_s` old, then (or when there is none) the plain MPC
+/// drives to the final goal until the next prediction succeeds; StepRecord::fallback (driving
+/// to the goal) and ::reason say so.
+///
+/// Sensor faults (`safety`): every frame is checked as it arrives: stale (its capture time lags
+/// the step by more than max_frame_age_s: frames dropped), frozen (byte for byte the previous
+/// frame while the robot moves, in a view with texture: a stuck driver; at 64x64 a bare wall
+/// ahead repeats for seconds while driving, so nearly uniform frames are not judged) or black
+/// (mean byte below black_level). A bad frame is replaced in the history by the frame before it
+/// (as the first frame repeats at the start of a window), and the robot slows to slow_mps while
+/// any of the k frames the network reads is bad (reason "camera: ..."). With more than
+/// max_bad_frames of them bad no prediction is made or used: the MPC drives to the last good
+/// target (held as above, then the final goal) until few enough bad frames remain. A LiDAR scan
+/// with fewer than min_lidar_valid of its beams valid caps the speed at slow_mps too (reason
+/// "lidar: ..."); the MPC still avoids what the grid shows.
 
 #include <array>
+#include <cmath>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "g2p/core/config.h"
+#include "g2p/core/rng.h"
 #include "g2p/data/window.h"
 #include "g2p/policy/mpc_policy.h"
 
@@ -43,10 +60,50 @@ class DeltaPredictor {
 std::unique_ptr<DeltaPredictor> LoadDeltaPredictor(const std::string& checkpoint_path,
                                                    int threads = 1);
 
+/// What Gesture2Path checks of its sensors, and how it slows when one fails (see above).
+struct SensorSafetyConfig {
+  bool enabled = true;
+  double max_frame_age_s = 0.15;  // a frame captured longer ago than this is stale
+  double black_level = 3.0;       // a frame whose mean byte is below this is black
+  double moving_mps = 0.1;        // the robot moves: an unchanged frame is then frozen ...
+  double frozen_min_std = 10.0;   // ... if it shows something (byte std; a bare wall may repeat)
+  int max_bad_frames = 4;         // of the k frames: more, and the network is not used
+  double min_lidar_valid = 0.9;   // fewer valid beams than this fraction: the LiDAR is degraded
+  double slow_mps = 0.3;          // speed cap while a sensor is faulty
+  template <class V>
+  void Visit(V& v) {
+    v("enabled", enabled, "check camera frames and LiDAR scans, slow and fall back on faults");
+    v("max_frame_age_s", max_frame_age_s, "frames older than this are stale (dropped), s");
+    v("black_level", black_level, "frames with a mean byte below this are black");
+    v("moving_mps", moving_mps, "an unchanged frame while moving faster than this is frozen, m/s");
+    v("frozen_min_std", frozen_min_std,
+      "... when its bytes' std is at least this (a featureless view repeats legitimately)");
+    v("max_bad_frames", max_bad_frames,
+      "bad frames (replaced by the one before) among the k the network may still read");
+    v("min_lidar_valid", min_lidar_valid, "fraction of valid beams below which the LiDAR is degraded");
+    v("slow_mps", slow_mps, "forward speed cap while a sensor is faulty, m/s");
+  }
+  void Validate() const;
+};
+
+/// Injected compute faults (robustness tests; none by default).
+struct FaultInjectionConfig {
+  double late_probability = 0.0;  // chance that a prediction arrives late_ms later than measured
+  double late_ms = 200.0;
+  template <class V>
+  void Visit(V& v) {
+    v("late_probability", late_probability, "chance that a prediction is made late (0: never)");
+    v("late_ms", late_ms, "how much later such a prediction arrives, ms");
+  }
+  void Validate() const;
+};
+
 struct Gesture2PathConfig {
   int period = 0;                  // steps between predictions; 0: k of the network
   double handover_radius_m = 1.0;  // drive to the final goal itself when this close
   double max_net_ms = 80.0;        // predictions slower than this are discarded (late)
+  double hold_target_s = 2.0;      // after a failed prediction or a camera fault, keep the last
+                                   // good target this long before driving to the goal
   // The MPC treats p_t as a point to stop at, so it drives there slower than the predicted
   // motion (docs/BENCHMARKS.md, lead_steps), and the network, which
   // reads its own speed from the frames, then predicts slower still. The target is therefore
@@ -57,21 +114,31 @@ struct Gesture2PathConfig {
   // from the frames then predicts faster still. speed_cap_factor f > 0 caps the MPC's forward
   // speed at f x the predicted speed (the predicted path's length over l steps); 0: no cap.
   double speed_cap_factor = 0.0;
+  SensorSafetyConfig safety;
+  FaultInjectionConfig inject;
   template <class V>
   void Visit(V& v) {
     v("period", period, "steps between network predictions (0: the network's k)");
     v("handover_radius_m", handover_radius_m, "drive to the final goal within this distance (m)");
     v("max_net_ms", max_net_ms, "discard predictions that take longer than this (ms)");
+    v("hold_target_s", hold_target_s,
+      "after a failed prediction or a camera fault, drive to the last good target this long (s)");
     v("lead_steps", lead_steps, "target this many steps beyond the prediction's end (last delta)");
     v("speed_cap_factor", speed_cap_factor,
       "cap the MPC's speed at this times the predicted speed (0: no cap)");
+    v("safety", safety, "sensor checks: slow down and fall back on camera or LiDAR faults");
+    v("inject", inject, "injected faults (robustness tests)");
   }
   void Validate() const {
     Require(period >= 0, "period must be >= 0, got {}", period);
     Require(handover_radius_m >= 0, "handover_radius_m must be >= 0");
     Require(max_net_ms > 0, "max_net_ms must be > 0");
+    Require(std::isfinite(hold_target_s) && hold_target_s >= 0,
+            "hold_target_s must be finite and >= 0, got {}", hold_target_s);
     Require(lead_steps >= 0, "lead_steps must be >= 0, got {}", lead_steps);
     Require(speed_cap_factor >= 0, "speed_cap_factor must be >= 0, got {}", speed_cap_factor);
+    safety.Validate();
+    inject.Validate();
   }
 };
 
@@ -92,6 +159,11 @@ class Gesture2PathPolicy : public Policy {
 
  private:
   void Push(const sim::Observation& obs);
+  // the camera fault among the frames the network would read ("" none), from the newest frame's
+  // check (called by Push) and the flags of the ring
+  const char* CheckFrame(const sim::Observation& obs, int slot) const;
+  // how many of the frames the network reads are bad, and why the newest of them is
+  std::pair<int, const char*> CameraFault() const;
   bool PredictTarget(const sim::Observation& obs);
 
   std::unique_ptr<DeltaPredictor> net_;
@@ -104,6 +176,8 @@ class Gesture2PathPolicy : public Policy {
   std::vector<std::vector<uint8_t>> rgb_ring_;
   std::vector<std::vector<int8_t>> grid_ring_;
   std::vector<std::vector<float>> input_ring_;  // the channels of shape_.inputs, concatenated
+  std::vector<const char*> frame_fault_;  // per slot: why the frame is bad (nullptr: good)
+  Rng inject_rng_{0};
   int64_t pushed_ = 0;
   std::vector<const uint8_t*> rgb_ptrs_;
   std::vector<const int8_t*> grid_ptrs_;
@@ -111,6 +185,8 @@ class Gesture2PathPolicy : public Policy {
   std::vector<float> deltas_;
   // current intermediate target
   bool has_target_ = false;
+  bool failing_ = false;   // a prediction failed (or a camera fault) since the last good one
+  double target_t_ = -1;   // s, when target_W_ was predicted (-1: never)
   Eigen::Vector2d target_W_ = Eigen::Vector2d::Zero();
   double predicted_speed_ = 0;  // m/s, the last prediction's path length over its l steps
   int64_t steps_ = 0;

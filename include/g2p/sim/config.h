@@ -108,6 +108,25 @@ struct RobotConfig : RobotDescription {
 };
 
 /// The head camera: square images rendered offscreen (EGL), row 0 = top.
+/// Injected camera faults (a robustness test; none by default): bursts start at `rate_hz` (a
+/// Poisson process, drawn from the episode seed's "sim.camera_faults" stream), last a uniform
+/// time in `duration_s`, and are one of `kinds`, picked uniformly:
+///   drop   no new frame arrives: the observation keeps the last frame and its frame_t;
+///   freeze the driver repeats the last image with fresh time stamps (frame_t advances);
+///   black  the frames are all zero (a covered lens or a failed exposure), stamps fresh.
+struct CameraFaultsConfig {
+  double rate_hz = 0.0;                       // bursts per second; 0: no faults
+  std::array<double, 2> duration_s = {0.3, 1.5};  // [lo, hi] of a burst's length
+  std::vector<std::string> kinds = {"drop", "freeze", "black"};
+  template <class V>
+  void Visit(V& v) {
+    v("rate_hz", rate_hz, "fault bursts per second (0: none)");
+    v("duration_s", duration_s, "[lo, hi] length of a burst, s");
+    v("kinds", kinds, "fault kinds drawn from: drop, freeze, black");
+  }
+  void Validate() const;
+};
+
 struct CameraConfig {
   bool enabled = true;           // false: no rendering (rgb stays empty), e.g. for fast experts
   int resolution = 64;           // pixels per side (paper: 256; CPU default 64)
@@ -115,6 +134,7 @@ struct CameraConfig {
   double forward = 0.15;         // m ahead of the robot centre
   double fovy_deg = 50.0;        // vertical (= horizontal) field of view
   double tilt_deg = -6.0;        // pitch, negative looks down
+  CameraFaultsConfig faults;     // injected faults (none by default)
   template <class V>
   void Visit(V& v) {
     v("enabled", enabled, "render the head camera");
@@ -123,6 +143,7 @@ struct CameraConfig {
     v("forward", forward, "camera offset ahead of the robot centre, m");
     v("fovy_deg", fovy_deg, "field of view, degrees (1..170)");
     v("tilt_deg", tilt_deg, "pitch, degrees, negative looks down");
+    v("faults", faults, "injected camera faults (robustness tests)");
   }
   void Validate() const;
 };
@@ -136,7 +157,7 @@ struct LidarConfig {
   std::vector<double> heights = {0.45, 1.05};  // m, scan planes (legs and torso), projected to 2D
   double forward = 0.0;          // m ahead of the robot centre
   double noise_std = 0.01;       // m, Gaussian range noise
-  double dropout = 0.0;          // probability that a beam returns nothing
+  double dropout = 0.0;          // probability that a beam is missing (invalid: unknown cells)
   template <class V>
   void Visit(V& v) {
     v("enabled", enabled, "cast the LiDAR rays");
@@ -146,7 +167,7 @@ struct LidarConfig {
     v("heights", heights, "scan plane heights above the floor, m (non-empty)");
     v("forward", forward, "sensor offset ahead of the robot centre, m");
     v("noise_std", noise_std, "Gaussian range noise, m");
-    v("dropout", dropout, "probability of a beam without return");
+    v("dropout", dropout, "probability that a beam is missing (its cells stay unknown)");
   }
   void Validate() const;
 };

@@ -21,7 +21,8 @@ bool RobotPointToCell(const grid::OccupancyGrid& grid, const Eigen::Vector2d& p_
 /// Rebuilds `grid` in place from one scan: unknown everywhere, free along each beam (Bresenham
 /// from the sensor cell to the beam end), occupied at each return. `ranges` is plane-major
 /// (planes x beams), beam b at angle 2*pi*b/beams (robot frame, CCW from +x); a value < 0 means no
-/// return, and such a beam is free out to `range_max`. The sensor sits at (sensor_forward, 0) in
+/// return, and such a beam is free out to `range_max`; NaN is a missing beam (an invalid reading)
+/// that marks nothing, so its cells stay unknown unless another beam or plane sees them. The sensor sits at (sensor_forward, 0) in
 /// the robot frame. Beams from all planes are projected into the one grid. Allocation-free.
 void ScanToOccupancy(std::span<const double> ranges, int planes, int beams, double range_max,
                      double sensor_forward, grid::OccupancyGrid* grid);

@@ -49,7 +49,9 @@ struct Observation {
   Twist velocity;                 // measured (achieved) v, w
   int image_size = 0;             // image is image_size x image_size (0 when the camera is off)
   std::vector<uint8_t> rgb;       // H*W*3, row 0 = top, interleaved RGB
+  double frame_t = 0.0;           // s, capture time of rgb (older than t when frames drop)
   grid::OccupancyGrid occupancy;  // egocentric, see above
+  double lidar_valid = 1.0;       // fraction of this scan's beams with a valid reading
   std::vector<Channel> channels;  // the low-dimensional sensors of sim.sensors (none by default)
 };
 
