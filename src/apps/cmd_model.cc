@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -95,6 +96,21 @@ void ReportInterrupt(const model::TrainResult& result, const std::string& out) {
   SetExitStatus(130);
 }
 
+// what a run trains on, for --resume to compare (data.json): the files by absolute path and size,
+// the gestures, and the window counts they gave
+std::string DataIdentity(const std::vector<std::string>& files, const std::vector<std::string>& gestures,
+                         int64_t train_windows, int64_t valid_windows) {
+  nlohmann::ordered_json j;
+  for (const std::string& f : files) {
+    j["files"].push_back(std::filesystem::absolute(f).lexically_normal().string());
+    j["bytes"].push_back(std::filesystem::file_size(f));
+  }
+  j["gestures"] = gestures;
+  j["train_windows"] = train_windows;
+  j["valid_windows"] = valid_windows;
+  return j.dump();
+}
+
 void RunTrain(const TrainArgs& a) {
   model::TrainConfig config;
   model::TrainRun run;
@@ -119,6 +135,8 @@ void RunTrain(const TrainArgs& a) {
     const int n_val = a.synthetic_val > 0 ? a.synthetic_val : std::max(1, a.synthetic / 4);
     const auto train = model::MakeSyntheticWindows(shape, a.synthetic, a.synthetic_seed);
     const auto val = model::MakeSyntheticWindows(shape, n_val, a.synthetic_seed + 1000003);
+    run.data_json = nlohmann::ordered_json{{"synthetic", a.synthetic}, {"synthetic_val", n_val},
+                                           {"synthetic_seed", a.synthetic_seed}}.dump();
     ReportInterrupt(model::TrainFromSources(config, train, val, run), a.out);
     return;
   }
@@ -136,6 +154,7 @@ void RunTrain(const TrainArgs& a) {
   const auto train = data::Hdf5Windows::Open(a.data, options);
   options.split = "valid";
   const auto val = data::Hdf5Windows::Open(a.data, options);
+  run.data_json = DataIdentity(a.data, options.gestures, train->size(), val->size());
   ReportInterrupt(model::TrainFromSources(config, *train, *val, run), a.out);
 #else
   Fail("--data needs the data module's HDF5 reader, which this build lacks; use --synthetic N");

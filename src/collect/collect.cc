@@ -357,9 +357,13 @@ void CollectEpisode(sim::World& world, const CollectConfig& config, const Collec
     ++sum->retry_reasons[fmt::format("{} {}", sim::GestureName(p.gesture),
                                      AttemptFailureName(r.failure))];
     log::debug("episode {} attempt {} not kept: {}", p.index, a, r.reason);
-    if (!request.failed_dir.empty())
-      WriteDataset(fmt::format("{}/demo_{}_attempt_{}.h5", request.failed_dir, p.index, a),
-                   {r.episode}, config_json, {1, config.collect.chunk_frames, true});
+    if (!request.failed_dir.empty()) {
+      const std::string failed =
+          fmt::format("{}/demo_{}_attempt_{}.h5", request.failed_dir, p.index, a);
+      WriteInChildProcess(failed, [&] {  // as the kept demos' parts, for the same reason
+        WriteDataset(failed, {r.episode}, config_json, {1, config.collect.chunk_frames, true});
+      });
+    }
   }
   Fail("collect: episode {} ({}, participant {}) failed all {} attempts; last: {}", p.index,
        sim::GestureName(p.gesture), p.participant, config.collect.max_attempts, last_reason);

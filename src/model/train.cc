@@ -380,7 +380,7 @@ constexpr const char* kRuntimeKeys[] = {"threads", "prefetch", "progress_period_
 
 // what a run folder holds that --overwrite removes (epoch_<e>.pt too)
 constexpr const char* kRunFiles[] = {"best.pt", "last.pt", "metrics.csv", "curve.png",
-                                     "config.yaml"};
+                                     "config.yaml", "data.json"};
 
 void TrainSession::GuardRunFolder() {
   Require(!(run_.resume && run_.overwrite), "train: --resume and --overwrite exclude each other");
@@ -404,6 +404,17 @@ void TrainSession::GuardRunFolder() {
     }
     for (const auto& path : old) std::filesystem::remove(path);
     return;
+  }
+  const std::string data = (dir / "data.json").string();
+  if (!run_.data_json.empty() && std::filesystem::exists(data)) {
+    const auto was = nlohmann::ordered_json::parse(ReadFile(data), nullptr, false);
+    Require(!was.is_discarded(), "train --resume: {} is not valid JSON; pass --overwrite to start "
+            "the run over", data);
+    const std::string diff = DescribeConfigDiff(was, nlohmann::ordered_json::parse(run_.data_json));
+    Require(diff.empty(),
+            "train --resume: the run in {} was trained on other data ({}); train on the same "
+            "--data and --gestures, pass --overwrite to start it over, or choose another --out",
+            run_.out_dir, diff);
   }
   const std::string yaml = (dir / "config.yaml").string();
   if (!std::filesystem::exists(yaml)) return;  // LoadCheckpoint checks the network
@@ -438,6 +449,8 @@ void TrainSession::StartJob() {
   metrics_path_ = (dir / "metrics.csv").string();
   curve_path_ = (dir / "curve.png").string();
   if (root_) WriteConfig(config_, (dir / "config.yaml").string());
+  if (root_ && !run_.data_json.empty())
+    WriteFileAtomic((dir / "data.json").string(), run_.data_json + "\n");
   run_config_ = run_.run_config_json.empty() ? ToJson(config_).dump() : run_.run_config_json;
 }
 

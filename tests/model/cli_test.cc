@@ -94,6 +94,17 @@ TEST(ModelCli, TrainSyntheticAndBench) {
               std::string::npos)
         << ReadFile(log);
   }
+  {
+    // --resume on other data is refused, naming what differs (the run's data.json)
+    std::string other = train_cmd;
+    other.replace(other.find("--synthetic 16"), 14, "--synthetic 24");
+    const std::string log = dir + "/../cli_data.log";
+    EXPECT_EQ(WEXITSTATUS(std::system((other + " --resume >" + log + " 2>&1").c_str())), 1);
+    EXPECT_NE(ReadFile(log).find("was trained on other data (synthetic: 16 -> 24"),
+              std::string::npos)
+        << ReadFile(log);
+    EXPECT_EQ(ReadFile(dir + "/metrics.csv"), csv);
+  }
   EXPECT_EQ(std::system((train_cmd + " --overwrite >/dev/null").c_str()), 0);
   EXPECT_NE(std::system((std::string(cli) + " train --synthetic 4 --out " + dir +
                          " --set nope=1 2>/dev/null")

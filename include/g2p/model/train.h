@@ -45,6 +45,9 @@ struct TrainRun {
                                 // first); without it and without resume such a folder is refused
   std::string run_config_json;  // stored in checkpoints (e.g. the CLI's full resolved config);
                                 // empty: ToJson(TrainConfig)
+  std::string data_json;        // what the windows come from (the CLI: the --data files, their
+                                // sizes, --gestures, the window counts), written as data.json;
+                                // --resume refuses a run whose data.json differs; empty: unchecked
   bool handle_sigint = true;    // Ctrl-C saves last.pt and returns with interrupted = true
   bool show_progress = true;    // Progress bar on stderr
   /// Called after every epoch (after the checkpoints are written). Tests use it to stop early.
