@@ -32,13 +32,14 @@ for t in "${targets[@]}"; do
   out=out/fuzz/$t
   mkdir -p "$out/corpus" "$out/crashes"
   echo "fuzz: $t for ${seconds}s (corpus $out/corpus, seeds fuzz/corpus/$t)"
-  limits=(-rss_limit_mb=4096 -malloc_limit_mb=2048)
-  # LibTorch's unpickler reserves what a corrupt length field says (GBs) before it finds the data
-  # missing and throws (the loader's clean error); such reservations are never touched
-  [[ $t == fuzz_checkpoint ]] && limits=(-rss_limit_mb=6144 -malloc_limit_mb=65536)
+  limits=(-timeout=20 -rss_limit_mb=4096 -malloc_limit_mb=2048)
+  # LibTorch 1.13's unpickler allocates and zero-fills the string a corrupt 32-bit length field
+  # announces (up to 4 GB, seconds under ASan) before it finds the data missing and throws, which
+  # the loader reports as a corrupt checkpoint; larger lengths fail to allocate at once
+  [[ $t == fuzz_checkpoint ]] && limits=(-timeout=120 -rss_limit_mb=6144 -malloc_limit_mb=65536)
   marker=$(mktemp)  # findings of earlier runs stay in crashes/ but are not counted again
   rc=0
-  "${nice_cmd[@]}" build/fuzz/fuzz/$t -max_total_time="$seconds" -timeout=20 "${limits[@]}" \
+  "${nice_cmd[@]}" build/fuzz/fuzz/$t -max_total_time="$seconds" "${limits[@]}" \
     -print_final_stats=1 -artifact_prefix="$out/crashes/" \
     "$out/corpus" "fuzz/corpus/$t" >"$out/log.txt" 2>&1 || rc=$?
   runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$out/log.txt" | grep -o '[0-9]*$' || echo "?")

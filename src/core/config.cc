@@ -64,10 +64,20 @@ std::string TypeName(const YAML::Node& node) {
   }
 }
 
+// a map key as a name; a key that is a list or a map (YAML's "? [a, b]: 1") is an error naming
+// where it is, not yaml-cpp's bad conversion
+std::string KeyName(const YAML::Node& key, const std::string& where) {
+  if (!key.IsScalar())
+    Fail("{}{}: a key must be a plain name, got {}", where,
+         key.Mark().is_null() ? std::string() : ":" + std::to_string(key.Mark().line + 1),
+         TypeName(key));
+  return key.Scalar();
+}
+
 void Reader::CheckUnknown() const {
   if (!node_.IsMap()) return;
   for (auto it = node_.begin(); it != node_.end(); ++it) {
-    const std::string key = it->first.as<std::string>();
+    const std::string key = KeyName(it->first, source_.file);
     if (seen_.count(key)) continue;
     std::string known;
     for (const auto& k : seen_) known += (known.empty() ? "" : ", ") + k;
@@ -134,7 +144,7 @@ void MergeOverlay(YAML::Node& base, const YAML::Node& overlay, const std::string
                   const std::string& file, Source* source) {
   if (!overlay.IsDefined() || overlay.IsNull()) return;  // an empty overlay changes nothing
   for (auto it = overlay.begin(); it != overlay.end(); ++it) {
-    const std::string key = it->first.as<std::string>();
+    const std::string key = KeyName(it->first, file);
     const std::string path = Join(prefix, key);
     const YAML::Node value = it->second;
     YAML::Node child = base[key];
@@ -204,7 +214,7 @@ void RejectDuplicateKeys(const YAML::Node& node, const std::string& prefix,
   // `sim:` block would be ignored without a word
   std::map<std::string, int> first_line;
   for (auto it = node.begin(); it != node.end(); ++it) {
-    const std::string key = it->first.as<std::string>();
+    const std::string key = KeyName(it->first, name);
     const std::string path = Join(prefix, key);
     const int line = it->first.Mark().line + 1;
     const auto [seen, inserted] = first_line.emplace(key, line);
@@ -215,7 +225,10 @@ void RejectDuplicateKeys(const YAML::Node& node, const std::string& prefix,
 }
 
 YAML::Node LoadYamlFile(const std::string& path) {
-  if (!std::filesystem::exists(path)) Fail("config file '{}' does not exist", path);
+  std::error_code error;  // the throwing overload would escape on a name that is too long
+  const bool found = std::filesystem::exists(path, error);
+  if (!found)
+    Fail("config file '{}' does not exist{}", path, error ? " (" + error.message() + ")" : "");
   try {
     YAML::Node node = YAML::LoadFile(path);
     if (node.IsDefined() && !node.IsNull() && !node.IsMap())
@@ -229,6 +242,8 @@ YAML::Node LoadYamlFile(const std::string& path) {
     Fail("{}:{}: malformed YAML: {}", path, e.mark.line + 1, e.msg);
   } catch (const YAML::BadFile&) {
     Fail("cannot read config file '{}'", path);
+  } catch (const YAML::Exception& e) {
+    Fail("{}:{}: {}", path, e.mark.line + 1, e.msg);
   }
 }
 

@@ -272,8 +272,10 @@ Gray ReadMapImage(const MapMetadata& meta, const std::string& yaml_path,
   fs::path image_path(meta.image);
   if (image_path.is_relative()) image_path = fs::path(yaml_path).parent_path() / image_path;
   const std::string ipath = image_path.string();
-  Require(fs::is_regular_file(image_path), "{}: key 'image': image file '{}' does not exist",
-          Where(yaml_path, image), ipath);
+  std::error_code error;  // the throwing overload would escape on a name that is too long
+  const bool found = fs::is_regular_file(image_path, error);
+  Require(found, "{}: key 'image': image file '{}' does not exist{}", Where(yaml_path, image),
+          ipath, error ? " (" + error.message() + ")" : "");
   std::string ext = image_path.extension().string();
   for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
   Gray img;

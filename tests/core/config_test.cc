@@ -207,6 +207,10 @@ TEST_F(ConfigFileTest, RepeatedKeyIsAnError) {
   EXPECT_NE(e.find(nested + ":4: duplicate key 'goal.weight'"), std::string::npos) << e;
   e = ErrorOf([&] { ParseConfigString<TestConfig>("name: a\nextra:\n  - {weight: 1, weight: 2}\n", "s.yaml"); });
   EXPECT_NE(e.find("duplicate key 'extra[0].weight'"), std::string::npos) << e;
+  // a key that is a list (YAML's complex key) is named, not a yaml-cpp bad conversion (fuzzed)
+  const auto complex = Write("name: a\n? [x, y]\n: 3\n", "_complex");
+  e = ErrorOf([&] { LoadConfig<TestConfig>(complex); });
+  EXPECT_NE(e.find(complex + ":2: a key must be a plain name, got a list"), std::string::npos) << e;
 }
 
 TEST_F(ConfigFileTest, ResolvedYamlRoundTrips) {

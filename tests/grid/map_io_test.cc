@@ -230,6 +230,11 @@ TEST(MapIo, ErrorsNameTheFileAndTheKey) {
   e = LoadError("missing", "image: map.pgm\norigin: [0, 0, 0]\n", kGoodPgm, &path);
   EXPECT_TRUE(Contains(e, path) && Contains(e, "missing key 'resolution'")) << e;
 
+  // an image name longer than the file system allows is an error, not a filesystem_error (fuzzed)
+  e = LoadError("longname", "image: " + std::string(300, 'x') + ".pgm\nresolution: 0.05\n"
+                "origin: [0, 0, 0]\n", kGoodPgm, &path);
+  EXPECT_TRUE(Contains(e, path) && Contains(e, "does not exist (File name too long)")) << e;
+
   e = LoadError("noimage", kGoodYaml, "", &path);
   EXPECT_TRUE(Contains(e, path) && Contains(e, "'image'") && Contains(e, "map.pgm")) << e;
 
