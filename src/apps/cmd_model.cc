@@ -154,6 +154,12 @@ void RunTrain(const TrainArgs& a) {
   const auto train = data::Hdf5Windows::Open(a.data, options);
   options.split = "valid";
   const auto val = data::Hdf5Windows::Open(a.data, options);
+  // a history or horizon longer than every demo would be all padding: a typo, not a setting
+  int64_t longest = 0;
+  for (const auto& d : train->demos()) longest = std::max(longest, d.length);
+  Require(config.net.k <= longest && config.net.l <= longest,
+          "train: net.k = {} and net.l = {} must not exceed the longest training demo of --data "
+          "({} samples)", config.net.k, config.net.l, longest);
   run.data_json = DataIdentity(a.data, options.gestures, train->size(), val->size());
   ReportInterrupt(model::TrainFromSources(config, *train, *val, run), a.out);
 #else

@@ -513,6 +513,16 @@ TEST_F(CollectTest, TrainAndScoreCountTheSubsequencesOfEachDemo) {
                 j.at("mean_l2_x").get<double>() + j.at("mean_l2_y").get<double>(), 1e-12);
     EXPECT_GT(j.at("mean_l2").get<double>(), 0.0);
   }
+  // a history longer than every demo is refused with the demos' length (k against the data)
+  const std::string log = dir + "/long_k.log";
+  const std::string long_k = fmt::format(
+      "{} train --data {} --out {}/run_long_k --set epochs=1 --set net.k=5000 > {} 2>&1", cli,
+      data, dir, log);
+  EXPECT_EQ(WEXITSTATUS(std::system(long_k.c_str())), 1);
+  EXPECT_NE(ReadFile(log).find("net.k = 5000 and net.l = 10 must not exceed the longest training "
+                               "demo of --data"),
+            std::string::npos)
+      << ReadFile(log);
   const std::string checkpoint = dir + "/run_false/best.pt";
   // a non-zero exit and one message naming the problem
   auto fails_with = [&](const std::string& args, const std::string& text) {
