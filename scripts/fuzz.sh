@@ -44,7 +44,9 @@ for t in "${targets[@]}"; do
     "$out/corpus" "fuzz/corpus/$t" >"$out/log.txt" 2>&1 || rc=$?
   runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$out/log.txt" | grep -o '[0-9]*$' || echo "?")
   cov=$(grep -o 'cov: [0-9]*' "$out/log.txt" | tail -1 | grep -o '[0-9]*' || echo "?")
-  crashes=$(find "$out/crashes" -type f -newer "$marker" | wc -l)
+  # crash-, leak-, timeout-, oom- files; slow-unit- ones are reports, not findings (a loaded
+  # machine makes them)
+  crashes=$(find "$out/crashes" -type f -newer "$marker" -not -name 'slow-unit-*' | wc -l)
   rm -f "$marker"
   summary+=("$(printf '%-16s %6ss %10s runs  cov %6s  findings %s  rc %s' "$t" "$seconds" "$runs" "$cov" "$crashes" "$rc")")
   if ((rc != 0 || crashes > 0)); then
