@@ -451,6 +451,9 @@ TEST(DatasetErrorsTest, MissingFieldsNameFileAndField) {
       {"del f['data/demo_0/obs/goal']; f['data/demo_0/obs/goal'] = [[0.0, 0.0, 0.0]]",
        "/data/demo_0/obs/goal: shape (1, 3) but expected (10, 2)"},
       {"del f['data']", "missing group '/data'"},
+      // fuzzed: HDF5 wrote all three values into the reader's one double (a stack overflow)
+      {"f['data/demo_0'].attrs['dt'] = [0.1, 0.1, 0.1]",
+       "/data/demo_0: attribute 'dt' has 3 values, expected one"},
   };
   int i = 0;
   for (const Case& c : cases) {
@@ -465,6 +468,17 @@ TEST(DatasetErrorsTest, MissingFieldsNameFileAndField) {
     EXPECT_NE(msg.find(path), std::string::npos) << msg;
     EXPECT_NE(msg.find(c.expect), std::string::npos) << msg;
   }
+  // fuzzed: a person track of another length overran the buffer it was read into
+  const std::string path = dir + "/person.h5";
+  WriteDataset(path, {MakeEpisode(0, 10, "left", "train")});
+  int rc = 0;
+  const std::string out = RunShell("/usr/bin/python3 -c \"import h5py; f = h5py.File('" + path +
+                                       "', 'r+'); del f['data/demo_0/person']; "
+                                       "f['data/demo_0/person'] = [[0.0, 0.0, 0.0]] * 50\"",
+                                   &rc);
+  ASSERT_EQ(rc, 0) << out;
+  const std::string msg = ErrorOf([&] { ReadEpisode(path, "demo_0", false); });
+  EXPECT_NE(msg.find("/data/demo_0/person has 150 values, expected 30"), std::string::npos) << msg;
 }
 
 }  // namespace
