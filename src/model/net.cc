@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -547,12 +548,29 @@ LoadedCheckpoint LoadCheckpoint(const std::string& path, const NetConfig* expect
   LoadedCheckpoint out;
   out.info = ReadInfo(archive, path, expected, &out.train_state_json);
   out.net = Gesture2PathNet(out.info.net);
+  // LibTorch's load takes a stored tensor of any shape in place of a weight: the shapes the
+  // network was built with are checked after it (a wrong one would only fail in forward())
+  std::vector<std::pair<std::string, std::vector<int64_t>>> shapes;
+  for (const auto& item : out.net->named_parameters())
+    shapes.emplace_back(item.key(), item.value().sizes().vec());
+  for (const auto& item : out.net->named_buffers())
+    shapes.emplace_back(item.key(), item.value().sizes().vec());
   try {
     torch::serialize::InputArchive weights;
     Require(archive.try_read("net", weights), "no 'net' entry");
     out.net->load(weights);
   } catch (const std::exception& e) {
     Fail("checkpoint '{}' is corrupt: cannot load the weights: {}", path, FirstLine(e.what()));
+  }
+  auto loaded = out.net->named_parameters();
+  for (const auto& item : out.net->named_buffers()) loaded.insert(item.key(), item.value());
+  for (const auto& [name, want] : shapes) {
+    const auto* t = loaded.find(name);
+    Require(t && t->sizes().vec() == want && t->scalar_type() == torch::kFloat,
+            "checkpoint '{}' is corrupt: tensor '{}' has shape [{}] ({}), the network needs "
+            "[{}] (float)", path, name, t ? fmt::format("{}", fmt::join(t->sizes(), ", ")) : "",
+            t ? std::string(c10::toString(t->scalar_type())) : "missing",
+            fmt::format("{}", fmt::join(want, ", ")));
   }
   // NaN or inf weights would only show as a policy that always falls back to the MPC
   for (const auto& item : out.net->named_parameters())

@@ -75,6 +75,28 @@ TEST(ModelCheckpoint, SaveLoadGivesIdenticalOutputs) {
   ReadCheckpointInfo(path, &c);
 }
 
+// fuzzed: LibTorch's load accepts a stored tensor of another shape for a weight or buffer, and
+// the net then failed in its first forward pass; the loader checks every shape
+TEST(ModelCheckpoint, AWeightOfAnotherShapeIsCorrupt) {
+  const std::string dir = TempDir("shapes");
+  Gesture2PathNet net(TinyNet());
+  {
+    torch::NoGradGuard no_grad;
+    net->tau_mean.set_data(torch::zeros({5}));
+  }
+  const std::string path = dir + "/bad_shape.pt";
+  SaveCheckpoint(path, *net, CheckpointMeta{});
+  std::string m;
+  try {
+    LoadCheckpoint(path);
+  } catch (const Error& e) {
+    m = e.what();
+  }
+  EXPECT_NE(m.find("is corrupt: tensor 'tau_mean' has shape [5] (Float), the network needs [1, 2]"),
+            std::string::npos)
+      << m;
+}
+
 TEST(ModelCheckpoint, ClearErrorsForMissingTruncatedCorruptAndOtherConfig) {
   const std::string dir = TempDir("errors");
   const NetConfig c = TinyNet();
