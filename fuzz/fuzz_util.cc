@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -17,6 +18,13 @@ const std::string& ScratchDir() {
     fs::create_directories(d);
     return d.string();
   }();
+  static const bool cleanup = [] {  // libFuzzer ends with exit(): the folder goes with it
+    return std::atexit([] {
+             std::error_code ignored;
+             std::filesystem::remove_all(dir, ignored);
+           }) == 0;
+  }();
+  (void)cleanup;
   return dir;
 }
 

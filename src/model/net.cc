@@ -39,6 +39,18 @@ std::string FirstLine(const std::string& s) {
   return end == std::string::npos ? s : s.substr(0, end);
 }
 
+// LibTorch does not check a loaded tensor's sizes and strides against its storage: a corrupt
+// file can describe more elements than it holds, and reading them would run past the buffer
+void RequireStorageCovers(const torch::Tensor& t, const std::string& name, const std::string& path) {
+  if (t.numel() == 0) return;
+  int64_t last = t.storage_offset();
+  for (int64_t d = 0; d < t.dim(); ++d) last += (t.size(d) - 1) * std::max<int64_t>(0, t.stride(d));
+  const int64_t need = (last + 1) * int64_t(t.element_size());
+  if (!t.has_storage() || int64_t(t.storage().nbytes()) < need)
+    Fail("checkpoint '{}' is corrupt: tensor '{}' describes {} bytes but holds {}", path, name,
+         need, t.has_storage() ? int64_t(t.storage().nbytes()) : 0);
+}
+
 std::string ReadString(torch::serialize::InputArchive& archive, const std::string& key,
                        const std::string& path) {
   torch::Tensor t;
@@ -49,6 +61,7 @@ std::string ReadString(torch::serialize::InputArchive& archive, const std::strin
     Fail("checkpoint '{}' is corrupt: cannot read '{}': {}", path, key, FirstLine(e.what()));
   }
   if (!found) Fail("checkpoint '{}' is not a gesture2path checkpoint: no '{}' entry", path, key);
+  RequireStorageCovers(t, key, path);
   t = t.contiguous().to(torch::kUInt8);
   return std::string(reinterpret_cast<const char*>(t.data_ptr<uint8_t>()), size_t(t.numel()));
 }
@@ -58,6 +71,7 @@ double ReadScalar(torch::serialize::InputArchive& archive, const std::string& ke
   torch::Tensor t;
   if (!archive.try_read(key, t) || t.numel() != 1)
     Fail("checkpoint '{}' is corrupt: missing scalar '{}'", path, key);
+  RequireStorageCovers(t, key, path);
   return t.to(torch::kDouble).item<double>();
 }
 
@@ -566,6 +580,7 @@ LoadedCheckpoint LoadCheckpoint(const std::string& path, const NetConfig* expect
   for (const auto& item : out.net->named_buffers()) loaded.insert(item.key(), item.value());
   for (const auto& [name, want] : shapes) {
     const auto* t = loaded.find(name);
+    if (t) RequireStorageCovers(*t, name, path);
     Require(t && t->sizes().vec() == want && t->scalar_type() == torch::kFloat,
             "checkpoint '{}' is corrupt: tensor '{}' has shape [{}] ({}), the network needs "
             "[{}] (float)", path, name, t ? fmt::format("{}", fmt::join(t->sizes(), ", ")) : "",
