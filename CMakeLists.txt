@@ -26,6 +26,8 @@ find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)  # MCAP chunks
+find_package(ZLIB REQUIRED)  # MCAP CRCs
 if(G2P_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
@@ -68,6 +70,14 @@ if(G2P_BUILD_TESTS)
   add_test(NAME tests_mirror_check
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_tests_mirror.py
            ${PROJECT_SOURCE_DIR})
+  if(NOT G2P_FUZZ)
+    # the MCAP logs through the official @mcap/core reader and the replay viewer in headless
+    # Chromium (tests/web/web_test.sh; scripts/install-deps.sh installs both)
+    add_test(NAME web_mcap_and_replay
+             COMMAND ${PROJECT_SOURCE_DIR}/tests/web/web_test.sh $<TARGET_FILE:gesture2path>
+                     ${PROJECT_BINARY_DIR}/web_test)
+    set_tests_properties(web_mcap_and_replay PROPERTIES TIMEOUT 600 LABELS web)
+  endif()
 endif()
 if(G2P_BUILD_PYTHON AND "eval" IN_LIST G2P_BUILT_MODULES)
   # Debian's interpreter: it has numpy and torch (see README, "From Python")

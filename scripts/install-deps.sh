@@ -10,6 +10,8 @@ packages=(
   libmujoco-dev libegl-dev libegl-mesa0 libgl1-mesa-dri
   libtorch-dev libgloo-dev
   coinor-libipopt-dev
+  libzstd-dev zlib1g-dev
+  chromium
   googletest libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev
   python3-h5py python3-scipy python3-statsmodels python3-pandas python3-numpy
@@ -22,15 +24,29 @@ for p in "${packages[@]}"; do
   [[ "$status" == "install ok installed" ]] || missing+=("$p")
 done
 
+# Node.js and npm for the web tests (the MCAP reader and the browser driver); a machine that has
+# them from elsewhere (NodeSource) keeps its own
+command -v node >/dev/null || missing+=(nodejs)
+command -v npm >/dev/null || missing+=(npm)
+
 if ((${#missing[@]} == 0)); then
   echo "install-deps: all ${#packages[@]} packages present"
-  exit 0
+else
+  echo "install-deps: installing ${#missing[@]} missing packages: ${missing[*]}"
+  sudo=""
+  if [[ $(id -u) -ne 0 ]]; then sudo="sudo"; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $sudo apt-get update -qq
+  $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  echo "install-deps: done"
 fi
 
-echo "install-deps: installing ${#missing[@]} missing packages: ${missing[*]}"
-sudo=""
-if [[ $(id -u) -ne 0 ]]; then sudo="sudo"; fi
-export DEBIAN_FRONTEND=noninteractive
-$sudo apt-get update -qq
-$sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
-echo "install-deps: done"
+# the web tests' npm packages (@mcap/core, fzstd, playwright-core) in web/node_modules, exactly
+# as web/package-lock.json locks them; reinstalled only when the lock file changes
+web="$(cd "$(dirname "$0")/.." && pwd)/web"
+stamp="$web/node_modules/.g2p-installed-lock"
+if ! cmp -s "$web/package-lock.json" "$stamp" 2>/dev/null; then
+  echo "install-deps: npm ci in $web"
+  npm ci --prefix "$web" --no-audit --no-fund --loglevel=error
+  cp "$web/package-lock.json" "$stamp"
+fi

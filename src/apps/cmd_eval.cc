@@ -59,6 +59,10 @@ void AddEvalCommands(CLI::App& app, CLI::App& bench) {
                 "replace a study of another config or plan in --out (its trials, figures and "
                 "report); the same config resumes without it")
       ->excludes(only);
+  cmd->add_flag("--mcap", req->mcap, "also write each trial's MCAP log to --out/mcap/");
+  cmd->add_option("--mcap-participants", req->mcap_participants,
+                  "only these participants' trials get an MCAP log (default: all)")
+      ->delimiter(',');
   cmd->add_option("--merge", *merge,
                   "gather the trials of shard folders (each run with --shard i/n --out DIR_i) "
                   "into --out and write the report (repeatable or several folders)");
@@ -97,7 +101,10 @@ void AddEvalCommands(CLI::App& app, CLI::App& bench) {
       std::printf("\n%s\n", o.headline.c_str());
       std::printf("report: %s/index.html (also README.md, summary.json, figures/)\n",
                   req->out_dir.c_str());
+      if (o.replay_bytes > 0)
+        std::printf("replay: %s/replay.html (%.1f MB)\n", req->out_dir.c_str(), o.replay_bytes / 1e6);
     }
+    if (req->mcap) std::printf("mcap logs: %s/mcap/\n", req->out_dir.c_str());
   });
   (void)bench;
 }

@@ -9,12 +9,14 @@
 
 #include "commands.h"
 #include "g2p/core/config.h"
+#include "g2p/core/error.h"
 #include "g2p/core/fileio.h"
 #include "g2p/core/output_guard.h"
 #include "g2p/eval/metrics.h"
 #include "g2p/eval/policies.h"
 #include "g2p/eval/project_config.h"
 #include "g2p/eval/study.h"
+#include "g2p/eval/trace.h"
 #include "g2p/policy/bench.h"
 #include "g2p/policy/episode.h"
 
@@ -30,8 +32,19 @@ struct RunArgs {
   int participant = 0;
   uint64_t seed = 1;
   std::string out;
+  std::string mcap;  // also write the episode as an MCAP log here
   bool overwrite = false;
 };
+
+// --mcap's folder must exist and a finished log stays unless --overwrite (checked before the
+// episode runs, so a typo costs nothing)
+void CheckMcapPath(const RunArgs& a) {
+  if (a.mcap.empty()) return;
+  const fs::path p(a.mcap);
+  const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  Require(fs::is_directory(dir), "--mcap '{}': the folder '{}' does not exist", a.mcap, dir.string());
+  RefuseOverwrite(a.mcap, fs::exists(p), a.overwrite, "an MCAP log");
+}
 
 void RunOne(const ConfigArgs& cargs, const RunArgs& a) {
   const auto cfg = LoadConfig<eval::ProjectConfig>(cargs.configs, cargs.overrides);
@@ -40,6 +53,7 @@ void RunOne(const ConfigArgs& cargs, const RunArgs& a) {
   RemoveStaleTemps(a.out);
   RefuseOverwrite(a.out, fs::exists(fs::path(a.out) / "episode.json"), a.overwrite,
                   "an episode (episode.json, verdict.json)");
+  CheckMcapPath(a);
   const std::unique_ptr<policy::Policy> pol = eval::MakePolicy(cfg, a.policy, a.model);
   const sim::Gesture gesture = sim::ParseGesture(a.scenario);
   const sim::Pool pool = sim::ParsePool(a.pool);
@@ -49,8 +63,11 @@ void RunOne(const ConfigArgs& cargs, const RunArgs& a) {
   policy::EpisodeOptions options;
   options.max_time_s = cfg.policy.max_episode_s;
   options.frame_stride = 1;
+  eval::EpisodeTrace trace(world, {.frame_stride = 1, .pose_stride = 1});
+  options.on_step = trace.Recorder();
   const policy::EpisodeLog log = policy::RunEpisode(world, *pol, scenario, a.seed, options);
   const eval::MeasuredEpisode measured = eval::MeasureEpisode(log, world, cfg);
+  trace.Finish(log, measured.verdict, measured.metrics);
   const judge::Verdict& verdict = measured.verdict;
   const eval::EpisodeMetrics& metrics = measured.metrics;
 
@@ -67,6 +84,11 @@ void RunOne(const ConfigArgs& cargs, const RunArgs& a) {
                                         a.scenario, a.participant, a.seed,
                                         verdict.passed ? "passed" : verdict.reason);
   policy::WriteEpisodePng((out / "top_down.png").string(), log, world.layout(), title);
+  trace.title = title;
+  trace.info = {{"policy", a.policy}, {"gesture", a.scenario}, {"participant", a.participant},
+                {"trial", 0}, {"seed", a.seed}};
+  eval::WriteReplayHtml((out / "replay.html").string(), {eval::ReplayJson(trace)}, title);
+  if (!a.mcap.empty()) eval::WriteMcap(trace, a.mcap);
   const Image strip = policy::CameraStrip(log, 8, 3);
   if (strip.width > 0) WritePng((out / "camera_strip.png").string(), strip);
   std::printf("%s %s: %s (score %.2f), goal %s, collisions %d, min clearance %.2f m, "
@@ -76,8 +98,8 @@ void RunOne(const ConfigArgs& cargs, const RunArgs& a) {
               verdict.min_person_clearance_m, log.steps.back().t);
   if (!log.fallback_reasons.empty())
     std::printf("  fallbacks: %s\n", fmt::format("{}", fmt::join(log.fallback_reasons, ", ")).c_str());
-  std::printf("wrote %s/{episode.json, verdict.json, top_down.png, camera_strip.png, config.yaml}\n",
-              a.out.c_str());
+  std::printf("wrote %s/{episode.json, verdict.json, top_down.png, camera_strip.png, replay.html, "
+              "config.yaml}%s%s\n", a.out.c_str(), a.mcap.empty() ? "" : " and ", a.mcap.c_str());
 }
 
 }  // namespace
@@ -100,7 +122,9 @@ void AddPolicyCommands(CLI::App& app, CLI::App& bench) {
       ->capture_default_str();
   cmd->add_option("--seed", a->seed, "scenario seed")->capture_default_str();
   cmd->add_option("--out", a->out, "output folder")->required();
-  cmd->add_flag("--overwrite", a->overwrite, "replace an episode written before in --out");
+  cmd->add_option("--mcap", a->mcap,
+                  "also write the episode as an MCAP log (Foxglove schemas) to this file");
+  cmd->add_flag("--overwrite", a->overwrite, "replace an episode (and --mcap log) written before");
   cmd->callback([=] { RunOne(*cargs, *a); });
 
   auto b = bench.add_subcommand("policy", "time one full Gesture2Path cycle (network + MPC)");

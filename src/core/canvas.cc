@@ -1,4 +1,5 @@
 #include "g2p/core/canvas.h"
+#include "g2p/core/encode.h"
 
 #include <cairo.h>
 
@@ -47,18 +48,22 @@ cairo_surface_t* ToSurface(const Image& image) {
 
 namespace {
 
-// the PNG encoded in memory, then written by WriteFileAtomic (whose errors name the cause, a full
-// disk among them; cairo's file writer only says "error while writing to output stream")
-void SaveSurfacePng(cairo_surface_t* surface, const std::string& path) {
+// the PNG of a surface in memory ("what" names it in an error)
+std::string PngBytes(cairo_surface_t* surface, const std::string& what) {
   std::string bytes;
   auto append = [](void* closure, const unsigned char* data, unsigned int length) {
     static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
     return CAIRO_STATUS_SUCCESS;
   };
   const cairo_status_t st = cairo_surface_write_to_png_stream(surface, append, &bytes);
-  if (st != CAIRO_STATUS_SUCCESS)
-    Fail("cannot write PNG '{}': {}", path, cairo_status_to_string(st));
-  WriteFileAtomic(path, bytes);
+  if (st != CAIRO_STATUS_SUCCESS) Fail("cannot write PNG '{}': {}", what, cairo_status_to_string(st));
+  return bytes;
+}
+
+// the PNG encoded in memory, then written by WriteFileAtomic (whose errors name the cause, a full
+// disk among them; cairo's file writer only says "error while writing to output stream")
+void SaveSurfacePng(cairo_surface_t* surface, const std::string& path) {
+  WriteFileAtomic(path, PngBytes(surface, path));
 }
 
 }  // namespace
@@ -76,6 +81,45 @@ void WritePng(const std::string& path, const Image& image) {
     throw;
   }
   cairo_surface_destroy(s);
+}
+
+std::string EncodePng(const Image& image) {
+  Require(image.width > 0 && image.height > 0 &&
+              image.pixels.size() == size_t(image.width) * image.height * image.channels,
+          "cannot encode PNG: image of {}x{}x{} has {} bytes", image.width, image.height,
+          image.channels, image.pixels.size());
+  cairo_surface_t* s = ToSurface(image);
+  std::string bytes;
+  try {
+    bytes = PngBytes(s, "in memory");
+  } catch (...) {
+    cairo_surface_destroy(s);
+    throw;
+  }
+  cairo_surface_destroy(s);
+  return bytes;
+}
+
+std::string Base64(std::string_view bytes) {
+  static constexpr char kAlphabet[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const uint32_t v = uint32_t(uint8_t(bytes[i])) << 16 | uint32_t(uint8_t(bytes[i + 1])) << 8 |
+                       uint8_t(bytes[i + 2]);
+    for (int s = 18; s >= 0; s -= 6) out += kAlphabet[(v >> s) & 63];
+  }
+  if (i < bytes.size()) {
+    const bool two = i + 1 < bytes.size();
+    const uint32_t v = uint32_t(uint8_t(bytes[i])) << 16 | (two ? uint32_t(uint8_t(bytes[i + 1])) << 8 : 0);
+    out += kAlphabet[(v >> 18) & 63];
+    out += kAlphabet[(v >> 12) & 63];
+    out += two ? kAlphabet[(v >> 6) & 63] : '=';
+    out += '=';
+  }
+  return out;
 }
 
 Image Upscale(const Image& image, int factor) {

@@ -16,6 +16,7 @@
 #include "g2p/eval/policies.h"
 #include "g2p/eval/stats.h"
 #include "g2p/eval/study.h"
+#include "g2p/eval/trace.h"
 #include "g2p/policy/episode.h"
 #include "g2p/sim/figures.h"
 
@@ -574,7 +575,18 @@ struct ReportText {
   std::vector<std::pair<std::string, Table>> metric_tables;
   PaperSection paper;
   std::vector<std::string> notes, figures, curves;
+  size_t replay_bytes = 0;  // replay.html (0: none)
 };
+
+// the line that links the replay viewer ("" without one)
+std::string ReplayLink(const ReportText& r, bool html) {
+  if (r.replay_bytes == 0) return "";
+  const std::string what = fmt::format("step through the trials in the browser (the robot, the "
+                                       "person, the predicted waypoints, the camera and the grid; "
+                                       "{:.1f} MB, works offline)", r.replay_bytes / 1e6);
+  return html ? fmt::format("<p><a href=\"replay.html\"><b>Replay viewer</b></a>: {}.</p>\n", what)
+              : fmt::format("[Replay viewer](replay.html): {}.\n\n", what);
+}
 
 const std::string kDefinitions =
     "Correct = the judge's verdict (left/right: passed on the side of the outstretched arm; "
@@ -599,6 +611,7 @@ std::string ReportMarkdown(const ReportText& r, const Data& d, const ProjectConf
                       for (const auto& f : d.families) s += (s.empty() ? "" : ", ") + PolicyLabel(f);
                       return s;
                     }(), config.study.checkpoint);
+  md += ReplayLink(r, false);
   md += "## Headline: correctness per gesture\n\n" + r.headline.Markdown() + "\n";
   md += "## Policies per gesture\n\n" + r.policy_table.Markdown() + "\n";
   md += fmt::format("## Table I: durations and paired t-tests (Gesture2Path vs MPC)\n\nThe MPC "
@@ -634,6 +647,7 @@ std::string ReportHtml(const ReportText& r, const Data& d, const ProjectConfig& 
   html += "<h1>Gesture2Path study report (simulation)</h1>\n";
   html += fmt::format("<p>{} trials, {} {}; networks: {} of each run.</p>\n", r.trials,
                       config.study.participants, r.who, config.study.checkpoint);
+  html += ReplayLink(r, true);
   html += "<h2>Headline: correctness per gesture</h2>\n" + r.headline.Html();
   html += "<h2>Policies per gesture</h2>\n" + r.policy_table.Html();
   html += "<h2>Table I: durations and paired t-tests</h2>\n" + r.table1.Html();
@@ -702,11 +716,14 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
               ? "participants of the training pool (their looks were demonstrated)"
               : "held-out participants";
   WriteFileAtomic((out / "summary.json").string(), summary.dump(2) + "\n");
+  r.replay_bytes = WriteReplayFromFolder((out / "replay").string(), (out / "replay.html").string(),
+                                         fmt::format("Gesture2Path study replay: {} trials", r.trials));
   WriteFileAtomic((out / "README.md").string(), ReportMarkdown(r, d, config, fig));
   WriteFileAtomic((out / "index.html").string(), ReportHtml(r, d, config, fig));
   StudyOutcome outcome;
   outcome.summary = summary;
   outcome.headline = r.headline.Markdown() + "\n" + r.table1.Markdown();
+  outcome.replay_bytes = r.replay_bytes;
   return outcome;
 }
 

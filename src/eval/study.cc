@@ -24,6 +24,7 @@
 #include "g2p/core/progress.h"
 #include "g2p/core/rng.h"
 #include "g2p/eval/policies.h"
+#include "g2p/eval/trace.h"
 #include "g2p/policy/episode.h"
 
 namespace g2p::eval {
@@ -111,8 +112,37 @@ class PolicyCache {
   std::map<std::string, std::unique_ptr<policy::Policy>> policies_;
 };
 
+// the trial's file name under replay/ and mcap/
+std::string TrialName(const TrialSpec& spec) {
+  return fmt::format("{}_{}_p{}_t{}", spec.policy, sim::GestureName(spec.gesture),
+                     spec.participant, spec.trial);
+}
+
+bool WantsMcap(const StudyRequest& request, const TrialSpec& spec) {
+  return request.mcap && (request.mcap_participants.empty() ||
+                          std::count(request.mcap_participants.begin(),
+                                     request.mcap_participants.end(), spec.participant) > 0);
+}
+
+// the replay viewer's trial and the MCAP log, when this trial has either
+void WriteTrace(EpisodeTrace& trace, const policy::EpisodeLog& log, const MeasuredEpisode& m,
+                const TrialSpec& spec, const StudyRequest& request, bool replay) {
+  trace.Finish(log, m.verdict, m.metrics);
+  trace.title = fmt::format("{} / {} / participant {} / trial {}", spec.policy,
+                            sim::GestureName(spec.gesture), spec.participant, spec.trial);
+  trace.info = {{"policy", spec.policy}, {"gesture", std::string(sim::GestureName(spec.gesture))},
+                {"participant", spec.participant}, {"trial", spec.trial}, {"seed", spec.seed},
+                {"index", spec.index}};
+  const fs::path out(request.out_dir);
+  if (replay)
+    WriteFileAtomic((out / "replay" / (TrialName(spec) + ".json")).string(),
+                    ReplayJson(trace).dump());
+  if (WantsMcap(request, spec)) WriteMcap(trace, (out / "mcap" / (TrialName(spec) + ".mcap")).string());
+}
+
 nlohmann::ordered_json RunTrial(sim::World& world, policy::Policy& pol, const ProjectConfig& config,
-                                const TrialSpec& spec, const std::string& out_dir) {
+                                const TrialSpec& spec, const StudyRequest& request) {
+  const std::string& out_dir = request.out_dir;
   const sim::Scenario scenario = sim::MakeScenario(config.scenario, config.sim.room, spec.gesture,
                                                    spec.participant, config.study.Pool(), spec.seed);
   // the first trial of participant 0 is the example of its (policy, gesture): keep its frames
@@ -120,8 +150,16 @@ nlohmann::ordered_json RunTrial(sim::World& world, policy::Policy& pol, const Pr
   policy::EpisodeOptions options;
   options.max_time_s = config.policy.max_episode_s;
   options.frame_stride = example ? 1 : 0;
+  const bool replay = spec.participant < config.study.replay_participants && spec.trial == 0;
+  std::unique_ptr<EpisodeTrace> trace;
+  if (replay || WantsMcap(request, spec)) {
+    trace = std::make_unique<EpisodeTrace>(
+        world, TraceOptions{.frame_stride = config.study.trace_frame_stride, .pose_stride = 2});
+    options.on_step = trace->Recorder();
+  }
   const policy::EpisodeLog log = policy::RunEpisode(world, pol, scenario, spec.seed, options);
   const MeasuredEpisode measured = MeasureEpisode(log, world, config);
+  if (trace) WriteTrace(*trace, log, measured, spec, request, replay);
   const judge::JudgeInput& in = measured.input;
   const judge::Verdict& verdict = measured.verdict;
   const EpisodeMetrics& m = measured.metrics;
@@ -183,7 +221,7 @@ void RunShard(const ProjectConfig& config, const StudyRequest& request,
   std::unique_ptr<Progress> bar;
   if (progress) bar = std::make_unique<Progress>("study", static_cast<int64_t>(todo.size()), "trials");
   for (const TrialSpec* t : todo) {
-    const auto j = RunTrial(world, cache.Get(*t), config, *t, request.out_dir);
+    const auto j = RunTrial(world, cache.Get(*t), config, *t, request);
     // one line per trial, flushed: a killed run loses at most the trial in flight
     out << j.dump() << "\n";
     out.flush();
@@ -214,7 +252,8 @@ std::string PlanMismatch(const nlohmann::json& j, const std::vector<TrialSpec>& 
 // the study's own contents of a report folder (what --overwrite removes)
 void RemoveStudy(const std::string& out_dir) {
   for (const char* name :
-       {"trials", "figures", "index.html", "README.md", "summary.json", "config.yaml"})
+       {"trials", "figures", "replay", "mcap", "index.html", "replay.html", "README.md",
+        "summary.json", "config.yaml"})
     fs::remove_all(fs::path(out_dir) / name);
 }
 
@@ -223,7 +262,7 @@ void RemoveStudy(const std::string& out_dir) {
 std::unique_ptr<OutputLock> GuardStudyFolder(const StudyRequest& request,
                                              const std::vector<TrialSpec>& plan) {
   auto lock = std::make_unique<OutputLock>(request.out_dir, OutputKind::kFolder);
-  for (const char* sub : {"", "trials", "figures"})
+  for (const char* sub : {"", "trials", "figures", "replay", "mcap"})
     RemoveStaleTemps((fs::path(request.out_dir) / sub).string());
   if (request.overwrite) {
     RemoveStudy(request.out_dir);
@@ -422,14 +461,23 @@ StudyOutcome MergeStudy(const ProjectConfig& config, const std::vector<std::stri
   WriteFileAtomic((fs::path(request.out_dir) / "trials" / "merged.jsonl").string(), lines);
   if (!request.config_yaml.empty())
     WriteFileAtomic((fs::path(request.out_dir) / "config.yaml").string(), request.config_yaml);
-  // the example figures of a trial are written where the trial ran: copy the shards' figures
-  for (const auto& dir : shard_dirs)
+  // the example figures, replay trials and logs of a trial are written where the trial ran:
+  // copy them from the shards
+  for (const auto& dir : shard_dirs) {
     if (fs::exists(fs::path(dir) / "figures"))
       for (const auto& e : fs::directory_iterator(fs::path(dir) / "figures"))
         if (e.path().filename().string().starts_with("episode_") ||
             e.path().filename().string().starts_with("strip_"))
           fs::copy_file(e.path(), fs::path(request.out_dir) / "figures" / e.path().filename(),
                         fs::copy_options::overwrite_existing);
+    for (const char* sub : {"replay", "mcap"}) {
+      if (!fs::exists(fs::path(dir) / sub)) continue;
+      MakeDirs((fs::path(request.out_dir) / sub).string());
+      for (const auto& e : fs::directory_iterator(fs::path(dir) / sub))
+        fs::copy_file(e.path(), fs::path(request.out_dir) / sub / e.path().filename(),
+                      fs::copy_options::overwrite_existing);
+    }
+  }
   StudyOutcome outcome = WriteReport(config, request);
   outcome.trials = static_cast<int>(plan.size());
   outcome.resumed = static_cast<int>(plan.size());

@@ -60,6 +60,7 @@ void EpisodeRecorder::Step(const Twist& cmd, const StepRecord* r) {
     if (!r->reason.empty()) reasons_.insert(r->reason);
   }
   log_.steps.push_back(s);
+  if (options_.on_step) options_.on_step(obs, r, world_.info());
 
   sim::StepInfo info;
   obs_ = &world_.Step(cmd, &info);

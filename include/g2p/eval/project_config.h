@@ -68,6 +68,11 @@ struct StudySection {
   // whose looks the trials use: "eval" (held out from training, the study) or "train" (the
   // demonstrators' pool: closed-loop validation, e.g. to choose a checkpoint without the test set)
   std::string pool = "eval";
+  // the replay viewer (replay.html): trial 0 of participants 0..replay_participants-1, every
+  // policy and gesture (0: no viewer); the viewer and the MCAP logs keep every
+  // trace_frame_stride-th camera frame and grid (and every 2nd step's poses)
+  int replay_participants = 2;
+  int trace_frame_stride = 5;
   sim::Pool Pool() const { return pool == "train" ? sim::Pool::kTrain : sim::Pool::kEval; }
   template <class V>
   void Visit(V& v) {
@@ -82,6 +87,10 @@ struct StudySection {
     v("strip_frames", strip_frames, "frames in the example camera strips");
     v("checkpoint", checkpoint, "checkpoint of each run folder the policies load: best.pt or last.pt");
     v("pool", pool, "participants: eval (held out) or train (the demonstrators' pool)");
+    v("replay_participants", replay_participants,
+      "participants whose first trials go into replay.html (0: none)");
+    v("trace_frame_stride", trace_frame_stride,
+      "every n-th camera frame and grid in replay.html and the MCAP logs");
   }
   void Validate() const {
     Require(participants >= 2, "participants must be >= 2 (paired tests), got {}", participants);
@@ -89,6 +98,11 @@ struct StudySection {
     Require(checkpoint == "best.pt" || checkpoint == "last.pt",
             "checkpoint must be best.pt or last.pt, got '{}'", checkpoint);
     Require(pool == "eval" || pool == "train", "pool must be eval or train, got '{}'", pool);
+    Require(replay_participants >= 0 && replay_participants <= participants,
+            "replay_participants must be in 0..participants ({}), got {}", participants,
+            replay_participants);
+    Require(trace_frame_stride >= 1 && trace_frame_stride <= 1000,
+            "trace_frame_stride must be in 1..1000, got {}", trace_frame_stride);
   }
 };
 

@@ -16,7 +16,8 @@
 ///
 /// Outputs in `out/`: trials/shard_<i>.jsonl (one line per finished trial; a rerun skips the
 /// finished ones, so an interrupted study resumes), summary.json, README.md, index.html,
-/// figures/*.png. Missing or censored values: a trial that never commits (legibility), never
+/// figures/*.png, replay.html (the browser replay viewer of the trials in replay/*.json:
+/// study.replay_participants) and, with --mcap, mcap/<policy>_<gesture>_p<i>_t<j>.mcap. Missing or censored values: a trial that never commits (legibility), never
 /// departs (latency) or never reaches the goal (duration) counts as the episode time limit in the
 /// participant means used by the tests, and the report says how many were censored.
 
@@ -77,6 +78,8 @@ struct StudyRequest {
   std::string config_yaml;              // the resolved config, written to out/config.yaml
   bool overwrite = false;               // replace a study of another config or plan in out_dir
                                         // (its trials, figures and report are removed first)
+  bool mcap = false;                    // write each trial's MCAP log to out/mcap/
+  std::vector<int> mcap_participants;   // only these participants' trials (empty: all)
 };
 
 /// Guards the report folder of RunStudy and MergeStudy (both call it; `study --report-only` too):
@@ -94,6 +97,7 @@ struct StudyOutcome {
   double seconds = 0;
   nlohmann::ordered_json summary;  // summary.json (when the report was written)
   std::string headline;            // the headline table (Markdown)
+  size_t replay_bytes = 0;         // size of replay.html (0: none written)
 };
 
 /// Runs (or resumes) the study and writes the report. Throws g2p::Error on bad input (a missing

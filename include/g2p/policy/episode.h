@@ -3,6 +3,7 @@
 /// goal (and, for follow, the person has finished walking), times out, or collides (optional).
 
 #include <cstdint>
+#include <functional>
 #include <set>
 #include <string>
 #include <vector>
@@ -40,6 +41,10 @@ struct EpisodeOptions {
   StopRule stop;                   // when it ends before that
   int frame_stride = 0;            // keep every n-th camera frame (0: none)
   double person_radius_m = 0.25;   // judge's person disc
+  /// Sees every step before the world advances: the observation the command answers, the
+  /// policy's record (nullptr when the caller gave none) and the truth of the same instant (for
+  /// logs such as eval::EpisodeTrace; it must not steer the episode).
+  std::function<void(const sim::Observation&, const StepRecord*, const sim::StepInfo&)> on_step;
 };
 
 /// A step of the log (what the robot did and what the policy thought).
