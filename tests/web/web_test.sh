@@ -9,9 +9,10 @@
 #      panels not blank; screenshots in OUT/.
 # Usage: tests/web/web_test.sh CLI OUT
 set -euo pipefail
-cli=$1
-out=$2
+cli=$(realpath "$1")
+out=$(realpath -m "$2")
 root=$(cd "$(dirname "$0")/../.." && pwd)
+cd "$root"  # the CLI's default configs are configs/demo.yaml + configs/tuned.yaml
 web=$root/web
 if [[ ! -d $web/node_modules/@mcap/core || ! -d $web/node_modules/playwright-core ]]; then
   echo "web_test: $web/node_modules is missing: run scripts/install-deps.sh (npm ci in web/)" >&2
