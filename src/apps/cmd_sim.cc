@@ -46,8 +46,20 @@ void AddSimCommands(CLI::App& app, CLI::App& bench) {
     cmd->add_option("--seed", opts->seed, "episode seed")->capture_default_str();
     cmd->add_option("--speed", opts->speed, "constant forward command, m/s")
         ->capture_default_str();
+    auto bvh = std::make_shared<std::string>();
+    auto units = std::make_shared<std::string>("auto");
+    cmd->add_option("--bvh", *bvh,
+                    "play this BVH motion-capture clip on the person (sim.person.bvh; implies "
+                    "--scenario none): gesture_sheet.png shows the clip");
+    cmd->add_option("--bvh-units", *units, "units of the clip: auto, cm or m")->capture_default_str();
     cmd->callback([=] {
-      const SimFileConfig cfg = LoadConfig<SimFileConfig>(args->configs, args->overrides);
+      SimFileConfig cfg = LoadConfig<SimFileConfig>(args->configs, args->overrides);
+      if (!bvh->empty()) {
+        cfg.sim.person.bvh = *bvh;
+        cfg.sim.person.bvh_units = *units;
+        cfg.sim.person.Validate();
+        *gesture = "none";
+      }
       opts->gesture = sim::ParseGesture(*gesture);
       opts->pool = sim::ParsePool(*pool);
       const sim::DemoResult r = sim::RunSimDemo(cfg.sim, cfg.scenario, *opts);

@@ -717,7 +717,8 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
               : "held-out participants";
   WriteFileAtomic((out / "summary.json").string(), summary.dump(2) + "\n");
   r.replay_bytes = WriteReplayFromFolder((out / "replay").string(), (out / "replay.html").string(),
-                                         fmt::format("Gesture2Path study replay: {} trials", r.trials));
+                                         fmt::format("Gesture2Path study replay: trial 0 of participants 0-{}, every policy and gesture",
+                                                     config.study.replay_participants - 1));
   WriteFileAtomic((out / "README.md").string(), ReportMarkdown(r, d, config, fig));
   WriteFileAtomic((out / "index.html").string(), ReportHtml(r, d, config, fig));
   StudyOutcome outcome;

@@ -442,7 +442,7 @@ size_t WriteReplayFromFolder(const std::string& replay_dir, const std::string& h
             [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<ordered_json> list;
   for (auto& [index, j] : trials) list.push_back(std::move(j));
-  WriteReplayHtml(html_path, list, title);
+  WriteReplayHtml(html_path, list, fmt::format("{} ({} trials)", title, list.size()));
   return fs::file_size(html_path);
 }
 

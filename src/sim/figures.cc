@@ -1,4 +1,5 @@
 #include "g2p/sim/figures.h"
+#include "g2p/sim/bvh.h"
 
 #include <fmt/format.h>
 
@@ -174,7 +175,9 @@ void DriveDemo(World& world, const Scenario& sc, const DemoOptions& o, Observati
 Image GestureSheet(const PersonAnimator& p, const Scenario& sc, const DemoRecording& rec,
                    int upscale) {
   double t0 = 0, t1 = rec.times.back();
-  if (p.onset() >= 0) {
+  if (const BvhMotion* clip = p.clip()) {
+    t1 = std::min(t1, clip->duration());  // the clip, start to end
+  } else if (p.onset() >= 0) {
     t0 = std::max(0.0, p.onset() - 0.4);
     t1 = p.onset() + p.rise_time() + p.hold_time() + p.return_time() + 0.4;
     if (sc.gesture == Gesture::kFollow) t1 += p.turn_time() + 2.5;

@@ -1,4 +1,5 @@
 #include "g2p/sim/person.h"
+#include "g2p/sim/bvh.h"
 
 #include <algorithm>
 #include <cmath>
@@ -521,6 +522,11 @@ void PersonAnimator::Walk(double tw, PersonPose* p) const {
 }
 
 void PersonAnimator::Evaluate(double t, PersonPose* pose, GesturePhase* phase) const {
+  if (const BvhMotion* clip = this->clip()) {
+    *pose = clip->At(t, dims_, X_WH_, clip_loop_);
+    if (phase) *phase = GesturePhase::kNotStarted;
+    return;
+  }
   PersonPose& p = *pose;
   p.root = X_WH_;
   Idle(t, &p);

@@ -1,4 +1,5 @@
 #include "g2p/sim/world.h"
+#include "g2p/sim/bvh.h"
 
 #include <mujoco/mujoco.h>
 
@@ -82,6 +83,7 @@ struct World::Impl {
   // episode
   Scenario scenario;
   PersonAnimator person;
+  std::shared_ptr<const BvhMotion> clip;  // sim.person.bvh, retargeted once
   Rng rng_lidar{0}, rng_act{0}, rng_camera_faults{0};
   // the injected camera fault now (sim.camera.faults): its kind ("" none) and end time
   std::string camera_fault;
@@ -507,6 +509,9 @@ World World::Create(const SimConfig& config) {
   impl->obs.occupancy = MakeEgocentricGrid(config.occupancy);
   impl->obs.image_size = config.camera.enabled ? config.camera.resolution : 0;
   impl->obs.rgb.assign(size_t(impl->obs.image_size) * impl->obs.image_size * 3, 0);
+  if (!config.person.bvh.empty())
+    impl->clip = std::make_shared<const BvhMotion>(
+        Retarget(ReadBvh(config.person.bvh), ParseBvhUnits(config.person.bvh_units)));
   return World(std::move(impl));
 }
 
@@ -521,6 +526,7 @@ const Observation& World::Reset(const Scenario& sc, uint64_t seed) {
                                            sc.style.arc_radius);
   w.person = PersonAnimator(sc.style, w.cfg.person, sc.gesture, sc.distractor, sc.person, follow,
                             seed);
+  if (w.clip) w.person.set_clip(w.clip, w.cfg.person.bvh_loop);
   w.rng_lidar = Rng::Stream(seed, "sim.lidar");
   w.rng_act = Rng::Stream(seed, "sim.actuation");
   w.rng_camera_faults = Rng::Stream(seed, "sim.camera_faults");

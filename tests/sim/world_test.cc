@@ -476,3 +476,40 @@ TEST(Mujoco, ErrorsThrowInsteadOfWaitingForEnter) {
 
 }  // namespace
 }  // namespace g2p::sim
+
+namespace g2p::sim {
+namespace {
+
+TEST(World, TheBvhClipPlaysInNoneScenariosOnly) {
+  SimConfig cfg;
+  cfg.camera.enabled = false;
+  cfg.person.bvh = std::string(G2P_SOURCE_DIR) + "/tests/sim/data/raise_arm.bvh";
+  cfg.person.bvh_loop = false;
+  World w = World::Create(cfg);
+  // none: the clip's frame 2 (t = 0.2 s) holds the right arm straight up
+  w.Reset(StraightScenario(Gesture::kNone), 1);
+  w.Step({0, 0});
+  w.Step({0, 0});
+  const StepInfo& up = w.info();
+  EXPECT_NEAR(up.t, 0.2, 1e-9);
+  EXPECT_GT(up.keypoints_W[kRightHand].z(), up.keypoints_W[kHead].z() + 0.2);
+  EXPECT_LT(up.keypoints_W[kLeftHand].z(), up.keypoints_W[kLeftShoulder].z() + 0.05);  // T-pose
+  // a gesture scenario ignores the clip: the scripted idle pose, both hands low
+  w.Reset(StraightScenario(Gesture::kLeft), 1);
+  w.Step({0, 0});
+  w.Step({0, 0});
+  EXPECT_LT(w.info().keypoints_W[kRightHand].z(), w.info().keypoints_W[kRightShoulder].z());
+  // a clip that does not parse is an error naming the file
+  SimConfig bad = cfg;
+  bad.person.bvh = std::string(G2P_SOURCE_DIR) + "/tests/sim/data/make_bvh.py";
+  try {
+    World::Create(bad);
+    FAIL() << "a Python file played as a clip";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("make_bvh.py:1: expected 'HIERARCHY'"), std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace g2p::sim

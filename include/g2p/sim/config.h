@@ -214,14 +214,24 @@ struct RenderConfig {
 struct PersonConfig {
   double idle_amplitude = 1.0;   // scale of idle sway and arm motion (0 = statue)
   double turn_rate_deg = 150.0;  // deg/s of the follow turn at speed 1
+  // a BVH motion-capture clip (sim/bvh.h) the person plays in `none` scenarios instead of the
+  // idle pose and distractors ("" = none); its units (auto | cm | m) and whether it loops
+  std::string bvh;
+  std::string bvh_units = "auto";
+  bool bvh_loop = true;
   template <class V>
   void Visit(V& v) {
     v("idle_amplitude", idle_amplitude, "scale of idle standing motion (>= 0)");
     v("turn_rate_deg", turn_rate_deg, "turn rate of the follow turn, deg/s (> 0)");
+    v("bvh", bvh, "BVH clip the person plays in `none` scenarios (\"\" = the scripted idle)");
+    v("bvh_units", bvh_units, "units of the BVH clip: auto, cm or m");
+    v("bvh_loop", bvh_loop, "loop the BVH clip (else hold its last frame)");
   }
   void Validate() const {
     Require(idle_amplitude >= 0, "idle_amplitude must be >= 0, got {}", idle_amplitude);
     Require(turn_rate_deg > 0, "turn_rate_deg must be > 0, got {}", turn_rate_deg);
+    Require(bvh_units == "auto" || bvh_units == "cm" || bvh_units == "m",
+            "bvh_units must be auto, cm or m, got '{}'", bvh_units);
   }
 };
 

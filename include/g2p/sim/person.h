@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
 
@@ -157,6 +158,8 @@ struct FollowPath {
 FollowPath MakeFollowPath(const Eigen::Vector2d& start, double start_yaw,
                           const Eigen::Vector2d& end, double radius);
 
+struct BvhMotion;  // g2p/sim/bvh.h
+
 /// Animates one person for one episode. Structure: style, dims, gesture; state: the onset time.
 class PersonAnimator {
  public:
@@ -165,6 +168,13 @@ class PersonAnimator {
                  Distractor distractor, const Pose2& X_WH, const FollowPath& follow,
                  uint64_t seed);
 
+  /// Plays a motion-capture clip (sim/bvh.h) instead of the idle pose and distractors when the
+  /// gesture is `none`, from t = 0 at the scenario's person pose, looping or holding its end.
+  void set_clip(std::shared_ptr<const BvhMotion> clip, bool loop) {
+    clip_ = std::move(clip);
+    clip_loop_ = loop;
+  }
+  const BvhMotion* clip() const { return gesture_ == Gesture::kNone ? clip_.get() : nullptr; }
   /// Sets the time the gesture starts (robot started moving + onset delay); < 0: not yet.
   void set_onset(double t_onset) { onset_ = t_onset; }
   double onset() const { return onset_; }
@@ -200,6 +210,8 @@ class PersonAnimator {
   double onset_ = -1.0;
   double rise_ = 0.6, hold_ = 1.3, return_ = 0.6;
   double idle_phase_[4] = {0, 0, 0, 0};
+  std::shared_ptr<const BvhMotion> clip_;
+  bool clip_loop_ = true;
 };
 
 }  // namespace g2p::sim
