@@ -47,8 +47,7 @@ std::string StatusOf(const policy::StepRecord* r) {
 
 EpisodeTrace::EpisodeTrace(const sim::World& world, TraceOptions options)
     : layout(world.layout()), robot(world.config().robot), camera(world.config().camera),
-      grid_resolution(world.config().occupancy.resolution),
-      grid_size(world.config().occupancy.size), options_(options) {
+      options_(options) {
   Require(options.frame_stride >= 0 && options.pose_stride >= 1,
           "trace: frame_stride must be >= 0 and pose_stride >= 1 (got {}, {})",
           options.frame_stride, options.pose_stride);
@@ -97,7 +96,7 @@ void EpisodeTrace::Record(const sim::Observation& obs, const policy::StepRecord*
   }
   if (keep_frame && !obs.occupancy.empty()) {
     s.grid = int(grids.size());
-    grids.push_back(sim::OccupancyImage(obs.occupancy));
+    grids.push_back(obs.occupancy);
   }
   steps.push_back(std::move(s));
 }
@@ -237,21 +236,17 @@ ordered_json Transforms(const EpisodeTrace& tr, const TraceStep& s) {
   return {{"transforms", {base, cam}}};
 }
 
-ordered_json GridMessage(const EpisodeTrace& tr, const Image& img, double t) {
-  // the grid image's gray level (row 0 = farthest ahead, column 0 = the robot's far left) as
-  // one uint8 field; the grid lies in base_link with the image's top row at +x
-  const int n = img.width;
-  const double size = n * tr.grid_resolution;
-  std::string cells(size_t(n) * n, '\0');
-  for (int row = 0; row < n; ++row)       // grid row = along +x from the back
-    for (int col = 0; col < n; ++col)     // grid column = along -y from the left
-      cells[size_t(row) * n + col] = char(img.at(col, n - 1 - row)[1]);
+ordered_json GridMessage(const grid::OccupancyGrid& g, double t) {
+  // the cells as ROS has them (int8: 0 free, 100 occupied, -1 unknown), row-major from the
+  // origin corner; the origin is given in base_link
+  const auto cells = g.data();
+  const Pose2& o = g.origin();
   return {{"timestamp", Time(t)}, {"frame_id", "base_link"},
-          {"pose", PoseJson(-size / 2, size / 2, 0.005, -std::numbers::pi / 2)},
-          {"column_count", n}, {"cell_size", {{"x", tr.grid_resolution}, {"y", tr.grid_resolution}}},
-          {"row_stride", n}, {"cell_stride", 1},
-          {"fields", {{{"name", "gray"}, {"offset", 0}, {"type", 1}}}},
-          {"data", Base64(cells)}};
+          {"pose", PoseJson(o.x, o.y, 0.005, o.theta)},
+          {"column_count", g.width()}, {"cell_size", {{"x", g.resolution()}, {"y", g.resolution()}}},
+          {"row_stride", g.width()}, {"cell_stride", 1},
+          {"fields", {{{"name", "occupancy"}, {"offset", 0}, {"type", 2}}}},  // INT8
+          {"data", Base64(std::string_view(reinterpret_cast<const char*>(cells.data()), cells.size()))}};
 }
 
 ordered_json StatusMessage(const EpisodeTrace& tr, const TraceStep& s) {
@@ -300,7 +295,7 @@ void WriteMcap(const EpisodeTrace& tr, const std::string& path) {
                         {"data", Base64(EncodePng(tr.frames[size_t(s.frame)]))}, {"format", "png"}};
       w.Write(image, ns, m.dump());
     }
-    if (s.grid >= 0) w.Write(grid, ns, GridMessage(tr, tr.grids[size_t(s.grid)], s.t).dump());
+    if (s.grid >= 0) w.Write(grid, ns, GridMessage(tr.grids[size_t(s.grid)], s.t).dump());
   }
   for (const auto& p : tr.predictions)
     w.Write(pred, mcap::Nanoseconds(p.t), Poses(p.t, p.path_W).dump());
@@ -387,7 +382,7 @@ nlohmann::ordered_json ReplayJson(const EpisodeTrace& tr) {
   j["predictions"] = preds;
   ordered_json frames = ordered_json::array(), grids = ordered_json::array();
   for (const Image& f : tr.frames) frames.push_back(Base64(EncodePng(f)));
-  for (const Image& g : tr.grids) grids.push_back(Base64(EncodePng(g)));
+  for (const auto& g : tr.grids) grids.push_back(Base64(EncodePng(sim::OccupancyImage(g))));
   j["frames"] = frames;
   j["grids"] = grids;
   ordered_json events = ordered_json::array();

@@ -36,8 +36,13 @@ function checkMessage(topic, schemaName, data) {
     const png = Buffer.from(m.data, "base64");
     if (m.format !== "png" || png.subarray(1, 4).toString() !== "PNG") fail(`${topic}: data is not a PNG`);
   }
-  if (topic === "/occupancy" && Buffer.from(m.data, "base64").length !== m.row_stride * m.column_count)
-    fail(`${topic}: ${Buffer.from(m.data, "base64").length} bytes of cells for ${m.column_count} x ${m.row_stride}`);
+  if (topic === "/occupancy") {
+    const cells = new Int8Array(Buffer.from(m.data, "base64"));
+    if (cells.length === 0 || cells.length % m.row_stride !== 0 || m.row_stride !== m.column_count * m.cell_stride)
+      fail(`${topic}: ${cells.length} bytes of cells for rows of ${m.row_stride} bytes, ${m.column_count} columns`);
+    if (m.fields[0].type !== 2 || cells.some((v) => v < -1 || v > 100))
+      fail(`${topic}: cells are not nav_msgs occupancy values (int8 -1..100)`);
+  }
   return m;
 }
 

@@ -13,7 +13,9 @@
 ///
 /// MCAP channels (message encoding JSON, schema encoding jsonschema; times are simulation time):
 ///   /camera/image        foxglove.CompressedImage  (PNG; frame "camera")
-///   /occupancy           foxglove.Grid             (the egocentric LiDAR grid; frame "base_link")
+///   /occupancy           foxglove.Grid             (the egocentric LiDAR grid, int8 field
+///                                                   "occupancy": 0 free, 100 occupied, -1
+///                                                   unknown, as nav_msgs; frame "base_link")
 ///   /scene               foxglove.SceneUpdate      (room, robot footprint, person skeleton, goal)
 ///   /prediction          foxglove.PosesInFrame     (the network's predicted positions; frame "map")
 ///   /mpc/plan            foxglove.PosesInFrame     (the MPC's planned horizon; frame "map")
@@ -76,7 +78,8 @@ class EpisodeTrace {
   std::string title;  // "mpc / left / participant 0 / trial 0" (set by the caller)
   nlohmann::ordered_json info;  // policy, gesture, participant, trial, seed (set by the caller)
   std::vector<TraceStep> steps;
-  std::vector<Image> frames, grids;  // camera (RGB) and occupancy (sim::OccupancyImage)
+  std::vector<Image> frames;                // camera (RGB)
+  std::vector<grid::OccupancyGrid> grids;   // the egocentric occupancy (nav_msgs values)
   std::vector<double> frame_t;
   std::vector<policy::Prediction> predictions;
   std::vector<TraceEvent> events;
@@ -84,8 +87,6 @@ class EpisodeTrace {
   sim::SceneLayout layout;
   RobotDescription robot;
   sim::CameraConfig camera;
-  double grid_resolution = 0.05;
-  int grid_size = 0;
   bool passed = false;
   std::string verdict;
 
