@@ -66,12 +66,15 @@ void EpisodeTrace::Record(const sim::Observation& obs, const policy::StepRecord*
   if (status != last_status_ && status.starts_with("fallback"))
     events.push_back({obs.t, "fallback", status});
   last_status_ = status;
-  const bool collided = truth.collision && (steps.empty() || !steps.back().collision);
+  // events on the step they happen, kept or not
+  const bool collided = truth.collision && !last_collision_;
+  last_collision_ = truth.collision;
   if (collided)
     events.push_back({obs.t, "contact", truth.collision_person ? "contact with the person"
                                                               : "contact with a wall or obstacle"});
   const std::string phase(sim::PhaseName(truth.phase));
-  if (!steps.empty() && phase != steps.back().phase) events.push_back({obs.t, "phase", phase});
+  if (n > 0 && phase != last_phase_) events.push_back({obs.t, "phase", phase});
+  last_phase_ = phase;
   const bool keep_frame = options_.frame_stride > 0 && n % size_t(options_.frame_stride) == 0;
   if (n % size_t(options_.pose_stride) != 0 && !keep_frame && !collided) return;
   TraceStep s;

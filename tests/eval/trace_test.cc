@@ -77,6 +77,21 @@ TEST(Trace, RecordsEveryStepWithoutChangingTheEpisode) {
                           [](const TraceEvent& e) { return e.kind == "onset"; }));
 }
 
+TEST(Trace, EventsAreTheSameWhateverIsKept) {
+  // phases, contacts and fallbacks are dated to the step they happen on, kept or not
+  const ProjectConfig c = DemoConfig();
+  sim::World world = sim::World::Create(c.sim);
+  const Traced all = RunTraced(c, world, {.frame_stride = 1, .pose_stride = 1});
+  const Traced some = RunTraced(c, world, {.frame_stride = 0, .pose_stride = 3});
+  ASSERT_EQ(all.trace->events.size(), some.trace->events.size());
+  for (size_t i = 0; i < all.trace->events.size(); ++i) {
+    EXPECT_EQ(all.trace->events[i].t, some.trace->events[i].t) << i;
+    EXPECT_EQ(all.trace->events[i].text, some.trace->events[i].text) << i;
+  }
+  EXPECT_TRUE(some.trace->frames.empty());
+  EXPECT_EQ(some.trace->steps.size(), (all.trace->steps.size() + 2) / 3);
+}
+
 TEST(Trace, ReplayJsonAndTheViewer) {
   const ProjectConfig c = DemoConfig();
   sim::World world = sim::World::Create(c.sim);

@@ -93,7 +93,8 @@ class EpisodeTrace {
  private:
   TraceOptions options_;
   size_t count_ = 0;
-  std::string last_status_;
+  std::string last_status_, last_phase_;  // of the previous step (recorded or not)
+  bool last_collision_ = false;
 };
 
 /// The trace as an MCAP file (zstd chunks, summary, chunk indexes). Throws g2p::Error naming the
