@@ -20,6 +20,7 @@ g2p_fuzzer(NAME fuzz_config SOURCES fuzz_config.cc DEPS g2p::eval)
 g2p_fuzzer(NAME fuzz_map SOURCES fuzz_map.cc DEPS g2p::grid)
 g2p_fuzzer(NAME fuzz_dataset SOURCES fuzz_dataset.cc DEPS g2p::data)
 g2p_fuzzer(NAME fuzz_checkpoint SOURCES fuzz_checkpoint.cc DEPS g2p::model)
+g2p_fuzzer(NAME fuzz_bvh SOURCES fuzz_bvh.cc DEPS g2p::sim)
 target_compile_options(fuzz_checkpoint PRIVATE -include ATen/core/ivalue.h)  # see src/model
 find_package(HDF5 REQUIRED COMPONENTS C)
 target_include_directories(fuzz_dataset PRIVATE ${HDF5_C_INCLUDE_DIRS} ${PROJECT_SOURCE_DIR}/src/data

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (preset `fuzz`: clang, ASan + UBSan) and runs each for a while.
 # Usage: scripts/fuzz.sh [--seconds N] [--nice] [target ...]
-#   targets: fuzz_config fuzz_map fuzz_dataset fuzz_checkpoint (default: all), run one after the
+#   targets: fuzz_config fuzz_map fuzz_dataset fuzz_checkpoint fuzz_bvh (default: all), run one after the
 #   other, each for N seconds (default 30). The committed seed corpus is fuzz/corpus/<target>/;
 #   what a run adds and any crash, leak, timeout or out-of-memory input go under
 #   out/fuzz/<target>/ (corpus/, crashes/, log.txt). Exit 1 when any target found something.
@@ -19,7 +19,7 @@ while (($#)); do
     *) targets+=("$1"); shift ;;
   esac
 done
-((${#targets[@]})) || targets=(fuzz_config fuzz_map fuzz_dataset fuzz_checkpoint)
+((${#targets[@]})) || targets=(fuzz_config fuzz_map fuzz_dataset fuzz_checkpoint fuzz_bvh)
 [[ "$seconds" =~ ^[0-9]+$ ]] && ((seconds > 0)) || { echo "fuzz: --seconds needs a positive integer" >&2; exit 1; }
 scripts/build.sh fuzz "${targets[@]}"
 
