@@ -253,7 +253,7 @@ ordered_json GridMessage(const grid::OccupancyGrid& g, double t) {
 }
 
 ordered_json StatusMessage(const EpisodeTrace& tr, const TraceStep& s) {
-  return {{"timestamp", Time(s.t)}, {"policy", tr.info.is_object() ? tr.info.value("policy", "") : ""},
+  return {{"timestamp", Time(s.t)}, {"policy", tr.info.value("policy", "")},
           {"status", s.status}, {"phase", s.phase},
           {"v", Round(s.velocity.v)}, {"w", Round(s.velocity.w)},
           {"command_v", Round(s.command.v)}, {"command_w", Round(s.command.w)},

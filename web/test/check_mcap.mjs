@@ -46,12 +46,17 @@ function checkMessage(topic, schemaName, data) {
   return m;
 }
 
-async function indexed(bytes) {
+// the indexed reader over a file's bytes (also used by replay_browser.mjs)
+export function openIndexed(bytes) {
   const readable = {
     size: async () => BigInt(bytes.length),
     read: async (offset, size) => bytes.subarray(Number(offset), Number(offset + size)),
   };
-  const reader = await McapIndexedReader.Initialize({ readable, decompressHandlers });
+  return McapIndexedReader.Initialize({ readable, decompressHandlers });
+}
+
+async function indexed(bytes) {
+  const reader = await openIndexed(bytes);
   const topics = {};
   for (const ch of reader.channelsById.values()) {
     const schema = reader.schemasById.get(ch.schemaId);

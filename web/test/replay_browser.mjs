@@ -8,8 +8,7 @@
 //        --at FRACTION --screenshot OUT.png
 // Exits 1 with a message when a check fails.
 import { chromium } from "playwright-core";
-import { McapIndexedReader } from "@mcap/core";
-import { decompress } from "fzstd";
+import { openIndexed } from "./check_mcap.mjs";
 import { readFile } from "node:fs/promises";
 import { resolve } from "node:path";
 
@@ -21,10 +20,7 @@ const fraction = Number(args.at ?? 0.5);
 // the robot's track from the MCAP log: (t, x, y, yaw) of map -> base_link
 async function trackFromMcap(path) {
   const bytes = new Uint8Array(await readFile(path));
-  const reader = await McapIndexedReader.Initialize({
-    readable: { size: async () => BigInt(bytes.length), read: async (o, n) => bytes.subarray(Number(o), Number(o + n)) },
-    decompressHandlers: { zstd: (b, n) => decompress(b, new Uint8Array(Number(n))) },
-  });
+  const reader = await openIndexed(bytes);
   const track = [];
   for await (const m of reader.readMessages({ topics: ["/tf"] })) {
     const base = JSON.parse(new TextDecoder().decode(m.data)).transforms.find((t) => t.child_frame_id === "base_link");

@@ -76,7 +76,8 @@ class EpisodeTrace {
               const EpisodeMetrics& metrics);
 
   std::string title;  // "mpc / left / participant 0 / trial 0" (set by the caller)
-  nlohmann::ordered_json info;  // policy, gesture, participant, trial, seed (set by the caller)
+  // policy, gesture, participant, trial, seed (set by the caller)
+  nlohmann::ordered_json info = nlohmann::ordered_json::object();
   std::vector<TraceStep> steps;
   std::vector<Image> frames;                // camera (RGB)
   std::vector<grid::OccupancyGrid> grids;   // the egocentric occupancy (nav_msgs values)
