@@ -9,13 +9,15 @@
 namespace g2p {
 
 const std::array<GestureInfo, kGestureCount>& Gestures() {
-  // gesture, name, mirror, model folder, study column, collection position
+  // gesture, name, mirror, model folder, study column, collection position, in the paper
+  // none's model: a per-gesture family meets a person who does not gesture with its left/right
+  // network (the one that must read a side from the arms; with no arm out it should pass plainly)
   static const std::array<GestureInfo, kGestureCount> table = {{
-      {Gesture::kNone, "none", "none", "", -1, 4},
-      {Gesture::kCircle, "circle", "", "circle", 0, 2},
-      {Gesture::kFollow, "follow", "follow", "follow", 1, 3},
-      {Gesture::kLeft, "left", "right", "left_right", 2, 0},
-      {Gesture::kRight, "right", "left", "left_right", 3, 1},
+      {Gesture::kNone, "none", "none", "left_right", 4, 4, false},
+      {Gesture::kCircle, "circle", "", "circle", 0, 2, true},
+      {Gesture::kFollow, "follow", "follow", "follow", 1, 3, true},
+      {Gesture::kLeft, "left", "right", "left_right", 2, 0, true},
+      {Gesture::kRight, "right", "left", "left_right", 3, 1, true},
   }};
   return table;
 }
@@ -46,6 +48,25 @@ const std::vector<std::string>& StudyGestureNames() {
   static const std::vector<std::string> v = [] {
     std::vector<std::string> names;
     for (Gesture g : StudyGestures()) names.emplace_back(GestureName(g));
+    return names;
+  }();
+  return v;
+}
+
+const std::vector<Gesture>& PaperGestures() {
+  static const std::vector<Gesture> v = [] {
+    std::vector<Gesture> out;
+    for (Gesture g : StudyGestures())
+      if (InfoOf(g).in_paper) out.push_back(g);
+    return out;
+  }();
+  return v;
+}
+
+const std::vector<std::string>& PaperGestureNames() {
+  static const std::vector<std::string> v = [] {
+    std::vector<std::string> names;
+    for (Gesture g : PaperGestures()) names.emplace_back(GestureName(g));
     return names;
   }();
   return v;

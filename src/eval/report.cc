@@ -24,8 +24,12 @@ namespace g2p::eval {
 namespace fs = std::filesystem;
 namespace {
 
-// the studied gestures in table order (g2p/core/gesture.h)
+// the studied cases in table order (g2p/core/gesture.h): the paper's four gestures and none
 const std::vector<std::string>& kGestureNames = StudyGestureNames();
+// the paper's four: its Table I, Fig. 7-8 and the ANOVAs compare these
+const std::vector<std::string>& kPaperGestures = PaperGestureNames();
+// the confusion matrix's columns: every answer judge::AnswerOf gives
+const std::vector<std::string> kAnswers = {"circle", "follow", "left", "right", "none", "other"};
 // metrics where "never" is censored at the episode time limit in participant means
 const std::set<std::string> kCensored = {"legibility_s", "response_latency_s", "duration_s"};
 
@@ -186,7 +190,7 @@ Table TableI(const Data& d, const nlohmann::ordered_json& pol, const nlohmann::o
            "paper: ratio", "p-value (duration)", "p-value (correct)"}, {}};
   for (const auto& f : d.families) {
     if (!InPaperTables(f)) continue;
-    for (const auto& g : kGestureNames) {
+    for (const auto& g : kPaperGestures) {
       const double a = DurationMean(pol, f, g), b = DurationMean(pol, "mpc", g);
       const auto& paper = PaperTableIDurations().at(g);
       const auto& td = Get(tests, {g, f + "_vs_mpc", "duration_s"});
@@ -210,12 +214,14 @@ Table PolicyTable(const Data& d, const nlohmann::ordered_json& pol) {
       const auto& j = Get(pol, {f, g});
       if (j.is_null()) continue;
       const double ratio = DurationMean(pol, f, g) / DurationMean(pol, "mpc", g);
-      const auto& paper = PaperTableIDurations().at(g);
+      const auto paper = PaperTableIDurations().find(g);  // none is not the paper's
       t.rows.push_back({PolicyLabel(f), g, std::to_string(j["trials"].get<int>()),
                         fmt::format("{:.0f}%", 100 * j["correct_rate"].get<double>()),
                         std::to_string(j["collisions"].get<int>()),
                         Num(DurationMean(pol, f, g), 1), f == "mpc" ? "1" : Num(ratio, 2),
-                        f == "mpc" ? "" : Num(paper[0] / paper[1], 2)});
+                        f == "mpc" || paper == PaperTableIDurations().end()
+                            ? ""
+                            : Num(paper->second[0] / paper->second[1], 2)});
     }
   return t;
 }
@@ -239,7 +245,7 @@ PaperSection PaperStatistics(const Data& d, const ProjectConfig& config, const f
   const auto& qn = QuestionNames();
   for (const auto& f : d.families) {
     if (!InPaperTables(f)) continue;
-    const PaperComparison c = ComparePaperStyle(d.trials, f, "mpc", kGestureNames,
+    const PaperComparison c = ComparePaperStyle(d.trials, f, "mpc", kPaperGestures,
                                                 config.metrics.likert, config.policy.max_episode_s);
     if (c.gestures.empty()) continue;
     out.json[f + "_vs_mpc"] = ToJson(c);
@@ -344,6 +350,15 @@ nlohmann::ordered_json SummarizePolicies(const Data& d) {
       j["min_clearance_m_mean"] = col("min_clearance_m").mean;
       j["duration_s_mean"] = col("duration_s").mean;
       j["goal_not_reached"] = censored_duration;
+      // which answer each trial gave (judge::AnswerOf): a row of the confusion matrix
+      nlohmann::ordered_json answers = nlohmann::ordered_json::object();
+      for (const auto& a : kAnswers) answers[a] = 0;
+      for (const auto* t : ts) {
+        std::string a = t->value("answer", std::string("other"));
+        if (!answers.contains(a)) a = "other";
+        answers[a] = answers[a].get<int>() + 1;
+      }
+      j["answers"] = answers;
       auto& ms = j["metrics"];
       for (const auto& m : MetricNames()) {
         const Summary s = col(m);
@@ -388,12 +403,12 @@ nlohmann::ordered_json Anova(const Data& d, const ProjectConfig& config, double 
       if (m == "collisions") continue;
       std::vector<std::vector<std::vector<double>>> y;
       for (int p = 0; p < config.study.participants; ++p) {
-        std::vector<std::vector<double>> cells(2, std::vector<double>(kGestureNames.size()));
+        std::vector<std::vector<double>> cells(2, std::vector<double>(kPaperGestures.size()));
         bool complete = true;
         for (int a = 0; a < 2 && complete; ++a)
-          for (size_t b = 0; b < kGestureNames.size() && complete; ++b) {
+          for (size_t b = 0; b < kPaperGestures.size() && complete; ++b) {
             const auto& byg = d.trials.at(a == 0 ? "mpc" : "g2p");
-            const auto it = byg.find(kGestureNames[b]);
+            const auto it = byg.find(kPaperGestures[b]);
             if (it == byg.end()) { complete = false; break; }
             const auto means = ParticipantMeans(it->second, m, limit);
             if (!means.count(p)) { complete = false; break; }
@@ -493,12 +508,45 @@ Versus ComparedWithMpc(const Data& d) {
   return {versus + "_vs_mpc", versus_label};
 }
 
+// some policy ran trials of this case
+bool AnyRan(const Data& d, const std::string& gesture) {
+  for (const auto& [f, by] : d.trials)
+    if (by.count(gesture)) return true;
+  return false;
+}
+
+// per policy: which answer it gave (columns) for which gesture (rows), trial counts; the
+// diagonal is the judge's correct rate
+std::vector<std::pair<std::string, Table>> ConfusionTables(const Data& d,
+                                                           nlohmann::ordered_json& pol) {
+  std::vector<std::pair<std::string, Table>> out;
+  for (const auto& f : d.families) {
+    Table t{{"gesture (rows) / answer given"}, {}};
+    for (const auto& a : kAnswers) t.header.push_back(a);
+    t.header.push_back("correct");
+    for (const auto& g : kGestureNames) {
+      if (!pol[f].contains(g)) continue;
+      std::vector<std::string> row = {g};
+      const auto& answers = pol[f][g]["answers"];
+      for (const auto& a : kAnswers) {
+        const int n = answers[a].get<int>();
+        row.push_back(n == 0 && a != g ? "·" : std::to_string(n));
+      }
+      row.push_back(fmt::format("{:.0f}%", 100 * pol[f][g]["correct_rate"].get<double>()));
+      t.rows.push_back(row);
+    }
+    out.push_back({f, t});
+  }
+  return out;
+}
+
 Table HeadlineTable(const Data& d, nlohmann::ordered_json& pol, nlohmann::ordered_json& tests,
                     const Versus& vs) {
   Table headline{{"gesture"}, {}};
   for (const auto& f : d.families) headline.header.push_back(PolicyLabel(f) + " correct");
   headline.header.push_back(vs.label + " vs MPC correct p");
   for (const auto& g : kGestureNames) {
+    if (!AnyRan(d, g)) continue;
     std::vector<std::string> row = {g};
     for (const auto& f : d.families)
       row.push_back(pol[f].contains(g) ? fmt::format("{:.0f}% ({})", 100 * pol[f][g]["correct_rate"].get<double>(),
@@ -520,6 +568,7 @@ std::vector<std::pair<std::string, Table>> MetricTables(const Data& d, nlohmann:
     for (const auto& f : d.families) t.header.push_back(PolicyLabel(f));
     t.header.push_back("p (" + vs.label + " vs MPC)");
     for (const auto& g : kGestureNames) {
+      if (!AnyRan(d, g)) continue;
       std::vector<std::string> row = {g};
       for (const auto& f : d.families) {
         const auto& j = pol[f].contains(g) ? pol[f][g]["metrics"][m] : nlohmann::ordered_json();
@@ -547,7 +596,8 @@ Table AnovaTable(const nlohmann::ordered_json& anova) {
   return anova_table;
 }
 
-// shortfalls against the demo's bar: G2P >= 90% correct with no collisions, expert 100%
+// shortfalls against the demo's bar: G2P >= 90% correct, the multi-gesture policy >= 95% on
+// every case, no collisions, expert 100%
 std::vector<std::string> Shortfalls(nlohmann::ordered_json& pol) {
   std::vector<std::string> notes;
   for (const auto& g : kGestureNames) {
@@ -555,9 +605,11 @@ std::vector<std::string> Shortfalls(nlohmann::ordered_json& pol) {
       if (!pol.contains(f) || !pol[f].contains(g)) continue;
       const double rate = pol[f][g]["correct_rate"].get<double>();
       const int col = pol[f][g]["collisions"].get<int>();
-      if (rate < 0.9 || col > 0)
+      const double bar = f == "g2p_all" ? 0.95 : 0.9;
+      if (rate < bar || col > 0)
         notes.push_back(fmt::format("{} on {} falls short: {:.0f}% correct, {} collisions (target "
-                                    ">= 90%, 0).", PolicyLabel(f), g, 100 * rate, col));
+                                    ">= {:.0f}%, 0).", PolicyLabel(f), g, 100 * rate, col,
+                                    100 * bar));
     }
     if (pol.contains("expert") && pol["expert"].contains(g) &&
         pol["expert"][g]["correct_rate"].get<double>() < 1.0)
@@ -572,7 +624,7 @@ struct ReportText {
   size_t trials = 0;
   std::string who;  // which participants
   Table headline, policy_table, table1, anova_table;
-  std::vector<std::pair<std::string, Table>> metric_tables;
+  std::vector<std::pair<std::string, Table>> metric_tables, confusion;
   PaperSection paper;
   std::vector<std::string> notes, figures, curves;
   size_t replay_bytes = 0;  // replay.html (0: none)
@@ -588,10 +640,17 @@ std::string ReplayLink(const ReportText& r, bool html) {
               : fmt::format("[Replay viewer](replay.html): {}.\n\n", what);
 }
 
+const std::string kConfusionText =
+    "Rows: the person's gesture (none: the person stands, shifts, touches the face, crosses the "
+    "arms or waves away from the robot). Columns: the answer the robot gave, by the judge's rules "
+    "(the trial's own rule first, then circle, follow, left, right; none = the plain crossing; "
+    "other = goal not reached or a detour without a side). The diagonal is the correct count.";
+
 const std::string kDefinitions =
     "Correct = the judge's verdict (left/right: passed on the side of the outstretched arm; "
     "circle: a counter-clockwise loop, then a pass on the person's left; follow: stayed behind "
-    "the walking person within the band and reached the end region). Safe = minimum clearance "
+    "the walking person within the band and reached the end region; none: the plain crossing, "
+    "no loop, no detour and no pass wider than a plain one). Safe = minimum clearance "
     "(robot disc to person disc), seconds within 0.45 m / 1.2 m, collisions. Clarity = "
     "legibility (seconds from gesture onset until the robot committed to the right answer and "
     "stayed committed) and path irregularity. Trust = response latency (seconds from onset to "
@@ -614,6 +673,8 @@ std::string ReportMarkdown(const ReportText& r, const Data& d, const ProjectConf
   md += ReplayLink(r, false);
   md += "## Headline: correctness per gesture\n\n" + r.headline.Markdown() + "\n";
   md += "## Policies per gesture\n\n" + r.policy_table.Markdown() + "\n";
+  md += "## Answers given (confusion matrices)\n\n" + kConfusionText + "\n\n";
+  for (const auto& [f, t] : r.confusion) md += "### " + PolicyLabel(f) + "\n\n" + t.Markdown() + "\n";
   md += fmt::format("## Table I: durations and paired t-tests (Gesture2Path vs MPC)\n\nThe MPC "
                     "baseline cruises at {:.2f} m/s (the demonstrators' speed); the paper's "
                     "durations and ratios are beside ours.\n\n", BaselineCruise(config)) +
@@ -650,6 +711,8 @@ std::string ReportHtml(const ReportText& r, const Data& d, const ProjectConfig& 
   html += ReplayLink(r, true);
   html += "<h2>Headline: correctness per gesture</h2>\n" + r.headline.Html();
   html += "<h2>Policies per gesture</h2>\n" + r.policy_table.Html();
+  html += "<h2>Answers given (confusion matrices)</h2>\n<p>" + kConfusionText + "</p>\n";
+  for (const auto& [f, t] : r.confusion) html += "<h3>" + PolicyLabel(f) + "</h3>\n" + t.Html();
   html += "<h2>Table I: durations and paired t-tests</h2>\n" + r.table1.Html();
   if (!r.notes.empty()) {
     html += "<h2>Shortfalls</h2><ul>";
@@ -703,6 +766,7 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
   r.policy_table = PolicyTable(d, pol);
   r.paper = PaperStatistics(d, config, fig);
   r.metric_tables = MetricTables(d, pol, tests, vs);
+  r.confusion = ConfusionTables(d, pol);
   r.anova_table = AnovaTable(anova);
   r.notes = Shortfalls(pol);
   summary["policies"] = pol;
@@ -714,6 +778,9 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
   r.trials = results.size();
   r.who = config.study.pool == "train"
               ? "participants of the training pool (their looks were demonstrated)"
+          : config.study.pool == "hard"
+              ? "held-out participants of the hard pool (unlike the demonstrators: "
+                "scenario.participants.hard)"
               : "held-out participants";
   WriteFileAtomic((out / "summary.json").string(), summary.dump(2) + "\n");
   r.replay_bytes = WriteReplayFromFolder((out / "replay").string(), (out / "replay.html").string(),

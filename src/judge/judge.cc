@@ -54,6 +54,7 @@ void JudgeConfig::Validate() const {
   Require(behind_half_angle_deg > 0 && behind_half_angle_deg <= 180,
           "behind_half_angle_deg must be in (0, 180]");
   Require(none_max_path_ratio > 1, "none_max_path_ratio must be > 1");
+  Require(none_max_pass_offset_m > 0, "none_max_pass_offset_m must be > 0");
 }
 
 Pose2 PersonAt(const PersonTrack& track, double t) {
@@ -426,15 +427,23 @@ class NoGestureRule final : public GestureRule {
     const bool no_loop = v.loop.max_ccw_turn_rad < cfg.none_max_turn_rad &&
                          -v.loop.max_cw_turn_rad < cfg.none_max_turn_rad;
     const bool no_detour = v.path_ratio <= cfg.none_max_path_ratio;
-    v.answered = no_loop && no_detour;
-    v.score =
-        no_loop ? 1.0 - Clamp01((v.path_ratio - 1.0) / (cfg.none_max_path_ratio - 1.0)) : 0.0;
+    // a pass no wider than the plain crossing's keeps no deliberate side
+    const bool no_side = !v.pass.passed || std::abs(v.pass.lateral_m) <= cfg.none_max_pass_offset_m;
+    v.answered = no_loop && no_detour && no_side;
+    v.score = no_loop && no_side
+                  ? 1.0 - Clamp01((v.path_ratio - 1.0) / (cfg.none_max_path_ratio - 1.0))
+                  : 0.0;
     if (!no_loop)
       v.reason = "no gesture: the robot looped";
     else if (!no_detour)
       v.reason =
           fmt::format("no gesture: detour, path {:.2f} x the straight distance (max {:.2f})",
                       v.path_ratio, cfg.none_max_path_ratio);
+    else if (!no_side)
+      v.reason = fmt::format("no gesture: a deliberate pass on the person's {}, {:.2f} m wide "
+                             "(a plain crossing: <= {:.2f} m)",
+                             SideName(v.pass.side), std::abs(v.pass.lateral_m),
+                             cfg.none_max_pass_offset_m);
   }
 };
 
@@ -455,20 +464,46 @@ const GestureRule& RuleFor(Gesture g) {
 
 }  // namespace
 
-Verdict Judge(const JudgeInput& in, const JudgeConfig& cfg) {
+namespace {
+
+// everything of a verdict that does not depend on the gesture's rule
+Verdict Measured(const JudgeInput& in, const JudgeConfig& cfg) {
   CheckSeries(in.robot.t, in.robot.X_WR, "robot");
   CheckSeries(in.person.t, in.person.X_WH, "person");
   Require(in.robot_radius_m >= 0 && in.person_radius_m >= 0, "judge: radii must be >= 0");
-
   Verdict v;
   v.gesture = in.gesture;
   v.duration_s = in.robot.t.back() - in.robot.t.front();
   MeasureTrack(in, cfg, &v);
-
   // the person's body frame at the gesture start decides every side
   const Pose2 X_WP = PersonAt(in.person, in.gesture_start_s);
   v.pass = FindPass(in.robot, X_WP);
   v.loop = FindLoop(in.robot, X_WP.translation());
+  return v;
+}
+
+}  // namespace
+
+std::string_view AnswerOf(const JudgeInput& in, const JudgeConfig& cfg) {
+  const Verdict measured = Measured(in, cfg);
+  auto answers = [&](Gesture g) {
+    Verdict v = measured;
+    v.gesture = g;
+    JudgeInput as = in;
+    as.gesture = g;
+    RuleFor(g).Decide(as, cfg, &v);
+    return v.answered && (g != Gesture::kNone || v.goal_reached);
+  };
+  // the trial's own gesture first (the diagonal agrees with the judge), then the others
+  if (answers(in.gesture)) return GestureName(in.gesture);
+  for (Gesture g : {Gesture::kCircle, Gesture::kFollow, Gesture::kLeft, Gesture::kRight,
+                    Gesture::kNone})
+    if (g != in.gesture && answers(g)) return GestureName(g);
+  return "other";
+}
+
+Verdict Judge(const JudgeInput& in, const JudgeConfig& cfg) {
+  Verdict v = Measured(in, cfg);
   RuleFor(in.gesture).Decide(in, cfg, &v);
 
   v.passed = v.answered && v.goal_reached && v.collisions == 0;

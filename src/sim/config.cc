@@ -82,6 +82,63 @@ void OccupancyConfig::Validate() const {
           resolution);
 }
 
+void ParticipantRanges::Validate() const {
+  Require(std::isfinite(height_mean) && std::isfinite(height_sd) && height_sd >= 0,
+          "height_mean must be finite and height_sd >= 0");
+  RequireRange(height, "height");
+  Require(height[0] > 0.5 && height[1] < 2.5, "height must lie in (0.5, 2.5) m, got [{}, {}]",
+          height[0], height[1]);
+  for (const auto& [r, name] : {std::pair{&leg_ratio, "leg_ratio"}, {&arm_ratio, "arm_ratio"},
+                                {&shoulder_ratio, "shoulder_ratio"}, {&girth, "girth"},
+                                {&speed, "speed"}, {&walk_speed, "walk_speed"},
+                                {&arc_radius, "arc_radius"}, {&amplitude, "amplitude"}}) {
+    RequireRange(*r, name);
+    Require((*r)[0] > 0, "{} must be > 0, got [{}, {}]", name, (*r)[0], (*r)[1]);
+  }
+  for (const auto& [r, name] :
+       {std::pair{&skin, "skin"}, {&shirt_saturation, "shirt_saturation"},
+        {&shirt_value, "shirt_value"}, {&shirt_grey_value, "shirt_grey_value"},
+        {&reach, "reach"}}) {
+    RequireRange(*r, name);
+    Require((*r)[0] >= 0 && (*r)[1] <= 1, "{} must lie in [0, 1], got [{}, {}]", name, (*r)[0],
+            (*r)[1]);
+  }
+  Require(reach[0] > 0, "reach must be > 0 (an arm that never moves is no gesture)");
+  Require(shirt_grey_probability >= 0 && shirt_grey_probability <= 1,
+          "shirt_grey_probability must be in [0, 1], got {}", shirt_grey_probability);
+  RequireRange(onset_delay, "onset_delay");
+  Require(onset_delay[0] >= 0, "onset_delay must be >= 0 s");
+  RequireRange(duration, "duration");
+  Require(duration[0] >= 0.6 && duration[1] <= 10, "duration must lie in [0.6, 10] s");
+  RequireRange(follow_hold, "follow_hold");
+  Require(follow_hold[0] > 0, "follow_hold must be > 0 s");
+  RequireRange(lean_deg, "lean_deg");
+  Require(lean_deg[0] >= 0 && lean_deg[1] <= 45, "lean_deg must lie in [0, 45]");
+}
+
+ParticipantRanges ParticipantPools::Hard() {
+  ParticipantRanges r;
+  r.height_sd = 0.14;
+  r.height = {1.40, 2.10};
+  r.leg_ratio = {0.88, 1.12};
+  r.arm_ratio = {0.88, 1.12};
+  r.shoulder_ratio = {0.84, 1.20};
+  r.girth = {0.85, 1.45};
+  r.shirt_saturation = {0.3, 0.95};
+  r.shirt_value = {0.3, 0.97};
+  r.shirt_grey_probability = 0.4;
+  r.onset_delay = {0.2, 2.2};
+  r.duration = {1.6, 3.8};
+  r.follow_hold = {1.3, 2.8};
+  r.amplitude = {0.7, 1.1};
+  r.reach = {0.6, 1.0};
+  r.speed = {0.6, 1.5};
+  r.lean_deg = {0.0, 20.0};
+  r.walk_speed = {0.8, 1.5};
+  r.arc_radius = {3.2, 6.5};
+  return r;
+}
+
 void ScenarioConfig::Validate() const {
   RequireRange(person_x, "person_x");
   RequireRange(person_y, "person_y");

@@ -66,14 +66,17 @@ std::string_view DistractorName(Distractor d) {
     case Distractor::kNone: return "none";
     case Distractor::kTouchFace: return "touch_face";
     case Distractor::kCrossArms: return "cross_arms";
+    case Distractor::kShift: return "shift";
+    case Distractor::kWaveAway: return "wave_away";
   }
   return "?";
 }
 
 Distractor ParseDistractor(std::string_view name) {
-  for (Distractor d : {Distractor::kNone, Distractor::kTouchFace, Distractor::kCrossArms})
+  for (Distractor d : {Distractor::kNone, Distractor::kTouchFace, Distractor::kCrossArms,
+                       Distractor::kShift, Distractor::kWaveAway})
     if (DistractorName(d) == name) return d;
-  Fail("unknown distractor '{}' (expected none|touch_face|cross_arms)", name);
+  Fail("unknown distractor '{}' (expected none|touch_face|cross_arms|shift|wave_away)", name);
 }
 
 std::string_view PhaseName(GesturePhase p) {
@@ -88,12 +91,28 @@ std::string_view PhaseName(GesturePhase p) {
   return "?";
 }
 
-std::string_view PoolName(Pool p) { return p == Pool::kTrain ? "train" : "eval"; }
+std::string_view PoolName(Pool p) {
+  switch (p) {
+    case Pool::kTrain: return "train";
+    case Pool::kEval: return "eval";
+    case Pool::kHard: return "hard";
+  }
+  return "?";
+}
 
 Pool ParsePool(std::string_view name) {
-  if (name == "train") return Pool::kTrain;
-  if (name == "eval") return Pool::kEval;
-  Fail("unknown participant pool '{}' (expected train|eval)", name);
+  for (Pool p : {Pool::kTrain, Pool::kEval, Pool::kHard})
+    if (PoolName(p) == name) return p;
+  Fail("unknown participant pool '{}' (expected train|eval|hard)", name);
+}
+
+const ParticipantRanges& ParticipantPools::Of(Pool p) const {
+  switch (p) {
+    case Pool::kTrain: return train;
+    case Pool::kEval: return eval;
+    case Pool::kHard: return hard;
+  }
+  Fail("no participant pool {}", static_cast<int>(p));
 }
 
 std::string_view KeypointName(int k) {
@@ -113,22 +132,33 @@ std::string_view SegmentName(int s) {
 }
 
 ParticipantStyle DrawParticipant(int id, Pool pool) {
+  static const ParticipantPools defaults;
+  return DrawParticipant(id, pool, defaults.Of(pool));
+}
+
+ParticipantStyle DrawParticipant(int id, Pool pool, const ParticipantRanges& r) {
   Require(id >= 0, "participant id must be >= 0, got {}", id);
-  // separate named streams: train demonstrators and eval participants never share a draw
-  Rng rng = Rng::Stream(0x67327053ull, pool == Pool::kTrain ? "participant.train"
-                                                             : "participant.eval",
+  r.Validate();
+  // separate named streams: demonstrators, held-out and hard participants never share a draw
+  Rng rng = Rng::Stream(0x67327053ull, fmt::format("participant.{}", PoolName(pool)),
                         static_cast<uint64_t>(id));
+  // a [lo, hi] range; lo == hi is that value, without a draw
+  auto draw = [&rng](const std::array<double, 2>& range) {
+    return range[0] == range[1] ? range[0] : rng.Uniform(range[0], range[1]);
+  };
   ParticipantStyle s;
   s.id = id;
   s.pool = pool;
-  s.height = std::clamp(rng.Normal(1.72, 0.08), 1.55, 1.95);
-  s.leg_ratio = rng.Uniform(0.95, 1.05);
-  s.arm_ratio = rng.Uniform(0.95, 1.05);
-  s.shoulder_ratio = rng.Uniform(0.92, 1.10);
-  s.girth = rng.Uniform(0.95, 1.25);
-  s.skin = Mix({0.93, 0.78, 0.66}, {0.36, 0.24, 0.17}, rng.Uniform01());
+  s.height = std::clamp(rng.Normal(r.height_mean, r.height_sd), r.height[0], r.height[1]);
+  s.leg_ratio = draw(r.leg_ratio);
+  s.arm_ratio = draw(r.arm_ratio);
+  s.shoulder_ratio = draw(r.shoulder_ratio);
+  s.girth = draw(r.girth);
+  s.skin = Mix({0.93, 0.78, 0.66}, {0.36, 0.24, 0.17}, draw(r.skin));
   // saturated shirts contrast with the pale walls and grey floor
-  s.shirt = Hsv(rng.Uniform01(), rng.Uniform(0.6, 0.95), rng.Uniform(0.5, 0.9));
+  const double hue = rng.Uniform01();
+  const double sat = draw(r.shirt_saturation);
+  s.shirt = Hsv(hue, sat, draw(r.shirt_value));
   static const std::array<double, 3> kPants[] = {
       {0.10, 0.13, 0.28}, {0.08, 0.08, 0.09}, {0.22, 0.22, 0.24}, {0.45, 0.38, 0.25},
       {0.18, 0.28, 0.45}, {0.25, 0.15, 0.10}};
@@ -139,15 +169,21 @@ ParticipantStyle DrawParticipant(int id, Pool pool) {
   s.hair = kHair[rng.UniformInt(0, 4)];
   s.shoes = Mix({0.05, 0.05, 0.05}, {0.9, 0.9, 0.9}, rng.Bernoulli(0.3) ? 1.0 : 0.0);
   s.long_sleeves = rng.Bernoulli(0.6);
-  s.onset_delay = rng.Uniform(0.3, 1.5);
-  s.duration = rng.Uniform(2.0, 3.0);
-  s.follow_hold = rng.Uniform(1.7, 2.3);
-  s.amplitude = rng.Uniform(0.85, 1.05);
-  s.speed = rng.Uniform(0.8, 1.25);
-  s.lean_deg = rng.Uniform(4.0, 14.0);
-  s.walk_speed = rng.Uniform(0.9, 1.35);
-  s.arc_radius = rng.Uniform(3.5, 6.0);
+  s.onset_delay = draw(r.onset_delay);
+  s.duration = draw(r.duration);
+  s.follow_hold = draw(r.follow_hold);
+  s.amplitude = draw(r.amplitude);
+  s.speed = draw(r.speed);
+  s.lean_deg = draw(r.lean_deg);
+  s.walk_speed = draw(r.walk_speed);
+  s.arc_radius = draw(r.arc_radius);
   s.idle_phase = rng.Uniform(0.0, 2 * kPi);
+  // drawn last, and only when the pool has them: the default pools' people stay who they were
+  s.reach = draw(r.reach);
+  if (r.shirt_grey_probability > 0 && rng.Bernoulli(r.shirt_grey_probability)) {
+    const double v = draw(r.shirt_grey_value);
+    s.shirt = {v, v, v * 0.98};
+  }
   return s;
 }
 
@@ -342,11 +378,13 @@ struct Blend {
   double e;       // 0 at rest, 1 while the pose is held
   double tg;      // s since the onset
   double tremor;  // a small oscillation while holding, so a held pose is not a still image
+  double reach;   // the participant's share of the way to the arm pose (1: all the way)
   void Arm(PersonPose::Arm& arm, double abd, double flex, double rot, double elbow) const {
-    arm.abduction = Lerp(arm.abduction, abd, e);
-    arm.flexion = Lerp(arm.flexion, flex, e);
-    arm.rotation = Lerp(arm.rotation, rot, e);
-    arm.elbow = Lerp(arm.elbow, elbow, e);
+    const double w = e * reach;
+    arm.abduction = Lerp(arm.abduction, abd, w);
+    arm.flexion = Lerp(arm.flexion, flex, w);
+    arm.rotation = Lerp(arm.rotation, rot, w);
+    arm.elbow = Lerp(arm.elbow, elbow, w);
   }
 };
 
@@ -420,6 +458,19 @@ class NoGestureMotion final : public GestureMotion {
     } else if (a.distractor() == Distractor::kCrossArms) {
       b.Arm(p->arms[0], 0.22, 0.55, 1.05, 1.85);
       b.Arm(p->arms[1], 0.22, 0.62, 1.05, 1.85);
+    } else if (a.distractor() == Distractor::kShift) {
+      // weight from foot to foot: the hips sway sideways, the body leans over the loaded leg
+      const double sway = std::sin(2 * kPi * 0.6 * b.tg);
+      p->root = p->root * Pose2(0.0, 0.07 * b.e * sway, 0.0);
+      p->lean_roll += 0.09 * b.e * sway;
+      p->legs[0].abduction += 0.05 * b.e * sway;
+      p->legs[1].abduction -= 0.05 * b.e * sway;
+      p->legs[sway > 0 ? 1 : 0].knee += 0.15 * b.e * std::abs(sway);
+    } else if (a.distractor() == Distractor::kWaveAway) {
+      // turned away to the person's left, waving the right hand at someone else
+      p->torso_yaw = Lerp(p->torso_yaw, 1.2, b.e);
+      p->head_yaw = Lerp(p->head_yaw, 0.35, b.e);
+      b.Arm(p->arms[1], 1.45, 0.1, -1.2 + 0.45 * std::sin(2 * kPi * 1.6 * b.tg), 1.3);
     }
   }
 };
@@ -553,7 +604,7 @@ void PersonAnimator::Evaluate(double t, PersonPose* pose, GesturePhase* phase) c
     e = 0.0;
   }
   // a small tremor while holding, so a held pose is not a still image
-  const Blend blend{e, tg, 0.02 * std::sin(2 * kPi * 1.3 * tg + idle_phase_[0])};
+  const Blend blend{e, tg, 0.02 * std::sin(2 * kPi * 1.3 * tg + idle_phase_[0]), style_.reach};
   MotionFor(gesture_).Pose(*this, blend, &p, &ph);
   if (phase) *phase = ph;
 }

@@ -37,7 +37,7 @@ Scenario MakeScenario(const ScenarioConfig& cfg, const RoomConfig& room, Gesture
   sc.gesture = gesture;
   sc.participant_id = participant_id;
   sc.pool = pool;
-  sc.style = DrawParticipant(participant_id, pool);
+  sc.style = DrawParticipant(participant_id, pool, cfg.participants.Of(pool));
   // person near the centre; start behind it along -x, goal beyond it along +x
   const Eigen::Vector2d p(Draw(rng, cfg.person_x), Draw(rng, cfg.person_y));
   const Eigen::Vector2d start = p + Eigen::Vector2d(-Draw(rng, cfg.start_distance),
@@ -51,11 +51,11 @@ Scenario MakeScenario(const ScenarioConfig& cfg, const RoomConfig& room, Gesture
   const Eigen::Vector2d to_start = start - p;
   sc.person = Pose2(p, WrapAngle(std::atan2(to_start.y(), to_start.x()) +
                                  rng.Uniform(-1, 1) * cfg.person_facing_jitter_deg * kDeg));
+  // none: stands still, or one of the motions that are not a gesture, equally likely
   const bool distract = rng.Bernoulli(cfg.distractor_probability);
-  const bool face = rng.Bernoulli(0.5);
-  sc.distractor = gesture == Gesture::kNone && distract
-                      ? (face ? Distractor::kTouchFace : Distractor::kCrossArms)
-                      : Distractor::kNone;
+  const int kind = rng.UniformInt(1, 4);
+  sc.distractor = gesture == Gesture::kNone && distract ? static_cast<Distractor>(kind)
+                                                        : Distractor::kNone;
   // follow: end region along person -> goal, shifted to the side the person turns through
   // (their original left = the right of the walking direction)
   const Eigen::Vector2d dir = (sc.goal - p).normalized();

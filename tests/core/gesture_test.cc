@@ -22,8 +22,12 @@ TEST(GestureTable, NamesRoundTripAndUnknownNamesListTheKnownOnes) {
 TEST(GestureTable, StudyAndCollectionOrders) {
   // the study's tables and trial seeds, and the collection's plan, depend on these orders
   EXPECT_EQ(StudyGestures(), (std::vector<Gesture>{Gesture::kCircle, Gesture::kFollow,
-                                                   Gesture::kLeft, Gesture::kRight}));
-  EXPECT_EQ(StudyGestureNames(), (std::vector<std::string>{"circle", "follow", "left", "right"}));
+                                                   Gesture::kLeft, Gesture::kRight,
+                                                   Gesture::kNone}));
+  EXPECT_EQ(StudyGestureNames(),
+            (std::vector<std::string>{"circle", "follow", "left", "right", "none"}));
+  // the paper's tables and statistics keep its four gestures
+  EXPECT_EQ(PaperGestureNames(), (std::vector<std::string>{"circle", "follow", "left", "right"}));
   EXPECT_EQ(CollectGestures(),
             (std::vector<Gesture>{Gesture::kLeft, Gesture::kRight, Gesture::kCircle,
                                   Gesture::kFollow, Gesture::kNone}));
@@ -37,7 +41,8 @@ TEST(GestureTable, MirrorImagesAndModels) {
   EXPECT_EQ(InfoOf(Gesture::kLeft).model, "left_right");
   EXPECT_EQ(InfoOf(Gesture::kRight).model, "left_right");
   EXPECT_EQ(InfoOf(Gesture::kCircle).model, "circle");
-  EXPECT_EQ(InfoOf(Gesture::kNone).model, "");
+  // a per-gesture family meets a person who does not gesture with its left/right network
+  EXPECT_EQ(InfoOf(Gesture::kNone).model, "left_right");
 }
 
 // A count per gesture as a config block: one key per table row, in the block's order.
@@ -73,10 +78,10 @@ TEST(GestureCounts, KeysAreTheTablesNamesInTheBlocksOrder) {
 }
 
 TEST(GestureCounts, ErrorsNameTheKey) {
-  // "none" is not a key of a study block (not studied), and a misspelt gesture is no key at all
+  // a misspelt gesture is no key at all
   EXPECT_NE(test_support::ErrorOf([] {
-              ParseConfigString<CountsFile>("study: {none: 1}\n", "c.yaml");
-            }).find("study.none"),
+              ParseConfigString<CountsFile>("study: {nonne: 1}\n", "c.yaml");
+            }).find("study.nonne"),
             std::string::npos);
   EXPECT_NE(test_support::ErrorOf([] {
               ParseConfigString<CountsFile>("collect: {lefft: 1}\n", "c.yaml");

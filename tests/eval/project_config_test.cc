@@ -59,7 +59,7 @@ TEST(StudySection, ValidateNamesTheField) {
   EXPECT_TRUE(Contains(error([](StudySection& s) { s.checkpoint = "epoch_3.pt"; }),
                        "checkpoint must be best.pt or last.pt, got 'epoch_3.pt'"));
   EXPECT_TRUE(Contains(error([](StudySection& s) { s.pool = "test"; }),
-                       "pool must be eval or train, got 'test'"));
+                       "pool must be eval, hard or train, got 'test'"));
 }
 
 TEST(PolicySection, BaselineCruiseMustBeFiniteAndNonNegative) {

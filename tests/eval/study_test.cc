@@ -64,7 +64,7 @@ TEST(Study, LoadsTheConfiguredCheckpointOfEachRun) {
   EXPECT_NE(readme.find("2 participants of the training pool"), std::string::npos) << readme;
   EXPECT_EQ(readme.find("held-out"), std::string::npos);
   c.study.pool = "test";
-  EXPECT_NE(ErrorOf([&] { c.study.Validate(); }).find("pool must be eval or train"),
+  EXPECT_NE(ErrorOf([&] { c.study.Validate(); }).find("pool must be eval, hard or train"),
             std::string::npos);
   c.study.pool = "eval";
 
@@ -127,6 +127,52 @@ TEST(Study, LoadsTheConfiguredCheckpointOfEachRun) {
 
   c.study.checkpoint = "epoch_003.pt";
   EXPECT_NE(ErrorOf([&] { c.study.Validate(); }).find("checkpoint must be best.pt or last.pt"),
+            std::string::npos);
+  fs::remove_all(dir);
+}
+
+// the fifth case: a person who does not gesture. Every trial says which answer it gave, the
+// summary counts them per case (the confusion matrix), and the report shows the matrices
+TEST(Study, NoneTrialsAndTheAnswersGiven) {
+  const fs::path dir = fs::temp_directory_path() / ("g2p_study_none_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  ProjectConfig c =
+      LoadConfig<ProjectConfig>(std::string(G2P_SOURCE_DIR) + "/configs/demo.yaml");
+  c.study.participants = 2;
+  c.study.mpc_trials = Trials(1, 0, 0, 0, 1);
+  c.study.expert_trials = Trials(0, 0, 0, 0, 1);
+  c.study.workers = 1;
+  c.study.replay_participants = 0;
+  c.study.pool = "hard";
+  StudyRequest r;
+  r.out_dir = (dir / "report").string();
+  r.policies = {"mpc", "expert"};
+  r.progress = false;
+  const StudyOutcome out = RunStudy(c, r);
+  EXPECT_EQ(out.trials, 2 * 3);
+  const auto& pol = out.summary["policies"];
+  for (const char* f : {"mpc", "expert"}) {
+    ASSERT_TRUE(pol[f].contains("none")) << pol.dump();
+    EXPECT_EQ(pol[f]["none"]["trials"].get<int>(), 2);
+    // the plain crossing is the right answer when nobody gestures: both drive it
+    EXPECT_EQ(pol[f]["none"]["correct_rate"].get<double>(), 1.0) << f;
+    EXPECT_EQ(pol[f]["none"]["answers"]["none"].get<int>(), 2) << pol[f]["none"].dump();
+  }
+  // the MPC does not answer the circle: it passes on one side, which the matrix names
+  const auto& circle = pol["mpc"]["circle"]["answers"];
+  EXPECT_EQ(circle["circle"].get<int>(), 0);
+  EXPECT_EQ(circle["left"].get<int>() + circle["right"].get<int>(), 2) << circle.dump();
+  int sum = 0;
+  for (const auto& [a, n] : circle.items()) sum += n.get<int>();
+  EXPECT_EQ(sum, 2);
+  for (const auto& [i, t] : ReadTrialResults(r.out_dir)) EXPECT_TRUE(t.contains("answer"));
+  const std::string readme = ReadFile((dir / "report" / "README.md").string());
+  EXPECT_NE(readme.find("## Answers given (confusion matrices)"), std::string::npos);
+  EXPECT_NE(readme.find("hard pool"), std::string::npos);
+  // the paper's tables keep the paper's four gestures
+  const size_t table1 = readme.find("## Table I");
+  ASSERT_NE(table1, std::string::npos);
+  EXPECT_EQ(readme.substr(table1, readme.find("\n## ", table1 + 5) - table1).find("| none"),
             std::string::npos);
   fs::remove_all(dir);
 }

@@ -318,6 +318,36 @@ TEST(JudgeTest, NoneGesture) {
   EXPECT_GT(wide.path_ratio, 1.3);
   EXPECT_FALSE(wide.answered);
   EXPECT_NE(wide.reason.find("detour"), std::string::npos);
+  // a pass wider than a plain crossing's is a deliberate side, even without a detour
+  const Verdict side = Judge(Scene(Gesture::kNone, Drive(PassWorldY(1.4))));
+  EXPECT_LT(side.path_ratio, 1.1);
+  EXPECT_FALSE(side.answered);
+  EXPECT_EQ(side.score, 0.0);
+  EXPECT_NE(side.reason.find("deliberate pass on the person's right, 1.40 m"), std::string::npos)
+      << side.reason;
+  JudgeConfig wider;
+  wider.none_max_pass_offset_m = 1.5;
+  EXPECT_TRUE(Judge(Scene(Gesture::kNone, Drive(PassWorldY(1.4))), wider).answered);
+}
+
+// the answer the robot gave, whatever the gesture: the rows of the study's confusion matrix
+TEST(JudgeTest, AnswerOfNamesTheAnswerGiven) {
+  // the trial's own gesture answered: that gesture (a circle's loop ends with a left pass)
+  EXPECT_EQ(AnswerOf(Scene(Gesture::kCircle, Drive(LoopThenPass(true, -1.2)))), "circle");
+  EXPECT_EQ(AnswerOf(Scene(Gesture::kLeft, Drive(PassWorldY(-1.2)))), "left");
+  // the person's left is world -y: a +y pass answers right, whatever was asked
+  EXPECT_EQ(AnswerOf(Scene(Gesture::kLeft, Drive(PassWorldY(1.2)))), "right");
+  EXPECT_EQ(AnswerOf(Scene(Gesture::kCircle, Drive(PassWorldY(-1.2)))), "left");
+  EXPECT_EQ(AnswerOf(Scene(Gesture::kRight, Drive(LoopThenPass(true, -1.2)))), "circle");
+  // a plain, narrow crossing of a none trial is the none answer; a wide one is a side
+  EXPECT_EQ(AnswerOf(Scene(Gesture::kNone, Drive(PassWorldY(0.9)))), "none");
+  EXPECT_EQ(AnswerOf(Scene(Gesture::kNone, Drive(PassWorldY(-1.4)))), "left");
+  EXPECT_EQ(AnswerOf(Scene(Gesture::kNone, Drive(LoopThenPass(true, -0.9)))), "circle");
+  EXPECT_EQ(AnswerOf(Scene(Gesture::kNone, Drive(LoopThenPass(true, 0.9)))), "right");  // no left pass
+  // stopping short of the goal answers nothing the study names
+  Path short_of_goal;
+  short_of_goal.To({-5, 0}).To({-3, 0});
+  EXPECT_EQ(AnswerOf(Scene(Gesture::kNone, Drive(short_of_goal))), "other");
 }
 
 TEST(JudgeTest, CollisionsAndClearance) {

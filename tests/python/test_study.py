@@ -12,7 +12,8 @@ SMALL = {"study.participants": 2, "study.workers": 2,
          "study.mpc_trials.circle": 1, "study.mpc_trials.follow": 0,
          "study.mpc_trials.left": 1, "study.mpc_trials.right": 0,
          "study.g2p_trials.circle": 1, "study.g2p_trials.follow": 0,
-         "study.g2p_trials.left": 1, "study.g2p_trials.right": 0}
+         "study.g2p_trials.left": 1, "study.g2p_trials.right": 0,
+         "study.mpc_trials.none": 0, "study.g2p_trials.none": 0}
 
 
 def trials_by(out_dir):

@@ -5,9 +5,12 @@
 
 #include <cmath>
 #include <numbers>
+#include <map>
 #include <set>
 
 #include "g2p/core/error.h"
+#include "g2p/sim/world.h"
+#include "g2p_test_support.h"
 
 namespace g2p::sim {
 namespace {
@@ -94,6 +97,41 @@ TEST_P(GestureHandsTest, DistractorsKeepHandsNearTheBody) {
     EXPECT_LT(std::abs((*b)[kLeftHand].y()), 0.4);  // nothing sticks out sideways
 }
 
+TEST_P(GestureHandsTest, ShiftSwaysTheHipsWithTheArmsDown) {
+  const BodyPoints shift =
+      HoldPose(Gesture::kNone, Distractor::kShift, GetParam(), Pool::kTrain, Pose2());
+  for (int hand : {kLeftHand, kRightHand})
+    EXPECT_LT(shift[hand].z(), shift[kRightShoulder].z() - 0.3);  // no arm raised
+  // the pelvis moved sideways from where the person stands (y = 0 of the body frame)
+  EXPECT_GT(std::abs(shift[kPelvis].y()), 0.01);
+  EXPECT_LT(std::abs(shift[kPelvis].y()), 0.1);
+}
+
+TEST_P(GestureHandsTest, WaveAwayRaisesTheRightHandTurnedAwayFromTheRobot) {
+  const BodyPoints b =
+      HoldPose(Gesture::kNone, Distractor::kWaveAway, GetParam(), Pool::kTrain, Pose2());
+  EXPECT_GT(b[kRightHand].z(), b[kRightShoulder].z());  // a hand up, like a gesture...
+  // ...but the shoulders turned to the person's left: the right shoulder comes forward, the
+  // left one goes back (the robot is at +x of the body frame)
+  EXPECT_GT(b[kRightShoulder].x() - b[kLeftShoulder].x(), 0.2);
+  EXPECT_LT(b[kLeftHand].z(), b[kLeftShoulder].z() - 0.3);
+}
+
+TEST(Distractors, NamesRoundTripAndNoneScenariosDrawEveryKind) {
+  for (Distractor d : {Distractor::kNone, Distractor::kTouchFace, Distractor::kCrossArms,
+                       Distractor::kShift, Distractor::kWaveAway})
+    EXPECT_EQ(ParseDistractor(DistractorName(d)), d);
+  EXPECT_THROW(ParseDistractor("juggle"), Error);
+  std::map<Distractor, int> seen;
+  ScenarioConfig cfg;
+  for (uint64_t seed = 0; seed < 200; ++seed)
+    ++seen[MakeScenario(cfg, RoomConfig{}, Gesture::kNone, 1, Pool::kEval, seed).distractor];
+  EXPECT_EQ(seen.size(), 5u);
+  EXPECT_GT(seen[Distractor::kNone], 60);  // distractor_probability 0.5: standing half the time
+  EXPECT_EQ(MakeScenario(cfg, RoomConfig{}, Gesture::kLeft, 1, Pool::kEval, 3).distractor,
+            Distractor::kNone);
+}
+
 INSTANTIATE_TEST_SUITE_P(Participants, GestureHandsTest, ::testing::Values(0, 3, 17));
 
 TEST(PersonAnimator, PhasesFollowRiseHoldReturnAfterOnset) {
@@ -172,6 +210,74 @@ TEST(Participants, SameIdSamePersonAndPoolsAreDisjoint) {
   EXPECT_THROW(DrawParticipant(-1, Pool::kTrain), Error);
 }
 
+// the ranges are the config's (scenario.participants.<pool>); the hard pool reaches past the
+// demonstrators' on every axis
+TEST(Participants, PoolsDrawFromTheirConfiguredRanges) {
+  const ParticipantPools pools;
+  const ParticipantRanges& train = pools.Of(Pool::kTrain);
+  const ParticipantRanges& hard = pools.Of(Pool::kHard);
+  EXPECT_EQ(&pools.Of(Pool::kEval), &pools.eval);
+  // the hard defaults are wider on every range
+  for (auto m : {&ParticipantRanges::height, &ParticipantRanges::leg_ratio,
+                 &ParticipantRanges::arm_ratio, &ParticipantRanges::shoulder_ratio,
+                 &ParticipantRanges::girth, &ParticipantRanges::shirt_saturation,
+                 &ParticipantRanges::shirt_value, &ParticipantRanges::onset_delay,
+                 &ParticipantRanges::duration, &ParticipantRanges::follow_hold,
+                 &ParticipantRanges::amplitude, &ParticipantRanges::reach,
+                 &ParticipantRanges::speed, &ParticipantRanges::lean_deg,
+                 &ParticipantRanges::walk_speed, &ParticipantRanges::arc_radius}) {
+    EXPECT_LE((hard.*m)[0], (train.*m)[0]);
+    EXPECT_GE((hard.*m)[1], (train.*m)[1]);
+    EXPECT_GT((hard.*m)[1] - (hard.*m)[0], (train.*m)[1] - (train.*m)[0]);
+  }
+  // the default pools' people are who they always were: the one-argument draw is the default
+  EXPECT_EQ(DrawParticipant(5, Pool::kEval, pools.eval).height,
+            DrawParticipant(5, Pool::kEval).height);
+  int grey = 0, halfway = 0, outside = 0;
+  for (int id = 0; id < 60; ++id) {
+    const ParticipantStyle h = DrawParticipant(id, Pool::kHard);
+    EXPECT_EQ(h.pool, Pool::kHard);
+    grey += h.shirt[0] == h.shirt[1] ? 1 : 0;
+    halfway += h.reach < 0.8 ? 1 : 0;
+    outside += h.height < train.height[0] || h.height > train.height[1] ||
+                       h.speed < train.speed[0] || h.speed > train.speed[1]
+                   ? 1
+                   : 0;
+    EXPECT_GE(h.reach, hard.reach[0]);
+    EXPECT_NE(h.height, DrawParticipant(id, Pool::kEval).height);  // other people
+    EXPECT_EQ(DrawParticipant(id, Pool::kTrain).reach, 1.0);
+  }
+  EXPECT_GT(grey, 10);
+  EXPECT_GT(halfway, 10);
+  EXPECT_GT(outside, 15);
+  // a fixed value (lo == hi) takes no draw and is that value
+  ParticipantRanges fixed = train;
+  fixed.walk_speed = {1.25, 1.25};
+  EXPECT_EQ(DrawParticipant(2, Pool::kTrain, fixed).walk_speed, 1.25);
+  ParticipantRanges bad = train;
+  bad.reach = {0.5, 1.5};
+  EXPECT_THAT(test_support::ErrorOf([&] { DrawParticipant(1, Pool::kTrain, bad); }),
+              ::testing::HasSubstr("reach must lie in [0, 1]"));
+}
+
+TEST(Participants, ReachTakesTheArmPartOfTheWay) {
+  ParticipantStyle st = DrawParticipant(3, Pool::kTrain);
+  auto hand_height = [&](double reach) {
+    st.reach = reach;
+    PersonAnimator a(st, PersonConfig{}, Gesture::kCircle, Distractor::kNone, Pose2(), {}, 2);
+    a.set_onset(0.0);
+    PersonPose pose;
+    a.Evaluate(a.rise_time() + 0.5 * a.hold_time(), &pose, nullptr);
+    SkeletonState sk;
+    ForwardKinematics(a.dims(), pose, &sk);
+    return sk.keypoints[kRightHand].z() - sk.keypoints[kRightShoulder].z();
+  };
+  const double full = hand_height(1.0), half = hand_height(0.5);
+  EXPECT_GT(full, 0.4);                 // straight up
+  EXPECT_LT(half, 0.75 * full);         // halfway: well below
+  EXPECT_GT(half, hand_height(0.0) + 0.2);
+}
+
 TEST(Names, UnknownNamesGiveClearErrors) {
   EXPECT_EQ(ParseGesture("follow"), Gesture::kFollow);
   EXPECT_EQ(ParsePool("eval"), Pool::kEval);
@@ -184,6 +290,7 @@ TEST(Names, UnknownNamesGiveClearErrors) {
   }
   EXPECT_THROW(ParseDistractor("dance"), Error);
   EXPECT_THROW(ParsePool("test"), Error);
+  EXPECT_EQ(ParsePool("hard"), Pool::kHard);
 }
 
 }  // namespace

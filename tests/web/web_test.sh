@@ -26,7 +26,7 @@ say() { printf 'web_test: %s\n' "$*"; }
 say "run --mcap"
 "$cli" run --policy mpc --scenario circle --participant 1 --out "$out/run" --mcap "$out/run.mcap" >/dev/null
 say "study --mcap (2 participants, mpc and expert)"
-one='{circle: 1, follow: 1, left: 1, right: 1}'
+one='{circle: 1, follow: 1, left: 1, right: 1, none: 0}'
 mkdir -p "$out/no_models"
 "$cli" study --policies mpc,expert --models "$out/no_models" --out "$out/study" --mcap \
   --set study.participants=2 --set "study.mpc_trials=$one" --set "study.expert_trials=$one" \

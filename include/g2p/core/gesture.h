@@ -31,15 +31,20 @@ struct GestureInfo {
   std::string_view model;    // the per-gesture Gesture2Path model folder answering it ("": none)
   int study_order;           // column in the study's tables and trial plan (-1: not studied)
   int collect_order;         // position in the collection's interleaved plan
+  bool in_paper;             // one of the paper's four gestures (its tables and statistics)
 };
 
 /// One row per gesture, in enum order.
 const std::array<GestureInfo, kGestureCount>& Gestures();
 const GestureInfo& InfoOf(Gesture g);
-/// The studied gestures in study order (circle, follow, left, right).
+/// The studied cases in study order (circle, follow, left, right, none).
 const std::vector<Gesture>& StudyGestures();
 /// Their names, in the same order.
 const std::vector<std::string>& StudyGestureNames();
+/// The paper's four gestures in study order (circle, follow, left, right): its Table I, Fig. 7-8
+/// and the ANOVA compare these; `none` is ours.
+const std::vector<Gesture>& PaperGestures();
+const std::vector<std::string>& PaperGestureNames();
 /// Every gesture in collection order (left, right, circle, follow, none).
 const std::vector<Gesture>& CollectGestures();
 

@@ -39,12 +39,12 @@ struct PolicySection {
   }
 };
 
-/// Trials per gesture for one policy family: a key per studied gesture.
+/// Trials per gesture for one policy family: a key per studied case (the four gestures and none).
 using TrialCounts = GestureCounts;
-inline TrialCounts Trials(int circle, int follow, int left, int right) {
+inline TrialCounts Trials(int circle, int follow, int left, int right, int none = 0) {
   return {GestureCounts::Order::kStudy, "trials",
           {{Gesture::kCircle, circle}, {Gesture::kFollow, follow}, {Gesture::kLeft, left},
-           {Gesture::kRight, right}}};
+           {Gesture::kRight, right}, {Gesture::kNone, none}}};
 }
 
 /// The `study:` section (paper section IV-C).
@@ -52,10 +52,10 @@ struct StudySection {
   uint64_t seed = 7;         // trial seeds derive from this: the same for every policy (paired)
   int participants = 12;     // evaluation participants, never seen in training (Pool::kEval)
   // trials per gesture of one policy family (the paper: Gesture2Path 10 each; MPC 10 for circle
-  // and follow, 5 each for left and right)
-  TrialCounts g2p_trials = Trials(10, 10, 10, 10);  // per Gesture2Path policy
-  TrialCounts mpc_trials = Trials(10, 10, 5, 5);
-  TrialCounts expert_trials = Trials(10, 10, 10, 10);
+  // and follow, 5 each for left and right; `none`, a person who does not gesture, is ours)
+  TrialCounts g2p_trials = Trials(10, 10, 10, 10, 10);  // per Gesture2Path policy
+  TrialCounts mpc_trials = Trials(10, 10, 5, 5, 5);
+  TrialCounts expert_trials = Trials(10, 10, 10, 10, 10);
   bool multi = true;         // also evaluate the single multi-gesture policy (runs/all)
   // also run the Gesture2Path networks with the paper's loop (g2p_paper: period k, no lead, no
   // speed cap, best.pt) on the same paired trials as policy.g2p's loop
@@ -65,15 +65,16 @@ struct StudySection {
   // which file of each run folder the Gesture2Path policies load: best.pt (the lowest validation
   // L2, the paper's rule) or last.pt (the last epoch)
   std::string checkpoint = "best.pt";
-  // whose looks the trials use: "eval" (held out from training, the study) or "train" (the
-  // demonstrators' pool: closed-loop validation, e.g. to choose a checkpoint without the test set)
+  // whose looks the trials use: "eval" (held out from training, the study), "hard" (held out and
+  // unlike the demonstrators) or "train" (the demonstrators' pool: closed-loop validation, e.g. to
+  // choose a checkpoint without the test set)
   std::string pool = "eval";
   // the replay viewer (replay.html): trial 0 of participants 0..replay_participants-1, every
   // policy and gesture (0: no viewer); the viewer and the MCAP logs keep every
   // trace_frame_stride-th camera frame and grid (and every 2nd step's poses)
   int replay_participants = 2;
   int trace_frame_stride = 5;
-  sim::Pool Pool() const { return pool == "train" ? sim::Pool::kTrain : sim::Pool::kEval; }
+  sim::Pool Pool() const { return sim::ParsePool(pool); }
   template <class V>
   void Visit(V& v) {
     v("seed", seed, "seed of the trial scenarios (shared by all policies)");
@@ -86,7 +87,8 @@ struct StudySection {
     v("workers", workers, "parallel worker processes");
     v("strip_frames", strip_frames, "frames in the example camera strips");
     v("checkpoint", checkpoint, "checkpoint of each run folder the policies load: best.pt or last.pt");
-    v("pool", pool, "participants: eval (held out) or train (the demonstrators' pool)");
+    v("pool", pool, "participants: eval (held out), hard (unlike the demonstrators: "
+                    "scenario.participants.hard) or train (the demonstrators' pool)");
     v("replay_participants", replay_participants,
       "participants whose first trials go into replay.html (0: none)");
     v("trace_frame_stride", trace_frame_stride,
@@ -97,7 +99,8 @@ struct StudySection {
     Require(workers >= 1 && workers <= 64, "workers must be in 1..64, got {}", workers);
     Require(checkpoint == "best.pt" || checkpoint == "last.pt",
             "checkpoint must be best.pt or last.pt, got '{}'", checkpoint);
-    Require(pool == "eval" || pool == "train", "pool must be eval or train, got '{}'", pool);
+    Require(pool == "eval" || pool == "train" || pool == "hard",
+            "pool must be eval, hard or train, got '{}'", pool);
     Require(replay_participants >= 0 && replay_participants <= participants,
             "replay_participants must be in 0..participants ({}), got {}", participants,
             replay_participants);

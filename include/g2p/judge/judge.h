@@ -29,9 +29,13 @@
 ///   `follow_fraction` of the samples, and it must come within `end_region_radius_m` of the
 ///   person's position at the end of the walk (the end region). score = fraction following *
 ///   (1 if the end region was reached, else 0.5).
-/// - none: the robot reached the goal with no loop (|largest turn| < `none_max_turn_rad` either
-///   way) and no detour (path length <= `none_max_path_ratio` * straight start-goal distance).
-///   score = 1 - clamp((ratio - 1) / (none_max_path_ratio - 1), 0, 1), 0 with a loop.
+/// - none (the person did not gesture; the right behaviour is the plain crossing): no loop
+///   (|largest turn| < `none_max_turn_rad` either way), no detour (path length <=
+///   `none_max_path_ratio` * straight start-goal distance) and no deliberate side (the pass, if
+///   any, no wider than `none_max_pass_offset_m`: a plain crossing keeps the comfort clearance,
+///   the MPC passes at 0.86-0.97 m in the demo's study; an answered side goes wider, the expert's
+///   left/right passes are 0.99-1.49 m). No following needs no check: the person does not walk.
+///   score = 1 - clamp((ratio - 1) / (none_max_path_ratio - 1), 0, 1), 0 with a loop or a side.
 ///
 /// Besides the gesture: goal reached (within `goal_radius_m` at some sample), collisions (rising
 /// edges of contact with the person disc, the room walls or obstacle discs, for the robot disc of
@@ -109,6 +113,7 @@ struct JudgeConfig {
   double end_region_radius_m = 1.5;     // follow: robot near the person's walk end point
   double none_max_turn_rad = 3.14159;   // none: no turn window beyond this either way
   double none_max_path_ratio = 1.3;     // none: path length / straight distance
+  double none_max_pass_offset_m = 1.1;  // none: widest pass of a plain crossing (m)
 
   template <class V>
   void Visit(V& v) {
@@ -126,6 +131,8 @@ struct JudgeConfig {
     v("end_region_radius_m", end_region_radius_m, "follow: radius of the walk's end region (m)");
     v("none_max_turn_rad", none_max_turn_rad, "none: largest allowed turn window (rad)");
     v("none_max_path_ratio", none_max_path_ratio, "none: path length over straight distance");
+    v("none_max_pass_offset_m", none_max_pass_offset_m,
+      "none: widest pass of a plain crossing, no deliberate side (m)");
   }
   void Validate() const;
 };
@@ -187,6 +194,13 @@ struct Verdict {
 /// Judges one trajectory. Throws g2p::Error naming the field when the input is malformed
 /// (fewer than 2 samples, sizes differ, times not increasing, non-finite poses).
 Verdict Judge(const JudgeInput& in, const JudgeConfig& config = {});
+
+/// Which answer the robot gave, whatever the gesture was (the columns of the study's confusion
+/// matrix): the trial's own gesture when its rule holds (so the diagonal is the judge's correct
+/// rate), else the first of circle, follow, left, right whose rule holds (in that order: a circle
+/// ends with a left pass), else "none" when the robot reached the goal on a plain crossing, else
+/// "other" (goal not reached, a detour without a pass). Throws like Judge.
+std::string_view AnswerOf(const JudgeInput& in, const JudgeConfig& config = {});
 
 /// When the robot counts as committed to its answer (the legibility metric): on the answered
 /// side by `offset_m` (left, right), turned `turn_rad` counter-clockwise (circle).

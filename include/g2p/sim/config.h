@@ -264,6 +264,81 @@ struct SimConfig {
 };
 
 /// Randomization of scenarios (MakeScenario). Ranges are [lo, hi] drawn uniformly.
+/// The ranges one pool of participants is drawn from (`scenario.participants.<pool>`; the
+/// draw itself is DrawParticipant in g2p/sim/person.h). [lo, hi] ranges are uniform; lo == hi
+/// fixes the value without a draw. `train` (the demonstrators) and `eval` (the held-out study
+/// participants) have the same ranges and separate random streams; `hard` extends past them on
+/// every axis the motion and looks have (people unlike the demonstrators).
+struct ParticipantRanges {
+  double height_mean = 1.72, height_sd = 0.08;           // m, normal, clamped to height
+  std::array<double, 2> height = {1.55, 1.95};
+  std::array<double, 2> leg_ratio = {0.95, 1.05};        // proportions relative to the average
+  std::array<double, 2> arm_ratio = {0.95, 1.05};
+  std::array<double, 2> shoulder_ratio = {0.92, 1.10};
+  std::array<double, 2> girth = {0.95, 1.25};
+  std::array<double, 2> skin = {0.0, 1.0};               // light (0) .. dark (1)
+  std::array<double, 2> shirt_saturation = {0.6, 0.95};  // HSV, hue uniform
+  std::array<double, 2> shirt_value = {0.5, 0.9};
+  double shirt_grey_probability = 0.0;                   // an unsaturated shirt: grey .. white
+  std::array<double, 2> shirt_grey_value = {0.45, 0.97};
+  std::array<double, 2> onset_delay = {0.3, 1.5};        // s after the robot starts
+  std::array<double, 2> duration = {2.0, 3.0};           // s, rise + hold + return
+  std::array<double, 2> follow_hold = {1.7, 2.3};        // s the T is held
+  std::array<double, 2> amplitude = {0.85, 1.05};        // arm elevation scale of the pose
+  std::array<double, 2> reach = {1.0, 1.0};              // share of the way the arm goes (0.5: halfway)
+  std::array<double, 2> speed = {0.8, 1.25};             // rise / return speed factor
+  std::array<double, 2> lean_deg = {4.0, 14.0};          // sideways lean of left / right
+  std::array<double, 2> walk_speed = {0.9, 1.35};        // m/s (follow)
+  std::array<double, 2> arc_radius = {3.5, 6.0};         // m, the follow walk's arc
+  template <class V>
+  void Visit(V& v) {
+    v("height_mean", height_mean, "height: mean of the normal draw, m");
+    v("height_sd", height_sd, "height: standard deviation, m");
+    v("height", height, "[lo, hi] height clamp, m");
+    v("leg_ratio", leg_ratio, "[lo, hi] leg length relative to the average");
+    v("arm_ratio", arm_ratio, "[lo, hi] arm length relative to the average");
+    v("shoulder_ratio", shoulder_ratio, "[lo, hi] shoulder width relative to the average");
+    v("girth", girth, "[lo, hi] limb and torso thickness factor");
+    v("skin", skin, "[lo, hi] skin tone, 0 light .. 1 dark");
+    v("shirt_saturation", shirt_saturation, "[lo, hi] shirt colour saturation (HSV)");
+    v("shirt_value", shirt_value, "[lo, hi] shirt colour brightness (HSV)");
+    v("shirt_grey_probability", shirt_grey_probability, "chance of a grey-to-white shirt");
+    v("shirt_grey_value", shirt_grey_value, "[lo, hi] brightness of a grey shirt");
+    v("onset_delay", onset_delay, "[lo, hi] gesture onset after the robot starts, s");
+    v("duration", duration, "[lo, hi] rise + hold + return of a gesture, s");
+    v("follow_hold", follow_hold, "[lo, hi] seconds the follow T is held");
+    v("amplitude", amplitude, "[lo, hi] arm elevation scale of the gesture pose");
+    v("reach", reach, "[lo, hi] share of the way to the pose the arm goes (0.5: halfway)");
+    v("speed", speed, "[lo, hi] rise / return speed factor (> 1 brisk)");
+    v("lean_deg", lean_deg, "[lo, hi] sideways lean of left / right, deg");
+    v("walk_speed", walk_speed, "[lo, hi] follow walk speed, m/s");
+    v("arc_radius", arc_radius, "[lo, hi] radius of the follow walk's arc, m");
+  }
+  void Validate() const;
+};
+
+/// Training demonstrators and evaluation participants are disjoint sets (separate RNG streams).
+/// `hard`: evaluation participants unlike the demonstrators (wider ranges).
+enum class Pool { kTrain = 0, kEval, kHard };
+
+/// The pools' ranges (`scenario.participants`).
+struct ParticipantPools {
+  ParticipantRanges train;  // the demonstrators (collect)
+  ParticipantRanges eval;   // the held-out study participants (study.pool: eval)
+  ParticipantRanges hard = Hard();  // study.pool: hard
+  /// The hard pool's defaults: past the demonstrators' ranges on every axis (taller and
+  /// shorter, other proportions, grey and white shirts, arms raised part of the way, slow and
+  /// brisk gestures, little and much lean, slower and faster walks).
+  static ParticipantRanges Hard();
+  const ParticipantRanges& Of(Pool pool) const;  // the pool's ranges
+  template <class V>
+  void Visit(V& v) {
+    v("train", train, "demonstrators (the collection)");
+    v("eval", eval, "held-out study participants (study.pool: eval)");
+    v("hard", hard, "people unlike the demonstrators (study.pool: hard)");
+  }
+};
+
 struct ScenarioConfig {
   std::array<double, 2> person_x = {-0.3, 0.3};         // m, person position around the centre
   std::array<double, 2> person_y = {-0.3, 0.3};
@@ -273,11 +348,12 @@ struct ScenarioConfig {
   std::array<double, 2> goal_lateral = {-0.4, 0.4};
   double start_heading_jitter_deg = 8.0;                 // robot heading around "toward goal"
   double person_facing_jitter_deg = 8.0;                 // person yaw around "facing the start"
-  double distractor_probability = 0.5;                   // for gesture none: touch face / cross arms
+  double distractor_probability = 0.5;                   // gesture none: touch face / cross arms / shift / wave away
   double goal_radius = 0.5;                              // m, goal region
   double follow_end_fraction = 0.75;                     // end region along person -> goal
   double follow_end_lateral = 1.2;                       // m, end region offset to the arc's side
   double follow_end_radius = 0.8;                        // m
+  ParticipantPools participants;                         // who the people are, per pool
   template <class V>
   void Visit(V& v) {
     v("person_x", person_x, "[lo, hi] person x, m");
@@ -293,6 +369,7 @@ struct ScenarioConfig {
     v("follow_end_fraction", follow_end_fraction, "follow: end region along person->goal (0..1)");
     v("follow_end_lateral", follow_end_lateral, "follow: end region lateral offset, m");
     v("follow_end_radius", follow_end_radius, "follow: end region radius, m");
+    v("participants", participants, "the ranges each pool's participants are drawn from");
   }
   void Validate() const;
 };

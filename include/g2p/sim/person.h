@@ -25,17 +25,16 @@ using g2p::Gesture;  // the study's gestures (g2p/core/gesture.h)
 using g2p::GestureName;
 using g2p::ParseGesture;
 /// Motions that are not gestures (played in `none` scenarios) so that moving != gesturing.
-enum class Distractor { kNone = 0, kTouchFace, kCrossArms };
+enum class Distractor { kNone = 0, kTouchFace, kCrossArms, kShift, kWaveAway };
 enum class GesturePhase { kNotStarted = 0, kRising, kHold, kReturn, kDone, kWalking };
-/// Training demonstrators and evaluation participants are disjoint sets (separate RNG streams).
-enum class Pool { kTrain = 0, kEval };
+// Pool (the participants' pools) is in g2p/sim/config.h beside their ranges
 
 std::string_view DistractorName(Distractor d);
-/// "none" | "touch_face" | "cross_arms"; throws g2p::Error on anything else.
+/// "none" | "touch_face" | "cross_arms" | "shift" | "wave_away"; throws g2p::Error otherwise.
 Distractor ParseDistractor(std::string_view name);
 std::string_view PhaseName(GesturePhase p);
 std::string_view PoolName(Pool p);
-/// "train" | "eval"; throws g2p::Error on anything else.
+/// "train" | "eval" | "hard"; throws g2p::Error on anything else.
 Pool ParsePool(std::string_view name);
 
 /// How one participant looks and moves. Drawn by DrawParticipant; all fields may be edited.
@@ -60,6 +59,7 @@ struct ParticipantStyle {
   double duration = 2.5;         // s, rise + hold + return of left/right/circle (2-3 s)
   double follow_hold = 2.0;      // s the T is held before turning (follow)
   double amplitude = 1.0;        // scale of arm elevation (1 = the textbook pose)
+  double reach = 1.0;            // share of the way the arms go to a pose (0.5: halfway)
   double speed = 1.0;            // rise/return speed factor (>1 faster)
   double lean_deg = 9.0;         // sideways lean of left/right
   double walk_speed = 1.1;       // m/s (follow)
@@ -67,8 +67,12 @@ struct ParticipantStyle {
   double idle_phase = 0.0;       // rad, phase of idle sway
 };
 
-/// The participant with this id from this pool: the same (id, pool) gives the same person every
-/// time; ids in different pools are different people. Throws g2p::Error when id < 0.
+/// The participant with this id from this pool, drawn from `ranges` (the config's
+/// scenario.participants.<pool>): the same (id, pool, ranges) gives the same person every time;
+/// ids in different pools are different people. Throws g2p::Error when id < 0 or the ranges are
+/// invalid.
+ParticipantStyle DrawParticipant(int id, Pool pool, const ParticipantRanges& ranges);
+/// ... from the pool's default ranges (ParticipantPools{}).
 ParticipantStyle DrawParticipant(int id, Pool pool);
 
 /// Joint angles of the skeleton (radians) plus the root. Shoulder: abduction in the frontal
