@@ -43,8 +43,8 @@ policy:
 study:
   seed: 7
   participants: 12           # held-out evaluation participants
-  g2p_trials: {circle: 2, follow: 2, left: 2, right: 2}
-  mpc_trials: {circle: 2, follow: 2, left: 2, right: 2}
-  expert_trials: {circle: 1, follow: 1, left: 1, right: 1}
+  g2p_trials: {circle: 2, follow: 2, left: 2, right: 2, none: 2}   # none: nobody gestures (ours)
+  mpc_trials: {circle: 2, follow: 2, left: 2, right: 2, none: 2}
+  expert_trials: {circle: 1, follow: 1, left: 1, right: 1, none: 1}
   multi: true
   workers: 2

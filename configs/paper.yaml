@@ -56,9 +56,10 @@ policy:
 study:
   seed: 7
   participants: 12           # paper IV-C: 12 participants
-  g2p_trials: {circle: 10, follow: 10, left: 10, right: 10}  # paper IV-C: 10 per gesture
-  mpc_trials: {circle: 10, follow: 10, left: 5, right: 5}    # paper IV-C: MPC 10/10/5/5
-  expert_trials: {circle: 0, follow: 0, left: 0, right: 0}   # the paper has no expert row
+  g2p_trials: {circle: 10, follow: 10, left: 10, right: 10, none: 0}  # paper IV-C: 10 per gesture
+  mpc_trials: {circle: 10, follow: 10, left: 5, right: 5, none: 0}    # paper IV-C: MPC 10/10/5/5
+  expert_trials: {circle: 0, follow: 0, left: 0, right: 0, none: 0}   # the paper has no expert row
+                                                                      # and no none case (ours)
   multi: false               # the paper's three policies (left/right, circle, follow)
   paper_loop: false          # g2p above already runs the paper's loop
   checkpoint: best.pt        # paper IV-B: the lowest validation L2

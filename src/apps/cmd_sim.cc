@@ -39,7 +39,7 @@ void AddSimCommands(CLI::App& app, CLI::App& bench) {
     cmd->add_option("--scenario,--gesture", *gesture, "none|circle|follow|left|right")
         ->capture_default_str();
     cmd->add_option("--participant", opts->participant, "participant id")->capture_default_str();
-    cmd->add_option("--pool", *pool, "participant pool: train|eval")->capture_default_str();
+    cmd->add_option("--pool", *pool, "participant pool: train|eval|hard (scenario.participants)")->capture_default_str();
     cmd->add_option("--out", opts->out_dir, "output folder")->required();
     cmd->add_option("--steps", opts->steps, "steps to run (0: until the goal, at most 400)")
         ->capture_default_str();

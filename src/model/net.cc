@@ -16,6 +16,7 @@
 #include "g2p/core/config.h"
 #include "g2p/core/error.h"
 #include "g2p/core/fileio.h"
+#include "g2p/core/gesture.h"
 
 namespace g2p::model {
 
@@ -149,6 +150,8 @@ void NetConfig::Validate() const {
   Require(input_dim >= 0 && input_dim <= 65536 && (!inputs.empty() || input_dim == 0),
           "input_dim must be in [0, 65536], and 0 without inputs (got {} for {} inputs)", input_dim,
           inputs.size());
+  Require(gesture_classes >= 0 && gesture_classes <= 64, "gesture_classes must be in [0, 64], got {}",
+          gesture_classes);
   const int64_t params = ParameterEstimate();
   Require(params <= 2'000'000'000, "the network would have {} parameters ({:.1f} GB of weights); "
           "at most 2e9: reduce hidden, embed_dim, the channels or the pooling", params,
@@ -169,7 +172,8 @@ int64_t NetConfig::ParameterEstimate() const {
   const int64_t e = embed_dim, h = hidden;
   return branch(rgb_channels, 3, ResolvedPatch(rgb_patch, image_size)) +
          branch(grid_channels, 1, ResolvedPatch(grid_patch, grid_size)) + 3 * e +
-         int64_t(k) * input_dim * e + (input_dim > 0 ? e : 0) + e * h + h * h + h * 2 * l + 3 * h;
+         int64_t(k) * input_dim * e + (input_dim > 0 ? e : 0) + e * h + h * h + h * 2 * l + 3 * h +
+         (h + 1) * gesture_classes;
 }
 
 void RequireFiniteTensor(const torch::Tensor& t, const std::string& name, const std::string& file,
@@ -245,6 +249,9 @@ Gesture2PathNetImpl::Gesture2PathNetImpl(const NetConfig& config) : config_(conf
     input_mean = register_buffer("input_mean", torch::zeros({1, 1, config.input_dim}));
     input_std = register_buffer("input_std", torch::ones({1, 1, config.input_dim}));
   }
+  // likewise: a net without the auxiliary head is initialised exactly as before it existed
+  if (config.gesture_classes > 0)
+    gesture_head = register_module("gesture_head", nn::Linear(config.hidden, config.gesture_classes));
 }
 
 torch::Tensor Gesture2PathNetImpl::EmbedInputs(const torch::Tensor& inputs) {
@@ -336,9 +343,23 @@ torch::Tensor Gesture2PathNetImpl::ForwardNormalized(const torch::Tensor& rgb_n,
   // three dense layers, the last linear
   z = fc1->forward(z).relu_();
   z = fc2->forward(z).relu_();
+  if (gesture_logits_out_) *gesture_logits_out_ = gesture_head->forward(z);
   z = fc3->forward(z);
   // back to metres
   return (z * delta_std + delta_mean).view({-1, config_.l, 2});
+}
+
+torch::Tensor Gesture2PathNetImpl::ForwardWithGesture(const Batch& batch, torch::Tensor* logits) {
+  Require(config_.gesture_classes > 0, "the network has no gesture head (gesture_classes 0)");
+  gesture_logits_out_ = logits;
+  try {
+    auto out = forward(batch.rgb, batch.grid, batch.tau, batch.inputs);
+    gesture_logits_out_ = nullptr;
+    return out;
+  } catch (...) {
+    gesture_logits_out_ = nullptr;
+    throw;
+  }
 }
 
 torch::Tensor Gesture2PathNetImpl::forward(const torch::Tensor& rgb, const torch::Tensor& grid,
@@ -617,6 +638,14 @@ void TuneMalloc(MallocMode mode) {
   mallopt(M_MMAP_MAX, mode == MallocMode::kHeapOnly ? 0 : 65536);
 }
 
+int64_t GestureLabel(const data::Window& w) {
+  const GestureInfo* info = FindGesture(w.gesture);
+  if (!info) return -1;
+  // before the onset nothing is shown yet: the window's answer is still the plain crossing's
+  if (w.since_onset_s == data::kNoOnset || w.since_onset_s < 0) return int64_t(Gesture::kNone);
+  return int64_t(info->gesture);
+}
+
 Batch AssembleBatch(const data::WindowSource& source, const std::vector<int64_t>& indices) {
   const auto s = source.shape();
   const int64_t b = int64_t(indices.size());
@@ -625,6 +654,7 @@ Batch AssembleBatch(const data::WindowSource& source, const std::vector<int64_t>
   batch.grid = torch::empty({b, s.k, s.grid_size, s.grid_size}, torch::kInt8);
   batch.tau = torch::empty({b, 2}, torch::kFloat);
   batch.deltas = torch::empty({b, s.l, 2}, torch::kFloat);
+  batch.gesture = torch::empty({b}, torch::kInt64);
   const size_t input_n = size_t(s.k) * size_t(s.input_dim());
   if (input_n > 0) batch.inputs = torch::empty({b, s.k, s.input_dim()}, torch::kFloat);
   const size_t rgb_n = size_t(s.k) * s.image_size * s.image_size * 3;
@@ -643,6 +673,7 @@ Batch AssembleBatch(const data::WindowSource& source, const std::vector<int64_t>
     std::memcpy(batch.tau.data_ptr<float>() + size_t(i) * 2, w.tau.data(), 2 * sizeof(float));
     std::memcpy(batch.deltas.data_ptr<float>() + size_t(i) * delta_n, w.deltas.data(),
                 delta_n * sizeof(float));
+    batch.gesture.data_ptr<int64_t>()[i] = GestureLabel(w);
     if (input_n == 0) continue;
     Require(w.inputs.size() == input_n, "window {} has {} input values; the source's shape needs {}",
             indices[size_t(i)], w.inputs.size(), input_n);

@@ -16,6 +16,7 @@
 #include "g2p/core/config.h"
 #include "g2p/core/error.h"
 #include "g2p/core/fileio.h"
+#include "g2p/core/gesture.h"
 #include "g2p/core/log.h"
 #include "g2p/core/output_guard.h"
 #include "g2p/core/progress.h"
@@ -291,6 +292,7 @@ TrainConfig ConfigForData(const TrainConfig& config_in, const data::WindowSource
           "the windows carry the input channels [{}] but train.net.inputs is [{}]",
           fmt::join(shape.inputs, ", "), fmt::join(config.net.inputs, ", "));
   config.net.input_dim = shape.input_dim();
+  config.net.gesture_classes = config.gesture_head_weight > 0 ? int(kGestureCount) : 0;
   config.Validate();
   CheckBatchMemory(config);
   return config;
@@ -575,7 +577,18 @@ EpochLoss TrainSession::TrainEpoch(int epoch, double lr,
 
 bool TrainSession::Step(const Batch& batch) {
   optimizer_->zero_grad();
-  const auto loss = DeltaL2(net_->forward(batch.rgb, batch.grid, batch.tau, batch.inputs), batch.deltas);
+  torch::Tensor loss;
+  if (config_.gesture_head_weight > 0) {
+    torch::Tensor logits;
+    const auto deltas = net_->ForwardWithGesture(batch, &logits);
+    loss = DeltaL2(deltas, batch.deltas) +
+           config_.gesture_head_weight *
+               torch::nn::functional::cross_entropy(
+                   logits, batch.gesture,
+                   torch::nn::functional::CrossEntropyFuncOptions().ignore_index(-1));
+  } else {
+    loss = DeltaL2(net_->forward(batch.rgb, batch.grid, batch.tau, batch.inputs), batch.deltas);
+  }
   loss.backward();
   bool stop_now = false;
   if (dp_) {

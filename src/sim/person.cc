@@ -155,10 +155,11 @@ ParticipantStyle DrawParticipant(int id, Pool pool, const ParticipantRanges& r) 
   s.shoulder_ratio = draw(r.shoulder_ratio);
   s.girth = draw(r.girth);
   s.skin = Mix({0.93, 0.78, 0.66}, {0.36, 0.24, 0.17}, draw(r.skin));
-  // saturated shirts contrast with the pale walls and grey floor
-  const double hue = rng.Uniform01();
+  // saturated shirts contrast with the pale walls and grey floor (drawn value, saturation, hue:
+  // the order in which the draws have always come, so the same ids are the same people)
+  const double value = draw(r.shirt_value);
   const double sat = draw(r.shirt_saturation);
-  s.shirt = Hsv(hue, sat, draw(r.shirt_value));
+  s.shirt = Hsv(rng.Uniform01(), sat, value);
   static const std::array<double, 3> kPants[] = {
       {0.10, 0.13, 0.28}, {0.08, 0.08, 0.09}, {0.22, 0.22, 0.24}, {0.45, 0.38, 0.25},
       {0.18, 0.28, 0.45}, {0.25, 0.15, 0.10}};

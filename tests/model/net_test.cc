@@ -15,6 +15,7 @@
 #include "g2p/core/config.h"
 #include "g2p/core/error.h"
 #include "g2p/core/fileio.h"
+#include "g2p/core/gesture.h"
 #include "g2p/model/augment.h"
 #include "g2p/model/net.h"
 #include "g2p/model/predictor.h"
@@ -88,6 +89,49 @@ TEST(ModelNet, InputBranchOnlyWithInputs) {
   EXPECT_THROW(net->forward(rgb, grid, tau, torch::zeros({3, c.k, 3})), Error);
   c.input_dim = 0;
   EXPECT_NE(ErrorOf([&] { Gesture2PathNet bad(c); }).find("input_dim is 0"), std::string::npos);
+}
+
+// the auxiliary gesture head (train.gesture_head_weight): registered last, so the deltas of a net
+// with it are those of the same seed's net without it; ForwardWithGesture adds its logits
+TEST(ModelNet, GestureHeadAddsLogitsAndLeavesTheDeltasAlone) {
+  NetConfig c = TinyNet();
+  torch::manual_seed(3);
+  Gesture2PathNet plain(c);
+  c.gesture_classes = 5;
+  torch::manual_seed(3);
+  Gesture2PathNet headed(c);
+  EXPECT_EQ(headed->ParameterCount() - plain->ParameterCount(), int64_t(c.hidden + 1) * 5);
+  EXPECT_GE(c.ParameterEstimate(), headed->ParameterCount());
+  Batch b;
+  b.rgb = torch::randint(0, 256, {3, c.k, 16, 16, 3}).to(torch::kUInt8);
+  b.grid = torch::zeros({3, c.k, 16, 16}, torch::kInt8);
+  b.tau = torch::randn({3, 2});
+  torch::NoGradGuard no_grad;
+  torch::Tensor logits;
+  const auto with = headed->ForwardWithGesture(b, &logits);
+  EXPECT_TRUE(torch::equal(with, plain->forward(b.rgb, b.grid, b.tau)));
+  EXPECT_TRUE(torch::equal(with, headed->forward(b.rgb, b.grid, b.tau)));
+  ASSERT_TRUE(logits.defined());
+  EXPECT_EQ(logits.sizes(), (std::vector<int64_t>{3, 5}));
+  EXPECT_NE(ErrorOf([&] { plain->ForwardWithGesture(b, &logits); }).find("no gesture head"),
+            std::string::npos);
+  c.gesture_classes = 65;
+  EXPECT_NE(ErrorOf([&] { c.Validate(); }).find("gesture_classes"), std::string::npos);
+}
+
+// a window's label: its gesture from the onset on, none before it (nothing shown yet)
+TEST(ModelNet, GestureLabelsFollowTheOnset) {
+  data::Window w;
+  w.gesture = "right";
+  w.since_onset_s = 0.4;
+  EXPECT_EQ(GestureLabel(w), int64_t(Gesture::kRight));
+  w.since_onset_s = -0.5;
+  EXPECT_EQ(GestureLabel(w), int64_t(Gesture::kNone));
+  w.since_onset_s = data::kNoOnset;
+  EXPECT_EQ(GestureLabel(w), int64_t(Gesture::kNone));
+  w.gesture = "wave";
+  w.since_onset_s = 1.0;
+  EXPECT_EQ(GestureLabel(w), -1) << "an unknown gesture is ignored by the loss";
 }
 
 TEST(ModelNet, RejectsWrongInputShapes) {

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <numeric>
 #include <random>
 #include <set>
 #include <string>
@@ -17,6 +18,7 @@
 #include "g2p/core/config.h"
 #include "g2p/core/error.h"
 #include "g2p/core/fileio.h"
+#include "g2p/core/gesture.h"
 #include "g2p/model/augment.h"
 #include "g2p/model/net.h"
 #include "g2p/model/predictor.h"
@@ -395,6 +397,42 @@ TEST(ModelTrain, BalancesTheGesturesOfAMultiGesturePool) {
   EXPECT_EQ(std::count(pool.begin(), pool.end(), 0), 1);
   EXPECT_EQ(std::count(pool.begin(), pool.end(), 9), 4) << "circle: 8 / 2";
   EXPECT_EQ(std::count(pool.begin(), pool.end(), 13), 2) << "follow: 8 / 4";
+}
+
+// train.gesture_head_weight: the checkpoint carries the head, and the head learns to name the
+// gesture of the synthetic windows (the blob's side)
+TEST(ModelTrain, GestureHeadLearnsToNameTheGesture) {
+  TrainConfig config = TinyTrain(15);
+  config.gesture_head_weight = 0.5;
+  auto with_onset = [&](uint64_t seed, int n) {
+    const auto src = MakeSyntheticWindows(ShapeOf(config.net), n, seed);
+    data::InMemoryWindows out(src.shape());
+    for (int64_t i = 0; i < src.size(); ++i) {
+      data::Window w;
+      src.Get(i, &w);
+      w.since_onset_s = 1.0;
+      out.Add(std::move(w));
+    }
+    return out;
+  };
+  const auto train = with_onset(71, 64), val = with_onset(72, 16);
+  const TrainResult r = Train(config, train, val, QuietRun(TempDir("gesture_head")));
+  LoadedCheckpoint ck = LoadCheckpoint(r.last_path);
+  EXPECT_EQ(ck.net->config().gesture_classes, int(kGestureCount));
+  std::vector<int64_t> all(size_t(val.size()));
+  std::iota(all.begin(), all.end(), 0);
+  const Batch b = AssembleBatch(val, all);
+  ck.net->eval();
+  torch::NoGradGuard no_grad;
+  torch::Tensor logits;
+  ck.net->ForwardWithGesture(b, &logits);
+  const double accuracy = logits.argmax(1).eq(b.gesture).to(torch::kFloat).mean().item<double>();
+  EXPECT_GE(accuracy, 0.9) << "held-out windows named right";
+  // the policy's path (the Predictor) reads such a checkpoint like any other
+  Predictor predictor(r.last_path);
+  data::Window w;
+  val.Get(0, &w);
+  EXPECT_EQ(predictor.Predict(w).size(), size_t(2 * config.net.l));
 }
 
 // mirror: the mirrored left/right windows join the training windows (the normalization

@@ -39,6 +39,9 @@ struct NetConfig {
   // the paper
   std::vector<std::string> inputs;
   int input_dim = 0;  // values per step of `inputs` together (training: from the data)
+  // an auxiliary head on the second dense layer naming the window's gesture (0: none, the
+  // paper's net). Training only (train.gesture_head_weight sets it): the policy reads the deltas
+  int gesture_classes = 0;
 
   template <class V>
   void Visit(V& v) {
@@ -57,6 +60,8 @@ struct NetConfig {
     v("blind", blind, "ablation: zero images and grids, the network sees only tau");
     v("inputs", inputs, "observation channels the network also reads, e.g. [odometry]");
     v("input_dim", input_dim, "values per step of those channels (set from the data)");
+    v("gesture_classes", gesture_classes,
+      "auxiliary gesture head outputs (0: none; train.gesture_head_weight sets it)");
   }
   /// Throws naming the field: sizes positive and bounded, and the whole network within 2e9
   /// parameters (8 GB of float weights), checked before anything is allocated.
@@ -98,6 +103,11 @@ struct TrainConfig {
   // times in an epoch's sampling pool (the paper samples every window once: w = 1).
   std::array<double, 2> gesture_phase_s = {0.0, 4.0};
   int gesture_weight = 1;
+  // An auxiliary loss (ours, not the paper's): with w > 0 the net gets a head on its second
+  // dense layer that names the window's gesture (none before the onset and in none demos), and
+  // the loss is L2 + w * cross-entropy. The shared layers must then tell the gestures apart; the
+  // policy still reads only the deltas.
+  double gesture_head_weight = 0.0;
   // Augmentation: every left/right training window also appears mirrored (images and grids
   // flipped left-right, y of tau and the deltas negated, left <-> right; model::MirrorWindow in
   // g2p/model/augment.h).
@@ -138,6 +148,8 @@ struct TrainConfig {
       "[from, to] s after the gesture onset: the windows scored as val_l2_gesture");
     v("gesture_weight", gesture_weight,
       "times each gesture-phase window appears in an epoch's sampling pool (1: uniform)");
+    v("gesture_head_weight", gesture_head_weight,
+      "weight of the auxiliary gesture-classification loss (0: none, the paper)");
     v("mirror", mirror, "also train on the mirror image of each left/right window (left <-> right)");
     v("balance_gestures", balance_gestures,
       "sample each gesture about equally often (weights from the window counts)");
@@ -163,6 +175,8 @@ struct TrainConfig {
     Require(gesture_phase_s[0] <= gesture_phase_s[1], "gesture_phase_s must be [from, to] with "
             "from <= to, got [{}, {}]", gesture_phase_s[0], gesture_phase_s[1]);
     Require(gesture_weight >= 1, "gesture_weight must be >= 1, got {}", gesture_weight);
+    Require(gesture_head_weight >= 0 && gesture_head_weight <= 1e3,
+            "gesture_head_weight must be in [0, 1000], got {}", gesture_head_weight);
     Require(shuffle_demos >= 0, "shuffle_demos must be >= 0, got {}", shuffle_demos);
     Require(frame_cache_mb >= 0 && frame_cache_mb <= (1 << 20),
             "frame_cache_mb must be in [0, 1048576], got {}", frame_cache_mb);

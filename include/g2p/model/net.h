@@ -37,6 +37,8 @@ struct InputMaps {
   float grid_free, grid_occupied, grid_unknown;
 };
 
+struct Batch;
+
 /// The network of paper Fig. 3: RGB branch + occupancy branch + Linear(tau), summed, then three
 /// dense layers (ReLU, ReLU, linear) to l*2 outputs. The normalization statistics are buffers
 /// (saved with the weights) and are applied inside forward().
@@ -68,6 +70,9 @@ struct Gesture2PathNetImpl : torch::nn::Module {
   torch::Tensor ForwardNormalized(const torch::Tensor& rgb_n, const torch::Tensor& grid_n,
                                   const torch::Tensor& tau, const torch::Tensor& inputs = {});
 
+  /// forward() of a batch that also returns the auxiliary gesture head's logits (B, classes) in
+  /// *logits (train.gesture_head_weight). Throws when the net has no head.
+  torch::Tensor ForwardWithGesture(const Batch& batch, torch::Tensor* logits);
   void SetStats(const NormStats& stats);
   NormStats GetStats() const;
   /// The normalization as scalars (what NormalizeRgb / NormalizeGrid and Predictor apply).
@@ -79,6 +84,7 @@ struct Gesture2PathNetImpl : torch::nn::Module {
   ConvBranch rgb_branch{nullptr}, grid_branch{nullptr};
   torch::nn::Linear tau_proj{nullptr}, fc1{nullptr}, fc2{nullptr}, fc3{nullptr};
   torch::nn::Linear input_proj{nullptr};  // only with inputs: Linear(k * input_dim -> embed_dim)
+  torch::nn::Linear gesture_head{nullptr};  // only with gesture_classes: Linear(hidden -> classes)
   // normalization buffers
   torch::Tensor rgb_scale, rgb_offset;  // (1, 3, 1, 1, 1): x_norm = pixel * scale + offset
   torch::Tensor grid_mean, grid_std;    // (1)
@@ -92,6 +98,7 @@ struct Gesture2PathNetImpl : torch::nn::Module {
   // the embedding of the input channels (B, embed_dim); checks their shape
   torch::Tensor EmbedInputs(const torch::Tensor& inputs);
   bool reference_normalization_ = false;
+  torch::Tensor* gesture_logits_out_ = nullptr;  // set by ForwardWithGesture for one call
 };
 TORCH_MODULE(Gesture2PathNet);
 
@@ -142,7 +149,11 @@ struct Batch {
   torch::Tensor tau;     // float (B, 2)
   torch::Tensor deltas;  // float (B, l, 2)
   torch::Tensor inputs;  // float (B, k, input_dim); undefined when the windows carry none
+  torch::Tensor gesture;  // int64 (B): GestureLabel of each window (-1: unknown gesture)
 };
+/// The auxiliary head's label of a window: its gesture's enum value (g2p/core/gesture.h) from the
+/// onset on, `none` before it (nothing shown yet), -1 when the gesture name is unknown.
+int64_t GestureLabel(const data::Window& w);
 
 /// Copies the windows `indices` of `source` into a Batch. Throws g2p::Error on a window whose
 /// sizes disagree with the source's shape.
