@@ -2,8 +2,9 @@
 # The main job: the end-to-end demo on the embedded default config (configs/demo.yaml, the paper's
 # method at CPU size, with the project's additions configs/tuned.yaml on top).
 #   collect a demo-size dataset with the scripted expert -> train Gesture2Path -> run the study
-#   (Gesture2Path with the tuned loop and with the paper's loop vs the MPC baseline vs the expert
-#   on held-out participants) -> write the report.
+#   (Gesture2Path with the tuned loop and with the paper's loop, the multi-gesture network, the
+#   MPC baseline and the expert on held-out participants; four gestures and `none`) -> write the
+#   report -> the same study on the hard pool (people unlike the demonstrators).
 # Each stage resumes when rerun (a finished one is skipped).
 # Usage: scripts/demo.sh [OUT_DIR]   (default out/demo). Set G2P_DEMO_FAST=1 for a smoke run, and
 # G2P_DEMO_OVERLAY=FILE.yaml to apply one more config last (configs/res256.yaml: at 256x256).
@@ -55,6 +56,9 @@ resume=(); [[ -f "$run/last.pt" ]] && resume=(--resume)
 
 stage "study: paired evaluation and report"
 "$cli" study "${cfg[@]}" --models "$out/runs" --out "$out/report"
+
+stage "study: the hard pool (held-out people unlike the demonstrators, scenario.participants.hard)"
+"$cli" study "${cfg[@]}" --models "$out/runs" --out "$out/report_hard" --set study.pool=hard
 
 printf '\n=== summary ===\n'
 echo "outputs in $out/ ($(( $(date +%s) - start )) s)"

@@ -5,7 +5,9 @@
 #include <string>
 
 #include "commands.h"
+#include "g2p/core/canvas.h"
 #include "g2p/core/config.h"
+#include "g2p/core/fileio.h"
 #include "g2p/sim/benchmark.h"
 #include "g2p/sim/figures.h"
 
@@ -52,6 +54,10 @@ void AddSimCommands(CLI::App& app, CLI::App& bench) {
                     "play this BVH motion-capture clip on the person (sim.person.bvh; implies "
                     "--scenario none): gesture_sheet.png shows the clip");
     cmd->add_option("--bvh-units", *units, "units of the clip: auto, cm or m")->capture_default_str();
+    auto sheet = std::make_shared<int>(0);
+    cmd->add_option("--pool-sheet", *sheet,
+                    "instead of an episode: write DIR/pool_sheet.png, participants 0..N-1 of "
+                    "--pool doing --scenario, as the camera sees them in the held pose");
     cmd->callback([=] {
       SimFileConfig cfg = LoadConfig<SimFileConfig>(args->configs, args->overrides);
       if (!bvh->empty()) {
@@ -62,6 +68,15 @@ void AddSimCommands(CLI::App& app, CLI::App& bench) {
       }
       opts->gesture = sim::ParseGesture(*gesture);
       opts->pool = sim::ParsePool(*pool);
+      if (*sheet > 0) {
+        const std::string path = opts->out_dir + "/pool_sheet.png";
+        MakeDirs(opts->out_dir);
+        WritePng(path, sim::PoolSheet(cfg.sim, cfg.scenario, opts->gesture, opts->pool, *sheet,
+                                      opts->seed));
+        std::printf("%s: participants 0-%d of the %s pool, %s\n", path.c_str(), *sheet - 1,
+                    pool->c_str(), gesture->c_str());
+        return;
+      }
       const sim::DemoResult r = sim::RunSimDemo(cfg.sim, cfg.scenario, *opts);
       std::printf("steps %d  collided %s  reached_goal %s\n  %s\n  %s\n  %s\n", r.steps,
                   r.collided ? "yes" : "no", r.reached_goal ? "yes" : "no",

@@ -209,6 +209,25 @@ std::array<Footprint, kNumSegments> HoldFootprint(const PersonAnimator& p, const
 
 }  // namespace
 
+Image PoolSheet(const SimConfig& sim_config, const ScenarioConfig& scenario_config,
+                Gesture gesture, Pool pool, int count, uint64_t seed, int upscale) {
+  Require(count >= 1 && count <= 256, "pool sheet: count must be in [1, 256], got {}", count);
+  Require(sim_config.camera.enabled, "pool sheet: the camera is off (sim.camera.enabled)");
+  World world = World::Create(sim_config);
+  std::vector<Image> tiles;
+  for (int id = 0; id < count; ++id) {
+    const Scenario sc = MakeScenario(scenario_config, sim_config.room, gesture, id, pool, seed);
+    Observation obs = world.Reset(sc, seed);
+    for (int step = 0; step < 400; ++step) {
+      const PersonAnimator& p = world.person();
+      if (p.onset() >= 0 && obs.t >= p.onset() + p.rise_time() + 0.5 * p.hold_time()) break;
+      obs = world.Step({0.3, 0.0});
+    }
+    tiles.push_back(Upscale(CameraImage(obs), upscale));
+  }
+  return ContactSheet(tiles, std::min(count, 8), 4);
+}
+
 DemoResult RunSimDemo(const SimConfig& sim_config, const ScenarioConfig& scenario_config,
                       const DemoOptions& o) {
   Require(!o.out_dir.empty(), "sim demo: --out DIR is required");

@@ -101,5 +101,28 @@ TEST(RunSimDemo, WritesFramesSheetTopDownAndConfigAndChecksItsOptions) {
             std::string::npos);
 }
 
+// a pool's people in the held pose, tiled: other pools are other people, and every count and
+// the camera are checked
+TEST(PoolSheet, TilesTheParticipantsOfAPoolInTheHeldPose) {
+  SimConfig sim;
+  sim.camera.resolution = 32;
+  const ScenarioConfig sc;
+  const Image train = PoolSheet(sim, sc, Gesture::kRight, Pool::kTrain, 3, 1, 1);
+  const Image hard = PoolSheet(sim, sc, Gesture::kRight, Pool::kHard, 3, 1, 1);
+  EXPECT_GE(train.width, 3 * 32);
+  EXPECT_LT(train.width, 3 * 32 + 20);
+  EXPECT_GE(train.height, 32);
+  EXPECT_EQ(train.width, hard.width);
+  EXPECT_NE(train.pixels, hard.pixels) << "the hard pool's people are not the demonstrators";
+  EXPECT_EQ(PoolSheet(sim, sc, Gesture::kRight, Pool::kTrain, 3, 1, 1).pixels, train.pixels);
+  EXPECT_NE(test_support::ErrorOf([&] { PoolSheet(sim, sc, Gesture::kLeft, Pool::kEval, 0, 1); })
+                .find("count must be in [1, 256]"),
+            std::string::npos);
+  sim.camera.enabled = false;
+  EXPECT_NE(test_support::ErrorOf([&] { PoolSheet(sim, sc, Gesture::kLeft, Pool::kEval, 1, 1); })
+                .find("camera is off"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace g2p::sim

@@ -51,4 +51,11 @@ struct DemoResult {
 DemoResult RunSimDemo(const SimConfig& sim, const ScenarioConfig& scenario,
                       const DemoOptions& options);
 
+/// Participants 0..count-1 of `pool` (drawn from scenario.participants.<pool>) performing
+/// `gesture`, each as the robot's camera sees them halfway through the held pose (the robot
+/// creeping forward at 0.3 m/s from its start), upscaled and tiled 8 to a row: who a pool's
+/// people are, at the network's resolution (`gesture2path sim --pool-sheet N`).
+Image PoolSheet(const SimConfig& sim, const ScenarioConfig& scenario, Gesture gesture, Pool pool,
+                int count, uint64_t seed, int upscale = 3);
+
 }  // namespace g2p::sim
