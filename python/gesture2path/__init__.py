@@ -304,7 +304,9 @@ def judge(trajectory, config=None, overrides=None):
     """The judge's verdict and the study's metrics of a trajectory: a dict with ``t`` (N,),
     ``robot`` (N, 3) and ``person`` (N, 3) poses, ``start`` (3,), ``goal`` (2,), ``gesture``,
     ``gesture_start_s`` and optionally ``speeds`` (N,) — what Env's final info["trajectory"]
-    holds. The room and robot size come from the config. Returns {"verdict", "metrics"}."""
+    holds. The room and robot size come from the config. Returns {"verdict", "metrics",
+    "answer"}: the answer the trajectory gave whatever was asked (circle, follow, left, right,
+    none or other; the study's confusion matrix)."""
     return _core.judge(trajectory, load_config(config, overrides))
 
 

@@ -41,6 +41,7 @@ NET_DEFAULTS = {
     "rgb_channels": [16, 32, 48], "grid_channels": [8, 16, 32],
     "rgb_patch": 0, "grid_patch": 0, "pool_depth": 2, "pool_size": 4,
     "embed_dim": 64, "hidden": 256, "blind": False, "inputs": [], "input_dim": 0,
+    "gesture_classes": 0,
 }
 
 
@@ -129,6 +130,11 @@ class Gesture2PathNet(nn.Module):
             raise ValueError("inputs and input_dim go together (input_dim: their values per step)")
         self.input_branch = (InputBranch(self.k, self.input_dim, c["embed_dim"])
                              if self.input_dim > 0 else NoInputs())
+        # the auxiliary head naming the window's gesture (train.gesture_head_weight; training
+        # only: the policy reads the deltas)
+        self.gesture_classes = int(c["gesture_classes"])
+        self.gesture_head = (nn.Linear(c["hidden"], self.gesture_classes)
+                             if self.gesture_classes > 0 else None)
         self.register_buffer("rgb_scale", torch.full((1, 3, 1, 1, 1), 1.0 / 255.0))
         self.register_buffer("rgb_offset", torch.zeros(1, 3, 1, 1, 1))
         self.register_buffer("grid_mean", torch.zeros(1))
@@ -148,7 +154,8 @@ class Gesture2PathNet(nn.Module):
         v = (grid >= 50).to(torch.float32) + (grid < 0).to(torch.float32) * 0.5
         return ((v - self.grid_mean) / self.grid_std).unsqueeze(1)
 
-    def forward(self, rgb, grid, tau, inputs: Optional[torch.Tensor] = None):
+    def features(self, rgb, grid, tau, inputs: Optional[torch.Tensor] = None):
+        """The second dense layer's output: what the delta layer and the gesture head read."""
         rgb_n = self.normalize_rgb(rgb)
         grid_n = self.normalize_grid(grid)
         if self.blind:
@@ -158,9 +165,21 @@ class Gesture2PathNet(nn.Module):
              + self.tau_proj((tau.to(torch.float32) - self.tau_mean) / self.tau_std))
         z = self.input_branch(inputs, z)
         z = F.relu(self.fc1(z))
-        z = F.relu(self.fc2(z))
-        z = self.fc3(z)
+        return F.relu(self.fc2(z))
+
+    def forward(self, rgb, grid, tau, inputs: Optional[torch.Tensor] = None):
+        z = self.fc3(self.features(rgb, grid, tau, inputs))
         return (z * self.delta_std + self.delta_mean).view(-1, self.l, 2)
+
+    @torch.jit.unused
+    def forward_with_gesture(self, rgb, grid, tau, inputs: Optional[torch.Tensor] = None):
+        """(deltas (B, l, 2), the gesture head's logits (B, classes)) of a net built with
+        gesture_classes > 0 (train.gesture_head_weight)."""
+        if self.gesture_head is None:
+            raise ValueError("the network has no gesture head (gesture_classes 0)")
+        h = self.features(rgb, grid, tau, inputs)
+        z = self.fc3(h)
+        return (z * self.delta_std + self.delta_mean).view(-1, self.l, 2), self.gesture_head(h)
 
     def set_stats(self, rgb_mean, rgb_std, grid_mean, grid_std, tau_mean, tau_std,
                   delta_mean=None, delta_std=None, input_mean=None, input_std=None):

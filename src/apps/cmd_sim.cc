@@ -26,6 +26,15 @@ struct SimFileConfig {
   }
 };
 
+// sim --pool-sheet N: participants 0..N-1 of --pool in the held pose of --scenario
+void WritePoolSheet(const SimFileConfig& cfg, const sim::DemoOptions& o, int count) {
+  const std::string path = o.out_dir + "/pool_sheet.png";
+  MakeDirs(o.out_dir);
+  WritePng(path, sim::PoolSheet(cfg.sim, cfg.scenario, o.gesture, o.pool, count, o.seed));
+  std::printf("%s: participants 0-%d of the %s pool, %s\n", path.c_str(), count - 1,
+              std::string(sim::PoolName(o.pool)).c_str(), std::string(sim::GestureName(o.gesture)).c_str());
+}
+
 }  // namespace
 
 void AddSimCommands(CLI::App& app, CLI::App& bench) {
@@ -68,15 +77,7 @@ void AddSimCommands(CLI::App& app, CLI::App& bench) {
       }
       opts->gesture = sim::ParseGesture(*gesture);
       opts->pool = sim::ParsePool(*pool);
-      if (*sheet > 0) {
-        const std::string path = opts->out_dir + "/pool_sheet.png";
-        MakeDirs(opts->out_dir);
-        WritePng(path, sim::PoolSheet(cfg.sim, cfg.scenario, opts->gesture, opts->pool, *sheet,
-                                      opts->seed));
-        std::printf("%s: participants 0-%d of the %s pool, %s\n", path.c_str(), *sheet - 1,
-                    pool->c_str(), gesture->c_str());
-        return;
-      }
+      if (*sheet > 0) return WritePoolSheet(cfg, *opts, *sheet);
       const sim::DemoResult r = sim::RunSimDemo(cfg.sim, cfg.scenario, *opts);
       std::printf("steps %d  collided %s  reached_goal %s\n  %s\n  %s\n  %s\n", r.steps,
                   r.collided ? "yes" : "no", r.reached_goal ? "yes" : "no",

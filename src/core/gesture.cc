@@ -37,6 +37,12 @@ std::vector<Gesture> Ordered(int GestureInfo::*order) {
   return out;
 }
 
+std::vector<std::string> NamesOf(const std::vector<Gesture>& gestures) {
+  std::vector<std::string> names;
+  for (Gesture g : gestures) names.emplace_back(GestureName(g));
+  return names;
+}
+
 }  // namespace
 
 const std::vector<Gesture>& StudyGestures() {
@@ -45,11 +51,7 @@ const std::vector<Gesture>& StudyGestures() {
 }
 
 const std::vector<std::string>& StudyGestureNames() {
-  static const std::vector<std::string> v = [] {
-    std::vector<std::string> names;
-    for (Gesture g : StudyGestures()) names.emplace_back(GestureName(g));
-    return names;
-  }();
+  static const std::vector<std::string> v = NamesOf(StudyGestures());
   return v;
 }
 
@@ -64,11 +66,7 @@ const std::vector<Gesture>& PaperGestures() {
 }
 
 const std::vector<std::string>& PaperGestureNames() {
-  static const std::vector<std::string> v = [] {
-    std::vector<std::string> names;
-    for (Gesture g : PaperGestures()) names.emplace_back(GestureName(g));
-    return names;
-  }();
+  static const std::vector<std::string> v = NamesOf(PaperGestures());
   return v;
 }
 

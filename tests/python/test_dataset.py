@@ -37,7 +37,8 @@ def split_dataset(tmp_path_factory):
     path = tmp_path_factory.mktemp("ds") / "two.h5"
     run_cli("collect", "--out", str(path), "--set", "collect.counts.left=2",
             "--set", "collect.counts.circle=2", "--set", "collect.counts.right=0",
-            "--set", "collect.counts.follow=0", "--set", "collect.valid_fraction=0.5")
+            "--set", "collect.counts.follow=0", "--set", "collect.counts.none=0",
+            "--set", "collect.valid_fraction=0.5")
     return str(path)
 
 

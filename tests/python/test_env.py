@@ -101,9 +101,12 @@ def test_judge_of_the_trajectory_is_the_episode_verdict(env):
     judged = g2p.judge(info["trajectory"], env.config)
     assert judged["verdict"] == info["verdict"]
     assert judged["metrics"] == info["metrics"]
-    # the same trajectory judged as another gesture is not an answer to it
+    assert judged["answer"] == "right"
+    # the same trajectory judged as another gesture is not an answer to it, and still names the
+    # answer it gave
     other = dict(info["trajectory"], gesture="left")
     assert not g2p.judge(other, env.config)["verdict"]["answered"]
+    assert g2p.judge(other, env.config)["answer"] == "right"
 
 
 def test_reward_is_progress_minus_penalties(env):

@@ -35,7 +35,8 @@ def python_predict(net, rgb, grid, tau):
     return out[0].numpy()
 
 
-@pytest.mark.parametrize("net_config", [SMALL, {}], ids=["small", "default64"])
+@pytest.mark.parametrize("net_config", [SMALL, {}, dict(SMALL, gesture_classes=5)],
+                         ids=["small", "default64", "gesture_head"])
 def test_cpp_checkpoint_in_python_gives_the_cpp_outputs(tmp_path, net_config):
     path = str(tmp_path / "random.pt")
     g2p._core.write_random_checkpoint(path, json.dumps(net_config), 3)
@@ -50,6 +51,16 @@ def test_cpp_checkpoint_in_python_gives_the_cpp_outputs(tmp_path, net_config):
         assert a.shape == b.shape == (net.l, 2)
         np.testing.assert_allclose(b, a, atol=ATOL, rtol=0)
         assert np.abs(a).max() > 1e-4, "outputs are ~0: the comparison would prove nothing"
+    if net.gesture_classes:
+        # the auxiliary head's weights came across too, and the deltas beside it are forward's
+        with torch.no_grad():
+            t = [torch.from_numpy(x)[None] for x in (rgb, grid, tau)]
+            deltas, logits = net.forward_with_gesture(*t)
+        assert logits.shape == (1, 5) and torch.equal(deltas, net(*t))
+        torch_net.export(net, str(tmp_path / "headed.ts"))  # scripts: forward ignores the head
+    else:
+        with pytest.raises(ValueError, match="no gesture head"):
+            net.forward_with_gesture(*[torch.from_numpy(x)[None] for x in (rgb, grid, tau)])
 
 
 def test_torchscript_export_runs_in_cpp_with_the_python_outputs(tmp_path):
