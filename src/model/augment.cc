@@ -3,6 +3,7 @@
 #include "g2p/core/gesture.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "g2p/core/error.h"
 
@@ -21,6 +22,18 @@ void FlipColumns(T* data, size_t rows_total, size_t width, size_t channels) {
 }
 
 }  // namespace
+
+void JitterColors(uint8_t* rgb, size_t pixels, double gain, double desaturate) {
+  const float keep = float(1.0 - desaturate), g = float(gain);
+  for (size_t i = 0; i < pixels; ++i) {
+    uint8_t* p = rgb + 3 * i;
+    const float grey = (float(p[0]) + float(p[1]) + float(p[2])) / 3.f;
+    for (int c = 0; c < 3; ++c) {
+      const float v = (grey + (float(p[c]) - grey) * keep) * g;
+      p[c] = uint8_t(std::clamp(std::lround(v), 0L, 255L));
+    }
+  }
+}
 
 std::string MirroredGesture(const std::string& gesture) {
   const GestureInfo* row = FindGesture(gesture);

@@ -188,6 +188,19 @@ std::vector<int64_t> EpochWindowOrder(const TrainConfig& config, const data::Win
              : EpochOrder(config.seed, epoch, pool, count);
 }
 
+// train.color_jitter: one gain and one pull toward grey per window, seeded by (seed, epoch, batch)
+static void JitterBatchColors(const TrainConfig& c, int epoch, int64_t batch_index, Batch* batch) {
+  Rng rng = Rng::Stream(c.seed, "train.color_jitter", uint64_t(epoch) * 1000003u + uint64_t(batch_index));
+  const int64_t b = batch->rgb.size(0);
+  const size_t per = size_t(batch->rgb.numel() / std::max<int64_t>(1, b));
+  uint8_t* data = batch->rgb.data_ptr<uint8_t>();
+  for (int64_t i = 0; i < b; ++i) {
+    const double gain = rng.Uniform(1.0 - c.color_jitter, 1.0 + c.color_jitter);
+    const double grey = rng.Uniform(0.0, c.color_jitter);
+    JitterColors(data + size_t(i) * per, per / 3, gain, grey);
+  }
+}
+
 bool InGesturePhase(const data::WindowSource& source, int64_t index, const TrainConfig& c) {
   const double s = source.SinceOnset(index);
   return s != data::kNoOnset && s >= c.gesture_phase_s[0] && s <= c.gesture_phase_s[1];
@@ -550,9 +563,14 @@ EpochLoss TrainSession::TrainEpoch(int epoch, double lr,
   };
   // the next batch is assembled in a second thread while this one trains
   const data::WindowSource& train = train_;
-  auto assemble = [&train](std::vector<int64_t> idx) { return AssembleBatch(train, idx); };
+  const TrainConfig& config = config_;
+  auto assemble = [&train, &config, epoch](std::vector<int64_t> idx, int64_t b) {
+    Batch batch = AssembleBatch(train, idx);
+    if (config.color_jitter > 0) JitterBatchColors(config, epoch, b, &batch);
+    return batch;
+  };
   const auto launch = config_.prefetch ? std::launch::async : std::launch::deferred;
-  std::future<Batch> next = std::async(launch, assemble, indices_of(0));
+  std::future<Batch> next = std::async(launch, assemble, indices_of(0), int64_t(0));
   EpochLoss loss;
   for (int64_t b = 0; b < batches_; ++b) {
     if (!dp_ && StopRequested()) {
@@ -560,7 +578,7 @@ EpochLoss TrainSession::TrainEpoch(int epoch, double lr,
       break;
     }
     Batch batch = next.get();
-    if (b + 1 < batches_) next = std::async(launch, assemble, indices_of(b + 1));
+    if (b + 1 < batches_) next = std::async(launch, assemble, indices_of(b + 1), b + 1);
     const bool stop_now = Step(batch);
     loss.sum += last_train_;
     ++loss.batches;

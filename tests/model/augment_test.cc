@@ -133,4 +133,24 @@ TEST(MirrorTest, MirroredWindowsAddTheLeftRightWindowsOnly) {
 }
 
 }  // namespace
+// train.color_jitter's pixel map: a pull toward the pixel's grey, then a gain, clamped
+TEST(ColorJitter, PullsTowardGreyThenScalesAndClamps) {
+  std::vector<uint8_t> px = {200, 100, 0, 10, 20, 30};
+  std::vector<uint8_t> same = px;
+  JitterColors(same.data(), 2, 1.0, 0.0);
+  EXPECT_EQ(same, px) << "gain 1, no pull: unchanged";
+  std::vector<uint8_t> grey = px;
+  JitterColors(grey.data(), 2, 1.0, 1.0);
+  EXPECT_EQ(grey, (std::vector<uint8_t>{100, 100, 100, 20, 20, 20}));
+  std::vector<uint8_t> half = px;
+  JitterColors(half.data(), 2, 1.0, 0.5);
+  EXPECT_EQ(half[0], 150);  // 100 + (200 - 100) / 2
+  EXPECT_EQ(half[2], 50);
+  std::vector<uint8_t> bright = px;
+  JitterColors(bright.data(), 2, 1.5, 0.0);
+  EXPECT_EQ(bright[0], 255) << "clamped";
+  EXPECT_EQ(bright[1], 150);
+  EXPECT_EQ(bright[5], 45);
+}
+
 }  // namespace g2p::model

@@ -435,6 +435,23 @@ TEST(ModelTrain, GestureHeadLearnsToNameTheGesture) {
   EXPECT_EQ(predictor.Predict(w).size(), size_t(2 * config.net.l));
 }
 
+// train.color_jitter: seeded (the same curve twice) and not a no-op (another curve than without)
+TEST(ModelTrain, ColorJitterIsSeededAndChangesTheTraining) {
+  TrainConfig config = TinyTrain(3);
+  const auto train = MakeSyntheticWindows(ShapeOf(config.net), 32, 81);
+  const auto val = MakeSyntheticWindows(ShapeOf(config.net), 8, 82);
+  const TrainResult plain = Train(config, train, val, QuietRun(TempDir("jitter_off")));
+  config.color_jitter = 0.3;
+  const TrainResult a = Train(config, train, val, QuietRun(TempDir("jitter_a")));
+  const TrainResult b = Train(config, train, val, QuietRun(TempDir("jitter_b")));
+  ASSERT_EQ(a.history.size(), 3u);
+  for (size_t e = 0; e < 3; ++e) EXPECT_EQ(a.history[e].train_l2, b.history[e].train_l2);
+  EXPECT_NE(a.history[0].train_l2, plain.history[0].train_l2);
+  config.color_jitter = 1.0;
+  EXPECT_NE(ErrorOf([&] { config.Validate(); }).find("color_jitter must be in [0, 1)"),
+            std::string::npos);
+}
+
 // mirror: the mirrored left/right windows join the training windows (the normalization
 // statistics, computed over every training window, see tau's y symmetric about 0).
 TEST(ModelTrain, MirrorAddsTheMirroredWindowsToTraining) {

@@ -16,6 +16,12 @@ namespace g2p::model {
 /// have given. Throws g2p::Error when the buffers do not match `shape`.
 void MirrorWindow(const data::WindowShape& shape, data::Window* w);
 
+/// Colour jitter of `pixels` RGB pixels (interleaved uint8, in place): each colour pulled toward
+/// its pixel's grey by the share `desaturate` (0: unchanged, 1: grey), then scaled by `gain`,
+/// rounded and clamped to 0..255. model::Train applies one draw per window to all its k frames
+/// (train.color_jitter), so people in other shirts and other light look like the demonstrators.
+void JitterColors(uint8_t* rgb, size_t pixels, double gain, double desaturate);
+
 /// The gesture a mirrored demonstration shows: left <-> right, none and follow unchanged ("" for
 /// circle: a counter-clockwise circle mirrors to a clockwise one, which no gesture asks for).
 std::string MirroredGesture(const std::string& gesture);

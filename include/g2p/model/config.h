@@ -108,6 +108,9 @@ struct TrainConfig {
   // the loss is L2 + w * cross-entropy. The shared layers must then tell the gestures apart; the
   // policy still reads only the deltas.
   double gesture_head_weight = 0.0;
+  // Colour jitter (ours): each training window's frames get one draw of a brightness gain in
+  // [1 - j, 1 + j] and a pull toward grey in [0, j] (model::JitterColors); 0: off (the paper).
+  double color_jitter = 0.0;
   // Augmentation: every left/right training window also appears mirrored (images and grids
   // flipped left-right, y of tau and the deltas negated, left <-> right; model::MirrorWindow in
   // g2p/model/augment.h).
@@ -150,6 +153,8 @@ struct TrainConfig {
       "times each gesture-phase window appears in an epoch's sampling pool (1: uniform)");
     v("gesture_head_weight", gesture_head_weight,
       "weight of the auxiliary gesture-classification loss (0: none, the paper)");
+    v("color_jitter", color_jitter,
+      "per-window brightness gain 1 +- j and pull toward grey 0..j of the frames (0: off)");
     v("mirror", mirror, "also train on the mirror image of each left/right window (left <-> right)");
     v("balance_gestures", balance_gestures,
       "sample each gesture about equally often (weights from the window counts)");
@@ -175,6 +180,8 @@ struct TrainConfig {
     Require(gesture_phase_s[0] <= gesture_phase_s[1], "gesture_phase_s must be [from, to] with "
             "from <= to, got [{}, {}]", gesture_phase_s[0], gesture_phase_s[1]);
     Require(gesture_weight >= 1, "gesture_weight must be >= 1, got {}", gesture_weight);
+    Require(color_jitter >= 0 && color_jitter < 1, "color_jitter must be in [0, 1), got {}",
+            color_jitter);
     Require(gesture_head_weight >= 0 && gesture_head_weight <= 1e3,
             "gesture_head_weight must be in [0, 1000], got {}", gesture_head_weight);
     Require(shuffle_demos >= 0, "shuffle_demos must be >= 0, got {}", shuffle_demos);
