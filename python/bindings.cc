@@ -312,7 +312,7 @@ py::dict JudgeTrajectory(const py::dict& tr, const Config& config) {
   py::dict out;
   out["verdict"] = Json(judge::ToJson(m.verdict));
   out["metrics"] = Json(eval::ToJson(m.metrics));
-  out["answer"] = std::string(judge::AnswerOf(m.input, config.cfg.judge));
+  out["answer"] = std::string(judge::AnswerOf(m.input, m.verdict, config.cfg.judge));
   return out;
 }
 

@@ -29,7 +29,7 @@ const std::vector<std::string>& kGestureNames = StudyGestureNames();
 // the paper's four: its Table I, Fig. 7-8 and the ANOVAs compare these
 const std::vector<std::string>& kPaperGestures = PaperGestureNames();
 // the confusion matrix's columns: every answer judge::AnswerOf gives
-const std::vector<std::string> kAnswers = {"circle", "follow", "left", "right", "none", "other"};
+const std::vector<std::string> kAnswers(judge::AnswerNames().begin(), judge::AnswerNames().end());
 // metrics where "never" is censored at the episode time limit in participant means
 const std::set<std::string> kCensored = {"legibility_s", "response_latency_s", "duration_s"};
 

@@ -192,7 +192,7 @@ nlohmann::ordered_json RunTrial(sim::World& world, policy::Policy& pol, const Pr
   j["seed"] = spec.seed;
   j["metrics"] = ToJson(m);
   j["verdict"] = judge::ToJson(verdict);
-  j["answer"] = std::string(judge::AnswerOf(in, config.judge));
+  j["answer"] = std::string(judge::AnswerOf(in, verdict, config.judge));
   j["onset_s"] = in.gesture_start_s;
   j["timed_out"] = log.timed_out;
   j["fallback_reasons"] = log.fallback_reasons;

@@ -308,7 +308,7 @@ class SidePassRule final : public GestureRule {
     v.score = SideScore(v, cfg, want_);
     if (!v.answered)
       v.reason = fmt::format("{} gesture: {} (needs the person's {} by >= {:.2f} m)",
-                             GestureName(in.gesture), DescribePass(v), SideName(want_),
+                             GestureName(v.gesture), DescribePass(v), SideName(want_),
                              cfg.min_pass_offset_m);
   }
   // committed: on the answer's side of the person by commit_offset_m until the pass, for good
@@ -484,22 +484,32 @@ Verdict Measured(const JudgeInput& in, const JudgeConfig& cfg) {
 
 }  // namespace
 
-std::string_view AnswerOf(const JudgeInput& in, const JudgeConfig& cfg) {
-  const Verdict measured = Measured(in, cfg);
-  auto answers = [&](Gesture g) {
-    Verdict v = measured;
-    v.gesture = g;
-    JudgeInput as = in;
-    as.gesture = g;
-    RuleFor(g).Decide(as, cfg, &v);
-    return v.answered && (g != Gesture::kNone || v.goal_reached);
+const std::vector<std::string_view>& AnswerNames() {
+  static const std::vector<std::string_view> names = {"circle", "follow", "left", "right",
+                                                      "none", "other"};
+  return names;
+}
+
+std::string_view AnswerOf(const JudgeInput& in, const Verdict& verdict, const JudgeConfig& cfg) {
+  // the rules read only the verdict's measured parts (pass, loop, goal) and the input
+  auto answers = [&](const Verdict& v) {
+    return v.answered && (v.gesture != Gesture::kNone || v.goal_reached);
   };
   // the trial's own gesture first (the diagonal agrees with the judge), then the others
-  if (answers(in.gesture)) return GestureName(in.gesture);
+  if (answers(verdict)) return GestureName(verdict.gesture);
   for (Gesture g : {Gesture::kCircle, Gesture::kFollow, Gesture::kLeft, Gesture::kRight,
-                    Gesture::kNone})
-    if (g != in.gesture && answers(g)) return GestureName(g);
+                    Gesture::kNone}) {
+    if (g == verdict.gesture) continue;
+    Verdict v = verdict;
+    v.gesture = g;
+    RuleFor(g).Decide(in, cfg, &v);
+    if (answers(v)) return GestureName(g);
+  }
   return "other";
+}
+
+std::string_view AnswerOf(const JudgeInput& in, const JudgeConfig& cfg) {
+  return AnswerOf(in, Judge(in, cfg), cfg);
 }
 
 Verdict Judge(const JudgeInput& in, const JudgeConfig& cfg) {

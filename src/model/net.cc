@@ -329,10 +329,10 @@ torch::Tensor Gesture2PathNetImpl::NormalizeGridReference(const torch::Tensor& g
   return ((v - grid_mean) / grid_std).unsqueeze(1);
 }
 
-torch::Tensor Gesture2PathNetImpl::ForwardNormalized(const torch::Tensor& rgb_n,
-                                                     const torch::Tensor& grid_n,
-                                                     const torch::Tensor& tau,
-                                                     const torch::Tensor& inputs) {
+torch::Tensor Gesture2PathNetImpl::Features(const torch::Tensor& rgb_n,
+                                            const torch::Tensor& grid_n,
+                                            const torch::Tensor& tau,
+                                            const torch::Tensor& inputs) {
   // the ablation sees blank images and grids
   const auto rgb_in = config_.blind ? torch::zeros_like(rgb_n) : rgb_n;
   const auto grid_in = config_.blind ? torch::zeros_like(grid_n) : grid_n;
@@ -340,34 +340,42 @@ torch::Tensor Gesture2PathNetImpl::ForwardNormalized(const torch::Tensor& rgb_n,
   auto z = rgb_branch->forward(rgb_in) + grid_branch->forward(grid_in) +
            tau_proj->forward((tau - tau_mean) / tau_std);
   if (config_.input_dim > 0) z = z + EmbedInputs(inputs);
-  // three dense layers, the last linear
+  // the first two dense layers (ReLU); the deltas and the gesture head read their output
   z = fc1->forward(z).relu_();
-  z = fc2->forward(z).relu_();
-  if (gesture_logits_out_) *gesture_logits_out_ = gesture_head->forward(z);
-  z = fc3->forward(z);
-  // back to metres
-  return (z * delta_std + delta_mean).view({-1, config_.l, 2});
+  return fc2->forward(z).relu_();
+}
+
+torch::Tensor Gesture2PathNetImpl::Deltas(const torch::Tensor& features) {
+  // the last dense layer (linear), back to metres
+  return (fc3->forward(features) * delta_std + delta_mean).view({-1, config_.l, 2});
+}
+
+torch::Tensor Gesture2PathNetImpl::ForwardNormalized(const torch::Tensor& rgb_n,
+                                                     const torch::Tensor& grid_n,
+                                                     const torch::Tensor& tau,
+                                                     const torch::Tensor& inputs) {
+  return Deltas(Features(rgb_n, grid_n, tau, inputs));
 }
 
 torch::Tensor Gesture2PathNetImpl::ForwardWithGesture(const Batch& batch, torch::Tensor* logits) {
   Require(config_.gesture_classes > 0, "the network has no gesture head (gesture_classes 0)");
-  gesture_logits_out_ = logits;
-  try {
-    auto out = forward(batch.rgb, batch.grid, batch.tau, batch.inputs);
-    gesture_logits_out_ = nullptr;
-    return out;
-  } catch (...) {
-    gesture_logits_out_ = nullptr;
-    throw;
-  }
+  const torch::Tensor h = RawFeatures(batch.rgb, batch.grid, batch.tau, batch.inputs);
+  *logits = gesture_head->forward(h);
+  return Deltas(h);
+}
+
+torch::Tensor Gesture2PathNetImpl::RawFeatures(const torch::Tensor& rgb, const torch::Tensor& grid,
+                                               const torch::Tensor& tau,
+                                               const torch::Tensor& inputs) {
+  Require(tau.dim() == 2 && tau.size(1) == 2 && tau.size(0) == rgb.size(0) &&
+              tau.size(0) == grid.size(0),
+          "tau must be float (B, 2) with the batch size of rgb and grid");
+  return Features(NormalizeRgb(rgb), NormalizeGrid(grid), tau.to(torch::kFloat), inputs);
 }
 
 torch::Tensor Gesture2PathNetImpl::forward(const torch::Tensor& rgb, const torch::Tensor& grid,
                                            const torch::Tensor& tau, const torch::Tensor& inputs) {
-  Require(tau.dim() == 2 && tau.size(1) == 2 && tau.size(0) == rgb.size(0) &&
-              tau.size(0) == grid.size(0),
-          "tau must be float (B, 2) with the batch size of rgb and grid");
-  return ForwardNormalized(NormalizeRgb(rgb), NormalizeGrid(grid), tau.to(torch::kFloat), inputs);
+  return Deltas(RawFeatures(rgb, grid, tau, inputs));
 }
 
 void Gesture2PathNetImpl::SetStats(const NormStats& s) {

@@ -199,8 +199,12 @@ Verdict Judge(const JudgeInput& in, const JudgeConfig& config = {});
 /// matrix): the trial's own gesture when its rule holds (so the diagonal is the judge's correct
 /// rate), else the first of circle, follow, left, right whose rule holds (in that order: a circle
 /// ends with a left pass), else "none" when the robot reached the goal on a plain crossing, else
-/// "other" (goal not reached, a detour without a pass). Throws like Judge.
+/// "other" (goal not reached, a detour without a pass). `verdict` is Judge(in, config) (the study
+/// has it already); the second form judges first. Throws like Judge.
+std::string_view AnswerOf(const JudgeInput& in, const Verdict& verdict, const JudgeConfig& config);
 std::string_view AnswerOf(const JudgeInput& in, const JudgeConfig& config = {});
+/// Every answer AnswerOf gives, in the confusion matrix's column order.
+const std::vector<std::string_view>& AnswerNames();
 
 /// When the robot counts as committed to its answer (the legibility metric): on the answered
 /// side by `offset_m` (left, right), turned `turn_rad` counter-clockwise (circle).

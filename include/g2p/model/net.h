@@ -97,8 +97,15 @@ struct Gesture2PathNetImpl : torch::nn::Module {
   void CheckGrid(const torch::Tensor& grid) const;
   // the embedding of the input channels (B, embed_dim); checks their shape
   torch::Tensor EmbedInputs(const torch::Tensor& inputs);
+  // ForwardNormalized up to the second dense layer's output (B, hidden), and from there to the
+  // deltas (B, l, 2): ForwardWithGesture reads the features once for both heads
+  torch::Tensor Features(const torch::Tensor& rgb_n, const torch::Tensor& grid_n,
+                         const torch::Tensor& tau, const torch::Tensor& inputs);
+  torch::Tensor Deltas(const torch::Tensor& features);
+  // the features of raw inputs (forward's checks and normalization, then Features)
+  torch::Tensor RawFeatures(const torch::Tensor& rgb, const torch::Tensor& grid,
+                            const torch::Tensor& tau, const torch::Tensor& inputs);
   bool reference_normalization_ = false;
-  torch::Tensor* gesture_logits_out_ = nullptr;  // set by ForwardWithGesture for one call
 };
 TORCH_MODULE(Gesture2PathNet);
 
