@@ -63,6 +63,10 @@ void AddSimCommands(CLI::App& app, CLI::App& bench) {
                     "play this BVH motion-capture clip on the person (sim.person.bvh; implies "
                     "--scenario none): gesture_sheet.png shows the clip");
     cmd->add_option("--bvh-units", *units, "units of the clip: auto, cm or m")->capture_default_str();
+    auto bystanders = std::make_shared<int>(-1);
+    cmd->add_option("--bystanders", *bystanders,
+                    "people in the room besides the gesturing one (scenario.bystanders.count): "
+                    "top_down.png shows their tracks, drive_sheet.png the camera and the grid");
     auto sheet = std::make_shared<int>(0);
     cmd->add_option("--pool-sheet", *sheet,
                     "instead of an episode: write DIR/pool_sheet.png, participants 0..N-1 of "
@@ -75,6 +79,10 @@ void AddSimCommands(CLI::App& app, CLI::App& bench) {
         cfg.sim.person.Validate();
         *gesture = "none";
       }
+      if (*bystanders >= 0) {
+        cfg.scenario.bystanders.count = *bystanders;
+        cfg.scenario.bystanders.Validate();
+      }
       opts->gesture = sim::ParseGesture(*gesture);
       opts->pool = sim::ParsePool(*pool);
       if (*sheet > 0) return WritePoolSheet(cfg, *opts, *sheet);
@@ -82,6 +90,7 @@ void AddSimCommands(CLI::App& app, CLI::App& bench) {
       std::printf("steps %d  collided %s  reached_goal %s\n  %s\n  %s\n  %s\n", r.steps,
                   r.collided ? "yes" : "no", r.reached_goal ? "yes" : "no",
                   r.frames_dir.c_str(), r.contact_sheet.c_str(), r.top_down.c_str());
+      if (!r.drive_sheet.empty()) std::printf("  %s\n", r.drive_sheet.c_str());
     });
   }
   {

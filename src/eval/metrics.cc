@@ -48,6 +48,25 @@ EpisodeMetrics ComputeMetrics(const judge::JudgeInput& in, const judge::Verdict&
     if (clearance < config.intimate_m) m.time_within_045_s += dt;
     if (clearance < config.personal_m) m.time_within_12_s += dt;
   }
+  // ... and to each bystander
+  m.bystanders.assign(in.bystanders.size(), {});
+  for (size_t b = 0; b < in.bystanders.size(); ++b) {
+    PersonSafety& ps = m.bystanders[b];
+    ps.min_clearance_m = std::numeric_limits<double>::infinity();
+    bool touching = false;
+    for (int i = 0; i < n; ++i) {
+      const Pose2 X_WB = judge::PersonAt(in.bystanders[b], t[i]);
+      const double clearance = (X[i].translation() - X_WB.translation()).norm() -
+                               in.robot_radius_m - in.person_radius_m;
+      ps.min_clearance_m = std::min(ps.min_clearance_m, clearance);
+      ps.collisions += clearance < 0 && !touching;
+      touching = clearance < 0;
+      if (i + 1 == n) break;
+      const double dt = t[i + 1] - t[i];
+      if (clearance < config.intimate_m) ps.time_within_045_s += dt;
+      if (clearance < config.personal_m) ps.time_within_12_s += dt;
+    }
+  }
 
   // path irregularity: heading turned beyond the initial turn a straight path needs
   double turned = 0;
@@ -126,6 +145,14 @@ nlohmann::ordered_json ToJson(const EpisodeMetrics& m) {
   for (const auto& name : MetricNames()) {
     const double v = MetricValue(m, name);
     j[name] = std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+  }
+  if (!m.bystanders.empty()) {  // only with bystanders: metrics without them read as before
+    auto& people = j["bystanders"] = nlohmann::ordered_json::array();
+    for (const PersonSafety& ps : m.bystanders)
+      people.push_back({{"min_clearance_m", ps.min_clearance_m},
+                        {"time_within_045_s", ps.time_within_045_s},
+                        {"time_within_12_s", ps.time_within_12_s},
+                        {"collisions", ps.collisions}});
   }
   return j;
 }

@@ -130,6 +130,9 @@ void ExpertConfig::Validate() const {
               reference_step_m > 0,
           "follow_speed_mps, follow_wait_m, pass_length_m, lookahead_m and reference_step_m "
           "must be > 0");
+  Require(std::isfinite(bystander_zone_m) && bystander_zone_m > 0 &&
+              std::isfinite(bystander_weight) && bystander_weight >= 0,
+          "bystander_zone_m must be > 0 and bystander_weight >= 0");
   Require(circle_speed_scale > 0 && follow_cruise_scale > 0,
           "circle_speed_scale and follow_cruise_scale must be > 0");
   Require(follow_lag_s >= 0 && follow_min_lead_m >= 0 && follow_settle_s >= 0,
@@ -179,6 +182,12 @@ Teleoperator::Teleoperator(const ExpertConfig& config, const sim::Scenario& scen
   RobotDescription follow = robot;
   follow.v_max = std::min(robot.v_max, config_.follow_speed_mps);
   follow_mpc_ = std::make_unique<mpc::MpcController>(config_.mpc, follow);
+  if (!scenario.bystanders.empty()) {
+    const mpc::SocialCostConfig social{config_.bystander_weight, config_.bystander_zone_m};
+    mpc_->AddTerm(std::make_unique<mpc::SocialCost>(social));
+    follow_mpc_->AddTerm(std::make_unique<mpc::SocialCost>(social));
+    people_.reserve(size_t(sim::kMaxBystanders));
+  }
   reference_.reserve(4096);
   reference_s_.reserve(4096);
   trail_.reserve(4096);
@@ -287,6 +296,17 @@ Twist Teleoperator::Act(const sim::Observation& obs, const sim::StepInfo& info) 
 
   // track it with the MPC in the robot frame of this step's egocentric grid
   field_.Update(obs.occupancy);
+  if (!scenario_.bystanders.empty()) {
+    people_.clear();
+    const double c = std::cos(obs.pose.theta), s = std::sin(obs.pose.theta);
+    for (int i = 0; i < info.num_bystanders; ++i) {
+      const sim::BystanderInfo& b = info.bystanders[size_t(i)];
+      const Eigen::Vector2d v = b.velocity_W;
+      people_.push_back({obs.pose.InverseTransformPoint(b.X_WH.translation()),
+                         Eigen::Vector2d(c * v.x() + s * v.y(), -s * v.x() + c * v.y())});
+    }
+    controller->SetPeople(people_);
+  }
   const Eigen::Vector2d wp_R = obs.pose.InverseTransformPoint(waypoint_W_);
   last_ = &controller->Solve(Pose2(), obs.velocity, wp_R, field_);
   return last_->command;
@@ -298,6 +318,7 @@ void TruthRecorder::Clear() {
   t_.clear();
   robot_.clear();
   person_.clear();
+  bystanders_.clear();
   ever_collided_ = false;
   onset_ = -1.0;
 }
@@ -306,12 +327,19 @@ void TruthRecorder::Reserve(size_t steps) {
   t_.reserve(steps);
   robot_.reserve(steps);
   person_.reserve(steps);
+  for (auto& b : bystanders_) b.reserve(steps);
 }
 
 void TruthRecorder::Add(const sim::StepInfo& info) {
   t_.push_back(info.t);
   robot_.push_back(info.X_WR);
   person_.push_back(info.X_WH);
+  if (bystanders_.size() != size_t(info.num_bystanders)) {
+    // the first sample fixes who is there (a recorder cleared or new)
+    bystanders_.assign(size_t(info.num_bystanders), {});
+    for (auto& b : bystanders_) b.reserve(robot_.capacity());
+  }
+  for (int i = 0; i < info.num_bystanders; ++i) bystanders_[size_t(i)].push_back(info.bystanders[size_t(i)].X_WH);
   ever_collided_ = ever_collided_ || info.ever_collided || info.collision;
   if (info.gesture_onset_t >= 0) onset_ = info.gesture_onset_t;
 }
@@ -329,6 +357,7 @@ judge::JudgeInput TruthRecorder::JudgeInputFor(const sim::Scenario& scenario,
   in.start = scenario.start;
   in.goal = scenario.goal;
   in.gesture_start_s = std::max(0.0, onset_);
+  for (const auto& track : bystanders_) in.bystanders.push_back({t_, track});
   SetJudgeScene(layout, robot, person_radius_m, &in);
   return in;
 }

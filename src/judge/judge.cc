@@ -206,6 +206,9 @@ void MeasureTrack(const JudgeInput& in, const JudgeConfig& cfg, Verdict* out) {
   Verdict& v = *out;
   const size_t n = in.robot.t.size();
   bool touch_person = false, touch_wall = false, touch_obstacle = false;
+  std::vector<char> touch_bystander(in.bystanders.size(), 0);
+  v.bystanders = int(in.bystanders.size());
+  double min_bystander_distance = std::numeric_limits<double>::infinity();
   v.min_person_distance_m = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < n; ++i) {
     const Eigen::Vector2d p = in.robot.X_WR[i].translation();
@@ -235,8 +238,20 @@ void MeasureTrack(const JudgeInput& in, const JudgeConfig& cfg, Verdict* out) {
     touch_person = person;
     touch_wall = wall;
     touch_obstacle = obstacle;
+    for (size_t b = 0; b < in.bystanders.size(); ++b) {
+      const double db = (p - PersonAt(in.bystanders[b], in.robot.t[i]).translation()).norm();
+      min_bystander_distance = std::min(min_bystander_distance, db);
+      const bool contact = db < in.robot_radius_m + in.person_radius_m;
+      v.bystander_collisions += contact && !touch_bystander[b];
+      touch_bystander[b] = contact;
+    }
   }
-  v.collisions = v.person_collisions + v.wall_collisions + v.obstacle_collisions;
+  v.collisions =
+      v.person_collisions + v.wall_collisions + v.obstacle_collisions + v.bystander_collisions;
+  v.min_bystander_clearance_m =
+      in.bystanders.empty()
+          ? 0.0
+          : min_bystander_distance - in.robot_radius_m - in.person_radius_m;
   v.min_person_clearance_m = v.min_person_distance_m - in.robot_radius_m - in.person_radius_m;
   v.final_goal_distance_m = (in.robot.X_WR.back().translation() - in.goal).norm();
   const double straight = (in.goal - in.start.translation()).norm();
@@ -470,6 +485,9 @@ namespace {
 Verdict Measured(const JudgeInput& in, const JudgeConfig& cfg) {
   CheckSeries(in.robot.t, in.robot.X_WR, "robot");
   CheckSeries(in.person.t, in.person.X_WH, "person");
+  for (size_t b = 0; b < in.bystanders.size(); ++b)
+    CheckSeries(in.bystanders[b].t, in.bystanders[b].X_WH,
+                fmt::format("bystanders[{}]", b).c_str());
   Require(in.robot_radius_m >= 0 && in.person_radius_m >= 0, "judge: radii must be >= 0");
   Verdict v;
   v.gesture = in.gesture;
@@ -521,8 +539,11 @@ Verdict Judge(const JudgeInput& in, const JudgeConfig& cfg) {
     v.reason = fmt::format("goal not reached (final distance {:.2f} m, radius {:.2f} m)",
                            v.final_goal_distance_m, cfg.goal_radius_m);
   if (v.reason.empty() && v.collisions > 0)
-    v.reason = fmt::format("{} collision(s): person {}, walls {}, obstacles {}", v.collisions,
-                           v.person_collisions, v.wall_collisions, v.obstacle_collisions);
+    v.reason = fmt::format("{} collision(s): person {}, walls {}, obstacles {}{}", v.collisions,
+                           v.person_collisions, v.wall_collisions, v.obstacle_collisions,
+                           v.bystanders > 0
+                               ? fmt::format(", bystanders {}", v.bystander_collisions)
+                               : std::string());
   return v;
 }
 
@@ -548,6 +569,10 @@ nlohmann::ordered_json ToJson(const Verdict& v) {
   j["person_collisions"] = v.person_collisions;
   j["wall_collisions"] = v.wall_collisions;
   j["obstacle_collisions"] = v.obstacle_collisions;
+  if (v.bystanders > 0) {  // only with bystanders: a verdict without them reads as before
+    j["bystander_collisions"] = v.bystander_collisions;
+    j["min_bystander_clearance_m"] = v.min_bystander_clearance_m;
+  }
   j["min_person_clearance_m"] = v.min_person_clearance_m;
   j["min_person_distance_m"] = v.min_person_distance_m;
   j["path_length_m"] = v.path_length_m;

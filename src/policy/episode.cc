@@ -135,6 +135,14 @@ nlohmann::ordered_json ToJson(const EpisodeLog& log) {
   j["gesture_onset_s"] = log.gesture_onset_t;
   j["timed_out"] = log.timed_out;
   j["fallback_reasons"] = log.fallback_reasons;
+  if (!log.scenario.bystanders.empty()) {  // only with bystanders: a log without reads as before
+    auto& people = j["bystanders"] = nlohmann::ordered_json::array();
+    for (const sim::Bystander& b : log.scenario.bystanders)
+      people.push_back({{"kind", std::string(sim::BystanderKindName(b.kind))},
+                        {"gesture", std::string(sim::GestureName(b.gesture))},
+                        {"start", {b.pose.x, b.pose.y, b.pose.theta}}});
+  }
+  const auto& bystanders = log.truth.bystanders();
   auto& steps = j["steps"] = nlohmann::ordered_json::array();
   const auto& person = log.truth.person();
   for (size_t i = 0; i < log.steps.size(); ++i) {
@@ -146,6 +154,10 @@ nlohmann::ordered_json ToJson(const EpisodeLog& log) {
     o["vel"] = {s.velocity.v, s.velocity.w};
     o["target"] = {s.target_W.x(), s.target_W.y()};
     if (i < person.size()) o["person"] = {person[i].x, person[i].y, person[i].theta};
+    if (!bystanders.empty() && i < bystanders.front().size()) {
+      auto& at = o["bystanders"] = nlohmann::ordered_json::array();
+      for (const auto& track : bystanders) at.push_back({track[i].x, track[i].y, track[i].theta});
+    }
     o["predicted"] = s.predicted;
     o["fallback"] = s.fallback;
     o["mpc_status"] = std::string(mpc::ToString(s.mpc_status));
@@ -172,6 +184,14 @@ void DrawEpisode(Canvas* c, const EpisodeLog& log, const sim::SceneLayout& layou
   c->WorldPolyline(person, Color::Rgb(0, 0, 0), 1.5, true);
   c->WorldCircle(sc.person.translation(), 0.25, Color::Rgb(0, 0, 0));
   if (!person.empty()) c->WorldCircleOutline(person.back(), 0.25, Color::Rgb(0, 0, 0), 1.5);
+  // the bystanders' tracks (teal) and where they ended
+  for (const auto& track : log.truth.bystanders()) {
+    std::vector<Eigen::Vector2d> pts;
+    for (const Pose2& p : track) pts.push_back(p.translation());
+    if (pts.empty()) continue;
+    c->WorldPolyline(pts, Color::Rgb(0, 140, 140, 0.7), 1.2);
+    c->WorldCircle(pts.back(), 0.25, Color::Rgb(0, 130, 130, 0.8));
+  }
   // predicted waypoints (light) and the targets the MPC drove to
   if (draw_predictions) {
     for (const auto& p : log.predictions) c->WorldPolyline(p.path_W, Color::Rgb(255, 150, 40, 0.5), 1.0);

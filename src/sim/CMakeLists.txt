@@ -12,6 +12,6 @@ set_target_properties(mujoco::mujoco PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "$
 find_library(G2P_EGL_LIBRARY EGL REQUIRED)
 g2p_module(NAME sim
   SOURCES config.cc person.cc scene.cc lidar.cc scenario.cc world.cc egl_context.cc bvh.cc
-          figures.cc benchmark.cc
+          figures.cc benchmark.cc crowd.cc
   DEPS g2p::core g2p::grid Eigen3::Eigen
   PRIVATE_DEPS mujoco::mujoco ${G2P_EGL_LIBRARY} fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json)

@@ -154,6 +154,33 @@ void ScenarioConfig::Validate() const {
   Require(follow_end_fraction > 0 && follow_end_fraction <= 1.5,
           "follow_end_fraction must be in (0, 1.5], got {}", follow_end_fraction);
   Require(follow_end_radius > 0, "follow_end_radius must be > 0 m, got {}", follow_end_radius);
+  bystanders.Validate();
+}
+
+void BystanderConfig::Validate() const {
+  Require(count >= 0 && count <= kMaxBystanders, "bystanders.count must be in [0, {}], got {}",
+          kMaxBystanders, count);
+  Require(!kinds.empty(), "bystanders.kinds must list at least one kind");
+  for (const std::string& k : kinds)
+    Require(k == "walker" || k == "standing" || k == "pair" || k == "gesture_away",
+            "bystanders.kinds: unknown kind '{}' (known: walker, standing, pair, gesture_away)",
+            k);
+  RequireRange(walk_speed, "bystanders.walk_speed");
+  Require(walk_speed[0] > 0 && walk_speed[1] <= 3,
+          "bystanders.walk_speed must lie in (0, 3] m/s, got [{}, {}]", walk_speed[0],
+          walk_speed[1]);
+  Require(std::isfinite(route_clearance_m) && route_clearance_m >= 0,
+          "bystanders.route_clearance_m must be >= 0, got {}", route_clearance_m);
+  Require(std::isfinite(person_clearance_m) && person_clearance_m >= 0.6,
+          "bystanders.person_clearance_m must be >= 0.6, got {}", person_clearance_m);
+  Require(std::isfinite(wall_margin_m) && wall_margin_m >= 0.3,
+          "bystanders.wall_margin_m must be >= 0.3, got {}", wall_margin_m);
+  Require(std::isfinite(pair_distance_m) && pair_distance_m >= 0.6 && pair_distance_m <= 3,
+          "bystanders.pair_distance_m must be in [0.6, 3], got {}", pair_distance_m);
+  Require(std::isfinite(gesture_period_s) && gesture_period_s >= 3,
+          "bystanders.gesture_period_s must be >= 3, got {}", gesture_period_s);
+  Require(pool == "train" || pool == "eval" || pool == "hard",
+          "bystanders.pool must be train, eval or hard, got '{}'", pool);
 }
 
 }  // namespace g2p::sim

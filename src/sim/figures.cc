@@ -61,7 +61,8 @@ void DrawRoom(Canvas* c, const SceneLayout& L) {
 
 void DrawTopDown(const SceneLayout& L, const Scenario& sc, const RobotConfig& robot,
                  const std::vector<Pose2>& robot_track, const std::vector<Pose2>& person_track,
-                 const std::array<Footprint, kNumSegments>* fp, const std::string& path) {
+                 const std::array<Footprint, kNumSegments>* fp, const std::string& path,
+                 const std::vector<std::vector<Pose2>>& bystander_tracks) {
   Canvas c(960, 760);
   c.Clear(Color::Rgb(255, 255, 255));
   c.SetView(L.x_min - 0.5, L.y_min - 0.5, L.x_max + 0.5, L.y_max + 0.5, 30);
@@ -97,6 +98,27 @@ void DrawTopDown(const SceneLayout& L, const Scenario& sc, const RobotConfig& ro
     const Pose2& p = person_track.back();
     c.WorldArrow(p.translation(), p * Eigen::Vector2d(0.6, 0), Color::Rgb(200, 120, 0), 2.0);
   }
+  // bystanders: their tracks in teal, a body disc and facing arrow where they ended, a label
+  for (size_t i = 0; i < bystander_tracks.size() && i < sc.bystanders.size(); ++i) {
+    const std::vector<Pose2>& tr = bystander_tracks[i];
+    if (tr.empty()) continue;
+    if (tr.size() > 1) {
+      std::vector<Eigen::Vector2d> pts;
+      for (const Pose2& p : tr) pts.push_back(p.translation());
+      c.WorldPolyline(pts, Color::Rgb(0, 140, 140, 0.8), 1.5);
+    }
+    const Pose2& p = tr.back();
+    c.WorldCircle(p.translation(), 0.25, Color::Rgb(0, 120, 120, 0.85));
+    c.WorldArrow(p.translation(), p * Eigen::Vector2d(0.5, 0), Color::Rgb(0, 90, 90), 2.0);
+    const Eigen::Vector2d px = c.ToPixel(p.translation() + Eigen::Vector2d(0.3, 0.3));
+    const Bystander& b = sc.bystanders[i];
+    c.Text(px.x(), px.y(),
+           fmt::format("{}{}", BystanderKindName(b.kind),
+                       b.kind == BystanderKind::kGestureAway
+                           ? fmt::format(" ({})", GestureName(b.gesture))
+                           : std::string()),
+           12, Color::Rgb(0, 90, 90));
+  }
   // robot track and final footprint
   if (robot_track.size() > 1) {
     std::vector<Eigen::Vector2d> pts;
@@ -126,7 +148,36 @@ struct DemoRecording {
   std::vector<Image> frames;
   std::vector<double> times;
   std::vector<Pose2> robot_track, person_track;
+  std::vector<Image> grids;                        // the occupancy grid of each frame
+  std::vector<std::vector<Pose2>> bystander_tracks;  // one per bystander
 };
+
+// RGB copy of a grey or RGB image
+Image AsRgb(const Image& im) {
+  if (im.channels == 3) return im;
+  Image out(im.width, im.height, 3);
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x)
+      for (int ch = 0; ch < 3; ++ch) out.at(x, y)[ch] = im.at(x, y)[0];
+  return out;
+}
+
+// the drive as the robot sensed it: 8 moments over its first two thirds (where the people are
+// in view), the camera frame above its occupancy grid
+Image DriveSheet(const DemoRecording& rec, int upscale) {
+  const size_t n = std::min(rec.frames.size(), rec.grids.size());
+  std::vector<Image> cams, grids;
+  for (int i = 0; i < 8 && n > 0; ++i) {
+    const size_t k = std::min(n - 1, size_t(double(i) * 0.65 * double(n - 1) / 7.0 + 0.5));
+    const Image cam = Upscale(rec.frames[k], upscale);
+    const Image grid = AsRgb(rec.grids[k]);
+    cams.push_back(cam);
+    grids.push_back(Upscale(grid, std::max(1, cam.width / std::max(1, grid.width))));
+  }
+  std::vector<Image> all = cams;
+  all.insert(all.end(), grids.begin(), grids.end());
+  return ContactSheet(all, int(cams.size()), 4);
+}
 
 // drives the robot toward a via point beside the person on its right, then to the goal,
 // writing each step's camera frame and occupancy grid; sets the steps, collided and
@@ -136,6 +187,12 @@ void DriveDemo(World& world, const Scenario& sc, const DemoOptions& o, Observati
   Observation& obs = *obs_io;
   rec->robot_track = {obs.pose};
   rec->person_track = {info->X_WH};
+  rec->bystander_tracks.assign(size_t(info->num_bystanders), {});
+  auto track_bystanders = [&] {
+    for (int i = 0; i < info->num_bystanders; ++i)
+      rec->bystander_tracks[size_t(i)].push_back(info->bystanders[size_t(i)].X_WH);
+  };
+  track_bystanders();
   const Eigen::Vector2d to_goal = (sc.goal - sc.start.translation()).normalized();
   const Eigen::Vector2d right(to_goal.y(), -to_goal.x());
   const Eigen::Vector2d via = sc.person.translation() + o.pass_offset * right;
@@ -147,8 +204,8 @@ void DriveDemo(World& world, const Scenario& sc, const DemoOptions& o, Observati
       rec->times.push_back(obs.t);
       WritePng(fmt::format("{}/cam_{:04d}.png", result->frames_dir, k), rec->frames.back());
     }
-    WritePng(fmt::format("{}/occ_{:04d}.png", result->frames_dir, k),
-             OccupancyImage(obs.occupancy));
+    rec->grids.push_back(OccupancyImage(obs.occupancy));
+    WritePng(fmt::format("{}/occ_{:04d}.png", result->frames_dir, k), rec->grids.back());
   };
   save(0);
   int k = 0;
@@ -160,6 +217,7 @@ void DriveDemo(World& world, const Scenario& sc, const DemoOptions& o, Observati
     obs = world.Step({o.speed, std::clamp(1.5 * heading_error, -0.8, 0.8)}, info);
     rec->robot_track.push_back(obs.pose);
     rec->person_track.push_back(info->X_WH);
+    track_bystanders();
     result->collided = result->collided || info->collision;
     save(k);
     if (o.steps == 0 && info->at_goal) {
@@ -254,7 +312,11 @@ DemoResult RunSimDemo(const SimConfig& sim_config, const ScenarioConfig& scenari
   result.top_down = o.out_dir + "/top_down.png";
   const std::array<Footprint, kNumSegments> fp = HoldFootprint(world.person(), sc, obs.t);
   DrawTopDown(world.layout(), sc, sim_config.robot, rec.robot_track, rec.person_track, &fp,
-              result.top_down);
+              result.top_down, rec.bystander_tracks);
+  if (!sc.bystanders.empty() && !rec.frames.empty()) {
+    result.drive_sheet = o.out_dir + "/drive_sheet.png";
+    WritePng(result.drive_sheet, DriveSheet(rec, o.upscale));
+  }
   log::info("sim: {} steps, frames in {}, contact sheet {}, top-down {}", result.steps,
             result.frames_dir, result.contact_sheet, result.top_down);
   return result;

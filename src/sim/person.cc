@@ -560,8 +560,11 @@ void PersonAnimator::Walk(double tw, PersonPose* p) const {
     step_rate = 1.8 * std::sqrt(style_.walk_speed);
     stride = 0.45;
   }
-  // gait: legs swing in antiphase, arms opposite to the legs, pelvis bobs twice per cycle
-  const double ph = 2 * kPi * step_rate * tw * 0.5;
+  ApplyGait(2 * kPi * step_rate * tw * 0.5, stride, p);
+}
+
+void ApplyGait(double ph, double stride, PersonPose* p) {
+  // legs swing in antiphase, arms opposite to the legs, pelvis bobs twice per cycle
   const double sw = std::sin(ph);
   p->legs[0].flexion = stride * sw;
   p->legs[1].flexion = -stride * sw;

@@ -268,18 +268,20 @@ void AppendRobotXml(const SimConfig& cfg, std::string* out) {
                    fmt::arg("uz", std::cos(tilt)), fmt::arg("fovy", cam.fovy_deg));
 }
 
-// the person: one mocap body per segment; sizes and colours are set from the style at Reset
-void AppendPersonXml(std::string* out) {
+// a person: one mocap body per segment; sizes and colours are set from the style at Reset.
+// Bodies are named <body_prefix><segment>, geoms <geom_prefix><segment>_<k> (PersonNames).
+void AppendPersonXml(const std::string& body_prefix, const std::string& geom_prefix,
+                     std::string* out) {
   std::string& x = *out;
   auto geom = [&](const char* type, int seg, int k, const char* extra = "") {
     return fmt::format(
-        "      <geom name=\"pg_{}_{}\" type=\"{}\" group=\"{}\" size=\"0.05 0.05 0.05\" "
+        "      <geom name=\"{}{}_{}\" type=\"{}\" group=\"{}\" size=\"0.05 0.05 0.05\" "
         "rgba=\"0.5 0.5 0.5 1\" contype=\"0\" conaffinity=\"0\" {}/>\n",
-        SegmentName(seg), k, type, kGroupPerson, extra);
+        geom_prefix, SegmentName(seg), k, type, kGroupPerson, extra);
   };
   for (int s = 0; s < kNumSegments; ++s) {
-    x += fmt::format("    <body name=\"p_{}\" mocap=\"true\" pos=\"0 0 {}\">\n", SegmentName(s),
-                     -10 - s);
+    x += fmt::format("    <body name=\"{}{}\" mocap=\"true\" pos=\"0 0 {}\">\n", body_prefix,
+                     SegmentName(s), -10 - s);
     switch (s) {
       case kSegPelvis:
         x += geom("ellipsoid", s, 0);
@@ -309,14 +311,24 @@ void AppendPersonXml(std::string* out) {
 
 }  // namespace
 
-std::string BuildSceneXml(const SimConfig& cfg, const RoomConfig& room,
-                          const SceneLayout& L) {
+PersonNames PersonNamesOf(int person) {
+  if (person == 0) return {"p_", "pg_"};
+  return {fmt::format("b{}_", person - 1), fmt::format("bg{}_", person - 1)};
+}
+
+std::string BuildSceneXml(const SimConfig& cfg, const RoomConfig& room, const SceneLayout& L,
+                          int bystanders) {
+  Require(bystanders >= 0 && bystanders <= kMaxBystanders,
+          "the scene holds 0 to {} bystanders, got {}", kMaxBystanders, bystanders);
   std::string x;
   x.reserve(16384);
   AppendHeaderXml(cfg, room, L, &x);
   AppendStaticXml(room, L, &x);
   AppendRobotXml(cfg, &x);
-  AppendPersonXml(&x);
+  for (int i = 0; i <= bystanders; ++i) {
+    const PersonNames names = PersonNamesOf(i);
+    AppendPersonXml(names.body_prefix, names.geom_prefix, &x);
+  }
   x += "  </worldbody>\n</mujoco>\n";
   return x;
 }

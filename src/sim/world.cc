@@ -18,6 +18,7 @@
 #include "g2p/core/error.h"
 #include "g2p/core/log.h"
 #include "g2p/core/rng.h"
+#include "g2p/sim/crowd.h"
 #include "g2p/sim/lidar.h"
 #include "geometry.h"
 
@@ -51,6 +52,18 @@ struct PersonGeom {
   int k;
 };
 
+// a bystander's model ids and per-step state
+struct BystanderBody {
+  std::array<int, kNumSegments> seg_mocap{};
+  std::vector<PersonGeom> geoms;
+  PersonAnimator anim;
+  PersonPose pose;
+  SkeletonState skeleton;
+  std::array<Footprint, kNumSegments> footprint;
+  Pose2 prev_root;
+  int walker = -1;  // index into World::Impl::walkers, -1 for a standing person
+};
+
 }  // namespace
 
 void InstallMujocoHandlers() {
@@ -79,6 +92,10 @@ struct World::Impl {
   int robot_mocap = -1;
   std::array<int, kNumSegments> seg_mocap{};
   std::vector<PersonGeom> person_geoms;
+  int model_bystanders = 0;  // bystander bodies in the model
+  std::vector<BystanderBody> others;
+  std::vector<Walker> walkers;
+  std::vector<CrowdAgent> crowd;  // who the walkers avoid this step
   mjtByte lidar_groups[mjNGROUP] = {0};
   // episode
   Scenario scenario;
@@ -121,9 +138,26 @@ struct World::Impl {
     m = nullptr;
   }
 
-  void BuildModel(const RoomConfig& r) {
+  // the mocap ids and geoms of person `who` (0 the gesturing one, i >= 1 bystander i - 1)
+  void LookupPerson(int who, std::array<int, kNumSegments>* mocap,
+                    std::vector<PersonGeom>* geoms) {
+    const PersonNames names = PersonNamesOf(who);
+    geoms->clear();
+    for (int s = 0; s < kNumSegments; ++s) {
+      const std::string bname = names.body_prefix + std::string(SegmentName(s));
+      const int b = mj_name2id(m, mjOBJ_BODY, bname.c_str());
+      (*mocap)[s] = m->body_mocapid[b];
+      for (int k = 0; k < 4; ++k) {
+        const std::string gname = fmt::format("{}{}_{}", names.geom_prefix, SegmentName(s), k);
+        const int g = mj_name2id(m, mjOBJ_GEOM, gname.c_str());
+        if (g >= 0) geoms->push_back({g, s, k});
+      }
+    }
+  }
+
+  void BuildModel(const RoomConfig& r, int bystanders = 0) {
     SceneLayout new_layout = MakeLayout(r);
-    std::string new_xml = BuildSceneXml(cfg, r, new_layout);
+    std::string new_xml = BuildSceneXml(cfg, r, new_layout, bystanders);
     // compile from memory through a one-file VFS
     auto vfs = std::make_unique<mjVFS>();
     mj_defaultVFS(vfs.get());
@@ -146,17 +180,11 @@ struct World::Impl {
     // ids of the mocap bodies and person geoms
     const int robot_body = mj_name2id(m, mjOBJ_BODY, "robot");
     robot_mocap = m->body_mocapid[robot_body];
-    person_geoms.clear();
-    for (int s = 0; s < kNumSegments; ++s) {
-      const std::string bname = fmt::format("p_{}", SegmentName(s));
-      const int b = mj_name2id(m, mjOBJ_BODY, bname.c_str());
-      seg_mocap[s] = m->body_mocapid[b];
-      for (int k = 0; k < 4; ++k) {
-        const std::string gname = fmt::format("pg_{}_{}", SegmentName(s), k);
-        const int g = mj_name2id(m, mjOBJ_GEOM, gname.c_str());
-        if (g >= 0) person_geoms.push_back({g, s, k});
-      }
-    }
+    LookupPerson(0, &seg_mocap, &person_geoms);
+    model_bystanders = bystanders;
+    others.assign(size_t(bystanders), BystanderBody{});
+    for (int i = 0; i < bystanders; ++i)
+      LookupPerson(i + 1, &others[size_t(i)].seg_mocap, &others[size_t(i)].geoms);
     lidar_groups[kGroupStatic] = 1;
     lidar_groups[kGroupPerson] = 1;
     if (cfg.camera.enabled) MakeRenderer();
@@ -193,8 +221,8 @@ struct World::Impl {
     pixels.assign(n, 0);
   }
 
-  // the style decides the person's geom sizes, offsets and colours
-  void ApplyStyle(const ParticipantStyle& st) {
+  // the style decides a person's geom sizes, offsets and colours
+  void ApplyStyle(const std::vector<PersonGeom>& geoms, const ParticipantStyle& st) {
     const BodyDims dm = DimsFor(st);
     auto set = [&](int g, double s0, double s1, double s2, const Eigen::Vector3d& pos,
                    const std::array<double, 3>& rgb) {
@@ -219,7 +247,7 @@ struct World::Impl {
     };
     const Eigen::Vector3d o = Eigen::Vector3d::Zero();
     const double r = dm.head_radius;
-    for (const PersonGeom& pg : person_geoms) {
+    for (const PersonGeom& pg : geoms) {
       const int g = pg.id;
       switch (pg.seg) {
         case kSegPelvis:
@@ -290,6 +318,69 @@ struct World::Impl {
       SetMocap(seg_mocap[s], skeleton.seg_pos[s], skeleton.seg_quat[s]);
     PersonFootprint(person.dims(), skeleton, &footprint);
     info.phase = phase;
+  }
+
+  // the bystanders' animators and walkers for this episode
+  void SetupBystanders(uint64_t seed) {
+    walkers.clear();
+    for (size_t i = 0; i < scenario.bystanders.size(); ++i) {
+      const Bystander& b = scenario.bystanders[i];
+      BystanderBody& body = others[i];
+      ApplyStyle(body.geoms, b.style);
+      const Gesture g = b.kind == BystanderKind::kGestureAway ? b.gesture : Gesture::kNone;
+      body.anim = PersonAnimator(b.style, cfg.person, g, Distractor::kNone, b.pose, FollowPath{},
+                                 Rng::Stream(seed, "sim.bystander.idle", i).NextU64());
+      body.walker = -1;
+      if (b.kind == BystanderKind::kWalker) {
+        Walker w;
+        w.p = b.pose.translation();
+        w.yaw = b.pose.theta;
+        w.speed = b.speed;
+        w.a = b.a;
+        w.b = b.b;
+        w.gait_phase = 0.0;
+        body.walker = int(walkers.size());
+        walkers.push_back(w);
+      }
+    }
+  }
+
+  // walkers take a step (advance), then every bystander's pose, skeleton and footprint
+  void UpdateBystanders(bool advance) {
+    if (advance && !walkers.empty()) {
+      crowd.clear();
+      const double c = std::cos(X_WR.theta), s = std::sin(X_WR.theta);
+      crowd.push_back({cfg.robot.base_centre(X_WR),
+                       Eigen::Vector2d(vel_achieved.v * c, vel_achieved.v * s),
+                       cfg.robot.disc_radius()});
+      crowd.push_back({pose.root.translation(),
+                       Eigen::Vector2d((pose.root.x - X_WH_prev.x) / cfg.dt(),
+                                       (pose.root.y - X_WH_prev.y) / cfg.dt()),
+                       0.3});
+      for (const BystanderBody& b : others)
+        if (b.walker < 0) crowd.push_back({b.pose.root.translation(), Eigen::Vector2d::Zero(), 0.3});
+      StepWalkers(walkers, crowd, layout, CrowdParams{}, t, cfg.dt());
+    }
+    for (size_t i = 0; i < others.size(); ++i) {
+      BystanderBody& body = others[i];
+      const Bystander& b = scenario.bystanders[i];
+      if (b.kind == BystanderKind::kGestureAway) {
+        // the gesture again every period: its onset is the last one before t
+        const double k = std::max(0.0, std::floor((t - b.first_onset_s) / b.period_s));
+        body.anim.set_onset(b.first_onset_s + k * b.period_s);
+      }
+      body.anim.Evaluate(t, &body.pose, nullptr);
+      if (body.walker >= 0) {
+        const Walker& w = walkers[size_t(body.walker)];
+        body.pose.root = Pose2(w.p, w.yaw);
+        const double speed = w.v.norm();
+        if (speed > 0.05) ApplyGait(w.gait_phase, 0.45 * std::min(1.0, speed / 1.1), &body.pose);
+      }
+      ForwardKinematics(body.anim.dims(), body.pose, &body.skeleton);
+      for (int sg = 0; sg < kNumSegments; ++sg)
+        SetMocap(body.seg_mocap[sg], body.skeleton.seg_pos[sg], body.skeleton.seg_quat[sg]);
+      PersonFootprint(body.anim.dims(), body.skeleton, &body.footprint);
+    }
   }
 
   void UpdateRobotMocap() {
@@ -368,6 +459,15 @@ struct World::Impl {
       best = std::min(best, geom2::RectSegment(base, f.a, f.b) - f.radius);
     info.person_clearance = std::max(0.0, best);
     info.collision_person = best <= 0.0;
+    info.collision_bystander = false;
+    for (size_t i = 0; i < others.size(); ++i) {
+      double b = 1e300;
+      for (const Footprint& f : others[i].footprint)
+        b = std::min(b, geom2::RectSegment(base, f.a, f.b) - f.radius);
+      info.bystanders[i].clearance = std::max(0.0, b);
+      info.bystanders[i].collision = b <= 0.0;
+      info.collision_bystander = info.collision_bystander || b <= 0.0;
+    }
     double best_s = 1e300;
     int arg = -1;
     for (size_t i = 0; i < layout.obstacles.size(); ++i) {
@@ -381,7 +481,7 @@ struct World::Impl {
     info.static_clearance = std::max(0.0, best_s);
     info.nearest_obstacle = arg;
     info.collision_static = best_s <= 0.0;
-    info.collision = info.collision_person || info.collision_static;
+    info.collision = info.collision_person || info.collision_static || info.collision_bystander;
     ever_collided = ever_collided || info.collision;
   }
 
@@ -469,6 +569,15 @@ struct World::Impl {
                   : Eigen::Vector2d((pose.root.x - X_WH_prev.x) / cfg.dt(),
                                     (pose.root.y - X_WH_prev.y) / cfg.dt());
     info.keypoints_W = skeleton.keypoints;
+    info.num_bystanders = int(others.size());
+    for (size_t i = 0; i < others.size(); ++i) {
+      const Pose2& r = others[i].pose.root;
+      info.bystanders[i].X_WH = r;
+      info.bystanders[i].velocity_W =
+          step == 0 ? Eigen::Vector2d::Zero()
+                    : Eigen::Vector2d((r.x - others[i].prev_root.x) / cfg.dt(),
+                                      (r.y - others[i].prev_root.y) / cfg.dt());
+    }
     info.gesture = scenario.gesture;
     info.distractor = scenario.distractor;
     info.robot_moving_t = t_moving;
@@ -518,10 +627,12 @@ World World::Create(const SimConfig& config) {
 const Observation& World::Reset(const Scenario& sc, uint64_t seed) {
   Impl& w = *impl_;
   // a different room means a different model (and renderer context)
-  if (!(sc.room == w.room)) w.BuildModel(sc.room);
+  // ... and so does a different number of bystanders
+  if (!(sc.room == w.room) || int(sc.bystanders.size()) != w.model_bystanders)
+    w.BuildModel(sc.room, int(std::min<size_t>(sc.bystanders.size(), kMaxBystanders + 1)));
   ValidateScenario(sc, w.cfg.robot, w.layout);
   w.scenario = sc;
-  w.ApplyStyle(sc.style);
+  w.ApplyStyle(w.person_geoms, sc.style);
   const FollowPath follow = MakeFollowPath(sc.person.translation(), sc.person.theta, sc.follow_end,
                                            sc.style.arc_radius);
   w.person = PersonAnimator(sc.style, w.cfg.person, sc.gesture, sc.distractor, sc.person, follow,
@@ -543,6 +654,9 @@ const Observation& World::Reset(const Scenario& sc, uint64_t seed) {
   w.UpdateRobotMocap();
   w.UpdatePerson();
   w.X_WH_prev = w.pose.root;
+  w.SetupBystanders(seed);
+  w.UpdateBystanders(false);
+  for (BystanderBody& b : w.others) b.prev_root = b.pose.root;
   w.Sense();
   w.FillInfo();
   w.timings.total_ms = Ms(t0, Clock::now());
@@ -596,8 +710,10 @@ const Observation& World::Step(const Twist& command, StepInfo* info) {
   }
   const auto t1 = Clock::now();
   w.X_WH_prev = w.pose.root;
+  for (BystanderBody& b : w.others) b.prev_root = b.pose.root;
   w.UpdateRobotMocap();
   w.UpdatePerson();
+  w.UpdateBystanders(true);
   const auto t2 = Clock::now();
   w.Sense();
   const auto t3 = Clock::now();

@@ -6,7 +6,8 @@
 /// Definitions (frame P = the person's body frame at gesture onset, person's left = +y of P;
 /// "clearance" = robot-disc to person-disc distance, i.e. centre distance minus both radii):
 /// - Correct: `correct` = the judge's verdict (judge::Verdict::answered), `score` its graded score.
-/// - Safe: `min_clearance_m`; `time_within_045_s` / `time_within_12_s` = seconds with clearance
+/// - Safe (toward every person: the gesturing one in these fields, each bystander in
+///   `bystanders`): `min_clearance_m`; `time_within_045_s` / `time_within_12_s` = seconds with clearance
 ///   below 0.45 m (Hall's intimate zone) / 1.2 m (personal zone); `collisions` (judge events).
 /// - Clarity: `legibility_s` = seconds from gesture onset until the robot has committed to the
 ///   right answer and stays committed (left/right: on the correct side of P's x axis by at least
@@ -65,6 +66,14 @@ struct MetricsConfig {
   }
 };
 
+/// The Safe metrics toward one bystander (the same definitions as toward the person).
+struct PersonSafety {
+  double min_clearance_m = 0.0;
+  double time_within_045_s = 0.0;
+  double time_within_12_s = 0.0;
+  int collisions = 0;
+};
+
 struct EpisodeMetrics {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   // Correct
@@ -85,6 +94,9 @@ struct EpisodeMetrics {
   bool success = false;
   double path_length_m = 0.0;
   double jerk_rms = 0.0;
+  // Safe toward each bystander (JudgeInput::bystanders order; empty without bystanders). The
+  // judge's `collisions` above already counts contacts with them.
+  std::vector<PersonSafety> bystanders;
 };
 
 /// Computes the metrics. `speeds` are the executed forward speeds (m/s) at the trajectory's

@@ -17,6 +17,9 @@
 ///   `follow_distance` - speed * `follow_lag_s` behind them (the MPC lags behind its waypoint);
 ///   when the walk is done it closes up to `follow_distance` (the end region), then to the goal;
 /// - none: straight to the goal (the MPC passes the person on its own).
+/// Bystanders (Scenario::bystanders) are in the grid like everything else; on top, the operator
+/// keeps out of their personal zones: the MPC gets the social term (mpc::SocialCost,
+/// `bystander_zone_m`, `bystander_weight`) with their true positions and velocities every step.
 /// Operator variation (reaction delay, speed, clearance, circle radius and place, following
 /// distance) is drawn per episode from Rng::Stream(seed, "operator").
 
@@ -53,6 +56,10 @@ struct ExpertConfig {
   double pass_length_m = 1.5;      // left/right: the pass runs from x_P = +L to -L
   double lookahead_m = 1.0;        // waypoint distance ahead of the robot along the reference
   double reference_step_m = 0.05;  // spacing of the sampled reference
+  // bystanders: the operator sees them and keeps out of their personal zone (the MPC's social
+  // term on their true positions and velocities; added only when the scenario has bystanders)
+  double bystander_zone_m = 1.2;       // centre distance
+  double bystander_weight = 20.0;      // per m^2 inside the zone
   mpc::MpcConfig mpc;              // the tracking controller (v_max is set per episode)
 
   template <class V>
@@ -73,6 +80,8 @@ struct ExpertConfig {
     v("pass_length_m", pass_length_m, "left/right: half length of the pass, m");
     v("lookahead_m", lookahead_m, "waypoint look-ahead along the reference, m");
     v("reference_step_m", reference_step_m, "reference sampling step, m");
+    v("bystander_zone_m", bystander_zone_m, "bystanders: personal zone the operator keeps, m");
+    v("bystander_weight", bystander_weight, "bystanders: weight of the social term inside it");
     v("mpc", mpc, "the tracking MPC");
   }
   void Validate() const;
@@ -130,6 +139,7 @@ class Teleoperator {
   double walk_end_t_ = -1.0;
   Eigen::Vector2d waypoint_W_ = Eigen::Vector2d::Zero();
   const mpc::MpcResult* last_ = nullptr;
+  std::vector<mpc::PersonState> people_;  // the bystanders in the robot frame, this step
 };
 
 }  // namespace g2p::expert

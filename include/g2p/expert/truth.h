@@ -30,11 +30,13 @@ class TruthRecorder {
   const std::vector<double>& t() const { return t_; }
   const std::vector<Pose2>& robot() const { return robot_; }
   const std::vector<Pose2>& person() const { return person_; }
+  /// The bystanders' tracks, one per bystander, at the times of t().
+  const std::vector<std::vector<Pose2>>& bystanders() const { return bystanders_; }
   bool ever_collided() const { return ever_collided_; }
   double gesture_onset_t() const { return onset_; }
 
-  /// The judge's input: the recorded tracks, the scenario's start/goal/gesture, the person disc
-  /// (radius `person_radius_m`), the robot disc circumscribing the base, the floor as the room
+  /// The judge's input: the recorded tracks (the bystanders' too), the scenario's
+  /// start/goal/gesture, the person disc (radius `person_radius_m`, the bystanders' alike), the robot disc circumscribing the base, the floor as the room
   /// box and the circular obstacles. gesture_start_s = the recorded onset (0 when none).
   judge::JudgeInput JudgeInputFor(const sim::Scenario& scenario, const sim::SceneLayout& layout,
                                   const sim::RobotConfig& robot,
@@ -43,6 +45,7 @@ class TruthRecorder {
  private:
   std::vector<double> t_;
   std::vector<Pose2> robot_, person_;
+  std::vector<std::vector<Pose2>> bystanders_;
   bool ever_collided_ = false;
   double onset_ = -1.0;
 };

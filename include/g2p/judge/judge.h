@@ -38,8 +38,9 @@
 ///   score = 1 - clamp((ratio - 1) / (none_max_path_ratio - 1), 0, 1), 0 with a loop or a side.
 ///
 /// Besides the gesture: goal reached (within `goal_radius_m` at some sample), collisions (rising
-/// edges of contact with the person disc, the room walls or obstacle discs, for the robot disc of
-/// `robot_radius_m`) and the minimum clearance to the person (centre distance minus both radii).
+/// edges of contact with the person disc, the room walls, obstacle discs or a bystander's disc, for
+/// the robot disc of `robot_radius_m`) and the minimum clearance to the person and to the
+/// bystanders (centre distance minus both radii).
 /// `Verdict::passed` = answered && goal_reached && collisions == 0.
 
 #include <Eigen/Core>
@@ -95,6 +96,7 @@ struct JudgeInput {
   double person_radius_m = 0.25;   // person footprint disc
   std::optional<Box> room;         // walls; no wall check when absent
   std::vector<Disc> obstacles;     // static obstacles besides the person
+  std::vector<PersonTrack> bystanders;  // other people in the room (discs of person_radius_m)
 };
 
 /// Thresholds of the judges (a config struct: YAML section `judge:`).
@@ -177,8 +179,11 @@ struct Verdict {
   bool goal_reached = false;
   double time_to_goal_s = -1.0;  // first time within goal_radius_m, -1 when never
   double final_goal_distance_m = 0.0;
-  int collisions = 0;  // person + wall + obstacle contact events
+  int collisions = 0;  // person + wall + obstacle + bystander contact events
   int person_collisions = 0, wall_collisions = 0, obstacle_collisions = 0;
+  int bystanders = 0;             // JudgeInput::bystanders.size()
+  int bystander_collisions = 0;   // contact events with any bystander
+  double min_bystander_clearance_m = 0.0;  // over all bystanders (0 when there are none)
   double min_person_clearance_m = 0.0;  // min centre distance minus both radii
   double min_person_distance_m = 0.0;   // min centre distance
   double path_length_m = 0.0;

@@ -15,6 +15,9 @@
 
 namespace g2p::sim {
 
+/// The most bystanders a scene holds (their mocap bodies are made per scene).
+inline constexpr int kMaxBystanders = 6;
+
 /// A round pillar standing on the floor (world frame, metres).
 struct PillarConfig {
   double x = 0.0, y = 0.0;
@@ -339,6 +342,45 @@ struct ParticipantPools {
   }
 };
 
+/// Bystanders (`scenario.bystanders`): people in the room besides the gesturing one, none by
+/// default. `count` people are drawn in turn from `kinds` (a pair takes two places):
+/// - walker: walks back and forth across the robot's route between two points near the side
+///   walls at `walk_speed`, avoiding the robot, the other people and the walls (sim/crowd.h);
+/// - standing: stands off the route, idling, facing anywhere;
+/// - pair: two people facing each other `pair_distance_m` apart off the route, talking (idle
+///   sway, head turns, the odd hand movement);
+/// - gesture_away: stands off the route turned away from the robot and makes a gesture
+///   (circle, left or right) at someone else, every `gesture_period_s`.
+/// Their looks are drawn from `pool`'s participant ranges with ids no study participant has;
+/// their places from Rng::Stream(scenario seed + `seed`, "sim.bystanders"), so changing `seed`
+/// changes the bystanders and nothing else.
+struct BystanderConfig {
+  int count = 0;
+  std::vector<std::string> kinds = {"walker"};
+  uint64_t seed = 0;
+  std::array<double, 2> walk_speed = {0.8, 1.5};   // m/s, drawn per walker
+  double route_clearance_m = 1.8;    // standing people keep this far from the robot's route
+  double person_clearance_m = 1.6;   // ... and from the gesturing person (centre distance)
+  double wall_margin_m = 0.6;        // walkers turn this far from the walls
+  double pair_distance_m = 1.1;      // m between the two people of a pair
+  double gesture_period_s = 7.0;     // gesture_away: a gesture every this many seconds
+  std::string pool = "eval";         // whose ranges their looks are drawn from
+  template <class V>
+  void Visit(V& v) {
+    v("count", count, "people besides the gesturing one (0: none)");
+    v("kinds", kinds, "drawn in turn: walker, standing, pair (two people), gesture_away");
+    v("seed", seed, "added to the scenario seed for the bystanders' draws");
+    v("walk_speed", walk_speed, "[lo, hi] walkers' preferred speed, m/s");
+    v("route_clearance_m", route_clearance_m, "standing bystanders' distance from the route, m");
+    v("person_clearance_m", person_clearance_m, "bystanders' distance from the gesturing person, m");
+    v("wall_margin_m", wall_margin_m, "walkers turn this far from the walls, m");
+    v("pair_distance_m", pair_distance_m, "distance between the two people of a pair, m");
+    v("gesture_period_s", gesture_period_s, "gesture_away: seconds between gestures");
+    v("pool", pool, "participant ranges the bystanders' looks come from: train|eval|hard");
+  }
+  void Validate() const;
+};
+
 struct ScenarioConfig {
   std::array<double, 2> person_x = {-0.3, 0.3};         // m, person position around the centre
   std::array<double, 2> person_y = {-0.3, 0.3};
@@ -354,6 +396,7 @@ struct ScenarioConfig {
   double follow_end_lateral = 1.2;                       // m, end region offset to the arc's side
   double follow_end_radius = 0.8;                        // m
   ParticipantPools participants;                         // who the people are, per pool
+  BystanderConfig bystanders;                            // other people in the room (none)
   template <class V>
   void Visit(V& v) {
     v("person_x", person_x, "[lo, hi] person x, m");
@@ -370,6 +413,7 @@ struct ScenarioConfig {
     v("follow_end_lateral", follow_end_lateral, "follow: end region lateral offset, m");
     v("follow_end_radius", follow_end_radius, "follow: end region radius, m");
     v("participants", participants, "the ranges each pool's participants are drawn from");
+    v("bystanders", bystanders, "people in the room besides the gesturing one");
   }
   void Validate() const;
 };

@@ -19,11 +19,13 @@ void DrawRoom(Canvas* canvas, const SceneLayout& layout);
 
 /// A top-down picture of an episode: floor and obstacles, start (red) and goal region (blue), the
 /// robot's track and final footprint, the person's track and body footprint (black), and the
-/// follow end region (dashed). Written as PNG to `path`.
+/// follow end region (dashed), and each bystander's track (teal) with their body, facing and kind
+/// where they ended. Written as PNG to `path`.
 void DrawTopDown(const SceneLayout& layout, const Scenario& scenario, const RobotConfig& robot,
                  const std::vector<Pose2>& robot_track, const std::vector<Pose2>& person_track,
                  const std::array<Footprint, kNumSegments>* person_footprint,
-                 const std::string& path);
+                 const std::string& path,
+                 const std::vector<std::vector<Pose2>>& bystander_tracks = {});
 
 struct DemoOptions {
   std::string out_dir;            // required; created when missing
@@ -40,6 +42,7 @@ struct DemoOptions {
 struct DemoResult {
   int steps = 0;
   std::string frames_dir, contact_sheet, top_down;
+  std::string drive_sheet;  // with bystanders: 8 camera frames above their occupancy grids
   bool collided = false;
   bool reached_goal = false;
 };

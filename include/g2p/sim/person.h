@@ -131,6 +131,11 @@ struct SkeletonState {
 };
 void ForwardKinematics(const BodyDims& dims, const PersonPose& pose, SkeletonState* out);
 
+/// The walking gait over a pose (the follow walk's and the walking bystanders'): legs swing in
+/// antiphase with `stride` (rad of hip flexion) at gait phase `phase` (rad; pi per step), arms
+/// opposite to the legs, the pelvis bobs twice per cycle.
+void ApplyGait(double phase, double stride, PersonPose* pose);
+
 /// A planar footprint part (a capsule or sphere projected onto the floor): the stadium around
 /// segment [a, b] with `radius`, world frame. Used for clearance.
 struct Footprint {

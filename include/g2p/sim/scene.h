@@ -42,10 +42,18 @@ struct SceneLayout {
 /// g2p::Error when the map cannot be read.
 SceneLayout MakeLayout(const RoomConfig& room);
 
-/// The MJCF text of the whole scene. Person geoms are placeholders; World sets their sizes and
-/// colours from the participant style at Reset.
+/// The MJCF text of the whole scene with the gesturing person and `bystanders` more people.
+/// Person geoms are placeholders; World sets their sizes and colours from the participant style
+/// at Reset. Throws g2p::Error unless 0 <= bystanders <= kMaxBystanders.
 std::string BuildSceneXml(const SimConfig& config, const RoomConfig& room,
-                          const SceneLayout& layout);
+                          const SceneLayout& layout, int bystanders = 0);
+
+/// The MJCF names of person `person` (0 the gesturing person, i >= 1 bystander i - 1): mocap
+/// bodies <body_prefix><segment name>, geoms <geom_prefix><segment name>_<k>.
+struct PersonNames {
+  std::string body_prefix, geom_prefix;
+};
+PersonNames PersonNamesOf(int person);
 
 /// Distance from a point to the nearest obstacle's surface (m; 0 when inside one), and the index
 /// of that obstacle in `layout.obstacles` (-1 when there is none).

@@ -55,6 +55,14 @@ struct Observation {
   std::vector<Channel> channels;  // the low-dimensional sensors of sim.sensors (none by default)
 };
 
+/// A bystander's truth after a Reset or Step (the first StepInfo::num_bystanders entries).
+struct BystanderInfo {
+  Pose2 X_WH;                                            // body frame (x = facing)
+  Eigen::Vector2d velocity_W = Eigen::Vector2d::Zero();  // m/s, world frame
+  double clearance = 0.0;   // m, robot base footprint to their nearest body part (0: contact)
+  bool collision = false;   // footprints overlap
+};
+
 /// Privileged truth after a Reset or Step (for experts, judges and metrics). Allocation-free.
 struct StepInfo {
   int64_t step = 0;
@@ -74,7 +82,10 @@ struct StepInfo {
   int nearest_obstacle = -1;      // index into World::layout().obstacles
   bool collision_person = false;  // footprints overlap
   bool collision_static = false;
-  bool collision = false;         // either of the above
+  bool collision_bystander = false;  // the robot touches a bystander
+  bool collision = false;         // any of the above
+  int num_bystanders = 0;         // Scenario::bystanders.size()
+  std::array<BystanderInfo, kMaxBystanders> bystanders{};
   bool ever_collided = false;     // any collision since Reset
   double goal_distance = 0.0;     // m from the robot centre to the goal
   bool at_goal = false;           // within Scenario::goal_radius
@@ -83,6 +94,25 @@ struct StepInfo {
   double end_region_radius = 0.0;
   bool person_in_end_region = false;
   bool robot_in_end_region = false;
+};
+
+enum class BystanderKind { kWalker = 0, kStanding, kPair, kGestureAway };
+std::string_view BystanderKindName(BystanderKind k);
+/// "walker" | "standing" | "pair" | "gesture_away"; throws g2p::Error otherwise.
+BystanderKind ParseBystanderKind(std::string_view name);
+
+/// A person in the room besides the gesturing one (scenario.bystanders; see BystanderConfig).
+struct Bystander {
+  BystanderKind kind = BystanderKind::kStanding;
+  ParticipantStyle style;
+  Pose2 pose;                     // X_WH at t = 0
+  // walker: walks from `pose` to b, then back and forth between a and b at `speed`
+  Eigen::Vector2d a = Eigen::Vector2d::Zero(), b = Eigen::Vector2d::Zero();
+  double speed = 1.1;             // m/s
+  // gesture_away: the gesture made at someone else, first at `first_onset_s`, then every
+  // `period_s` (the person faces away from the robot's start)
+  Gesture gesture = Gesture::kNone;
+  double first_onset_s = 2.0, period_s = 7.0;
 };
 
 /// One episode's setup.
@@ -99,13 +129,15 @@ struct Scenario {
   ParticipantStyle style;         // DrawParticipant(participant_id, pool) unless edited
   Eigen::Vector2d follow_end = Eigen::Vector2d::Zero();  // end region centre (world)
   double follow_end_radius = 0.8; // m
+  std::vector<Bystander> bystanders;  // at most kMaxBystanders
 };
 
 /// A scenario drawn from `config` ranges for one gesture and participant: person near the room
 /// centre facing the start, start and goal on opposite sides (start at -x, goal at +x of the
 /// person), follow end region along person -> goal shifted to the person's original left.
-/// `gesture == kNone` gets a distractor with config.distractor_probability. Same arguments ->
-/// same scenario. Throws g2p::Error on bad config values or an invalid participant id.
+/// `gesture == kNone` gets a distractor with config.distractor_probability. The bystanders of
+/// config.bystanders come from their own stream (a scenario without them is unchanged). Same
+/// arguments -> same scenario. Throws g2p::Error on bad config values or an invalid participant id.
 Scenario MakeScenario(const ScenarioConfig& config, const RoomConfig& room, Gesture gesture,
                       int participant_id, Pool pool, uint64_t seed);
 
