@@ -4,7 +4,8 @@
 #   collect a demo-size dataset with the scripted expert -> train Gesture2Path -> run the study
 #   (Gesture2Path with the tuned loop and with the paper's loop, the multi-gesture network, the
 #   MPC baseline and the expert on held-out participants; four gestures and `none`) -> write the
-#   report -> the same study on the hard pool (people unlike the demonstrators).
+#   report -> the same study on the hard pool (people unlike the demonstrators) and with two
+#   walking bystanders in the room.
 # Each stage resumes when rerun (a finished one is skipped).
 # Usage: scripts/demo.sh [OUT_DIR]   (default out/demo). Set G2P_DEMO_FAST=1 for a smoke run, and
 # G2P_DEMO_OVERLAY=FILE.yaml to apply one more config last (configs/res256.yaml: at 256x256).
@@ -59,6 +60,10 @@ stage "study: paired evaluation and report"
 
 stage "study: the hard pool (held-out people unlike the demonstrators, scenario.participants.hard)"
 "$cli" study "${cfg[@]}" --models "$out/runs" --out "$out/report_hard" --set study.pool=hard
+
+stage "study: two walking bystanders in the room (scenario.bystanders; the networks never saw one)"
+"$cli" study "${cfg[@]}" --models "$out/runs" --out "$out/report_bystanders" \
+  --set scenario.bystanders.count=2 --set study.replay_participants=0
 
 printf '\n=== summary ===\n'
 echo "outputs in $out/ ($(( $(date +%s) - start )) s)"

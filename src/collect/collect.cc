@@ -118,6 +118,7 @@ const char* AttemptFailureName(AttemptFailure f) {
     case AttemptFailure::kTimeout: return "timeout";
     case AttemptFailure::kCollisionPerson: return "collision with the person";
     case AttemptFailure::kCollisionRoom: return "collision with the room";
+    case AttemptFailure::kCollisionBystander: return "collision with a bystander";
     case AttemptFailure::kCollision: return "collision";
     case AttemptFailure::kJudge: return "judge";
     case AttemptFailure::kDuration: return "duration";
@@ -135,6 +136,7 @@ std::string DescribeFailure(const AttemptResult& res, double dur, const CollectO
       return fmt::format("timeout: goal not reached in {:.0f} s", o.max_episode_s);
     case AttemptFailure::kCollisionPerson:
     case AttemptFailure::kCollisionRoom:
+    case AttemptFailure::kCollisionBystander:
     case AttemptFailure::kCollision: return std::string(AttemptFailureName(res.failure));
     case AttemptFailure::kJudge: return "judge: " + res.verdict.reason;
     case AttemptFailure::kDuration:
@@ -198,8 +200,9 @@ AttemptResult RunAttempt(sim::World& world, const CollectConfig& config,
   if (!run.timed_out()) record(run.observation(), Twist{}, world.info());
   const sim::StepInfo& info = world.info();
   if (run.end() == policy::EpisodeEnd::kCollision)
-    res.failure = info.collision_person ? AttemptFailure::kCollisionPerson
-                                        : AttemptFailure::kCollisionRoom;
+    res.failure = info.collision_person      ? AttemptFailure::kCollisionPerson
+                  : info.collision_bystander ? AttemptFailure::kCollisionBystander
+                                             : AttemptFailure::kCollisionRoom;
   if (run.timed_out()) res.failure = AttemptFailure::kTimeout;
   res.steps = int(e.length());
   e.gesture_onset_s = info.gesture_onset_t;  // sim time starts at 0 with the first sample

@@ -16,6 +16,36 @@ double SegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const
 
 }  // namespace
 
+namespace {
+
+// the Safe metrics toward each bystander: the same definitions as toward the person
+std::vector<PersonSafety> BystanderSafety(const judge::JudgeInput& in, const MetricsConfig& config) {
+  const auto& t = in.robot.t;
+  const auto& X = in.robot.X_WR;
+  const int n = static_cast<int>(t.size());
+  std::vector<PersonSafety> out(in.bystanders.size());
+  for (size_t b = 0; b < in.bystanders.size(); ++b) {
+    PersonSafety& ps = out[b];
+    ps.min_clearance_m = std::numeric_limits<double>::infinity();
+    bool touching = false;
+    for (int i = 0; i < n; ++i) {
+      const Pose2 X_WB = judge::PersonAt(in.bystanders[b], t[i]);
+      const double clearance = (X[i].translation() - X_WB.translation()).norm() -
+                               in.robot_radius_m - in.person_radius_m;
+      ps.min_clearance_m = std::min(ps.min_clearance_m, clearance);
+      ps.collisions += clearance < 0 && !touching;
+      touching = clearance < 0;
+      if (i + 1 == n) break;
+      const double dt = t[i + 1] - t[i];
+      if (clearance < config.intimate_m) ps.time_within_045_s += dt;
+      if (clearance < config.personal_m) ps.time_within_12_s += dt;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 EpisodeMetrics ComputeMetrics(const judge::JudgeInput& in, const judge::Verdict& verdict,
                               const std::vector<double>& speeds, const MetricsConfig& config,
                               const judge::JudgeConfig& jc) {
@@ -49,24 +79,7 @@ EpisodeMetrics ComputeMetrics(const judge::JudgeInput& in, const judge::Verdict&
     if (clearance < config.personal_m) m.time_within_12_s += dt;
   }
   // ... and to each bystander
-  m.bystanders.assign(in.bystanders.size(), {});
-  for (size_t b = 0; b < in.bystanders.size(); ++b) {
-    PersonSafety& ps = m.bystanders[b];
-    ps.min_clearance_m = std::numeric_limits<double>::infinity();
-    bool touching = false;
-    for (int i = 0; i < n; ++i) {
-      const Pose2 X_WB = judge::PersonAt(in.bystanders[b], t[i]);
-      const double clearance = (X[i].translation() - X_WB.translation()).norm() -
-                               in.robot_radius_m - in.person_radius_m;
-      ps.min_clearance_m = std::min(ps.min_clearance_m, clearance);
-      ps.collisions += clearance < 0 && !touching;
-      touching = clearance < 0;
-      if (i + 1 == n) break;
-      const double dt = t[i + 1] - t[i];
-      if (clearance < config.intimate_m) ps.time_within_045_s += dt;
-      if (clearance < config.personal_m) ps.time_within_12_s += dt;
-    }
-  }
+  m.bystanders = BystanderSafety(in, config);
 
   // path irregularity: heading turned beyond the initial turn a straight path needs
   double turned = 0;

@@ -226,6 +226,33 @@ Table PolicyTable(const Data& d, const nlohmann::ordered_json& pol) {
   return t;
 }
 
+// with bystanders: the Safe metrics toward them, per policy and gesture (empty without them)
+Table BystanderTable(const Data& d, const nlohmann::ordered_json& pol) {
+  Table t{{"policy", "gesture", "trials", "correct", "collisions (anyone)",
+           "bystander collisions", "closest to a bystander (m, mean / min)",
+           "s in bystanders' personal zones"}, {}};
+  for (const auto& f : d.families)
+    for (const auto& g : kGestureNames) {
+      const auto& j = Get(pol, {f, g});
+      if (j.is_null() || !j.contains("bystanders")) continue;
+      const auto& b = j["bystanders"];
+      t.rows.push_back({PolicyLabel(f), g, std::to_string(j["trials"].get<int>()),
+                        fmt::format("{:.0f}%", 100 * j["correct_rate"].get<double>()),
+                        std::to_string(j["collisions"].get<int>()),
+                        std::to_string(b["collisions"].get<int>()),
+                        Num(b["min_clearance_m_mean"].get<double>(), 2) + " / " +
+                            Num(b["min_clearance_m_min"].get<double>(), 2),
+                        Num(b["time_within_12_s_mean"].get<double>(), 1)});
+    }
+  return t;
+}
+
+const std::string kBystanderText =
+    "Bystanders walked, stood or gestured away from the robot in every trial "
+    "(scenario.bystanders). Collisions (anyone) count contacts with the person, the bystanders, "
+    "walls and obstacles; the last columns are the Safe metrics toward the bystanders (robot "
+    "disc to their disc, the closest of them per trial; seconds within 1.2 m of any of them).";
+
 // The paper's own statistics (g2p/eval/paper_stats.h) of each Gesture2Path family against the
 // MPC, with Fig. 7 (Q1-4 pooled) and Fig. 8 (per question) drawn like the paper's
 struct PaperSection {
@@ -322,6 +349,37 @@ std::string QuestionRules(const LikertConfig& c) {
       c.safe_full_m, c.clarity_worst_s, c.trust_worst_s);
 }
 
+// the Safe metrics toward the bystanders over a cell's trials (null when it had none)
+nlohmann::ordered_json BystanderSummary(const std::vector<const nlohmann::json*>& ts) {
+  int trials = 0, collisions = 0, collision_trials = 0;
+  std::vector<double> nearest, within;
+  for (const auto* t : ts) {
+    const auto& people = t->contains("metrics")
+                             ? (*t)["metrics"].value("bystanders", nlohmann::json::array())
+                             : nlohmann::json::array();
+    if (people.empty()) continue;
+    ++trials;
+    double closest = std::numeric_limits<double>::infinity(), zone = 0;
+    int hits = 0;
+    for (const auto& p : people) {
+      closest = std::min(closest, p["min_clearance_m"].get<double>());
+      zone += p["time_within_12_s"].get<double>();
+      hits += p["collisions"].get<int>();
+    }
+    nearest.push_back(closest);
+    within.push_back(zone);
+    collisions += hits;
+    collision_trials += hits > 0;
+  }
+  if (trials == 0) return nullptr;
+  return {{"trials", trials},
+          {"collisions", collisions},
+          {"collision_trials", collision_trials},
+          {"min_clearance_m_mean", Summarize(nearest).mean},
+          {"min_clearance_m_min", *std::min_element(nearest.begin(), nearest.end())},
+          {"time_within_12_s_mean", Summarize(within).mean}};
+}
+
 // per policy and gesture: the summary statistics of every metric, and the mean duration over the
 // MPC's (the paper's Table I ratios: 1.2-1.6)
 nlohmann::ordered_json SummarizePolicies(const Data& d) {
@@ -359,6 +417,8 @@ nlohmann::ordered_json SummarizePolicies(const Data& d) {
         answers[a] = answers[a].get<int>() + 1;
       }
       j["answers"] = answers;
+      // with bystanders: the Safe metrics toward them (every bystander of every trial)
+      if (auto b = BystanderSummary(ts); !b.is_null()) j["bystanders"] = b;
       auto& ms = j["metrics"];
       for (const auto& m : MetricNames()) {
         const Summary s = col(m);
@@ -623,7 +683,7 @@ std::vector<std::string> Shortfalls(nlohmann::ordered_json& pol) {
 struct ReportText {
   size_t trials = 0;
   std::string who;  // which participants
-  Table headline, policy_table, table1, anova_table;
+  Table headline, policy_table, table1, anova_table, bystander_table;
   std::vector<std::pair<std::string, Table>> metric_tables, confusion;
   PaperSection paper;
   std::vector<std::string> notes, figures, curves;
@@ -673,6 +733,8 @@ std::string ReportMarkdown(const ReportText& r, const Data& d, const ProjectConf
   md += ReplayLink(r, false);
   md += "## Headline: correctness per gesture\n\n" + r.headline.Markdown() + "\n";
   md += "## Policies per gesture\n\n" + r.policy_table.Markdown() + "\n";
+  if (!r.bystander_table.rows.empty())
+    md += "## Bystanders\n\n" + kBystanderText + "\n\n" + r.bystander_table.Markdown() + "\n";
   md += "## Answers given (confusion matrices)\n\n" + kConfusionText + "\n\n";
   for (const auto& [f, t] : r.confusion) md += "### " + PolicyLabel(f) + "\n\n" + t.Markdown() + "\n";
   md += fmt::format("## Table I: durations and paired t-tests (Gesture2Path vs MPC)\n\nThe MPC "
@@ -711,6 +773,8 @@ std::string ReportHtml(const ReportText& r, const Data& d, const ProjectConfig& 
   html += ReplayLink(r, true);
   html += "<h2>Headline: correctness per gesture</h2>\n" + r.headline.Html();
   html += "<h2>Policies per gesture</h2>\n" + r.policy_table.Html();
+  if (!r.bystander_table.rows.empty())
+    html += "<h2>Bystanders</h2>\n<p>" + kBystanderText + "</p>\n" + r.bystander_table.Html();
   html += "<h2>Answers given (confusion matrices)</h2>\n<p>" + kConfusionText + "</p>\n";
   for (const auto& [f, t] : r.confusion) html += "<h3>" + PolicyLabel(f) + "</h3>\n" + t.Html();
   html += "<h2>Table I: durations and paired t-tests</h2>\n" + r.table1.Html();
@@ -764,6 +828,7 @@ StudyOutcome WriteReport(const ProjectConfig& config, const StudyRequest& reques
   r.headline = HeadlineTable(d, pol, tests, vs);
   r.table1 = TableI(d, pol, tests);
   r.policy_table = PolicyTable(d, pol);
+  r.bystander_table = BystanderTable(d, pol);
   r.paper = PaperStatistics(d, config, fig);
   r.metric_tables = MetricTables(d, pol, tests, vs);
   r.confusion = ConfusionTables(d, pol);

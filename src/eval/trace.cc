@@ -70,8 +70,10 @@ void EpisodeTrace::Record(const sim::Observation& obs, const policy::StepRecord*
   const bool collided = truth.collision && !last_collision_;
   last_collision_ = truth.collision;
   if (collided)
-    events.push_back({obs.t, "contact", truth.collision_person ? "contact with the person"
-                                                              : "contact with a wall or obstacle"});
+    events.push_back({obs.t, "contact",
+                      truth.collision_person      ? "contact with the person"
+                      : truth.collision_bystander ? "contact with a bystander"
+                                                  : "contact with a wall or obstacle"});
   const std::string phase(sim::PhaseName(truth.phase));
   if (n > 0 && phase != last_phase_) events.push_back({obs.t, "phase", phase});
   last_phase_ = phase;

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "g2p/core/error.h"
+
 namespace g2p::eval {
 namespace {
 
@@ -116,6 +118,59 @@ TEST(Metrics, NamesAndJson) {
   EXPECT_TRUE(j["legibility_s"].is_null());
   EXPECT_EQ(j.size(), MetricNames().size());
   EXPECT_THROW(MetricValue(m, "nope"), Error);
+}
+
+}  // namespace
+}  // namespace g2p::eval
+
+namespace g2p::eval {
+namespace {
+
+TEST(Metrics, BystandersGetTheirOwnSafetyAndTheirCollisionsCount) {
+  auto in = Scene(Gesture::kLeft);
+  Drive(&in, {{0, 0}, {2, 0}, {4, -1.5}, {6, -1.5}, {8, 0}, {10, 0}});
+  const auto alone_in = in;
+  const auto alone = judge::Judge(alone_in);
+  ASSERT_TRUE(alone.passed) << alone.reason;
+  // one bystander stands on the robot's way back to the goal, one far away in a corner
+  judge::PersonTrack on_path{{0.0, 100.0}, {Pose2(8.6, 0.0, 0.0), Pose2(8.6, 0.0, 0.0)}};
+  judge::PersonTrack far{{0.0, 100.0}, {Pose2(1.0, 4.0, 0.0), Pose2(1.0, 4.0, 0.0)}};
+  in.bystanders = {on_path, far};
+  const auto v = judge::Judge(in);
+  EXPECT_EQ(v.bystanders, 2);
+  EXPECT_EQ(v.bystander_collisions, 1);  // one contact event (a rising edge)
+  EXPECT_EQ(v.collisions, 1);
+  EXPECT_EQ(v.person_collisions, 0);
+  EXPECT_FALSE(v.passed);
+  EXPECT_NE(v.reason.find("bystanders 1"), std::string::npos) << v.reason;
+  EXPECT_LT(v.min_bystander_clearance_m, 0.0);
+  const auto m = ComputeMetrics(in, v, {});
+  ASSERT_EQ(m.bystanders.size(), 2u);
+  EXPECT_LT(m.bystanders[0].min_clearance_m, 0.0);
+  EXPECT_EQ(m.bystanders[0].collisions, 1);
+  EXPECT_GT(m.bystanders[0].time_within_12_s, m.bystanders[0].time_within_045_s);
+  EXPECT_GT(m.bystanders[0].time_within_045_s, 0.0);
+  // the far one: centre distance >= ~3.3 m all along, never inside a zone
+  EXPECT_GT(m.bystanders[1].min_clearance_m, 2.5);
+  EXPECT_EQ(m.bystanders[1].collisions, 0);
+  EXPECT_DOUBLE_EQ(m.bystanders[1].time_within_12_s, 0.0);
+  // the person's own metrics do not change
+  const auto m0 = ComputeMetrics(alone_in, alone, {});
+  EXPECT_DOUBLE_EQ(m.min_clearance_m, m0.min_clearance_m);
+  EXPECT_DOUBLE_EQ(m.time_within_12_s, m0.time_within_12_s);
+  // and the JSON lists them only when there are bystanders
+  EXPECT_TRUE(ToJson(m).contains("bystanders"));
+  EXPECT_FALSE(ToJson(m0).contains("bystanders"));
+  EXPECT_TRUE(judge::ToJson(v).contains("bystander_collisions"));
+  EXPECT_FALSE(judge::ToJson(alone).contains("bystander_collisions"));
+  // a malformed bystander track is named
+  in.bystanders[1].t = {0.0};
+  try {
+    judge::Judge(in);
+    ADD_FAILURE() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bystanders[1]"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

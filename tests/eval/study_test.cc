@@ -180,6 +180,39 @@ TEST(Study, NoneTrialsAndTheAnswersGiven) {
 // a report folder of another config or plan is refused naming what differs (study.workers may
 // change), the same config resumes, --overwrite removes the old study, and a second writer is
 // told who holds the folder
+TEST(Study, BystandersInEveryTrialAndTheirTable) {
+  const fs::path dir = fs::temp_directory_path() / ("g2p_study_by_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  ProjectConfig c =
+      LoadConfig<ProjectConfig>(std::string(G2P_SOURCE_DIR) + "/configs/demo.yaml");
+  c.study.participants = 2;
+  c.study.mpc_trials = Trials(0, 0, 1, 0, 1);
+  c.study.expert_trials = Trials(0, 0, 0, 0, 0);
+  c.study.workers = 1;
+  c.study.replay_participants = 0;
+  c.scenario.bystanders.count = 2;
+  StudyRequest r;
+  r.out_dir = (dir / "report").string();
+  r.policies = {"mpc"};
+  r.progress = false;
+  const StudyOutcome out = RunStudy(c, r);
+  EXPECT_EQ(out.trials, 4);
+  for (const auto& [i, t] : ReadTrialResults(r.out_dir)) {
+    ASSERT_TRUE(t["metrics"].contains("bystanders")) << t.dump();
+    EXPECT_EQ(t["metrics"]["bystanders"].size(), 2u);
+    EXPECT_TRUE(t["verdict"].contains("bystander_collisions"));
+  }
+  const auto& left = out.summary["policies"]["mpc"]["left"];
+  ASSERT_TRUE(left.contains("bystanders")) << left.dump();
+  EXPECT_EQ(left["bystanders"]["trials"].get<int>(), 2);
+  EXPECT_LE(left["bystanders"]["min_clearance_m_min"].get<double>(),
+            left["bystanders"]["min_clearance_m_mean"].get<double>());
+  const std::string readme = ReadFile((dir / "report" / "README.md").string());
+  EXPECT_NE(readme.find("## Bystanders"), std::string::npos);
+  EXPECT_NE(readme.find("| MPC | left | 2 |"), std::string::npos) << readme.substr(0, 3000);
+  fs::remove_all(dir);
+}
+
 TEST(Study, TheReportFolderOfAnotherConfigOrPlanIsRefused) {
   const fs::path dir =
       fs::temp_directory_path() / ("g2p_study_guard_" + std::to_string(::getpid()));

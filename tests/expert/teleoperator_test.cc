@@ -34,11 +34,10 @@ struct DriveResult {
   double first_reaction_t = -1, onset_t = -1;
 };
 
-// drives one episode with the expert until the goal (or 60 s) and judges it
-DriveResult Drive(sim::World& world, sim::Gesture g, uint64_t seed, ExpertConfig cfg = {}) {
+// drives one episode of `sc` with the expert until the goal (or 60 s) and judges it
+DriveResult DriveScenario(sim::World& world, const sim::Scenario& sc, uint64_t seed,
+                          ExpertConfig cfg = {}) {
   cfg.follow_speed_mps = 1.4;
-  const sim::Scenario sc = sim::MakeScenario(FollowFriendlyScenarios(), world.config().room, g, 1,
-                                             sim::Pool::kTrain, seed);
   const sim::Observation* obs = &world.Reset(sc, seed);
   sim::StepInfo info = world.info();
   Teleoperator op(cfg, sc, seed);
@@ -60,6 +59,13 @@ DriveResult Drive(sim::World& world, sim::Gesture g, uint64_t seed, ExpertConfig
   }
   r.verdict = judge::Judge(truth.JudgeInputFor(sc, world.layout(), world.config().robot));
   return r;
+}
+
+DriveResult Drive(sim::World& world, sim::Gesture g, uint64_t seed, ExpertConfig cfg = {},
+                  sim::ScenarioConfig scenarios = FollowFriendlyScenarios()) {
+  const sim::Scenario sc =
+      sim::MakeScenario(scenarios, world.config().room, g, 1, sim::Pool::kTrain, seed);
+  return DriveScenario(world, sc, seed, cfg);
 }
 
 TEST(ExpertTest, OperatorDrawsAreSeededAndInRange) {
@@ -130,6 +136,47 @@ TEST_F(ExpertDrivesTest, EachGestureIsAnsweredAndJudgedRight) {
       EXPECT_GE(r.first_reaction_t, r.onset_t + ExpertConfig{}.reaction_delay_s[0] - 1e-9);
     }
   }
+}
+
+TEST_F(ExpertDrivesTest, AnswersEveryGestureAmongWalkingBystandersWithoutTouchingAnyone) {
+  sim::ScenarioConfig crowded = FollowFriendlyScenarios();
+  crowded.bystanders.count = 2;
+  int passed = 0, runs = 0;
+  for (sim::Gesture g : {sim::Gesture::kLeft, sim::Gesture::kRight, sim::Gesture::kCircle,
+                         sim::Gesture::kFollow, sim::Gesture::kNone})
+    for (uint64_t seed : {3, 4}) {
+      const DriveResult r = Drive(*world_, g, seed, {}, crowded);
+      ++runs;
+      passed += r.verdict.passed;
+      EXPECT_EQ(r.verdict.bystanders, 2);
+      EXPECT_EQ(r.verdict.bystander_collisions, 0) << sim::GestureName(g) << " seed " << seed;
+      EXPECT_GT(r.verdict.min_bystander_clearance_m, 0.1) << sim::GestureName(g) << " " << seed;
+    }
+  EXPECT_GE(passed, runs - 1) << "the expert should still answer (nearly) every gesture";
+}
+
+TEST_F(ExpertDrivesTest, KeepsOutOfABystandersPersonalZone) {
+  // a bystander stands just beside the straight way to the goal; the person gestures nothing
+  sim::Scenario sc = sim::MakeScenario(FollowFriendlyScenarios(), world_->config().room,
+                                       sim::Gesture::kNone, 1, sim::Pool::kTrain, 2);
+  const Eigen::Vector2d s = sc.start.translation(), d = (sc.goal - s).normalized();
+  sim::Bystander b;
+  b.kind = sim::BystanderKind::kStanding;
+  b.style = sim::DrawParticipant(1000002, sim::Pool::kEval);
+  const Eigen::Vector2d at = s + 2.5 * d + 0.75 * Eigen::Vector2d(-d.y(), d.x());
+  b.pose = Pose2(at, 0.0);
+  b.a = b.b = at;
+  sc.bystanders = {b};
+  ExpertConfig blind;
+  blind.bystander_weight = 0.0;  // the grid only
+  const DriveResult grid_only = DriveScenario(*world_, sc, 2, blind);
+  const DriveResult social = DriveScenario(*world_, sc, 2);
+  EXPECT_TRUE(social.verdict.goal_reached);
+  EXPECT_EQ(social.verdict.collisions, 0);
+  EXPECT_GT(social.verdict.min_bystander_clearance_m,
+            grid_only.verdict.min_bystander_clearance_m + 0.2);
+  // centre distance: at least most of the 1.2 m zone
+  EXPECT_GT(social.verdict.min_bystander_clearance_m + 0.55, 1.0);
 }
 
 TEST_F(ExpertDrivesTest, WrongGestureAnswerFailsItsJudge) {

@@ -3,6 +3,7 @@
 g2p_test(NAME sim_test
   SOURCES person_test.cc lidar_test.cc scenario_test.cc world_test.cc config_test.cc scene_test.cc
           figures_test.cc benchmark_test.cc bvh_test.cc bystander_test.cc
+          crowd_test.cc
   DEPS g2p::sim LABELS sim)
 # counts global operator new, so it lives in its own executable
 g2p_test(NAME sim_alloc_test SOURCES alloc_test.cc DEPS g2p::sim LABELS sim)

@@ -123,6 +123,7 @@ enum class AttemptFailure {
   kTimeout,          // not at the goal within collect.max_episode_s
   kCollisionPerson,  // the run ended in contact with the person
   kCollisionRoom,    // ... with a wall or an obstacle
+  kCollisionBystander,  // ... with a bystander (scenario.bystanders)
   kCollision,        // a contact earlier in the run
   kJudge,            // the judge says the gesture was not answered (or no goal)
   kDuration,         // outside [min_duration_s, max_duration_s]
