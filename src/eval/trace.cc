@@ -88,6 +88,7 @@ void EpisodeTrace::Record(const sim::Observation& obs, const policy::StepRecord*
   s.status = status;
   s.phase = phase;
   s.person_clearance = truth.person_clearance;
+  for (int b = 0; b < truth.num_bystanders; ++b) s.bystanders.push_back(truth.bystanders[size_t(b)].X_WH);
   s.collision = truth.collision;
   if (r) {
     s.command = r->command;
@@ -213,7 +214,16 @@ ordered_json PersonScene(const TraceStep& s) {
       pts.push_back(Vec3(Round(p.x()), Round(p.y()), Round(p.z())));
     }
   person["lines"].push_back(Line(2, 0.05, pts, Rgba(0.85, 0.3, 0.1)));
-  return {{"deletions", ordered_json::array()}, {"entities", {person}}};
+  if (s.bystanders.empty()) return {{"deletions", ordered_json::array()}, {"entities", {person}}};
+  // bystanders: a body-sized cylinder each
+  ordered_json others = Entity(s.t, "map", "bystanders", false);
+  for (const Pose2& b : s.bystanders)
+    others["cylinders"].push_back({{"pose", PoseJson(Round(b.x), Round(b.y), 0.85, Round(b.theta))},
+                                   {"size", Vec3(0.5, 0.5, 1.7)},
+                                   {"bottom_scale", 1.0},
+                                   {"top_scale", 1.0},
+                                   {"color", Rgba(0.0, 0.55, 0.55, 0.8)}});
+  return {{"deletions", ordered_json::array()}, {"entities", {person, others}}};
 }
 
 ordered_json Poses(double t, const std::vector<Eigen::Vector2d>& path) {
@@ -382,6 +392,17 @@ nlohmann::ordered_json ReplayJson(const EpisodeTrace& tr) {
   j["status"] = status;
   j["frame"] = frame;
   j["grid"] = grid;
+  if (!tr.steps.empty() && !tr.steps.front().bystanders.empty()) {
+    // per step: x, y, yaw of each bystander (only with bystanders)
+    ordered_json by = ordered_json::array();
+    for (const TraceStep& s : tr.steps) {
+      ordered_json at = ordered_json::array();
+      for (const Pose2& b : s.bystanders)
+        for (double v : {b.x, b.y, b.theta}) at.push_back(Round(v));
+      by.push_back(at);
+    }
+    j["bystanders"] = by;
+  }
   ordered_json preds = ordered_json::array();
   for (const auto& p : tr.predictions) preds.push_back({{"t", Round(p.t, 2)}, {"path", Flat(p.path_W)}});
   j["predictions"] = preds;

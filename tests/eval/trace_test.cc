@@ -2,6 +2,7 @@
 #include "g2p/eval/trace.h"
 
 #include <gtest/gtest.h>
+#include <zstd.h>
 
 #include <filesystem>
 #include <string>
@@ -131,6 +132,41 @@ TEST(Trace, ReplayJsonAndTheViewer) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("b.json"), std::string::npos) << e.what();
   }
+  fs::remove_all(dir);
+}
+
+TEST(Trace, BystandersAreInTheReplayAndTheMcapScene) {
+  ProjectConfig c = DemoConfig();
+  c.scenario.bystanders.count = 2;
+  sim::World world = sim::World::Create(c.sim);
+  Traced t = RunTraced(c, world, {.frame_stride = 0, .pose_stride = 4});
+  const auto j = ReplayJson(*t.trace);
+  ASSERT_TRUE(j.contains("bystanders"));
+  ASSERT_EQ(j["bystanders"].size(), t.trace->steps.size());
+  EXPECT_EQ(j["bystanders"][0].size(), 6u);  // x, y, yaw of each
+  EXPECT_NEAR(j["bystanders"][0][0].get<double>(), t.log.scenario.bystanders[0].pose.x, 1e-3);
+  const fs::path dir = test_support::FreshTempDir("trace", "bystanders");
+  const std::string path = (dir / "by.mcap").string();
+  WriteMcap(*t.trace, path);
+  // the scene updates (JSON) sit in zstd-compressed chunks: decompress every zstd frame
+  const std::string bytes = ReadFile(path);
+  std::string plain_text;
+  const std::string magic("\x28\xb5\x2f\xfd", 4);
+  for (size_t at = bytes.find(magic); at != std::string::npos; at = bytes.find(magic, at + 4)) {
+    const size_t framed = ZSTD_findFrameCompressedSize(bytes.data() + at, bytes.size() - at);
+    if (ZSTD_isError(framed)) continue;
+    const unsigned long long n = ZSTD_getFrameContentSize(bytes.data() + at, framed);
+    if (n == ZSTD_CONTENTSIZE_ERROR || n == ZSTD_CONTENTSIZE_UNKNOWN) continue;
+    std::string out(n, '\0');
+    if (!ZSTD_isError(ZSTD_decompress(out.data(), n, bytes.data() + at, framed))) plain_text += out;
+  }
+  EXPECT_NE(plain_text.find("\"person\""), std::string::npos);  // the decompression worked
+  EXPECT_NE(plain_text.find("\"bystanders\""), std::string::npos);
+  // without bystanders the replay has no such key
+  ProjectConfig plain = DemoConfig();
+  sim::World w2 = sim::World::Create(plain.sim);
+  EXPECT_FALSE(ReplayJson(*RunTraced(plain, w2, {.frame_stride = 0, .pose_stride = 4}).trace)
+                   .contains("bystanders"));
   fs::remove_all(dir);
 }
 

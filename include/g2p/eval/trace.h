@@ -59,6 +59,7 @@ struct TraceStep {
   std::string phase;                       // the gesture phase
   double person_clearance = 0.0;
   bool collision = false;
+  std::vector<Pose2> bystanders;           // where each bystander is (none without them)
   int frame = -1, grid = -1;               // index into frames / grids (-1: none this step)
 };
 
