@@ -162,13 +162,29 @@ Image AsRgb(const Image& im) {
   return out;
 }
 
-// the drive as the robot sensed it: 8 moments over its first two thirds (where the people are
-// in view), the camera frame above its occupancy grid
-Image DriveSheet(const DemoRecording& rec, int upscale) {
-  const size_t n = std::min(rec.frames.size(), rec.grids.size());
+// the drive as the robot sensed it: 8 moments with bystanders in the camera's view (spread over
+// those moments; over the whole drive when there are fewer), the frame above its occupancy grid
+Image DriveSheet(const DemoRecording& rec, double fov_deg, int upscale) {
+  const size_t n = std::min({rec.frames.size(), rec.grids.size(), rec.robot_track.size()});
+  std::vector<size_t> seen;  // the steps where someone besides the person is in view
+  for (size_t k = 0; k < n; ++k) {
+    const Pose2& X_WR = rec.robot_track[k];
+    bool any = false;
+    for (const auto& track : rec.bystander_tracks) {
+      if (k >= track.size()) continue;
+      const Eigen::Vector2d p = X_WR.InverseTransformPoint(track[k].translation());
+      any = any || (p.x() > 0.5 && p.norm() < 8.0 &&
+                    std::abs(std::atan2(p.y(), p.x())) < 0.5 * fov_deg * M_PI / 180.0);
+    }
+    if (any) seen.push_back(k);
+  }
+  if (seen.size() < 8) {
+    seen.clear();
+    for (size_t k = 0; k < n; ++k) seen.push_back(k);
+  }
   std::vector<Image> cams, grids;
-  for (int i = 0; i < 8 && n > 0; ++i) {
-    const size_t k = std::min(n - 1, size_t(double(i) * 0.65 * double(n - 1) / 7.0 + 0.5));
+  for (int i = 0; i < 8 && !seen.empty(); ++i) {
+    const size_t k = seen[std::min(seen.size() - 1, size_t(double(i) * double(seen.size() - 1) / 7.0 + 0.5))];
     const Image cam = Upscale(rec.frames[k], upscale);
     const Image grid = AsRgb(rec.grids[k]);
     cams.push_back(cam);
@@ -315,7 +331,7 @@ DemoResult RunSimDemo(const SimConfig& sim_config, const ScenarioConfig& scenari
               result.top_down, rec.bystander_tracks);
   if (!sc.bystanders.empty() && !rec.frames.empty()) {
     result.drive_sheet = o.out_dir + "/drive_sheet.png";
-    WritePng(result.drive_sheet, DriveSheet(rec, o.upscale));
+    WritePng(result.drive_sheet, DriveSheet(rec, sim_config.camera.fovy_deg, o.upscale));
   }
   log::info("sim: {} steps, frames in {}, contact sheet {}, top-down {}", result.steps,
             result.frames_dir, result.contact_sheet, result.top_down);

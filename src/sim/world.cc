@@ -101,6 +101,7 @@ struct World::Impl {
   Scenario scenario;
   PersonAnimator person;
   std::shared_ptr<const BvhMotion> clip;  // sim.person.bvh, retargeted once
+  std::shared_ptr<const BvhMotion> bystander_clip;  // sim.person.bystander_bvh
   Rng rng_lidar{0}, rng_act{0}, rng_camera_faults{0};
   // the injected camera fault now (sim.camera.faults): its kind ("" none) and end time
   std::string camera_fault;
@@ -330,6 +331,7 @@ struct World::Impl {
       const Gesture g = b.kind == BystanderKind::kGestureAway ? b.gesture : Gesture::kNone;
       body.anim = PersonAnimator(b.style, cfg.person, g, Distractor::kNone, b.pose, FollowPath{},
                                  Rng::Stream(seed, "sim.bystander.idle", i).NextU64());
+      if (bystander_clip) body.anim.set_clip(bystander_clip, true);  // no effect on a gesturer
       body.walker = -1;
       if (b.kind == BystanderKind::kWalker) {
         Walker w;
@@ -372,9 +374,10 @@ struct World::Impl {
       body.anim.Evaluate(t, &body.pose, nullptr);
       if (body.walker >= 0) {
         const Walker& w = walkers[size_t(body.walker)];
-        body.pose.root = Pose2(w.p, w.yaw);
+        body.pose.root = Pose2(w.p, w.yaw);  // a clip's limbs, the crowd model's root
         const double speed = w.v.norm();
-        if (speed > 0.05) ApplyGait(w.gait_phase, 0.45 * std::min(1.0, speed / 1.1), &body.pose);
+        if (speed > 0.05 && !body.anim.clip())
+          ApplyGait(w.gait_phase, 0.45 * std::min(1.0, speed / 1.1), &body.pose);
       }
       ForwardKinematics(body.anim.dims(), body.pose, &body.skeleton);
       for (int sg = 0; sg < kNumSegments; ++sg)
@@ -621,6 +624,9 @@ World World::Create(const SimConfig& config) {
   if (!config.person.bvh.empty())
     impl->clip = std::make_shared<const BvhMotion>(
         Retarget(ReadBvh(config.person.bvh), ParseBvhUnits(config.person.bvh_units)));
+  if (!config.person.bystander_bvh.empty())
+    impl->bystander_clip = std::make_shared<const BvhMotion>(Retarget(
+        ReadBvh(config.person.bystander_bvh), ParseBvhUnits(config.person.bvh_units)));
   return World(std::move(impl));
 }
 
@@ -736,6 +742,10 @@ const SimConfig& World::config() const { return impl_->cfg; }
 const Scenario& World::scenario() const { return impl_->scenario; }
 const SceneLayout& World::layout() const { return impl_->layout; }
 const PersonAnimator& World::person() const { return impl_->person; }
+const PersonPose& World::bystander_pose(int i) const {
+  Require(i >= 0 && i < int(impl_->others.size()), "bystander {} of {}", i, impl_->others.size());
+  return impl_->others[size_t(i)].pose;
+}
 const std::vector<double>& World::ranges() const { return impl_->ranges; }
 const std::string& World::scene_xml() const { return impl_->xml; }
 

@@ -219,6 +219,34 @@ TEST(Bystanders, AWalkerCrossesInFrontOfAStoppedRobotWithoutTouchingIt) {
   EXPECT_GT(std::sin(info.bystanders[0].X_WH.theta), 0.7);
 }
 
+TEST(Bystanders, PlayAMotionCaptureClip) {
+  SimConfig cfg;
+  cfg.camera.enabled = false;
+  cfg.person.bystander_bvh = std::string(G2P_SOURCE_DIR) + "/tests/sim/data/raise_arm.bvh";
+  World w = World::Create(cfg);
+  Scenario sc = OneBystander(Pose2(-1.0, -3.0, 0.0));
+  Bystander walker = sc.bystanders[0];
+  walker.kind = BystanderKind::kWalker;
+  walker.pose = Pose2(2.0, -3.0, kPi / 2);
+  walker.a = {2.0, -3.5};
+  walker.b = {2.0, 3.5};
+  sc.bystanders.push_back(walker);
+  w.Reset(sc, 1);
+  StepInfo info;
+  double standing_max = 0, walker_max = 0;
+  for (int k = 0; k < 30; ++k) {
+    w.Step({0.0, 0.0}, &info);
+    standing_max = std::max(standing_max, w.bystander_pose(0).arms[1].abduction);
+    walker_max = std::max(walker_max, w.bystander_pose(1).arms[1].abduction);
+  }
+  // the clip raises the right arm straight up (the idle pose keeps it near 0.12 rad)
+  EXPECT_GT(standing_max, 2.5);
+  EXPECT_GT(walker_max, 2.5);
+  EXPECT_NEAR(w.bystander_pose(0).root.x, -1.0, 0.3);  // the standing one stays
+  EXPECT_GT(info.bystanders[1].X_WH.y, -1.0);          // the walker walks on, clip or not
+  EXPECT_THAT(ErrorOf([&] { w.bystander_pose(2); }), HasSubstr("bystander 2 of 2"));
+}
+
 TEST(Bystanders, SceneHasOneBodySetPerPersonAndNoneByDefault) {
   const SimConfig cfg;
   const RoomConfig room;

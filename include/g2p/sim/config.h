@@ -222,6 +222,9 @@ struct PersonConfig {
   std::string bvh;
   std::string bvh_units = "auto";
   bool bvh_loop = true;
+  // a BVH clip every bystander plays (scenario.bystanders) except those who gesture away: the
+  // standing ones' idle motion; walkers take its limbs and keep their walking root. Looping.
+  std::string bystander_bvh;
   template <class V>
   void Visit(V& v) {
     v("idle_amplitude", idle_amplitude, "scale of idle standing motion (>= 0)");
@@ -229,6 +232,8 @@ struct PersonConfig {
     v("bvh", bvh, "BVH clip the person plays in `none` scenarios (\"\" = the scripted idle)");
     v("bvh_units", bvh_units, "units of the BVH clip: auto, cm or m");
     v("bvh_loop", bvh_loop, "loop the BVH clip (else hold its last frame)");
+    v("bystander_bvh", bystander_bvh,
+      "BVH clip the bystanders play (\"\" = scripted idle and gait; same bvh_units)");
   }
   void Validate() const {
     Require(idle_amplitude >= 0, "idle_amplitude must be >= 0, got {}", idle_amplitude);

@@ -180,6 +180,8 @@ class World {
   const Scenario& scenario() const;
   const SceneLayout& layout() const;
   const PersonAnimator& person() const;
+  /// Bystander i's pose of this step (0 <= i < Scenario::bystanders.size(); g2p::Error else).
+  const PersonPose& bystander_pose(int i) const;
   /// LiDAR ranges of the last scan, plane-major ([plane * beams + beam]); < 0 = no return.
   const std::vector<double>& ranges() const;
   /// The MJCF text of the current model.
