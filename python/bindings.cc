@@ -178,6 +178,22 @@ py::dict InfoToDict(const sim::StepInfo& i) {
   d["goal_distance"] = i.goal_distance;
   d["at_goal"] = i.at_goal;
   d["end_region"] = Vec({i.end_region_centre.x(), i.end_region_centre.y(), i.end_region_radius});
+  // the other people in the room (scenario.bystanders): K rows, K = 0 without them
+  const py::ssize_t k = i.num_bystanders;
+  py::array_t<double> poses({k, py::ssize_t(3)}), vel({k, py::ssize_t(2)}), clear({k});
+  auto bp = poses.mutable_unchecked<2>();
+  auto bv = vel.mutable_unchecked<2>();
+  auto bc = clear.mutable_unchecked<1>();
+  for (py::ssize_t b = 0; b < k; ++b) {
+    const sim::BystanderInfo& o = i.bystanders[size_t(b)];
+    bp(b, 0) = o.X_WH.x, bp(b, 1) = o.X_WH.y, bp(b, 2) = o.X_WH.theta;
+    bv(b, 0) = o.velocity_W.x(), bv(b, 1) = o.velocity_W.y();
+    bc(b) = o.clearance;
+  }
+  d["bystanders"] = poses;
+  d["bystander_velocities"] = vel;
+  d["bystander_clearances"] = clear;
+  d["collision_bystander"] = i.collision_bystander;
   return d;
 }
 
@@ -296,6 +312,18 @@ py::dict JudgeTrajectory(const py::dict& tr, const Config& config) {
     in.person.X_WH.emplace_back(person.at(i, 0), person.at(i, 1), person.at(i, 2));
   }
   in.person.t = in.robot.t;
+  if (tr.contains("bystanders")) {  // optional: (K, N, 3) poses of the other people
+    auto by = Input<double>(tr["bystanders"], "trajectory 'bystanders'");
+    if (by.ndim() != 3 || by.shape(1) != n || by.shape(2) != 3)
+      throw py::value_error("trajectory 'bystanders' must be (K, N, 3) poses for the N times 't'");
+    for (py::ssize_t b = 0; b < by.shape(0); ++b) {
+      judge::PersonTrack track;
+      track.t = in.robot.t;
+      for (py::ssize_t i = 0; i < n; ++i)
+        track.X_WH.emplace_back(by.at(b, i, 0), by.at(b, i, 1), by.at(b, i, 2));
+      in.bystanders.push_back(std::move(track));
+    }
+  }
   auto start = Input<double>(need("start"), "trajectory 'start'");
   if (start.size() != 3) throw py::value_error("trajectory 'start' must be (x, y, theta)");
   in.start = Pose2(start.data()[0], start.data()[1], start.data()[2]);
@@ -332,6 +360,15 @@ py::dict Trajectory(const eval::Env& env) {
   d["t"] = Array<double>({py::ssize_t(n)}, in.robot.t.data());
   d["robot"] = robot;
   d["person"] = person;
+  const py::ssize_t k = py::ssize_t(in.bystanders.size());
+  py::array_t<double> by({k, py::ssize_t(n), py::ssize_t(3)});
+  auto b = by.mutable_unchecked<3>();
+  for (py::ssize_t j = 0; j < k; ++j)
+    for (size_t i = 0; i < n; ++i) {
+      const Pose2& q = in.bystanders[size_t(j)].X_WH[i];
+      b(j, py::ssize_t(i), 0) = q.x, b(j, py::ssize_t(i), 1) = q.y, b(j, py::ssize_t(i), 2) = q.theta;
+    }
+  d["bystanders"] = by;
   d["speeds"] = Array<double>({py::ssize_t(m.speeds.size())}, m.speeds.data());
   d["start"] = Vec({in.start.x, in.start.y, in.start.theta});
   d["goal"] = Vec({in.goal.x(), in.goal.y()});

@@ -109,6 +109,34 @@ def test_judge_of_the_trajectory_is_the_episode_verdict(env):
     assert g2p.judge(other, env.config)["answer"] == "right"
 
 
+def test_bystanders_in_info_and_in_the_judged_trajectory():
+    env = g2p.Env(overrides={"scenario.bystanders.count": 2})
+    obs, info = env.reset(seed=4, options={"gesture": "left", "participant": 1})
+    assert info["bystanders"].shape == (2, 3) and info["bystander_clearances"].shape == (2,)
+    assert info["bystander_velocities"].shape == (2, 2) and not info["collision_bystander"]
+    expert = g2p.ExpertPolicy(env)
+    expert.reset(obs, info)
+    start = info["bystanders"].copy()
+    while True:
+        obs, r, term, trunc, info = env.step(expert.act(obs))
+        if term or trunc:
+            break
+    assert not np.allclose(info["bystanders"][:, :2], start[:, :2]), "the walkers did not walk"
+    tr = info["trajectory"]
+    assert tr["bystanders"].shape == (2, len(tr["t"]), 3)
+    judged = g2p.judge(tr, env.config)
+    assert judged["verdict"] == info["verdict"] and "bystander_collisions" in judged["verdict"]
+    assert len(judged["metrics"]["bystanders"]) == 2
+    # a bystander put where the robot drove is a collision the judge counts
+    on_path = np.array(tr["bystanders"])
+    on_path[0, :, :2] = tr["robot"][len(tr["t"]) // 2, :2]
+    hit = g2p.judge(dict(tr, bystanders=on_path), env.config)["verdict"]
+    assert hit["bystander_collisions"] == 1 and not hit["passed"]
+    with pytest.raises(ValueError, match="'bystanders' must be"):
+        g2p.judge(dict(tr, bystanders=on_path[:, :5]), env.config)
+    env.close()
+
+
 def test_reward_is_progress_minus_penalties(env):
     obs, info = env.reset(seed=4, options={"gesture": "left"})
     d0 = info["goal_distance"]
