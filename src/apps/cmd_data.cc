@@ -11,6 +11,7 @@
 #include "commands.h"
 #include "g2p/core/config.h"
 #include "g2p/core/error.h"
+#include "g2p/eval/policies.h"
 #include "g2p/core/fileio.h"
 #include "g2p/core/output_guard.h"
 #ifdef G2P_HAVE_COLLECT
@@ -68,6 +69,14 @@ void AddCollectCommand(CLI::App& app) {
     const auto project = LoadConfig<eval::ProjectConfig>(args->configs, args->overrides);
     const collect::CollectConfig cfg = project.Collect();
     ParseShard(*shard, &req->shard, &req->num_shards);
+    if (!cfg.collect.dagger_checkpoint.empty()) {
+      // DAgger rollouts: the learner is a study family with the configured checkpoint
+      req->learner = [project] {
+        return eval::MakePolicy(project, project.collect.dagger_policy,
+                                project.collect.dagger_checkpoint);
+      };
+      req->learner();  // a missing or bad checkpoint is an error now, not at the first episode
+    }
     const collect::CollectSummary s = collect::Collect(cfg, *req);
     std::fputs(s.Text().c_str(), stdout);
     if (!plot->empty()) {

@@ -71,6 +71,10 @@ void CollectOptions::Validate() const {
   Require(chunk_frames >= 1, "chunk_frames must be >= 1");
   Require(actuation_noise[0] >= 0 && actuation_noise[1] >= 0,
           "actuation_noise must be >= 0, got [{}, {}]", actuation_noise[0], actuation_noise[1]);
+  Require(std::isfinite(dagger_switch_s[0]) && std::isfinite(dagger_switch_s[1]) &&
+              dagger_switch_s[0] <= dagger_switch_s[1] && dagger_switch_s[0] >= -5,
+          "dagger_switch_s must be [lo, hi] with -5 <= lo <= hi, got [{}, {}]",
+          dagger_switch_s[0], dagger_switch_s[1]);
 }
 
 std::vector<PlannedEpisode> MakePlan(const CollectOptions& o) {
@@ -149,7 +153,8 @@ std::string DescribeFailure(const AttemptResult& res, double dur, const CollectO
 }  // namespace
 
 AttemptResult RunAttempt(sim::World& world, const CollectConfig& config,
-                         const PlannedEpisode& planned, uint64_t seed) {
+                         const PlannedEpisode& planned, uint64_t seed,
+                         const LearnerFactory& make_learner) {
   AttemptResult res;
   const sim::Scenario sc = sim::MakeScenario(config.scenario, config.sim.room, planned.gesture,
                                              planned.participant, sim::Pool::kTrain, seed);
@@ -190,12 +195,26 @@ AttemptResult RunAttempt(sim::World& world, const CollectConfig& config,
     e.person.insert(e.person.end(), {in.X_WH.x, in.X_WH.y, in.X_WH.theta});
     e.AppendChannels(o.channels);
   };
+  // DAgger: the learner drives until the switch (after the onset), the expert from then on
+  std::unique_ptr<policy::Policy> learner = make_learner ? make_learner() : nullptr;
+  const std::array<double, 2>& sw = config.collect.dagger_switch_s;
+  const double switch_after_onset = Rng::Stream(seed, "collect.dagger").Uniform(sw[0], sw[1]);
+  if (learner) learner->Reset(sc.goal, seed);
+  bool expert_drives = !learner;
   while (!run.done()) {
-    expert.Observe(world.info());
-    const Twist cmd = expert.Act(run.observation());
-    record(run.observation(), cmd, world.info());
-    run.Step(cmd, &expert.record());
+    const sim::StepInfo& now = world.info();
+    expert.Observe(now);
+    const Twist expert_cmd = expert.Act(run.observation());
+    if (!expert_drives && now.gesture_onset_t >= 0 &&
+        run.observation().t >= now.gesture_onset_t + switch_after_onset) {
+      expert_drives = true;
+      e.label_start = e.length();  // this sample's future is the expert's
+    }
+    const Twist cmd = expert_drives ? expert_cmd : learner->Act(run.observation());
+    record(run.observation(), cmd, now);
+    run.Step(cmd, expert_drives ? &expert.record() : &learner->record());
   }
+  if (!expert_drives) e.label_start = e.length();  // never switched: no window is the expert's
   // the sample where it ended (at the goal or in contact) closes the demo; a timeout has none
   if (!run.timed_out()) record(run.observation(), Twist{}, world.info());
   const sim::StepInfo& info = world.info();
@@ -217,7 +236,12 @@ AttemptResult RunAttempt(sim::World& world, const CollectConfig& config,
   const double dur = e.duration_s();
   if (res.failure == AttemptFailure::kNone && truth.ever_collided())
     res.failure = AttemptFailure::kCollision;
-  if (res.failure == AttemptFailure::kNone && !res.verdict.passed)
+  // a DAgger rollout needs no answer (the learner's part may be wrong), but a goal and windows
+  const bool rollout = learner != nullptr;
+  if (res.failure == AttemptFailure::kNone && !rollout && !res.verdict.passed)
+    res.failure = AttemptFailure::kJudge;
+  if (res.failure == AttemptFailure::kNone && rollout &&
+      (!res.verdict.goal_reached || e.label_start + 20 >= e.length()))
     res.failure = AttemptFailure::kJudge;
   if (res.failure == AttemptFailure::kNone &&
       (dur < config.collect.min_duration_s || dur > config.collect.max_duration_s))
@@ -345,7 +369,7 @@ void CollectEpisode(sim::World& world, const CollectConfig& config, const Collec
   std::string last_reason;
   for (int a = 0; a < config.collect.max_attempts; ++a) {
     const uint64_t seed = AttemptSeed(config.collect.seed, p.index, a);
-    AttemptResult r = RunAttempt(world, config, p, seed);
+    AttemptResult r = RunAttempt(world, config, p, seed, request.learner);
     if (r.kept) {
       r.episode.retries = a;
       // in a child process, as the merge: after a failed write (a full disk) libhdf5 keeps a
@@ -475,6 +499,9 @@ CollectSummary Collect(const CollectConfig& config, const CollectRequest& reques
   Require(request.num_shards >= 1 && request.shard >= 0 && request.shard < request.num_shards,
           "collect: shard must be i/n with 0 <= i < n, got {}/{}", request.shard,
           request.num_shards);
+  Require(config.collect.dagger_checkpoint.empty() || request.learner,
+          "collect: collect.dagger_checkpoint is set but no learner was given (run DAgger "
+          "rollouts from the CLI, which builds collect.dagger_policy from the config)");
   const std::string config_json =
       request.config_json.empty() ? ToJson(config).dump() : request.config_json;
   const std::string parts = request.out + ".parts";

@@ -124,6 +124,11 @@ DemoInfo InspectDemo(hid_t data, const std::string& file, const std::string& nam
   if (h5::HasAttr(g, "gesture_onset"))
     d.gesture_onset_s = h5::ReadDoubleAttr(g, "gesture_onset", file, where);
   d.judge_passed = h5::ReadInt64Attr(g, "judge_passed", file, where) != 0;
+  if (h5::HasAttr(g, "label_start")) {
+    d.label_start = h5::ReadInt64Attr(g, "label_start", file, where);
+    Require(d.label_start >= 0 && d.label_start < T, "{}: {}: label_start = {} outside [0, {})",
+            file, where, d.label_start, T);
+  }
   d.judge_score = h5::ReadDoubleAttr(g, "judge_score", file, where);
   const int64_t n = h5::ReadInt64Attr(g, "num_samples", file, where);
   if (n != T) Fail("{}: {}: num_samples = {} but obs/pose has {} samples", file, where, n, T);
@@ -283,6 +288,7 @@ Episode ReadEpisode(const std::string& file, const std::string& demo, bool with_
   e.retries = info.retries;
   e.dt = info.dt;
   e.gesture_onset_s = info.gesture_onset_s;
+  e.label_start = info.label_start;
   e.judge_passed = info.judge_passed;
   e.judge_score = info.judge_score;
   e.verdict_json = h5::ReadStringAttr(g, "verdict", file, where);
@@ -562,7 +568,9 @@ std::unique_ptr<Hdf5Windows> Hdf5Windows::Open(const std::vector<std::string>& f
     for (DemoInfo& d : demos) {
       if (options.split != "all" && d.split != options.split) continue;
       if (!gestures.empty() && !gestures.count(d.gesture)) continue;
-      const int64_t count = WindowCount(d.length, options.l, options.pad_end);
+      // a DAgger rollout's windows start where the expert took over (its labels are the expert's)
+      const int64_t count =
+          std::max<int64_t>(0, WindowCount(d.length, options.l, options.pad_end) - d.label_start);
       if (count == 0) continue;
       if (w->demos_.empty()) {
         w->shape_ = WindowShape{options.k, options.l, d.image_size, d.grid_size};
@@ -617,7 +625,7 @@ std::pair<int, int64_t> Hdf5Windows::Locate(int64_t index) const {
   Require(index >= 0 && index < size(), "windows: index {} is outside [0, {})", index, size());
   const auto& off = impl_->offsets;
   const int d = int(std::upper_bound(off.begin(), off.end(), index) - off.begin()) - 1;
-  return {d, index - off[size_t(d)]};
+  return {d, index - off[size_t(d)] + demos_[size_t(d)].label_start};
 }
 
 double Hdf5Windows::SinceOnset(int64_t index) const {

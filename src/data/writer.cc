@@ -112,6 +112,8 @@ void DatasetWriter::Add(const Episode& e) {
   h5::WriteDoubleAttr(g, "duration", e.duration_s(), f);
   h5::WriteDoubleAttr(g, "dt", e.dt, f);
   h5::WriteDoubleAttr(g, "gesture_onset", e.gesture_onset_s, f);
+  // only a DAgger rollout has it: an expert's demo is written as before
+  if (e.label_start > 0) h5::WriteInt64Attr(g, "label_start", e.label_start, f);
   h5::WriteStringAttr(g, "split", e.split, f);
   h5::WriteInt64Attr(g, "episode_index", e.index, f);
   h5::WriteInt64Attr(g, "retries", e.retries, f);

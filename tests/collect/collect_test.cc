@@ -18,6 +18,7 @@
 #include "g2p/core/output_guard.h"
 #include "g2p/core/rng.h"
 #include "g2p/data/dataset.h"
+#include "g2p/data/sampler.h"
 #include "g2p_test_support.h"
 #include <nlohmann/json.hpp>
 
@@ -572,6 +573,73 @@ TEST(CollectErrorsTest, BadRequests) {
               ParseConfigString<CollectConfig>("collect:\n  countz: {left: 1}\n", "x.yaml");
             }).find("collect.countz"),
             std::string::npos);
+}
+
+}  // namespace
+}  // namespace g2p::collect
+
+namespace g2p::collect {
+namespace {
+
+// a learner that always drives straight on at a walking pace
+class StraightOn : public policy::Policy {
+ public:
+  std::string name() const override { return "straight_on"; }
+  void Reset(const Eigen::Vector2d&, uint64_t) override {}
+  Twist Act(const sim::Observation&) override { return {0.35, 0.0}; }
+  const policy::StepRecord& record() const override { return record_; }
+
+ private:
+  policy::StepRecord record_;
+};
+
+// DAgger rollouts: the learner drives until the switch after the onset, the expert after it; the
+// windows start at the switch, and without a learner nothing changes
+TEST(CollectDaggerTest, TheLearnerDrivesUntilTheSwitchAndTheWindowsStartThere) {
+  CollectConfig c = SmallConfig();
+  c.collect.counts = Counts(1, 1, 0, 0, 0);
+  c.collect.actuation_noise = {0.0, 0.0};
+  c.collect.dagger_checkpoint = "(the test's learner)";
+  c.collect.dagger_switch_s = {1.0, 2.0};
+  const std::string dir = TempDir("dagger");
+  CollectRequest r;
+  r.out = dir + "/dagger.h5";
+  r.progress = false;
+  EXPECT_NE(ErrorOf([&] { Collect(c, r); }).find("no learner was given"), std::string::npos);
+  r.learner = [] { return std::make_unique<StraightOn>(); };
+  Collect(c, r);
+  const std::vector<DemoInfo> demos = ListDemos({r.out});
+  ASSERT_EQ(demos.size(), 2u);
+  for (const DemoInfo& d : demos) {
+    const Episode e = ReadEpisode(r.out, d.name, false);
+    ASSERT_GT(e.label_start, 0) << d.name;
+    EXPECT_EQ(e.label_start, d.label_start);
+    // switched 1-2 s after the onset (one sample per 0.1 s from t = 0)
+    const double t_switch = double(e.label_start) * e.dt;
+    EXPECT_GE(t_switch, e.gesture_onset_s + 1.0 - 1e-9) << d.name;
+    EXPECT_LE(t_switch, e.gesture_onset_s + 2.0 + e.dt + 1e-9) << d.name;
+    for (int64_t i = 0; i < e.label_start; ++i) {  // the learner's commands
+      EXPECT_DOUBLE_EQ(e.actions[size_t(2 * i)], 0.35) << d.name << " sample " << i;
+      EXPECT_DOUBLE_EQ(e.actions[size_t(2 * i + 1)], 0.0) << d.name << " sample " << i;
+    }
+    bool steered = false;  // then the expert's, which steer to the answer
+    for (int64_t i = e.label_start; i < e.length(); ++i)
+      steered = steered || std::abs(e.actions[size_t(2 * i + 1)]) > 0.05;
+    EXPECT_TRUE(steered) << d.name;
+  }
+  // the windows of a rollout start at its switch
+  WindowOptions o;
+  o.split = "all";
+  const auto w = Hdf5Windows::Open({r.out}, o);
+  int64_t expected = 0;
+  for (const DemoInfo& d : demos) expected += WindowCount(d.length, o.l, o.pad_end) - d.label_start;
+  EXPECT_EQ(w->size(), expected);
+  const DemoInfo& first = w->demos().front();
+  EXPECT_NEAR(w->SinceOnset(0), double(first.label_start) * first.dt - first.gesture_onset_s,
+              1e-9);
+  // a bad switch range is named
+  c.collect.dagger_switch_s = {3.0, 1.0};
+  EXPECT_NE(ErrorOf([&] { c.collect.Validate(); }).find("dagger_switch_s"), std::string::npos);
 }
 
 }  // namespace

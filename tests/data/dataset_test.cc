@@ -483,3 +483,43 @@ TEST(DatasetErrorsTest, MissingFieldsNameFileAndField) {
 
 }  // namespace
 }  // namespace g2p::data
+
+namespace g2p::data {
+namespace {
+
+// a DAgger rollout's label_start: written only when set, read back, its windows start there, and
+// a value outside the demo is an error naming it
+TEST(DatasetTest, LabelStartMovesTheFirstWindow) {
+  const std::string dir = TempDir("label_start");
+  const std::string path = dir + "/rollouts.h5";
+  Episode plain = MakeEpisode(0, 30, "left", "train");
+  Episode rollout = MakeEpisode(1, 30, "left", "train");
+  rollout.label_start = 12;
+  WriteDataset(path, {plain, rollout});
+  const auto demos = ListDemos({path});
+  ASSERT_EQ(demos.size(), 2u);
+  EXPECT_EQ(demos[0].label_start, 0);
+  EXPECT_EQ(demos[1].label_start, 12);
+  EXPECT_EQ(ReadEpisode(path, "demo_1", false).label_start, 12);
+  WindowOptions o;
+  o.split = "all";
+  o.l = 10;
+  const auto w = Hdf5Windows::Open({path}, o);
+  const int64_t n = WindowCount(30, o.l, o.pad_end);
+  EXPECT_EQ(w->size(), n + (n - 12));
+  EXPECT_EQ(w->Locate(n), std::make_pair(1, int64_t(12)));  // the rollout's first window
+  EXPECT_EQ(w->Locate(n - 1), std::make_pair(0, n - 1));
+  Window a;
+  w->Get(n, &a);
+  EXPECT_EQ(a.deltas.size(), size_t(2 * o.l));
+  // out of range: one error naming the file and the demo
+  rollout.label_start = 30;
+  const std::string bad = dir + "/bad.h5";
+  WriteDataset(bad, {rollout});
+  const std::string err = test_support::ErrorOf([&] { ListDemos({bad}); });
+  EXPECT_NE(err.find("label_start = 30"), std::string::npos) << err;
+  EXPECT_NE(err.find("demo_1"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace g2p::data

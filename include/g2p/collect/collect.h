@@ -30,7 +30,11 @@
 #include <string>
 #include <vector>
 
+#include <functional>
+#include <memory>
+
 #include "g2p/data/dataset.h"
+#include "g2p/policy/policy.h"
 #include "g2p/expert/teleoperator.h"
 #include "g2p/judge/judge.h"
 #include "g2p/sim/config.h"
@@ -64,6 +68,17 @@ struct CollectOptions {
   // sim.robot's noise only, so validation measures how well the net imitates the expert rather
   // than how well it predicts the injected noise (which no network can).
   bool noise_in_validation = false;
+  // DAgger rollouts (ours; off while dagger_checkpoint is ""): a learner (the study family
+  // `dagger_policy` with this checkpoint) drives each attempt until a time drawn in
+  // `dagger_switch_s` after the gesture onset, then the expert takes over. The expert watches all
+  // along (its reaction and reference come at their times), so from the switch on it corrects
+  // from wherever the learner brought the robot; the demo's windows start at the switch
+  // (Episode::label_start), so every label is the expert's. Kept: no collision, the goal reached,
+  // within the duration bounds; the judge's verdict is recorded, not required (the learner's part
+  // may already be wrong).
+  std::string dagger_checkpoint;
+  std::string dagger_policy = "g2p_all";
+  std::array<double, 2> dagger_switch_s = {0.0, 3.0};
   template <class V>
   void Visit(V& v) {
     v("seed", seed, "seed of the whole collection");
@@ -80,6 +95,11 @@ struct CollectOptions {
       "[v m/s, w rad/s] std of extra actuation noise while demonstrating (DART); 0: none");
     v("noise_in_validation", noise_in_validation,
       "also inject actuation_noise into the validation demos (default: training demos only)");
+    v("dagger_checkpoint", dagger_checkpoint,
+      "DAgger rollouts: the learner's checkpoint (\"\" = expert demonstrations)");
+    v("dagger_policy", dagger_policy, "DAgger rollouts: the learner's policy family");
+    v("dagger_switch_s", dagger_switch_s,
+      "DAgger rollouts: [lo, hi] s after the gesture onset when the expert takes over");
   }
   void Validate() const;
 };
@@ -143,8 +163,12 @@ struct AttemptResult {
 
 /// Runs one attempt: the expert (policy::ExpertPolicy) in `world` through
 /// policy::EpisodeRecorder with StopRule::Demonstration(), recorded sample by sample, judged.
+/// With a `learner` (DAgger, CollectOptions::dagger_checkpoint) the learner drives until the
+/// switch, the expert after it.
+using LearnerFactory = std::function<std::unique_ptr<policy::Policy>()>;
 AttemptResult RunAttempt(sim::World& world, const CollectConfig& config,
-                         const PlannedEpisode& planned, uint64_t seed);
+                         const PlannedEpisode& planned, uint64_t seed,
+                         const LearnerFactory& learner = {});
 
 struct CollectRequest {
   std::string out;  // the dataset file
@@ -157,6 +181,9 @@ struct CollectRequest {
   std::string config_json;  // stored in /data attrs; "" = ToJson(config)
   std::string failed_dir;   // when set, every attempt not kept is written there for inspection
                             // (<failed_dir>/demo_<i>_attempt_<a>.h5)
+  // DAgger rollouts (collect.dagger_checkpoint): makes the learner of one attempt (the CLI builds
+  // it from the project config's policy section); required when the checkpoint is set
+  LearnerFactory learner;
 };
 
 struct GestureSummary {

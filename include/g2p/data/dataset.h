@@ -98,6 +98,7 @@ struct DemoInfo {
                                  // file written before the attribute existed
   bool judge_passed = false;
   double judge_score = 0.0;
+  int64_t label_start = 0;       // attribute `label_start` (DAgger rollouts; absent: 0)
   std::vector<std::string> channels;  // its observation channels (obs/<name>), in name order
 };
 

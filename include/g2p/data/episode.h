@@ -51,6 +51,8 @@ struct Episode {
   int retries = 0;              // failed attempts before this one
   double dt = 0.1;              // s between samples
   double gesture_onset_s = -1;  // s from the first sample to the gesture onset (-1: none seen)
+  int64_t label_start = 0;      // first sample whose future the expert drove (a DAgger rollout:
+                                // the learner drove before it); windows start there
   bool judge_passed = false;
   double judge_score = 0.0;
   std::string verdict_json = "{}";
