@@ -376,8 +376,10 @@ nlohmann::ordered_json BystanderSummary(const std::vector<const nlohmann::json*>
           {"collisions", collisions},
           {"collision_trials", collision_trials},
           {"min_clearance_m_mean", Summarize(nearest).mean},
+          {"min_clearance_m_se", Summarize(nearest).se},
           {"min_clearance_m_min", *std::min_element(nearest.begin(), nearest.end())},
-          {"time_within_12_s_mean", Summarize(within).mean}};
+          {"time_within_12_s_mean", Summarize(within).mean},
+          {"time_within_12_s_se", Summarize(within).se}};
 }
 
 // per policy and gesture: the summary statistics of every metric, and the mean duration over the
@@ -489,6 +491,49 @@ nlohmann::ordered_json Anova(const Data& d, const ProjectConfig& config, double 
   return anova;
 }
 
+// with bystanders: the Safe metrics toward them, as bars per policy and case (none without them)
+std::vector<std::string> BystanderBars(const Data& d, const nlohmann::ordered_json& pol,
+                                       const fs::path& fig) {
+  struct Bar {
+    const char* key;
+    const char* title;
+    const char* unit;
+  };
+  const Bar bars[] = {
+      {"min_clearance_m", "Safe: closest to a bystander (robot disc to theirs)", "m"},
+      {"time_within_12_s", "Safe: time within 1.2 m of a bystander", "s"}};
+  std::vector<std::string> out;
+  bool any = false;
+  for (const auto& f : d.families)
+    for (const auto& g : kGestureNames)
+      any = any || (pol[f].contains(g) && pol[f][g].contains("bystanders"));
+  if (!any) return out;
+  for (const Bar& b : bars) {
+    BarChartSpec spec;
+    spec.title = b.title;
+    spec.y_label = b.unit;
+    for (const auto& f : d.families) {
+      spec.series.push_back(PolicyLabel(f));
+      spec.colors.push_back(PolicyColor(f));
+    }
+    std::vector<BarGroup> groups;
+    for (const auto& g : kGestureNames) {
+      BarGroup bg{g, {}, {}};
+      for (const auto& f : d.families) {
+        const bool has = pol[f].contains(g) && pol[f][g].contains("bystanders");
+        const auto& j = has ? pol[f][g]["bystanders"] : nlohmann::ordered_json();
+        bg.mean.push_back(has ? j[std::string(b.key) + "_mean"].get<double>() : std::nan(""));
+        bg.se.push_back(has ? j[std::string(b.key) + "_se"].get<double>() : std::nan(""));
+      }
+      groups.push_back(bg);
+    }
+    const std::string name = std::string("bars_bystander_") + b.key + ".png";
+    WriteBarChart((fig / name).string(), spec, groups);
+    out.push_back(name);
+  }
+  return out;
+}
+
 // figures: paths (Fig. 9) and bars with standard errors (Fig. 7/8); returns their file names
 std::vector<std::string> WriteFigures(const Data& d, const ProjectConfig& config,
                                       nlohmann::ordered_json& pol, const fs::path& fig) {
@@ -531,6 +576,7 @@ std::vector<std::string> WriteFigures(const Data& d, const ProjectConfig& config
     WriteBarChart((fig / name).string(), spec, groups);
     figures.push_back(name);
   }
+  for (const std::string& f : BystanderBars(d, pol, fig)) figures.push_back(f);
   return figures;
 }
 

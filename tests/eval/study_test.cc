@@ -169,6 +169,8 @@ TEST(Study, NoneTrialsAndTheAnswersGiven) {
   const std::string readme = ReadFile((dir / "report" / "README.md").string());
   EXPECT_NE(readme.find("## Answers given (confusion matrices)"), std::string::npos);
   EXPECT_NE(readme.find("hard pool"), std::string::npos);
+  EXPECT_EQ(readme.find("## Bystanders"), std::string::npos);  // none without bystanders
+  EXPECT_FALSE(fs::exists(dir / "report" / "figures" / "bars_bystander_min_clearance_m.png"));
   // the paper's tables keep the paper's four gestures
   const size_t table1 = readme.find("## Table I");
   ASSERT_NE(table1, std::string::npos);
@@ -210,6 +212,8 @@ TEST(Study, BystandersInEveryTrialAndTheirTable) {
   const std::string readme = ReadFile((dir / "report" / "README.md").string());
   EXPECT_NE(readme.find("## Bystanders"), std::string::npos);
   EXPECT_NE(readme.find("| MPC | left | 2 |"), std::string::npos) << readme.substr(0, 3000);
+  for (const char* f : {"bars_bystander_min_clearance_m.png", "bars_bystander_time_within_12_s.png"})
+    EXPECT_TRUE(fs::exists(dir / "report" / "figures" / f)) << f;
   fs::remove_all(dir);
 }
 
