@@ -150,6 +150,40 @@ std::string DescribeFailure(const AttemptResult& res, double dur, const CollectO
   return "";
 }
 
+// the demo's name, labels and sizes, before its first sample
+void StartEpisode(const PlannedEpisode& planned, uint64_t seed, const CollectConfig& config,
+                  const sim::Observation& first, Episode* out) {
+  Episode& e = *out;
+  e.index = planned.index;
+  e.gesture = std::string(sim::GestureName(planned.gesture));
+  e.participant = fmt::format("train-{}", planned.participant);
+  e.split = planned.split;
+  e.seed = seed;
+  e.dt = config.sim.dt();
+  e.image_size = first.image_size;
+  e.grid_size = first.occupancy.width();
+  Require(e.image_size > 0, "collect needs the head camera: set sim.camera.enabled: true");
+  Require(first.occupancy.width() == first.occupancy.height(), "collect needs square grids");
+}
+
+// whether an attempt is kept, and why not: collisions, the judge (a DAgger rollout needs no
+// answer, the learner's part may be wrong, but a goal and windows), the duration bounds
+void Decide(bool collided, bool rollout, const CollectOptions& c, AttemptResult* out) {
+  AttemptResult& res = *out;
+  const Episode& e = res.episode;
+  const double dur = e.duration_s();
+  if (res.failure == AttemptFailure::kNone && collided) res.failure = AttemptFailure::kCollision;
+  if (res.failure == AttemptFailure::kNone && !rollout && !res.verdict.passed)
+    res.failure = AttemptFailure::kJudge;
+  if (res.failure == AttemptFailure::kNone && rollout &&
+      (!res.verdict.goal_reached || e.label_start + 20 >= e.length()))
+    res.failure = AttemptFailure::kJudge;
+  if (res.failure == AttemptFailure::kNone && (dur < c.min_duration_s || dur > c.max_duration_s))
+    res.failure = AttemptFailure::kDuration;
+  res.reason = DescribeFailure(res, dur, c);
+  res.kept = res.failure == AttemptFailure::kNone;
+}
+
 }  // namespace
 
 AttemptResult RunAttempt(sim::World& world, const CollectConfig& config,
@@ -169,16 +203,7 @@ AttemptResult RunAttempt(sim::World& world, const CollectConfig& config,
   const sim::Observation& first = run.observation();
 
   Episode& e = res.episode;
-  e.index = planned.index;
-  e.gesture = std::string(sim::GestureName(planned.gesture));
-  e.participant = fmt::format("train-{}", planned.participant);
-  e.split = planned.split;
-  e.seed = seed;
-  e.dt = config.sim.dt();
-  e.image_size = first.image_size;
-  e.grid_size = first.occupancy.width();
-  Require(e.image_size > 0, "collect needs the head camera: set sim.camera.enabled: true");
-  Require(first.occupancy.width() == first.occupancy.height(), "collect needs square grids");
+  StartEpisode(planned, seed, config, first, &e);
 
   // one sample: the observation, the command sent after it, and the truth (the judge sees the
   // demo's samples: a timeout's track ends before the runner's last step)
@@ -233,21 +258,7 @@ AttemptResult RunAttempt(sim::World& world, const CollectConfig& config,
   e.judge_score = res.verdict.score;
   e.verdict_json = judge::ToJson(res.verdict).dump();
   e.scenario_json = ScenarioJson(sc, expert.teleoperator()->draw(), seed);
-  const double dur = e.duration_s();
-  if (res.failure == AttemptFailure::kNone && truth.ever_collided())
-    res.failure = AttemptFailure::kCollision;
-  // a DAgger rollout needs no answer (the learner's part may be wrong), but a goal and windows
-  const bool rollout = learner != nullptr;
-  if (res.failure == AttemptFailure::kNone && !rollout && !res.verdict.passed)
-    res.failure = AttemptFailure::kJudge;
-  if (res.failure == AttemptFailure::kNone && rollout &&
-      (!res.verdict.goal_reached || e.label_start + 20 >= e.length()))
-    res.failure = AttemptFailure::kJudge;
-  if (res.failure == AttemptFailure::kNone &&
-      (dur < config.collect.min_duration_s || dur > config.collect.max_duration_s))
-    res.failure = AttemptFailure::kDuration;
-  res.reason = DescribeFailure(res, dur, config.collect);
-  res.kept = res.failure == AttemptFailure::kNone;
+  Decide(truth.ever_collided(), learner != nullptr, config.collect, &res);
   return res;
 }
 
