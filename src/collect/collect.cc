@@ -222,9 +222,12 @@ AttemptResult RunAttempt(sim::World& world, const CollectConfig& config,
   };
   // DAgger: the learner drives until the switch (after the onset), the expert from then on
   std::unique_ptr<policy::Policy> learner = make_learner ? make_learner() : nullptr;
-  const std::array<double, 2>& sw = config.collect.dagger_switch_s;
-  const double switch_after_onset = Rng::Stream(seed, "collect.dagger").Uniform(sw[0], sw[1]);
-  if (learner) learner->Reset(sc.goal, seed);
+  double switch_after_onset = 0.0;
+  if (learner) {
+    const std::array<double, 2>& sw = config.collect.dagger_switch_s;
+    switch_after_onset = Rng::Stream(seed, "collect.dagger").Uniform(sw[0], sw[1]);
+    learner->Reset(sc.goal, seed);
+  }
   bool expert_drives = !learner;
   while (!run.done()) {
     const sim::StepInfo& now = world.info();

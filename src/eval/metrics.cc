@@ -18,30 +18,29 @@ double SegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const
 
 namespace {
 
-// the Safe metrics toward each bystander: the same definitions as toward the person
-std::vector<PersonSafety> BystanderSafety(const judge::JudgeInput& in, const MetricsConfig& config) {
+// the Safe metrics toward one person's track (the same for the gesturing person and every
+// bystander): minimum clearance, seconds inside the zones, contact events
+PersonSafety SafetyToward(const judge::JudgeInput& in, const judge::PersonTrack& track,
+                          const MetricsConfig& config) {
   const auto& t = in.robot.t;
   const auto& X = in.robot.X_WR;
   const int n = static_cast<int>(t.size());
-  std::vector<PersonSafety> out(in.bystanders.size());
-  for (size_t b = 0; b < in.bystanders.size(); ++b) {
-    PersonSafety& ps = out[b];
-    ps.min_clearance_m = std::numeric_limits<double>::infinity();
-    bool touching = false;
-    for (int i = 0; i < n; ++i) {
-      const Pose2 X_WB = judge::PersonAt(in.bystanders[b], t[i]);
-      const double clearance = (X[i].translation() - X_WB.translation()).norm() -
-                               in.robot_radius_m - in.person_radius_m;
-      ps.min_clearance_m = std::min(ps.min_clearance_m, clearance);
-      ps.collisions += clearance < 0 && !touching;
-      touching = clearance < 0;
-      if (i + 1 == n) break;
-      const double dt = t[i + 1] - t[i];
-      if (clearance < config.intimate_m) ps.time_within_045_s += dt;
-      if (clearance < config.personal_m) ps.time_within_12_s += dt;
-    }
+  PersonSafety ps;
+  ps.min_clearance_m = std::numeric_limits<double>::infinity();
+  bool touching = false;
+  for (int i = 0; i < n; ++i) {
+    const Pose2 X_WB = judge::PersonAt(track, t[i]);
+    const double clearance = (X[i].translation() - X_WB.translation()).norm() -
+                             in.robot_radius_m - in.person_radius_m;
+    ps.min_clearance_m = std::min(ps.min_clearance_m, clearance);
+    ps.collisions += clearance < 0 && !touching;
+    touching = clearance < 0;
+    if (i + 1 == n) break;
+    const double dt = t[i + 1] - t[i];
+    if (clearance < config.intimate_m) ps.time_within_045_s += dt;
+    if (clearance < config.personal_m) ps.time_within_12_s += dt;
   }
-  return out;
+  return ps;
 }
 
 }  // namespace
@@ -68,18 +67,14 @@ EpisodeMetrics ComputeMetrics(const judge::JudgeInput& in, const judge::Verdict&
       break;
     }
 
-  // safety: clearance to the person along the episode, time inside the zones
+  // safety: clearance to the person along the episode, time inside the zones; the same toward
+  // each bystander
   m.min_clearance_m = verdict.min_person_clearance_m;
-  for (int i = 0; i + 1 < n; ++i) {
-    const Pose2 X_WH = judge::PersonAt(in.person, t[i]);
-    const double clearance = (X[i].translation() - X_WH.translation()).norm() -
-                             in.robot_radius_m - in.person_radius_m;
-    const double dt = t[i + 1] - t[i];
-    if (clearance < config.intimate_m) m.time_within_045_s += dt;
-    if (clearance < config.personal_m) m.time_within_12_s += dt;
-  }
-  // ... and to each bystander
-  m.bystanders = BystanderSafety(in, config);
+  const PersonSafety person = SafetyToward(in, in.person, config);
+  m.time_within_045_s = person.time_within_045_s;
+  m.time_within_12_s = person.time_within_12_s;
+  for (const judge::PersonTrack& b : in.bystanders)
+    m.bystanders.push_back(SafetyToward(in, b, config));
 
   // path irregularity: heading turned beyond the initial turn a straight path needs
   double turned = 0;

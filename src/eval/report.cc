@@ -2,6 +2,7 @@
 // Table I) from the finished trials.
 
 #include <algorithm>
+#include <functional>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -372,14 +373,15 @@ nlohmann::ordered_json BystanderSummary(const std::vector<const nlohmann::json*>
     collision_trials += hits > 0;
   }
   if (trials == 0) return nullptr;
+  const Summary near = Summarize(nearest), zone = Summarize(within);
   return {{"trials", trials},
           {"collisions", collisions},
           {"collision_trials", collision_trials},
-          {"min_clearance_m_mean", Summarize(nearest).mean},
-          {"min_clearance_m_se", Summarize(nearest).se},
+          {"min_clearance_m_mean", near.mean},
+          {"min_clearance_m_se", near.se},
           {"min_clearance_m_min", *std::min_element(nearest.begin(), nearest.end())},
-          {"time_within_12_s_mean", Summarize(within).mean},
-          {"time_within_12_s_se", Summarize(within).se}};
+          {"time_within_12_s_mean", zone.mean},
+          {"time_within_12_s_se", zone.se}};
 }
 
 // per policy and gesture: the summary statistics of every metric, and the mean duration over the
@@ -491,44 +493,55 @@ nlohmann::ordered_json Anova(const Data& d, const ProjectConfig& config, double 
   return anova;
 }
 
+// one bar figure: a group per case, a bar per policy; `cell(family, case)` is the (mean, se) of
+// a bar (NaN where the policy has no such trials)
+using BarCell = std::function<std::pair<double, double>(const std::string&, const std::string&)>;
+void WriteCaseBars(const Data& d, const fs::path& path, const std::string& title,
+                   const std::string& unit, double y_max, const BarCell& cell) {
+  BarChartSpec spec;
+  spec.title = title;
+  spec.y_label = unit;
+  if (y_max > 0) spec.y_max = y_max;
+  for (const auto& f : d.families) {
+    spec.series.push_back(PolicyLabel(f));
+    spec.colors.push_back(PolicyColor(f));
+  }
+  std::vector<BarGroup> groups;
+  for (const auto& g : kGestureNames) {
+    BarGroup bg{g, {}, {}};
+    for (const auto& f : d.families) {
+      const auto [mean, se] = cell(f, g);
+      bg.mean.push_back(mean);
+      bg.se.push_back(se);
+    }
+    groups.push_back(bg);
+  }
+  WriteBarChart(path.string(), spec, groups);
+}
+
 // with bystanders: the Safe metrics toward them, as bars per policy and case (none without them)
 std::vector<std::string> BystanderBars(const Data& d, const nlohmann::ordered_json& pol,
                                        const fs::path& fig) {
-  struct Bar {
-    const char* key;
-    const char* title;
-    const char* unit;
+  auto has = [&](const std::string& f, const std::string& g) {
+    return pol[f].contains(g) && pol[f][g].contains("bystanders");
   };
-  const Bar bars[] = {
-      {"min_clearance_m", "Safe: closest to a bystander (robot disc to theirs)", "m"},
-      {"time_within_12_s", "Safe: time within 1.2 m of a bystander", "s"}};
-  std::vector<std::string> out;
   bool any = false;
   for (const auto& f : d.families)
-    for (const auto& g : kGestureNames)
-      any = any || (pol[f].contains(g) && pol[f][g].contains("bystanders"));
+    for (const auto& g : kGestureNames) any = any || has(f, g);
+  std::vector<std::string> out;
   if (!any) return out;
-  for (const Bar& b : bars) {
-    BarChartSpec spec;
-    spec.title = b.title;
-    spec.y_label = b.unit;
-    for (const auto& f : d.families) {
-      spec.series.push_back(PolicyLabel(f));
-      spec.colors.push_back(PolicyColor(f));
-    }
-    std::vector<BarGroup> groups;
-    for (const auto& g : kGestureNames) {
-      BarGroup bg{g, {}, {}};
-      for (const auto& f : d.families) {
-        const bool has = pol[f].contains(g) && pol[f][g].contains("bystanders");
-        const auto& j = has ? pol[f][g]["bystanders"] : nlohmann::ordered_json();
-        bg.mean.push_back(has ? j[std::string(b.key) + "_mean"].get<double>() : std::nan(""));
-        bg.se.push_back(has ? j[std::string(b.key) + "_se"].get<double>() : std::nan(""));
-      }
-      groups.push_back(bg);
-    }
-    const std::string name = std::string("bars_bystander_") + b.key + ".png";
-    WriteBarChart((fig / name).string(), spec, groups);
+  const std::pair<const char*, const char*> bars[] = {
+      {"min_clearance_m", "Safe: closest to a bystander (robot disc to theirs)"},
+      {"time_within_12_s", "Safe: time within 1.2 m of a bystander"}};
+  for (const auto& [key, title] : bars) {
+    const std::string name = std::string("bars_bystander_") + key + ".png";
+    const std::string k(key);
+    WriteCaseBars(d, fig / name, title, k == "min_clearance_m" ? "m" : "s", 0,
+                  [&](const std::string& f, const std::string& g) {
+                    if (!has(f, g)) return std::pair(std::nan(""), std::nan(""));
+                    const auto& j = pol[f][g]["bystanders"];
+                    return std::pair(j[k + "_mean"].get<double>(), j[k + "_se"].get<double>());
+                  });
     out.push_back(name);
   }
   return out;
@@ -554,26 +567,16 @@ std::vector<std::string> WriteFigures(const Data& d, const ProjectConfig& config
       {"jerk_rms", "Jerk (RMS)", "m/s^3", 1}};
   std::vector<std::string> figures = {"trajectories.png"};
   for (const auto& b : bars) {
-    BarChartSpec spec;
-    spec.title = b.title;
-    spec.y_label = b.unit;
-    for (const auto& f : d.families) {
-      spec.series.push_back(PolicyLabel(f));
-      spec.colors.push_back(PolicyColor(f));
-    }
-    if (b.metric == "correct") spec.y_max = 1.05;
-    std::vector<BarGroup> groups;
-    for (const auto& g : kGestureNames) {
-      BarGroup bg{g, {}, {}};
-      for (const auto& f : d.families) {
-        const auto& j = pol[f].contains(g) ? pol[f][g]["metrics"][b.metric] : nlohmann::ordered_json();
-        bg.mean.push_back(j.is_object() && !j["mean"].is_null() ? j["mean"].get<double>() : std::nan(""));
-        bg.se.push_back(j.is_object() ? j["se"].get<double>() : std::nan(""));
-      }
-      groups.push_back(bg);
-    }
     const std::string name = "bars_" + b.metric + ".png";
-    WriteBarChart((fig / name).string(), spec, groups);
+    WriteCaseBars(d, fig / name, b.title, b.unit, b.metric == "correct" ? 1.05 : 0,
+                  [&](const std::string& f, const std::string& g) {
+                    const auto& j = pol[f].contains(g) ? pol[f][g]["metrics"][b.metric]
+                                                       : nlohmann::ordered_json();
+                    return std::pair(j.is_object() && !j["mean"].is_null()
+                                         ? j["mean"].get<double>()
+                                         : std::nan(""),
+                                     j.is_object() ? j["se"].get<double>() : std::nan(""));
+                  });
     figures.push_back(name);
   }
   for (const std::string& f : BystanderBars(d, pol, fig)) figures.push_back(f);

@@ -454,19 +454,24 @@ struct World::Impl {
       std::memcpy(obs.rgb.data() + size_t(y) * row, pixels.data() + size_t(n - 1 - y) * row, row);
   }
 
+  // signed distance from the robot's base to a person's body footprint (<= 0: contact)
+  static double FootprintClearance(const geom2::Rect& base,
+                                   const std::array<Footprint, kNumSegments>& body) {
+    double best = 1e300;
+    for (const Footprint& f : body)
+      best = std::min(best, geom2::RectSegment(base, f.a, f.b) - f.radius);
+    return best;
+  }
+
   void Clearances() {
     const geom2::Rect base{cfg.robot.base_centre(X_WR), 0.5 * cfg.robot.length,
                            0.5 * cfg.robot.width, X_WR.theta};
-    double best = 1e300;
-    for (const Footprint& f : footprint)
-      best = std::min(best, geom2::RectSegment(base, f.a, f.b) - f.radius);
+    const double best = FootprintClearance(base, footprint);
     info.person_clearance = std::max(0.0, best);
     info.collision_person = best <= 0.0;
     info.collision_bystander = false;
     for (size_t i = 0; i < others.size(); ++i) {
-      double b = 1e300;
-      for (const Footprint& f : others[i].footprint)
-        b = std::min(b, geom2::RectSegment(base, f.a, f.b) - f.radius);
+      const double b = FootprintClearance(base, others[i].footprint);
       info.bystanders[i].clearance = std::max(0.0, b);
       info.bystanders[i].collision = b <= 0.0;
       info.collision_bystander = info.collision_bystander || b <= 0.0;
