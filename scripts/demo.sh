@@ -43,8 +43,10 @@ stage "train: the Gesture2Path policies"
 for g in left,right circle follow all; do
   run="$out/runs/${g//,/_}"
   resume=(); [[ -f "$run/last.pt" ]] && resume=(--resume)
-  # the multi-gesture policy learns four answers: twice the epochs (docs/BENCHMARKS.md, session 3)
-  more=(); [[ "$g" == all && $fast == 0 ]] && more=(--set train.epochs=60)
+  # the multi-gesture policy: answer heads and a gesture head (configs/multi.yaml), and for its
+  # four answers twice the epochs (docs/BENCHMARKS.md, sessions 3 and 15)
+  more=(); [[ "$g" == all ]] && more=(--config configs/multi.yaml)
+  [[ "$g" == all && $fast == 0 ]] && more+=(--set train.epochs=60)
   "$cli" train "${cfg[@]}" "${more[@]}" --data "$out/demos.h5" \
     --gestures "$g" --out "$run" "${resume[@]}"
 done

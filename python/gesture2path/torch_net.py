@@ -41,7 +41,7 @@ NET_DEFAULTS = {
     "rgb_channels": [16, 32, 48], "grid_channels": [8, 16, 32],
     "rgb_patch": 0, "grid_patch": 0, "pool_depth": 2, "pool_size": 4,
     "embed_dim": 64, "hidden": 256, "blind": False, "inputs": [], "input_dim": 0,
-    "gesture_classes": 0,
+    "gesture_classes": 0, "answer_heads": False,
 }
 
 
@@ -104,6 +104,13 @@ class NoInputs(nn.Module):
         return z
 
 
+class NoGestureHead(nn.Module):
+    """The gesture head of a network without one (the paper's): no weights; never called."""
+
+    def forward(self, h):
+        return h
+
+
 class Gesture2PathNet(nn.Module):
     def __init__(self, **config):
         super().__init__()
@@ -124,7 +131,12 @@ class Gesture2PathNet(nn.Module):
         self.tau_proj = nn.Linear(2, c["embed_dim"])
         self.fc1 = nn.Linear(c["embed_dim"], c["hidden"])
         self.fc2 = nn.Linear(c["hidden"], c["hidden"])
-        self.fc3 = nn.Linear(c["hidden"], self.l * 2)
+        # answer heads: one set of l deltas per gesture class, the gesture head picks one
+        self.answer_heads = bool(c["answer_heads"])
+        if self.answer_heads and int(c["gesture_classes"]) < 2:
+            raise ValueError("answer_heads needs gesture_classes >= 2 (the head that picks)")
+        self.heads = int(c["gesture_classes"]) if self.answer_heads else 1
+        self.fc3 = nn.Linear(c["hidden"], self.l * 2 * self.heads)
         self.input_dim = int(c["input_dim"])
         if bool(c["inputs"]) != (self.input_dim > 0):
             raise ValueError("inputs and input_dim go together (input_dim: their values per step)")
@@ -134,7 +146,7 @@ class Gesture2PathNet(nn.Module):
         # only: the policy reads the deltas)
         self.gesture_classes = int(c["gesture_classes"])
         self.gesture_head = (nn.Linear(c["hidden"], self.gesture_classes)
-                             if self.gesture_classes > 0 else None)
+                             if self.gesture_classes > 0 else NoGestureHead())
         self.register_buffer("rgb_scale", torch.full((1, 3, 1, 1, 1), 1.0 / 255.0))
         self.register_buffer("rgb_offset", torch.zeros(1, 3, 1, 1, 1))
         self.register_buffer("grid_mean", torch.zeros(1))
@@ -167,19 +179,30 @@ class Gesture2PathNet(nn.Module):
         z = F.relu(self.fc1(z))
         return F.relu(self.fc2(z))
 
+    def answers(self, h):
+        """Every answer head's deltas (B, heads, l, 2) metres from the features `h`."""
+        z = self.fc3(h).view(-1, self.heads, self.l * 2)
+        return (z * self.delta_std.unsqueeze(1) + self.delta_mean.unsqueeze(1)).view(
+            -1, self.heads, self.l, 2)
+
+    def deltas(self, h):
+        if self.answer_heads:
+            # the set the gesture head names (the C++ net's forward)
+            pick = self.gesture_head(h).argmax(1)
+            return self.answers(h)[torch.arange(h.shape[0]), pick]
+        return self.answers(h)[:, 0]
+
     def forward(self, rgb, grid, tau, inputs: Optional[torch.Tensor] = None):
-        z = self.fc3(self.features(rgb, grid, tau, inputs))
-        return (z * self.delta_std + self.delta_mean).view(-1, self.l, 2)
+        return self.deltas(self.features(rgb, grid, tau, inputs))
 
     @torch.jit.unused
     def forward_with_gesture(self, rgb, grid, tau, inputs: Optional[torch.Tensor] = None):
         """(deltas (B, l, 2), the gesture head's logits (B, classes)) of a net built with
         gesture_classes > 0 (train.gesture_head_weight)."""
-        if self.gesture_head is None:
+        if self.gesture_classes == 0:
             raise ValueError("the network has no gesture head (gesture_classes 0)")
         h = self.features(rgb, grid, tau, inputs)
-        z = self.fc3(h)
-        return (z * self.delta_std + self.delta_mean).view(-1, self.l, 2), self.gesture_head(h)
+        return self.deltas(h), self.gesture_head(h)
 
     def set_stats(self, rgb_mean, rgb_std, grid_mean, grid_std, tau_mean, tau_std,
                   delta_mean=None, delta_std=None, input_mean=None, input_std=None):

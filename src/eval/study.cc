@@ -193,6 +193,9 @@ nlohmann::ordered_json RunTrial(sim::World& world, policy::Policy& pol, const Pr
   j["metrics"] = ToJson(m);
   j["verdict"] = judge::ToJson(verdict);
   j["answer"] = std::string(judge::AnswerOf(in, verdict, config.judge));
+  if (log.latched_answer >= 0)  // answer heads only: the answer the policy latched, and when
+    j["latched"] = {{"answer", std::string(InfoOf(sim::Gesture(log.latched_answer)).name)},
+                    {"t_s", log.latched_s}};
   j["onset_s"] = in.gesture_start_s;
   j["timed_out"] = log.timed_out;
   j["fallback_reasons"] = log.fallback_reasons;

@@ -172,7 +172,7 @@ int64_t NetConfig::ParameterEstimate() const {
   const int64_t e = embed_dim, h = hidden;
   return branch(rgb_channels, 3, ResolvedPatch(rgb_patch, image_size)) +
          branch(grid_channels, 1, ResolvedPatch(grid_patch, grid_size)) + 3 * e +
-         int64_t(k) * input_dim * e + (input_dim > 0 ? e : 0) + e * h + h * h + h * 2 * l + 3 * h +
+         int64_t(k) * input_dim * e + (input_dim > 0 ? e : 0) + e * h + h * h + h * 2 * l * Heads() + 3 * h +
          (h + 1) * gesture_classes;
 }
 
@@ -219,6 +219,10 @@ torch::Tensor ConvBranchImpl::forward(const torch::Tensor& input) {
 Gesture2PathNetImpl::Gesture2PathNetImpl(const NetConfig& config) : config_(config) {
   namespace nn = torch::nn;
   config.Validate();
+  // (a config names answer_heads before training sets gesture_classes: checked here, not there)
+  Require(!config.answer_heads || config.gesture_classes >= 2,
+          "answer_heads needs a gesture head of >= 2 classes to choose between them (gesture_classes "
+          "{})", config.gesture_classes);
   const int k = config.k;
   rgb_branch =
       register_module("rgb_branch", ConvBranch(3, config.rgb_channels,
@@ -231,7 +235,7 @@ Gesture2PathNetImpl::Gesture2PathNetImpl(const NetConfig& config) : config_(conf
   tau_proj = register_module("tau_proj", nn::Linear(2, config.embed_dim));
   fc1 = register_module("fc1", nn::Linear(config.embed_dim, config.hidden));
   fc2 = register_module("fc2", nn::Linear(config.hidden, config.hidden));
-  fc3 = register_module("fc3", nn::Linear(config.hidden, config.l * 2));
+  fc3 = register_module("fc3", nn::Linear(config.hidden, config.l * 2 * config.Heads()));
   rgb_scale = register_buffer("rgb_scale", torch::full({1, 3, 1, 1, 1}, 1.f / 255.f));
   rgb_offset = register_buffer("rgb_offset", torch::zeros({1, 3, 1, 1, 1}));
   grid_mean = register_buffer("grid_mean", torch::zeros({1}));
@@ -346,8 +350,39 @@ torch::Tensor Gesture2PathNetImpl::Features(const torch::Tensor& rgb_n,
 }
 
 torch::Tensor Gesture2PathNetImpl::Deltas(const torch::Tensor& features) {
+  // the answer heads: the set the gesture head names
+  if (config_.answer_heads)
+    return PickHead(AnswerDeltas(features), gesture_head->forward(features).argmax(1));
   // the last dense layer (linear), back to metres
   return (fc3->forward(features) * delta_std + delta_mean).view({-1, config_.l, 2});
+}
+
+torch::Tensor Gesture2PathNetImpl::AnswerDeltas(const torch::Tensor& features) {
+  // one l x 2 set per class, each back to metres with the same statistics
+  const int64_t heads = config_.Heads();
+  return (fc3->forward(features).view({-1, heads, config_.l * 2}) * delta_std.unsqueeze(1) +
+          delta_mean.unsqueeze(1))
+      .view({-1, heads, config_.l, 2});
+}
+
+torch::Tensor Gesture2PathNetImpl::PickHead(const torch::Tensor& answers,
+                                            const torch::Tensor& classes) {
+  // answers (B, C, l, 2), classes int64 (B) -> (B, l, 2); a class of -1 reads none's set
+  static_assert(int(Gesture::kNone) == 0);
+  const auto index = classes.clamp_min(0).view({-1, 1, 1, 1}).expand(
+      {answers.size(0), 1, answers.size(2), answers.size(3)});
+  return answers.gather(1, index).squeeze(1);
+}
+
+torch::Tensor Gesture2PathNetImpl::ForwardAnswers(const torch::Tensor& rgb_n,
+                                                  const torch::Tensor& grid_n,
+                                                  const torch::Tensor& tau,
+                                                  const torch::Tensor& inputs,
+                                                  torch::Tensor* logits) {
+  Require(config_.answer_heads, "the network has no answer heads (net.answer_heads false)");
+  const torch::Tensor h = Features(rgb_n, grid_n, tau, inputs);
+  *logits = gesture_head->forward(h);
+  return AnswerDeltas(h);
 }
 
 torch::Tensor Gesture2PathNetImpl::ForwardNormalized(const torch::Tensor& rgb_n,
@@ -361,6 +396,8 @@ torch::Tensor Gesture2PathNetImpl::ForwardWithGesture(const Batch& batch, torch:
   Require(config_.gesture_classes > 0, "the network has no gesture head (gesture_classes 0)");
   const torch::Tensor h = RawFeatures(batch.rgb, batch.grid, batch.tau, batch.inputs);
   *logits = gesture_head->forward(h);
+  // answer heads: each window's own gesture's set (-1, an unknown gesture, reads none's)
+  if (config_.answer_heads) return PickHead(AnswerDeltas(h), batch.gesture);
   return Deltas(h);
 }
 
@@ -654,6 +691,13 @@ int64_t GestureLabel(const data::Window& w) {
   return int64_t(info->gesture);
 }
 
+torch::Tensor ShownLabels(const Batch& batch, double shown_s) {
+  if (shown_s <= 0) return batch.gesture;
+  static_assert(int(Gesture::kNone) == 0);
+  return torch::where(batch.since_onset > float(shown_s), torch::zeros_like(batch.gesture),
+                      batch.gesture);
+}
+
 Batch AssembleBatch(const data::WindowSource& source, const std::vector<int64_t>& indices) {
   const auto s = source.shape();
   const int64_t b = int64_t(indices.size());
@@ -663,6 +707,7 @@ Batch AssembleBatch(const data::WindowSource& source, const std::vector<int64_t>
   batch.tau = torch::empty({b, 2}, torch::kFloat);
   batch.deltas = torch::empty({b, s.l, 2}, torch::kFloat);
   batch.gesture = torch::empty({b}, torch::kInt64);
+  batch.since_onset = torch::empty({b}, torch::kFloat);
   const size_t input_n = size_t(s.k) * size_t(s.input_dim());
   if (input_n > 0) batch.inputs = torch::empty({b, s.k, s.input_dim()}, torch::kFloat);
   const size_t rgb_n = size_t(s.k) * s.image_size * s.image_size * 3;
@@ -682,6 +727,7 @@ Batch AssembleBatch(const data::WindowSource& source, const std::vector<int64_t>
     std::memcpy(batch.deltas.data_ptr<float>() + size_t(i) * delta_n, w.deltas.data(),
                 delta_n * sizeof(float));
     batch.gesture.data_ptr<int64_t>()[i] = GestureLabel(w);
+    batch.since_onset.data_ptr<float>()[i] = float(w.since_onset_s);
     if (input_n == 0) continue;
     Require(w.inputs.size() == input_n, "window {} has {} input values; the source's shape needs {}",
             indices[size_t(i)], w.inputs.size(), input_n);
@@ -708,7 +754,11 @@ std::vector<std::array<double, 2>> WindowL2(Gesture2PathNetImpl& net,
     const size_t end = std::min(indices.size(), start + size_t(batch_size));
     const std::vector<int64_t> chunk(indices.begin() + long(start), indices.begin() + long(end));
     const Batch batch = AssembleBatch(source, chunk);
-    const auto pred = net.forward(batch.rgb, batch.grid, batch.tau, batch.inputs);
+    // answer heads: each window's own answer (what drives once the policy has latched it)
+    torch::Tensor logits;
+    const auto pred = net.config().answer_heads
+                          ? net.ForwardWithGesture(batch, &logits)
+                          : net.forward(batch.rgb, batch.grid, batch.tau, batch.inputs);
     const auto per_axis = (pred - batch.deltas).pow(2).sum(1).contiguous();  // (B, 2)
     const float* l2 = per_axis.data_ptr<float>();
     for (size_t j = 0; j < chunk.size(); ++j) out.push_back({l2[2 * j], l2[2 * j + 1]});

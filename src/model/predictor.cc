@@ -194,6 +194,40 @@ void Predictor::Predict(const uint8_t* const* rgb_frames, const int8_t* const* g
   if (m.script) return PredictScript(rgb_frames, grids, tau, deltas_out);
   const NetConfig& c = m.info.net;
   c10::InferenceMode guard;
+  FillInputs(rgb_frames, grids, tau);
+  const torch::Tensor out =
+      m.net->ForwardNormalized(m.rgb_n, m.grid_n, m.tau, m.inputs).contiguous();
+  std::memcpy(deltas_out, out.data_ptr<float>(), sizeof(float) * size_t(c.l) * 2);
+}
+
+int Predictor::answer_classes() const {
+  const NetConfig& c = impl_->info.net;
+  return c.answer_heads && !impl_->script ? c.gesture_classes : 0;
+}
+
+void Predictor::PredictAnswers(const uint8_t* const* rgb_frames, const int8_t* const* grids,
+                               std::array<float, 2> tau, float* answers_out, float* logits_out,
+                               const float* const* inputs) {
+  Impl& m = *impl_;
+  const NetConfig& c = m.info.net;
+  Require(!m.script && c.answer_heads,
+          "PredictAnswers needs a checkpoint with answer heads (train.net.answer_heads)");
+  CopyInputs(inputs);
+  c10::InferenceMode guard;
+  FillInputs(rgb_frames, grids, tau);
+  torch::Tensor logits;
+  const torch::Tensor out =
+      m.net->ForwardAnswers(m.rgb_n, m.grid_n, m.tau, m.inputs, &logits).contiguous();
+  logits = logits.contiguous();
+  std::memcpy(answers_out, out.data_ptr<float>(),
+              sizeof(float) * size_t(c.gesture_classes) * size_t(c.l) * 2);
+  std::memcpy(logits_out, logits.data_ptr<float>(), sizeof(float) * size_t(c.gesture_classes));
+}
+
+void Predictor::FillInputs(const uint8_t* const* rgb_frames, const int8_t* const* grids,
+                           std::array<float, 2> tau) {
+  Impl& m = *impl_;
+  const NetConfig& c = m.info.net;
   if (!c.blind) {
     // HWC uint8 frames -> normalized (3, k, H, W) planes
     const size_t hw = size_t(c.image_size) * c.image_size;
@@ -212,9 +246,6 @@ void Predictor::Predict(const uint8_t* const* rgb_frames, const int8_t* const* g
   float* tau_p = m.tau.data_ptr<float>();
   tau_p[0] = tau[0];
   tau_p[1] = tau[1];
-  const torch::Tensor out =
-      m.net->ForwardNormalized(m.rgb_n, m.grid_n, m.tau, m.inputs).contiguous();
-  std::memcpy(deltas_out, out.data_ptr<float>(), sizeof(float) * size_t(c.l) * 2);
 }
 
 std::vector<float> Predictor::Predict(const data::Window& window) {

@@ -58,6 +58,10 @@ void EpisodeRecorder::Step(const Twist& cmd, const StepRecord* r) {
     if (r->predicted && !r->predicted_path_W.empty())
       log_.predictions.push_back({obs.t, r->predicted_path_W});
     if (!r->reason.empty()) reasons_.insert(r->reason);
+    if (r->answer >= 0 && log_.latched_answer <= 0) {  // the first answer other than none
+      log_.latched_answer = r->answer;
+      if (r->answer > 0) log_.latched_s = obs.t;
+    }
   }
   log_.steps.push_back(s);
   if (options_.on_step) options_.on_step(obs, r, world_.info());

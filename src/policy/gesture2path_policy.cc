@@ -1,6 +1,7 @@
 #include "g2p/core/clock.h"
 #include "g2p/policy/gesture2path_policy.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -21,12 +22,23 @@ class ModelPredictor : public DeltaPredictor {
                float* deltas, const float* const* inputs) override {
     predictor_.Predict(rgb, grids, tau, deltas, inputs);
   }
+  int answer_classes() const override { return predictor_.answer_classes(); }
+  void PredictAnswers(const uint8_t* const* rgb, const int8_t* const* grids,
+                      std::array<float, 2> tau, float* answers, float* logits,
+                      const float* const* inputs) override {
+    predictor_.PredictAnswers(rgb, grids, tau, answers, logits, inputs);
+  }
 
  private:
   model::Predictor predictor_;
 };
 
 }  // namespace
+
+void DeltaPredictor::PredictAnswers(const uint8_t* const*, const int8_t* const*,
+                                    std::array<float, 2>, float*, float*, const float* const*) {
+  Fail("this network has no answer heads (train.net.answer_heads)");
+}
 
 void SensorSafetyConfig::Validate() const {
   auto finite_pos = [](double x) { return std::isfinite(x) && x > 0; };
@@ -74,6 +86,9 @@ Gesture2PathPolicy::Gesture2PathPolicy(std::unique_ptr<DeltaPredictor> net,
   grid_ptrs_.resize(shape_.k);
   input_ptrs_.resize(shape_.k);
   deltas_.resize(size_t(shape_.l) * 2);
+  answers_ = net_->answer_classes();
+  answer_deltas_.resize(size_t(answers_) * deltas_.size());
+  logits_.resize(size_t(answers_));
   record_.predicted_path_W.reserve(shape_.l);
 }
 
@@ -87,6 +102,10 @@ void Gesture2PathPolicy::Reset(const Eigen::Vector2d& goal_W, uint64_t seed) {
   has_target_ = false;
   failing_ = false;
   target_t_ = -1;
+  answer_ = 0;
+  record_.answer = answers_ > 0 ? 0 : -1;
+  candidate_ = -1;
+  candidate_run_ = 0;
   record_.predicted_path_W.clear();
   record_.reason.clear();
 }
@@ -165,9 +184,12 @@ bool Gesture2PathPolicy::PredictTarget(const sim::Observation& obs) {
   }
   const Eigen::Vector2d tau = obs.pose.InverseTransformPoint(goal_W_);
   const auto t0 = std::chrono::steady_clock::now();
-  net_->Predict(rgb_ptrs_.data(), grid_ptrs_.data(),
-                {static_cast<float>(tau.x()), static_cast<float>(tau.y())}, deltas_.data(),
-                shape_.input_dim() > 0 ? input_ptrs_.data() : nullptr);
+  const std::array<float, 2> tau_f = {static_cast<float>(tau.x()), static_cast<float>(tau.y())};
+  if (answers_ > 0)
+    PredictAnswer(tau_f);
+  else
+    net_->Predict(rgb_ptrs_.data(), grid_ptrs_.data(), tau_f, deltas_.data(),
+                  shape_.input_dim() > 0 ? input_ptrs_.data() : nullptr);
   record_.net_ms = MsSince(t0);
   if (config_.inject.late_probability > 0 &&
       inject_rng_.Uniform01() < config_.inject.late_probability)
@@ -199,6 +221,30 @@ bool Gesture2PathPolicy::PredictTarget(const sim::Observation& obs) {
   // one delta per step of the 10 Hz loop, the MPC's step
   predicted_speed_ = length / (shape_.l * driver_.controller().robot().dt);
   return true;
+}
+
+void Gesture2PathPolicy::PredictAnswer(std::array<float, 2> tau) {
+  net_->PredictAnswers(rgb_ptrs_.data(), grid_ptrs_.data(), tau, answer_deltas_.data(),
+                       logits_.data(), shape_.input_dim() > 0 ? input_ptrs_.data() : nullptr);
+  // the gesture head's most likely class and its probability (softmax of the logits)
+  int best = 0;
+  for (int c = 1; c < answers_; ++c)
+    if (logits_[size_t(c)] > logits_[size_t(best)]) best = c;
+  double sum = 0;
+  for (float z : logits_) sum += std::exp(double(z) - double(logits_[size_t(best)]));
+  const double p = 1.0 / sum;
+  int drive = best;  // without a latch the named class drives
+  if (config_.latch_probability <= 1) {
+    // the latch: one class other than none, sure in latch_predictions predictions in a row
+    const bool sure = best != 0 && p >= config_.latch_probability && std::isfinite(p);
+    candidate_run_ = sure ? (best == candidate_ ? candidate_run_ + 1 : 1) : 0;
+    candidate_ = sure ? best : -1;
+    if (answer_ == 0 && candidate_run_ >= config_.latch_predictions) answer_ = best;
+    drive = answer_;
+  }
+  const size_t n = deltas_.size();
+  std::copy_n(answer_deltas_.begin() + long(size_t(drive) * n), n, deltas_.begin());
+  record_.answer = drive;
 }
 
 Twist Gesture2PathPolicy::Act(const sim::Observation& obs) {

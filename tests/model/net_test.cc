@@ -119,6 +119,79 @@ TEST(ModelNet, GestureHeadAddsLogitsAndLeavesTheDeltasAlone) {
   EXPECT_NE(ErrorOf([&] { c.Validate(); }).find("gesture_classes"), std::string::npos);
 }
 
+// answer heads: one set of deltas per class; forward() gives the set the gesture head names,
+// ForwardWithGesture each window's own label's set (none's for -1), ForwardAnswers all of them
+TEST(ModelNet, AnswerHeadsGiveOneSetPerGestureAndTheNamedOneForward) {
+  NetConfig c = TinyNet();
+  c.gesture_classes = 5;
+  c.answer_heads = true;
+  torch::manual_seed(4);
+  Gesture2PathNet net(c);
+  EXPECT_GE(c.ParameterEstimate(), net->ParameterCount());
+  EXPECT_EQ(net->fc3->weight.size(0), 5 * c.l * 2);
+  Batch b;
+  b.rgb = torch::randint(0, 256, {4, c.k, 16, 16, 3}).to(torch::kUInt8);
+  b.grid = torch::zeros({4, c.k, 16, 16}, torch::kInt8);
+  b.tau = torch::randn({4, 2}) * 3;
+  b.gesture = torch::tensor({3, 1, -1, 4}, torch::kInt64);
+  torch::NoGradGuard no_grad;
+  torch::Tensor logits, logits2;
+  const auto labelled = net->ForwardWithGesture(b, &logits);
+  const auto all = net->ForwardAnswers(net->NormalizeRgb(b.rgb), net->NormalizeGrid(b.grid), b.tau,
+                                       {}, &logits2);
+  ASSERT_EQ(all.sizes(), (std::vector<int64_t>{4, 5, c.l, 2}));
+  EXPECT_TRUE(torch::allclose(logits, logits2));
+  const auto named = net->forward(b.rgb, b.grid, b.tau);
+  const auto argmax = logits.argmax(1);
+  const int64_t label[4] = {3, 1, 0, 4};
+  for (int64_t i = 0; i < 4; ++i) {
+    EXPECT_TRUE(torch::allclose(labelled[i], all[i][label[i]])) << "window " << i;
+    EXPECT_TRUE(torch::allclose(named[i], all[i][argmax[i].item<int64_t>()])) << "window " << i;
+  }
+  EXPECT_FALSE(torch::allclose(all[0][0], all[0][1])) << "the heads differ";
+  // each head fits only its own windows: a step on label 3 leaves head 1's outputs alone
+  NetConfig one = c;
+  Gesture2PathNet trained(one);
+  torch::Tensor before_logits;
+  const auto before = trained->ForwardAnswers(trained->NormalizeRgb(b.rgb),
+                                              trained->NormalizeGrid(b.grid), b.tau, {},
+                                              &before_logits);
+  {
+    torch::AutoGradMode grad(true);
+    Batch only = b;
+    only.gesture = torch::full({4}, 3, torch::kInt64);
+    torch::Tensor l;
+    const auto d = trained->ForwardWithGesture(only, &l);
+    d.pow(2).sum().backward();
+    const auto g = trained->fc3->weight.grad().view({5, c.l * 2, -1});
+    EXPECT_GT(g[3].abs().sum().item<double>(), 0);
+    EXPECT_EQ(g[1].abs().sum().item<double>(), 0) << "no gradient into another gesture's head";
+  }
+  // answer heads need a gesture head to choose; without them ForwardAnswers is an error
+  NetConfig bad = c;
+  bad.gesture_classes = 0;
+  EXPECT_NE(ErrorOf([&] { Gesture2PathNet none(bad); }).find("answer_heads needs a gesture head"),
+            std::string::npos);
+  Gesture2PathNet plain(TinyNet());
+  EXPECT_NE(ErrorOf([&] { plain->ForwardAnswers(torch::Tensor(), torch::Tensor(), b.tau, {},
+                                                &logits); })
+                .find("no answer heads"),
+            std::string::npos);
+  TrainConfig tc;
+  tc.net = c;
+  EXPECT_NE(ErrorOf([&] { tc.Validate(); }).find("set train.gesture_head_weight > 0"),
+            std::string::npos);
+}
+
+// train.gesture_label_s: the head's targets are none again from that many s after the onset on
+TEST(ModelNet, ShownLabelsEndAfterTheGestureIsShown) {
+  Batch b;
+  b.gesture = torch::tensor({1, 3, 0, 4, -1}, torch::kInt64);
+  b.since_onset = torch::tensor({0.5f, 4.5f, float(data::kNoOnset), 3.9f, 9.f});
+  EXPECT_TRUE(torch::equal(ShownLabels(b, 0), b.gesture)) << "0: the gesture to the end";
+  EXPECT_TRUE(torch::equal(ShownLabels(b, 4.0), torch::tensor({1, 0, 0, 4, 0}, torch::kInt64)));
+}
+
 // a window's label: its gesture from the onset on, none before it (nothing shown yet)
 TEST(ModelNet, GestureLabelsFollowTheOnset) {
   data::Window w;

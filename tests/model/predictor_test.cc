@@ -202,6 +202,45 @@ TEST(ModelPredictor, RandomCheckpointIsSeededAndReadable) {
   EXPECT_EQ(moved.Predict(w), pa);
 }
 
+// a checkpoint with answer heads: PredictAnswers gives every head and the logits, Predict the
+// head with the largest logit (the net's forward); a net without them says so
+TEST(ModelPredictor, AnswerHeadsComeBackWithTheirLogits) {
+  const std::string dir = TempDir("answers");
+  NetConfig c = TinyNet(2, 3, 16, 16);
+  c.gesture_classes = 5;
+  c.answer_heads = true;
+  WriteRandomCheckpoint(dir + "/a.pt", c, 4);
+  WriteRandomCheckpoint(dir + "/plain.pt", TinyNet(2, 3, 16, 16), 4);
+  PredictorOptions po;
+  po.warm_up = false;
+  Predictor p(dir + "/a.pt", po), plain(dir + "/plain.pt", po);
+  EXPECT_EQ(p.answer_classes(), 5);
+  EXPECT_EQ(plain.answer_classes(), 0);
+  const auto windows = MakeSyntheticWindows(ShapeOf(c), 3, 5);
+  std::vector<const uint8_t*> frames(2);
+  std::vector<const int8_t*> grids(2);
+  for (int64_t i = 0; i < windows.size(); ++i) {
+    data::Window w;
+    windows.Get(i, &w);
+    for (int t = 0; t < 2; ++t) {
+      frames[size_t(t)] = w.rgb.data() + size_t(t) * 16 * 16 * 3;
+      grids[size_t(t)] = w.occupancy.data() + size_t(t) * 16 * 16;
+    }
+    std::vector<float> answers(5 * 6), logits(5);
+    p.PredictAnswers(frames.data(), grids.data(), w.tau, answers.data(), logits.data());
+    const long best = long(std::max_element(logits.begin(), logits.end()) - logits.begin());
+    EXPECT_EQ(p.Predict(w), std::vector<float>(answers.begin() + best * 6,
+                                               answers.begin() + best * 6 + 6));
+    EXPECT_NE(std::vector<float>(answers.begin(), answers.begin() + 6),
+              std::vector<float>(answers.begin() + 6, answers.begin() + 12));
+    EXPECT_NE(ErrorOf([&] {
+                plain.PredictAnswers(frames.data(), grids.data(), w.tau, answers.data(),
+                                     logits.data());
+              }).find("needs a checkpoint with answer heads"),
+              std::string::npos);
+  }
+}
+
 TEST(ModelPredictor, WindowOfTheWrongShapeIsAnError) {
   const std::string dir = TempDir("shape");
   const NetConfig c = TinyNet(2, 3, 16, 16);

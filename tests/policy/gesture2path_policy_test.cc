@@ -234,6 +234,93 @@ TEST_F(PolicyTest, LatePredictionsAreDiscarded) {
             std::string::npos);
 }
 
+// A network with answer heads: head c predicts 0.05 m ahead and 0.01 c m to the left per step, so
+// the class that drove shows in the target's lateral offset (0.1 c m); the gesture head's logits
+// follow a script of classes, one per prediction (-1: nobody is sure).
+class AnswerNet : public DeltaPredictor {
+ public:
+  explicit AnswerNet(std::vector<int> script) : script_(std::move(script)) {}
+  data::WindowShape shape() const override { return {10, 10, 64, 128}; }
+  void Predict(const uint8_t* const*, const int8_t* const*, std::array<float, 2>, float*,
+               const float* const*) override {
+    ADD_FAILURE() << "a policy with answer heads reads PredictAnswers";
+  }
+  int answer_classes() const override { return 5; }
+  void PredictAnswers(const uint8_t* const*, const int8_t* const*, std::array<float, 2>,
+                      float* answers, float* logits, const float* const*) override {
+    for (int c = 0; c < 5; ++c)
+      for (int i = 0; i < 10; ++i) {
+        answers[(c * 10 + i) * 2] = 0.05f;
+        answers[(c * 10 + i) * 2 + 1] = 0.01f * float(c);
+      }
+    const int sure = calls_ < int(script_.size()) ? script_[size_t(calls_)] : 0;
+    for (int c = 0; c < 5; ++c) logits[c] = sure < 0 ? 0.f : (c == sure ? 6.f : 0.f);  // p 0.99
+    ++calls_;
+  }
+
+ private:
+  std::vector<int> script_;
+  int calls_ = 0;
+};
+
+// the class whose deltas drove each prediction, from the target's lateral offset
+std::vector<int> DrivenClasses(const EpisodeLog& log) {
+  std::vector<int> out;
+  for (const auto& s : log.steps)
+    if (s.predicted)
+      out.push_back(int(std::lround(s.X_WR.InverseTransformPoint(s.target_W).y() / 0.1)));
+  return out;
+}
+
+// Answer heads: none's deltas drive until one class is sure in latch_predictions predictions in
+// a row; that answer then drives to the end, also once the gesture head no longer sees it
+TEST_F(PolicyTest, AnswerHeadsLatchTheAnswerTheGestureHeadIsSureOf) {
+  // none sure, circle once (broken by left), then circle twice, then none sure again
+  const std::vector<int> script = {0, 0, -1, 1, 3, 1, 1, 0, 0, 0, -1, 3, 3, 3};
+  Gesture2PathConfig config;
+  config.period = 1;
+  config.latch_probability = 0.9;
+  config.latch_predictions = 2;
+  EpisodeOptions options;
+  options.max_time_s = 2.0;
+  Gesture2PathPolicy latched(std::make_unique<AnswerNet>(script), config, mpc::MpcConfig{});
+  const auto log = RunEpisode(*world_, latched, ScenarioFor(sim::Gesture::kNone), 5, options);
+  const std::vector<int> drove = DrivenClasses(log);
+  ASSERT_GE(drove.size(), script.size());
+  const std::vector<int> expected = {0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1};
+  EXPECT_EQ(std::vector<int>(drove.begin(), drove.begin() + long(expected.size())), expected);
+  EXPECT_EQ(latched.answer(), 1);
+  EXPECT_EQ(log.latched_answer, 1) << "the log names the latched answer ...";
+  EXPECT_DOUBLE_EQ(log.latched_s, log.steps[6].t) << "... and when (the 7th prediction)";
+  // a new episode starts from none again
+  latched.Reset({5, 0}, 1);
+  EXPECT_EQ(latched.answer(), 0);
+  // latch_probability > 1 never latches: the class the gesture head names drives each step
+  config.latch_probability = 2;
+  Gesture2PathPolicy named(std::make_unique<AnswerNet>(script), config, mpc::MpcConfig{});
+  const auto free_log = RunEpisode(*world_, named, ScenarioFor(sim::Gesture::kNone), 5, options);
+  const std::vector<int> free_drove = DrivenClasses(free_log);
+  ASSERT_GE(free_drove.size(), script.size());
+  for (size_t i = 0; i < script.size(); ++i)
+    EXPECT_EQ(free_drove[i], std::max(0, script[i])) << "prediction " << i;
+  // without answer heads answer() says so; a bad latch setting is an error naming the field
+  Gesture2PathPolicy plain(std::make_unique<StraightNet>(), {}, mpc::MpcConfig{});
+  EXPECT_EQ(plain.answer(), -1);
+  options.max_time_s = 0.5;
+  EXPECT_EQ(RunEpisode(*world_, plain, ScenarioFor(sim::Gesture::kNone), 5, options).latched_answer,
+            -1);
+  Gesture2PathConfig bad;
+  bad.latch_predictions = 0;
+  EXPECT_NE(test_support::ErrorOf([&] { bad.Validate(); }).find("latch_predictions must be >= 1"),
+            std::string::npos);
+  StraightNet straight;
+  float out[1];
+  EXPECT_NE(test_support::ErrorOf([&] {
+              straight.PredictAnswers(nullptr, nullptr, {0, 0}, out, out, nullptr);
+            }).find("no answer heads"),
+            std::string::npos);
+}
+
 TEST_F(PolicyTest, WrongObservationSizeIsAClearError) {
   struct SmallNet : NanNet {
     data::WindowShape shape() const override { return {10, 10, 32, 128}; }

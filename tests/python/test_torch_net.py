@@ -35,8 +35,9 @@ def python_predict(net, rgb, grid, tau):
     return out[0].numpy()
 
 
-@pytest.mark.parametrize("net_config", [SMALL, {}, dict(SMALL, gesture_classes=5)],
-                         ids=["small", "default64", "gesture_head"])
+@pytest.mark.parametrize("net_config", [SMALL, {}, dict(SMALL, gesture_classes=5),
+                                        dict(SMALL, gesture_classes=5, answer_heads=True)],
+                         ids=["small", "default64", "gesture_head", "answer_heads"])
 def test_cpp_checkpoint_in_python_gives_the_cpp_outputs(tmp_path, net_config):
     path = str(tmp_path / "random.pt")
     g2p._core.write_random_checkpoint(path, json.dumps(net_config), 3)
@@ -57,7 +58,16 @@ def test_cpp_checkpoint_in_python_gives_the_cpp_outputs(tmp_path, net_config):
             t = [torch.from_numpy(x)[None] for x in (rgb, grid, tau)]
             deltas, logits = net.forward_with_gesture(*t)
         assert logits.shape == (1, 5) and torch.equal(deltas, net(*t))
-        torch_net.export(net, str(tmp_path / "headed.ts"))  # scripts: forward ignores the head
+        if net.answer_heads:
+            # forward is the head the gesture head names, one of five different sets
+            with torch.no_grad():
+                answers = net.answers(net.features(*t))
+            assert answers.shape == (1, 5, net.l, 2)
+            assert torch.equal(deltas[0], answers[0, int(logits.argmax())])
+            assert not torch.equal(answers[0, 0], answers[0, 1])
+        ts = str(tmp_path / "headed.ts")
+        torch_net.export(net, ts)  # scripts (the answer heads' pick included)
+        np.testing.assert_allclose(g2p.Predictor(ts).predict(rgb, grid, tau), a, atol=ATOL, rtol=0)
     else:
         with pytest.raises(ValueError, match="no gesture head"):
             net.forward_with_gesture(*[torch.from_numpy(x)[None] for x in (rgb, grid, tau)])

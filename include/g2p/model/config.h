@@ -7,6 +7,7 @@
 /// give l position deltas (metres, robot frame at step n, see g2p/data/window.h).
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -42,6 +43,11 @@ struct NetConfig {
   // an auxiliary head on the second dense layer naming the window's gesture (0: none, the
   // paper's net). Training only (train.gesture_head_weight sets it): the policy reads the deltas
   int gesture_classes = 0;
+  // answer heads (ours): the last dense layer gives one set of l deltas per gesture class (the
+  // answer to that gesture), and forward() returns the set the gesture head names. Training fits
+  // each window's own gesture's set (train.gesture_head_weight > 0 is required); the policy can
+  // latch an answer once the gesture head is sure (policy.g2p.latch_probability).
+  bool answer_heads = false;
 
   template <class V>
   void Visit(V& v) {
@@ -62,10 +68,14 @@ struct NetConfig {
     v("input_dim", input_dim, "values per step of those channels (set from the data)");
     v("gesture_classes", gesture_classes,
       "auxiliary gesture head outputs (0: none; train.gesture_head_weight sets it)");
+    v("answer_heads", answer_heads,
+      "one set of deltas per gesture class, chosen by the gesture head (needs gesture_head_weight)");
   }
   /// Throws naming the field: sizes positive and bounded, and the whole network within 2e9
   /// parameters (8 GB of float weights), checked before anything is allocated.
   void Validate() const;
+  /// Sets of deltas the last dense layer gives: gesture_classes with answer heads, else 1.
+  int Heads() const { return answer_heads && gesture_classes > 1 ? gesture_classes : 1; }
   /// The network's parameter count, from the config alone (no allocation).
   int64_t ParameterEstimate() const;
   bool operator==(const NetConfig&) const = default;
@@ -108,6 +118,9 @@ struct TrainConfig {
   // the loss is L2 + w * cross-entropy. The shared layers must then tell the gestures apart; the
   // policy still reads only the deltas.
   double gesture_head_weight = 0.0;
+  // The head's targets end `gesture_label_s` s after the onset (none from then on: what the
+  // person shows, not what the robot does afterwards); 0: the gesture to the demo's end.
+  double gesture_label_s = 0.0;
   // Colour jitter (ours): each training window's frames get one draw of a brightness gain in
   // [1 - j, 1 + j] and a pull toward grey in [0, j] (model::JitterColors); 0: off (the paper).
   double color_jitter = 0.0;
@@ -153,6 +166,8 @@ struct TrainConfig {
       "times each gesture-phase window appears in an epoch's sampling pool (1: uniform)");
     v("gesture_head_weight", gesture_head_weight,
       "weight of the auxiliary gesture-classification loss (0: none, the paper)");
+    v("gesture_label_s", gesture_label_s,
+      "the gesture head names the gesture up to this many s after the onset, none after (0: to the end)");
     v("color_jitter", color_jitter,
       "per-window brightness gain 1 +- j and pull toward grey 0..j of the frames (0: off)");
     v("mirror", mirror, "also train on the mirror image of each left/right window (left <-> right)");
@@ -184,6 +199,11 @@ struct TrainConfig {
             color_jitter);
     Require(gesture_head_weight >= 0 && gesture_head_weight <= 1e3,
             "gesture_head_weight must be in [0, 1000], got {}", gesture_head_weight);
+    Require(std::isfinite(gesture_label_s) && gesture_label_s >= 0,
+            "gesture_label_s must be finite and >= 0, got {}", gesture_label_s);
+    Require(!net.answer_heads || gesture_head_weight > 0,
+            "net.answer_heads needs the gesture head that chooses between them: set "
+            "train.gesture_head_weight > 0");
     Require(shuffle_demos >= 0, "shuffle_demos must be >= 0, got {}", shuffle_demos);
     Require(frame_cache_mb >= 0 && frame_cache_mb <= (1 << 20),
             "frame_cache_mb must be in [0, 1048576], got {}", frame_cache_mb);

@@ -71,8 +71,16 @@ struct Gesture2PathNetImpl : torch::nn::Module {
                                   const torch::Tensor& tau, const torch::Tensor& inputs = {});
 
   /// forward() of a batch that also returns the auxiliary gesture head's logits (B, classes) in
-  /// *logits (train.gesture_head_weight). Throws when the net has no head.
+  /// *logits (train.gesture_head_weight). Throws when the net has no head. With answer heads the
+  /// deltas are those of each window's own gesture (batch.gesture; none where it is -1): the
+  /// training loss fits each head on its gesture's windows only.
   torch::Tensor ForwardWithGesture(const Batch& batch, torch::Tensor* logits);
+  /// Answer heads (NetConfig::answer_heads): every head's deltas (B, classes, l, 2) metres and
+  /// the gesture head's logits (B, classes) in *logits, from normalized inputs as
+  /// ForwardNormalized. Throws when the net has no answer heads.
+  torch::Tensor ForwardAnswers(const torch::Tensor& rgb_n, const torch::Tensor& grid_n,
+                               const torch::Tensor& tau, const torch::Tensor& inputs,
+                               torch::Tensor* logits);
   void SetStats(const NormStats& stats);
   NormStats GetStats() const;
   /// The normalization as scalars (what NormalizeRgb / NormalizeGrid and Predictor apply).
@@ -102,6 +110,9 @@ struct Gesture2PathNetImpl : torch::nn::Module {
   torch::Tensor Features(const torch::Tensor& rgb_n, const torch::Tensor& grid_n,
                          const torch::Tensor& tau, const torch::Tensor& inputs);
   torch::Tensor Deltas(const torch::Tensor& features);
+  // every answer head's deltas (B, classes, l, 2) metres, and the head of each row's class
+  torch::Tensor AnswerDeltas(const torch::Tensor& features);
+  static torch::Tensor PickHead(const torch::Tensor& answers, const torch::Tensor& classes);
   // the features of raw inputs (forward's checks and normalization, then Features)
   torch::Tensor RawFeatures(const torch::Tensor& rgb, const torch::Tensor& grid,
                             const torch::Tensor& tau, const torch::Tensor& inputs);
@@ -157,10 +168,16 @@ struct Batch {
   torch::Tensor deltas;  // float (B, l, 2)
   torch::Tensor inputs;  // float (B, k, input_dim); undefined when the windows carry none
   torch::Tensor gesture;  // int64 (B): GestureLabel of each window (-1: unknown gesture)
+  torch::Tensor since_onset;  // float (B): s from the gesture onset to the window's step
+                              // (data::kNoOnset without one)
 };
 /// The auxiliary head's label of a window: its gesture's enum value (g2p/core/gesture.h) from the
 /// onset on, `none` before it (nothing shown yet), -1 when the gesture name is unknown.
 int64_t GestureLabel(const data::Window& w);
+/// The gesture head's targets of a batch: batch.gesture, and none from `shown_s` s after the
+/// onset on (train.gesture_label_s: the head names what the person shows, not what the robot
+/// does later); shown_s <= 0: batch.gesture itself.
+torch::Tensor ShownLabels(const Batch& batch, double shown_s);
 
 /// Copies the windows `indices` of `source` into a Batch. Throws g2p::Error on a window whose
 /// sizes disagree with the source's shape.
@@ -171,7 +188,8 @@ torch::Tensor DeltaL2(const torch::Tensor& predicted, const torch::Tensor& targe
 
 /// Each window's L2 (sum of squared delta errors, m^2) under `net` in eval mode, split into its
 /// x (forward) and y (left) parts, for the windows `indices` of `source`, in batches of
-/// `batch_size`; the net is left in the mode it was in.
+/// `batch_size`; the net is left in the mode it was in. With answer heads each window is scored
+/// on its own gesture's set (GestureLabel: the set that drives once the policy latched it).
 std::vector<std::array<double, 2>> WindowL2(Gesture2PathNetImpl& net,
                                             const data::WindowSource& source,
                                             const std::vector<int64_t>& indices, int batch_size);

@@ -82,6 +82,15 @@ class Predictor {
   void Predict(const uint8_t* const* rgb_frames, const int8_t* const* grids,
                std::array<float, 2> tau, float* deltas_out, const float* const* inputs = nullptr);
 
+  /// Answer heads (NetConfig::answer_heads): how many (the gesture classes), else 0.
+  int answer_classes() const;
+  /// Answer heads: every head's deltas, answer_classes() * l * 2 floats (head g from g * l * 2),
+  /// and the gesture head's answer_classes() logits, from the same inputs as Predict (which gives
+  /// the head with the largest logit). Throws g2p::Error for a network without answer heads.
+  void PredictAnswers(const uint8_t* const* rgb_frames, const int8_t* const* grids,
+                      std::array<float, 2> tau, float* answers_out, float* logits_out,
+                      const float* const* inputs = nullptr);
+
   /// Convenience for a whole Window (checks sizes; throws g2p::Error on a mismatch).
   std::vector<float> Predict(const data::Window& window);
 
@@ -91,6 +100,9 @@ class Predictor {
                      std::array<float, 2> tau, float* deltas_out);
   // copies the k input rows into the preallocated inputs tensor (checks them)
   void CopyInputs(const float* const* inputs);
+  // the frames, grids and tau into the preallocated normalized tensors
+  void FillInputs(const uint8_t* const* rgb_frames, const int8_t* const* grids,
+                  std::array<float, 2> tau);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

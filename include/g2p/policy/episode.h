@@ -75,6 +75,10 @@ struct EpisodeLog {
   std::vector<double> frame_t;
   double gesture_onset_t = -1.0;
   bool timed_out = false;
+  // a policy with answer heads (StepRecord::answer): the answer it latched and when (0 and -1:
+  // none latched); -1 for other policies
+  int latched_answer = -1;
+  double latched_s = -1.0;
 };
 
 /// One episode step by step: the loop of RunEpisode with the command coming from outside (the

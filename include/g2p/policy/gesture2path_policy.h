@@ -53,6 +53,13 @@ class DeltaPredictor {
   /// `inputs`: k pointers to shape().input_dim() channel values (nullptr when it has none).
   virtual void Predict(const uint8_t* const* rgb, const int8_t* const* grids,
                        std::array<float, 2> tau, float* deltas, const float* const* inputs) = 0;
+  /// Answer heads (model::Predictor::answer_classes): how many gesture classes, 0 without.
+  virtual int answer_classes() const { return 0; }
+  /// Answer heads: every class's deltas (answer_classes() * l * 2) and the gesture head's logits
+  /// (answer_classes()); see model::Predictor::PredictAnswers. Throws g2p::Error without.
+  virtual void PredictAnswers(const uint8_t* const* rgb, const int8_t* const* grids,
+                              std::array<float, 2> tau, float* answers, float* logits,
+                              const float* const* inputs);
 };
 
 /// Loads a checkpoint into a DeltaPredictor backed by model::Predictor. Throws g2p::Error naming
@@ -114,6 +121,13 @@ struct Gesture2PathConfig {
   // from the frames then predicts faster still. speed_cap_factor f > 0 caps the MPC's forward
   // speed at f x the predicted speed (the predicted path's length over l steps); 0: no cap.
   double speed_cap_factor = 0.0;
+  // A network with answer heads (one set of deltas per gesture, NetConfig::answer_heads) drives
+  // with none's set until its gesture head gives one other class at least latch_probability in
+  // latch_predictions predictions in a row; from then on, to the episode's end, with that
+  // class's set (the answer is remembered after the arm is down; no answer is taken back). A
+  // latch_probability above 1 never latches: the head the gesture head names drives each step.
+  double latch_probability = 0.9;
+  int latch_predictions = 2;
   SensorSafetyConfig safety;
   FaultInjectionConfig inject;
   template <class V>
@@ -126,6 +140,10 @@ struct Gesture2PathConfig {
     v("lead_steps", lead_steps, "target this many steps beyond the prediction's end (last delta)");
     v("speed_cap_factor", speed_cap_factor,
       "cap the MPC's speed at this times the predicted speed (0: no cap)");
+    v("latch_probability", latch_probability,
+      "answer heads: the gesture head's probability that latches an answer (> 1: never latch)");
+    v("latch_predictions", latch_predictions,
+      "answer heads: ... in this many predictions in a row");
     v("safety", safety, "sensor checks: slow down and fall back on camera or LiDAR faults");
     v("inject", inject, "injected faults (robustness tests)");
   }
@@ -137,6 +155,9 @@ struct Gesture2PathConfig {
             "hold_target_s must be finite and >= 0, got {}", hold_target_s);
     Require(lead_steps >= 0, "lead_steps must be >= 0, got {}", lead_steps);
     Require(speed_cap_factor >= 0, "speed_cap_factor must be >= 0, got {}", speed_cap_factor);
+    Require(std::isfinite(latch_probability) && latch_probability > 0,
+            "latch_probability must be finite and > 0, got {}", latch_probability);
+    Require(latch_predictions >= 1, "latch_predictions must be >= 1, got {}", latch_predictions);
     safety.Validate();
     inject.Validate();
   }
@@ -156,6 +177,8 @@ class Gesture2PathPolicy : public Policy {
   Twist Act(const sim::Observation& obs) override;
   const StepRecord& record() const override { return record_; }
   const data::WindowShape& shape() const { return shape_; }
+  /// Answer heads: the class whose deltas drive (0, none, until an answer latches); -1 without.
+  int answer() const { return answers_ > 0 ? answer_ : -1; }
 
  private:
   void Push(const sim::Observation& obs);
@@ -165,6 +188,8 @@ class Gesture2PathPolicy : public Policy {
   // how many of the frames the network reads are bad, and why the newest of them is
   std::pair<int, const char*> CameraFault() const;
   bool PredictTarget(const sim::Observation& obs);
+  // answer heads: the deltas of the latched (or the named) class into deltas_
+  void PredictAnswer(std::array<float, 2> tau);
 
   std::unique_ptr<DeltaPredictor> net_;
   Gesture2PathConfig config_;
@@ -183,6 +208,12 @@ class Gesture2PathPolicy : public Policy {
   std::vector<const int8_t*> grid_ptrs_;
   std::vector<const float*> input_ptrs_;
   std::vector<float> deltas_;
+  // answer heads: their number (0: none), every head's deltas, the logits, the latch
+  int answers_ = 0;
+  std::vector<float> answer_deltas_, logits_;
+  int answer_ = 0;        // the class that drives (0: none)
+  int candidate_ = -1;    // the class sure in the last predictions, and in how many in a row
+  int candidate_run_ = 0;
   // current intermediate target
   bool has_target_ = false;
   bool failing_ = false;   // a prediction failed (or a camera fault) since the last good one

@@ -33,6 +33,7 @@ struct StepRecord {
   std::vector<Eigen::Vector2d> predicted_path_W;  // p_n + cumulative deltas of the latest prediction
   std::vector<Eigen::Vector2d> planned_W;         // the MPC's planned positions, world frame
   double net_ms = 0.0, mpc_ms = 0.0, cycle_ms = 0.0;
+  int answer = -1;  // answer heads: the gesture class whose deltas drive (0 none); -1: no heads
 };
 
 class Policy {
