@@ -688,6 +688,50 @@ void BindDataset(py::module_& m) {
       });
 }
 
+// the arguments of Predictor.predict / predict_answers from Python arrays, checked
+struct PredictArgs {
+  std::vector<const uint8_t*> frames;
+  std::vector<const int8_t*> grids;
+  std::vector<float> in_values;
+  std::vector<const float*> in_ptrs;
+  std::array<float, 2> tau{};
+  py::array_t<uint8_t, py::array::c_style | py::array::forcecast> rgb;  // what frames point into
+  py::array_t<int8_t, py::array::c_style | py::array::forcecast> grid;
+  const float* const* inputs() const { return in_values.empty() ? nullptr : in_ptrs.data(); }
+};
+
+PredictArgs ReadPredictArgs(const policy::DeltaPredictor& p, const py::handle& rgb_h,
+                            const py::handle& grid_h, const py::handle& tau_h,
+                            const py::object& inputs_h) {
+  const auto s = p.shape();
+  PredictArgs a;
+  a.rgb = Input<uint8_t>(rgb_h, "rgb");
+  a.grid = Input<int8_t>(grid_h, "occupancy");
+  const auto tau = Pair(tau_h, "tau");
+  a.tau = {float(tau[0]), float(tau[1])};
+  if (a.rgb.size() != py::ssize_t(s.k) * s.image_size * s.image_size * 3)
+    throw py::value_error(fmt::format("rgb must be ({}, {}, {}, 3) uint8", s.k, s.image_size, s.image_size));
+  if (a.grid.size() != py::ssize_t(s.k) * s.grid_size * s.grid_size)
+    throw py::value_error(fmt::format("occupancy must be ({}, {}, {}) int8", s.k, s.grid_size, s.grid_size));
+  for (int t = 0; t < s.k; ++t) {
+    a.frames.push_back(a.rgb.data() + size_t(t) * s.image_size * s.image_size * 3);
+    a.grids.push_back(a.grid.data() + size_t(t) * s.grid_size * s.grid_size);
+  }
+  // the input channels (k, input_dim) float32, when the network reads some
+  const size_t D = size_t(s.input_dim());
+  if (D == 0) return a;
+  if (inputs_h.is_none())
+    throw py::value_error(fmt::format("the network reads the channels [{}]: pass inputs ({}, {}) "
+                                      "float32", fmt::join(s.inputs, ", "), s.k, D));
+  auto in = Input<float>(inputs_h, "inputs");
+  a.in_values.resize(size_t(s.k) * D);
+  if (size_t(in.size()) != a.in_values.size())
+    throw py::value_error(fmt::format("inputs must be ({}, {}) float32", s.k, D));
+  std::memcpy(a.in_values.data(), in.data(), a.in_values.size() * sizeof(float));
+  for (int t = 0; t < s.k; ++t) a.in_ptrs.push_back(a.in_values.data() + size_t(t) * D);
+  return a;
+}
+
 // a C++ network (checkpoint or TorchScript) from Python: Predictor
 void BindPredictor(py::module_& m) {
   py::class_<policy::DeltaPredictor>(m, "Predictor")
@@ -696,40 +740,26 @@ void BindPredictor(py::module_& m) {
            }),
            py::arg("path"), py::arg("threads") = 1)
       .def_property_readonly("shape", [](const policy::DeltaPredictor& p) { return ShapeDict(p.shape()); })
+      .def_property_readonly("answer_classes", &policy::DeltaPredictor::answer_classes)
       .def("predict", [](policy::DeltaPredictor& p, const py::handle& rgb_h, const py::handle& grid_h,
                          const py::handle& tau_h, const py::object& inputs_h) {
-        const auto s = p.shape();
-        auto rgb = Input<uint8_t>(rgb_h, "rgb");
-        auto grid = Input<int8_t>(grid_h, "occupancy");
-        const auto tau = Pair(tau_h, "tau");
-        if (rgb.size() != py::ssize_t(s.k) * s.image_size * s.image_size * 3)
-          throw py::value_error(fmt::format("rgb must be ({}, {}, {}, 3) uint8", s.k, s.image_size, s.image_size));
-        if (grid.size() != py::ssize_t(s.k) * s.grid_size * s.grid_size)
-          throw py::value_error(fmt::format("occupancy must be ({}, {}, {}) int8", s.k, s.grid_size, s.grid_size));
-        std::vector<const uint8_t*> frames(size_t(s.k));
-        std::vector<const int8_t*> grids(size_t(s.k));
-        for (int t = 0; t < s.k; ++t) {
-          frames[size_t(t)] = rgb.data() + size_t(t) * s.image_size * s.image_size * 3;
-          grids[size_t(t)] = grid.data() + size_t(t) * s.grid_size * s.grid_size;
-        }
-        // the input channels (k, input_dim) float32, when the network reads some
-        const size_t D = size_t(s.input_dim());
-        std::vector<float> in_values(size_t(s.k) * D);
-        if (D > 0) {
-          if (inputs_h.is_none())
-            throw py::value_error(fmt::format("the network reads the channels [{}]: pass inputs "
-                                              "({}, {}) float32", fmt::join(s.inputs, ", "), s.k, D));
-          auto in = Input<float>(inputs_h, "inputs");
-          if (size_t(in.size()) != in_values.size())
-            throw py::value_error(fmt::format("inputs must be ({}, {}) float32", s.k, D));
-          std::memcpy(in_values.data(), in.data(), in_values.size() * sizeof(float));
-        }
-        std::vector<const float*> in_ptrs(size_t(s.k));
-        for (int t = 0; t < s.k; ++t) in_ptrs[size_t(t)] = in_values.data() + size_t(t) * D;
-        std::vector<float> out(size_t(s.l) * 2);
-        p.Predict(frames.data(), grids.data(), {float(tau[0]), float(tau[1])}, out.data(),
-                  D > 0 ? in_ptrs.data() : nullptr);
-        return Array<float>({s.l, 2}, out.data());
+        const PredictArgs a = ReadPredictArgs(p, rgb_h, grid_h, tau_h, inputs_h);
+        const int l = p.shape().l;
+        std::vector<float> out(size_t(l) * 2);
+        p.Predict(a.frames.data(), a.grids.data(), a.tau, out.data(), a.inputs());
+        return Array<float>({l, 2}, out.data());
+      }, py::arg("rgb"), py::arg("occupancy"), py::arg("tau"), py::arg("inputs") = py::none())
+      .def("predict_answers", [](policy::DeltaPredictor& p, const py::handle& rgb_h,
+                                 const py::handle& grid_h, const py::handle& tau_h,
+                                 const py::object& inputs_h) {
+        const PredictArgs a = ReadPredictArgs(p, rgb_h, grid_h, tau_h, inputs_h);
+        const int l = p.shape().l, c = p.answer_classes();
+        std::vector<float> answers(size_t(std::max(c, 1)) * size_t(l) * 2),
+            logits(size_t(std::max(c, 1)));
+        p.PredictAnswers(a.frames.data(), a.grids.data(), a.tau, answers.data(), logits.data(),
+                         a.inputs());
+        return py::make_tuple(Array<float>({c, l, 2}, answers.data()),
+                              Array<float>({c}, logits.data()));
       }, py::arg("rgb"), py::arg("occupancy"), py::arg("tau"), py::arg("inputs") = py::none());
 }
 

@@ -351,6 +351,21 @@ std::string QuestionRules(const LikertConfig& c) {
 }
 
 // the Safe metrics toward the bystanders over a cell's trials (null when it had none)
+// answer heads: how many trials latched each answer (trials without "latched" count as none
+// latched); null when no trial has it (the other policies: their summary reads as before)
+nlohmann::ordered_json LatchedCounts(const std::vector<const nlohmann::json*>& ts) {
+  bool any = false;
+  for (const auto* t : ts) any = any || t->contains("latched");
+  if (!any) return nullptr;
+  nlohmann::ordered_json out = nlohmann::ordered_json::object();
+  for (const auto& g : kGestureNames) out[g] = 0;
+  for (const auto* t : ts) {
+    const std::string a = t->contains("latched") ? t->at("latched").value("answer", "none") : "none";
+    if (out.contains(a)) out[a] = out[a].get<int>() + 1;
+  }
+  return out;
+}
+
 nlohmann::ordered_json BystanderSummary(const std::vector<const nlohmann::json*>& ts) {
   int trials = 0, collisions = 0, collision_trials = 0;
   std::vector<double> nearest, within;
@@ -421,6 +436,8 @@ nlohmann::ordered_json SummarizePolicies(const Data& d) {
         answers[a] = answers[a].get<int>() + 1;
       }
       j["answers"] = answers;
+      // answer heads: which answer the policy latched (the gesture head's reading), per trial
+      if (auto l = LatchedCounts(ts); !l.is_null()) j["latched"] = l;
       // with bystanders: the Safe metrics toward them (every bystander of every trial)
       if (auto b = BystanderSummary(ts); !b.is_null()) j["bystanders"] = b;
       auto& ms = j["metrics"];
@@ -624,27 +641,43 @@ bool AnyRan(const Data& d, const std::string& gesture) {
   return false;
 }
 
-// per policy: which answer it gave (columns) for which gesture (rows), trial counts; the
-// diagonal is the judge's correct rate
+// one policy's confusion matrix: the counts pol[f][g][key][column] per gesture (rows), the
+// correct rate last; `columns` names what the counts are of
+Table Confusion(nlohmann::ordered_json& pol, const std::string& f, const std::string& key,
+                const std::vector<std::string>& columns, const std::string& corner) {
+  Table t{{corner}, {}};
+  for (const auto& a : columns) t.header.push_back(a);
+  t.header.push_back("correct");
+  for (const auto& g : kGestureNames) {
+    if (!pol[f].contains(g)) continue;
+    std::vector<std::string> row = {g};
+    const nlohmann::ordered_json& cell = pol[f][g];
+    const nlohmann::ordered_json counts = cell.contains(key) ? cell.at(key) : nlohmann::ordered_json();
+    for (const auto& a : columns) {
+      const int n = counts.contains(a) ? counts.at(a).get<int>() : 0;
+      row.push_back(n == 0 && a != g ? "·" : std::to_string(n));
+    }
+    row.push_back(fmt::format("{:.0f}%", 100 * pol[f][g]["correct_rate"].get<double>()));
+    t.rows.push_back(row);
+  }
+  return t;
+}
+
+// per policy (its label first): which answer it gave (columns) for which gesture (rows), trial
+// counts; the diagonal is the judge's correct rate. A policy with answer heads also gets the
+// matrix of the answers it latched
 std::vector<std::pair<std::string, Table>> ConfusionTables(const Data& d,
                                                            nlohmann::ordered_json& pol) {
   std::vector<std::pair<std::string, Table>> out;
   for (const auto& f : d.families) {
-    Table t{{"gesture (rows) / answer given"}, {}};
-    for (const auto& a : kAnswers) t.header.push_back(a);
-    t.header.push_back("correct");
-    for (const auto& g : kGestureNames) {
-      if (!pol[f].contains(g)) continue;
-      std::vector<std::string> row = {g};
-      const auto& answers = pol[f][g]["answers"];
-      for (const auto& a : kAnswers) {
-        const int n = answers[a].get<int>();
-        row.push_back(n == 0 && a != g ? "·" : std::to_string(n));
-      }
-      row.push_back(fmt::format("{:.0f}%", 100 * pol[f][g]["correct_rate"].get<double>()));
-      t.rows.push_back(row);
-    }
-    out.push_back({f, t});
+    out.push_back(
+        {PolicyLabel(f), Confusion(pol, f, "answers", kAnswers, "gesture (rows) / answer given")});
+    bool latched = false;
+    for (const auto& g : kGestureNames)
+      latched = latched || (pol[f].contains(g) && pol[f][g].contains("latched"));
+    if (latched)
+      out.push_back({PolicyLabel(f) + ": the answer it latched (its gesture head's reading)",
+                     Confusion(pol, f, "latched", kGestureNames, "gesture (rows) / answer latched")});
   }
   return out;
 }
@@ -785,7 +818,7 @@ std::string ReportMarkdown(const ReportText& r, const Data& d, const ProjectConf
   if (!r.bystander_table.rows.empty())
     md += "## Bystanders\n\n" + kBystanderText + "\n\n" + r.bystander_table.Markdown() + "\n";
   md += "## Answers given (confusion matrices)\n\n" + kConfusionText + "\n\n";
-  for (const auto& [f, t] : r.confusion) md += "### " + PolicyLabel(f) + "\n\n" + t.Markdown() + "\n";
+  for (const auto& [label, t] : r.confusion) md += "### " + label + "\n\n" + t.Markdown() + "\n";
   md += fmt::format("## Table I: durations and paired t-tests (Gesture2Path vs MPC)\n\nThe MPC "
                     "baseline cruises at {:.2f} m/s (the demonstrators' speed); the paper's "
                     "durations and ratios are beside ours.\n\n", BaselineCruise(config)) +
@@ -825,7 +858,7 @@ std::string ReportHtml(const ReportText& r, const Data& d, const ProjectConfig& 
   if (!r.bystander_table.rows.empty())
     html += "<h2>Bystanders</h2>\n<p>" + kBystanderText + "</p>\n" + r.bystander_table.Html();
   html += "<h2>Answers given (confusion matrices)</h2>\n<p>" + kConfusionText + "</p>\n";
-  for (const auto& [f, t] : r.confusion) html += "<h3>" + PolicyLabel(f) + "</h3>\n" + t.Html();
+  for (const auto& [label, t] : r.confusion) html += "<h3>" + label + "</h3>\n" + t.Html();
   html += "<h2>Table I: durations and paired t-tests</h2>\n" + r.table1.Html();
   if (!r.notes.empty()) {
     html += "<h2>Shortfalls</h2><ul>";

@@ -9,6 +9,7 @@
 
 #include "g2p/core/config.h"
 #include "g2p/core/fileio.h"
+#include "g2p/core/gesture.h"
 #include "g2p/eval/project_config.h"
 #include "g2p/eval/study.h"
 #include "g2p/model/predictor.h"
@@ -128,6 +129,62 @@ TEST(Study, LoadsTheConfiguredCheckpointOfEachRun) {
   c.study.checkpoint = "epoch_003.pt";
   EXPECT_NE(ErrorOf([&] { c.study.Validate(); }).find("checkpoint must be best.pt or last.pt"),
             std::string::npos);
+  fs::remove_all(dir);
+}
+
+// a multi-gesture network with answer heads: every trial names the answer it latched (none when
+// nothing was), the summary counts them per case, and the report adds their matrix
+TEST(Study, AnswerHeadsNameTheLatchedAnswer) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("g2p_study_answers_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  ProjectConfig c =
+      LoadConfig<ProjectConfig>(std::string(G2P_SOURCE_DIR) + "/configs/demo.yaml");
+  c.study.participants = 2;
+  c.study.g2p_trials = Trials(1, 0, 0, 0, 1);
+  c.study.workers = 1;
+  c.study.replay_participants = 0;
+  c.study.checkpoint = "last.pt";
+  c.policy.max_episode_s = 3;
+  // an untrained net with answer heads (what it latches, if anything, is its random head's;
+  // the latch itself is tested in tests/policy)
+  model::NetConfig net = c.train.net;
+  net.image_size = c.sim.camera.resolution;
+  net.grid_size = c.sim.occupancy.size;
+  net.gesture_classes = 5;
+  net.answer_heads = true;
+  fs::create_directories(dir / "runs" / "all");
+  model::WriteRandomCheckpoint((dir / "runs" / "all" / "last.pt").string(), net, 3);
+  StudyRequest r;
+  r.models_dir = (dir / "runs").string();
+  r.out_dir = (dir / "report").string();
+  r.policies = {"g2p_all", "mpc"};
+  r.progress = false;
+  c.study.mpc_trials = Trials(1, 0, 0, 0, 0);
+  const StudyOutcome out = RunStudy(c, r);
+  EXPECT_EQ(out.trials, 2 * 3);
+  for (const auto& [i, t] : ReadTrialResults(r.out_dir)) {
+    if (t.at("policy") == "mpc") {
+      EXPECT_FALSE(t.contains("latched")) << "only a policy with answer heads latches";
+      continue;
+    }
+    ASSERT_TRUE(t.contains("latched")) << t.dump();
+    const std::string a = t.at("latched").at("answer");
+    EXPECT_TRUE(FindGesture(a) != nullptr) << a;
+    const double at = t.at("latched").at("t_s");
+    EXPECT_TRUE(a == "none" ? at < 0 : at >= 0 && at <= 3.0) << a << " at " << at;
+  }
+  const auto& pol = out.summary["policies"];
+  for (const char* g : {"circle", "none"}) {
+    ASSERT_TRUE(pol["g2p_all"][g].contains("latched")) << pol["g2p_all"][g].dump();
+    int n = 0;
+    for (const auto& [a, k] : pol["g2p_all"][g]["latched"].items()) n += k.get<int>();
+    EXPECT_EQ(n, 2) << "every trial counted once";
+  }
+  EXPECT_FALSE(pol["mpc"]["circle"].contains("latched"));
+  const std::string readme = ReadFile((dir / "report" / "README.md").string());
+  EXPECT_NE(readme.find("the answer it latched"), std::string::npos);
+  EXPECT_NE(readme.find("gesture (rows) / answer latched"), std::string::npos);
   fs::remove_all(dir);
 }
 

@@ -65,6 +65,16 @@ def test_cpp_checkpoint_in_python_gives_the_cpp_outputs(tmp_path, net_config):
             assert answers.shape == (1, 5, net.l, 2)
             assert torch.equal(deltas[0], answers[0, int(logits.argmax())])
             assert not torch.equal(answers[0, 0], answers[0, 1])
+            # the C++ Predictor gives every head and the logits too; predict is the named head
+            cpp_answers, cpp_logits = cpp.predict_answers(rgb, grid, tau)
+            assert cpp.answer_classes == 5 and cpp_answers.shape == (5, net.l, 2)
+            np.testing.assert_allclose(cpp_answers, answers[0].numpy(), atol=ATOL, rtol=0)
+            np.testing.assert_allclose(cpp_logits, logits[0].numpy(), atol=ATOL, rtol=0)
+            np.testing.assert_array_equal(a, cpp_answers[int(np.argmax(cpp_logits))])
+        else:
+            assert cpp.answer_classes == 0
+            with pytest.raises(g2p.Error, match="needs a checkpoint with answer heads"):
+                cpp.predict_answers(rgb, grid, tau)
         ts = str(tmp_path / "headed.ts")
         torch_net.export(net, ts)  # scripts (the answer heads' pick included)
         np.testing.assert_allclose(g2p.Predictor(ts).predict(rgb, grid, tau), a, atol=ATOL, rtol=0)
