@@ -350,7 +350,6 @@ std::string QuestionRules(const LikertConfig& c) {
       c.safe_full_m, c.clarity_worst_s, c.trust_worst_s);
 }
 
-// the Safe metrics toward the bystanders over a cell's trials (null when it had none)
 // answer heads: how many trials latched each answer (trials without "latched" count as none
 // latched); null when no trial has it (the other policies: their summary reads as before)
 nlohmann::ordered_json LatchedCounts(const std::vector<const nlohmann::json*>& ts) {
@@ -366,6 +365,7 @@ nlohmann::ordered_json LatchedCounts(const std::vector<const nlohmann::json*>& t
   return out;
 }
 
+// the Safe metrics toward the bystanders over a cell's trials (null when it had none)
 nlohmann::ordered_json BystanderSummary(const std::vector<const nlohmann::json*>& ts) {
   int trials = 0, collisions = 0, collision_trials = 0;
   std::vector<double> nearest, within;

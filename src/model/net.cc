@@ -350,15 +350,15 @@ torch::Tensor Gesture2PathNetImpl::Features(const torch::Tensor& rgb_n,
 }
 
 torch::Tensor Gesture2PathNetImpl::Deltas(const torch::Tensor& features) {
-  // the answer heads: the set the gesture head names
-  if (config_.answer_heads)
-    return PickHead(AnswerDeltas(features), gesture_head->forward(features).argmax(1));
-  // the last dense layer (linear), back to metres
-  return (fc3->forward(features) * delta_std + delta_mean).view({-1, config_.l, 2});
+  const torch::Tensor sets = AnswerDeltas(features);
+  // the answer heads: the set the gesture head names; else the one set
+  if (config_.answer_heads) return PickHead(sets, gesture_head->forward(features).argmax(1));
+  return sets.select(1, 0);
 }
 
 torch::Tensor Gesture2PathNetImpl::AnswerDeltas(const torch::Tensor& features) {
-  // one l x 2 set per class, each back to metres with the same statistics
+  // the last dense layer (linear): one l x 2 set per head (one without answer heads), each back
+  // to metres with the same statistics
   const int64_t heads = config_.Heads();
   return (fc3->forward(features).view({-1, heads, config_.l * 2}) * delta_std.unsqueeze(1) +
           delta_mean.unsqueeze(1))

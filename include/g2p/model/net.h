@@ -110,7 +110,7 @@ struct Gesture2PathNetImpl : torch::nn::Module {
   torch::Tensor Features(const torch::Tensor& rgb_n, const torch::Tensor& grid_n,
                          const torch::Tensor& tau, const torch::Tensor& inputs);
   torch::Tensor Deltas(const torch::Tensor& features);
-  // every answer head's deltas (B, classes, l, 2) metres, and the head of each row's class
+  // every head's deltas (B, Heads(), l, 2) metres, and the head of each row's class
   torch::Tensor AnswerDeltas(const torch::Tensor& features);
   static torch::Tensor PickHead(const torch::Tensor& answers, const torch::Tensor& classes);
   // the features of raw inputs (forward's checks and normalization, then Features)
