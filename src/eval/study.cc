@@ -26,6 +26,7 @@
 #include "g2p/eval/policies.h"
 #include "g2p/eval/trace.h"
 #include "g2p/policy/episode.h"
+#include "g2p/sim/person.h"
 
 namespace g2p::eval {
 namespace fs = std::filesystem;
@@ -196,6 +197,8 @@ nlohmann::ordered_json RunTrial(sim::World& world, policy::Policy& pol, const Pr
   if (log.latched_answer >= 0)  // answer heads only: the answer the policy latched, and when
     j["latched"] = {{"answer", std::string(InfoOf(sim::Gesture(log.latched_answer)).name)},
                     {"t_s", log.latched_s}};
+  if (spec.gesture == sim::Gesture::kNone)  // which motion that is not a gesture the person made
+    j["distractor"] = std::string(sim::DistractorName(scenario.distractor));
   j["onset_s"] = in.gesture_start_s;
   j["timed_out"] = log.timed_out;
   j["fallback_reasons"] = log.fallback_reasons;

@@ -4,14 +4,18 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 
 #include <fmt/format.h>
 
 #include "g2p/core/error.h"
+#include "g2p/core/log.h"
 #include "g2p/model/predictor.h"
 
 namespace g2p::policy {
 namespace {
+
+namespace fs = std::filesystem;
 
 class ModelPredictor : public DeltaPredictor {
  public:
@@ -33,7 +37,69 @@ class ModelPredictor : public DeltaPredictor {
   model::Predictor predictor_;
 };
 
+class Ensemble : public DeltaPredictor {
+ public:
+  explicit Ensemble(std::vector<std::unique_ptr<DeltaPredictor>> members)
+      : members_(std::move(members)) {
+    Require(!members_.empty(), "an ensemble needs at least one network");
+    for (const auto& m : members_) Require(m != nullptr, "an ensemble member is null");
+    shape_ = members_[0]->shape();
+    classes_ = members_[0]->answer_classes();
+    for (size_t i = 1; i < members_.size(); ++i) {
+      const data::WindowShape s = members_[i]->shape();
+      Require(s.k == shape_.k && s.l == shape_.l && s.image_size == shape_.image_size &&
+                  s.grid_size == shape_.grid_size && s.input_dim() == shape_.input_dim(),
+              "ensemble member {} reads or predicts another shape than member 0", i);
+      Require(members_[i]->answer_classes() == classes_,
+              "ensemble member {} has {} answer classes, member 0 {}", i,
+              members_[i]->answer_classes(), classes_);
+    }
+    const size_t n = size_t(shape_.l) * 2;
+    one_.resize(std::max<size_t>(n, size_t(classes_) * n));
+    logits_.resize(size_t(classes_));
+  }
+  data::WindowShape shape() const override { return shape_; }
+  int answer_classes() const override { return classes_; }
+  void Predict(const uint8_t* const* rgb, const int8_t* const* grids, std::array<float, 2> tau,
+               float* deltas, const float* const* inputs) override {
+    const size_t n = size_t(shape_.l) * 2;
+    std::fill_n(deltas, n, 0.f);
+    for (auto& m : members_) {
+      m->Predict(rgb, grids, tau, one_.data(), inputs);
+      for (size_t j = 0; j < n; ++j) deltas[j] += one_[j] / float(members_.size());
+    }
+  }
+  void PredictAnswers(const uint8_t* const* rgb, const int8_t* const* grids,
+                      std::array<float, 2> tau, float* answers, float* logits,
+                      const float* const* inputs) override {
+    const size_t n = size_t(classes_) * size_t(shape_.l) * 2, c = size_t(classes_);
+    std::fill_n(answers, n, 0.f);
+    std::vector<double> p(c, 0.0);
+    for (auto& m : members_) {
+      m->PredictAnswers(rgb, grids, tau, one_.data(), logits_.data(), inputs);
+      for (size_t j = 0; j < n; ++j) answers[j] += one_[j] / float(members_.size());
+      // this member's softmax, shifted by its largest logit
+      const float top = *std::max_element(logits_.begin(), logits_.end());
+      double sum = 0;
+      for (float z : logits_) sum += std::exp(double(z - top));
+      for (size_t j = 0; j < c; ++j)
+        p[j] += std::exp(double(logits_[j] - top)) / sum / double(members_.size());
+    }
+    for (size_t j = 0; j < c; ++j) logits[j] = float(std::log(p[j]));
+  }
+
+ private:
+  std::vector<std::unique_ptr<DeltaPredictor>> members_;
+  data::WindowShape shape_;
+  int classes_ = 0;
+  std::vector<float> one_, logits_;  // one member's outputs
+};
+
 }  // namespace
+
+std::unique_ptr<DeltaPredictor> MakeEnsemble(std::vector<std::unique_ptr<DeltaPredictor>> members) {
+  return std::make_unique<Ensemble>(std::move(members));
+}
 
 void DeltaPredictor::PredictAnswers(const uint8_t* const*, const int8_t* const*,
                                     std::array<float, 2>, float*, float*, const float* const*) {
@@ -65,7 +131,19 @@ void FaultInjectionConfig::Validate() const {
 }
 
 std::unique_ptr<DeltaPredictor> LoadDeltaPredictor(const std::string& checkpoint_path, int threads) {
-  return std::make_unique<ModelPredictor>(checkpoint_path, threads);
+  auto first = std::make_unique<ModelPredictor>(checkpoint_path, threads);
+  const fs::path path(checkpoint_path);
+  std::vector<std::unique_ptr<DeltaPredictor>> members;
+  for (int i = 1;; ++i) {
+    const fs::path member = path.parent_path() / fmt::format("member_{}", i) / path.filename();
+    if (!fs::exists(member)) break;
+    members.push_back(std::make_unique<ModelPredictor>(member.string(), threads));
+  }
+  if (members.empty()) return first;
+  members.insert(members.begin(), std::move(first));
+  log::info("{}: an ensemble of {} networks (member_1 .. member_{} beside it)", checkpoint_path,
+               members.size(), members.size() - 1);
+  return MakeEnsemble(std::move(members));
 }
 
 Gesture2PathPolicy::Gesture2PathPolicy(std::unique_ptr<DeltaPredictor> net,

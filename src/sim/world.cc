@@ -108,6 +108,7 @@ struct World::Impl {
   double camera_fault_until = 0.0;
   Pose2 X_WR;
   Twist vel_state, vel_achieved;
+  double heading = 0.0;  // the integrated yaw rate since Reset (the "heading" sensor), rad
   int64_t step = 0;
   double t = 0.0;
   double t_moving = -1.0;
@@ -526,6 +527,13 @@ struct World::Impl {
            const float mirror[2] = {1.f, -1.f};  // a yaw rate turns the other way in the mirror
            SetChannel(&w.obs.channels, "odometry", values, mirror);
          }},
+        {"heading",
+         [](Impl& w) {
+           // the odometry heading since the episode began, unwrapped: one CCW turn reads 2 pi
+           const float value = float(w.heading), mirror = -1.f;
+           SetChannel(&w.obs.channels, "heading", std::span<const float>(&value, 1),
+                      std::span<const float>(&mirror, 1));
+         }},
         {"bumper",
          [](Impl& w) {
            const float contact = w.info.collision ? 1.f : 0.f;
@@ -655,6 +663,7 @@ const Observation& World::Reset(const Scenario& sc, uint64_t seed) {
   w.camera_fault.clear();
   w.X_WR = sc.start;
   w.vel_state = w.vel_achieved = Twist{};
+  w.heading = 0.0;
   w.step = 0;
   w.t = 0.0;
   w.t_moving = -1.0;
@@ -703,6 +712,7 @@ const Observation& World::Step(const Twist& command, StepInfo* info) {
   va.w = vs.w + (vs.w != 0.0 || vs.v != 0.0 ? rb.noise_w_std * nw : 0.0);
   // exact unicycle integration over dt
   Pose2& X = w.X_WR;
+  w.heading += va.w * dt;
   if (std::abs(va.w) < 1e-9) {
     X.x += va.v * dt * std::cos(X.theta);
     X.y += va.v * dt * std::sin(X.theta);

@@ -13,6 +13,7 @@
 #include "g2p/eval/project_config.h"
 #include "g2p/eval/study.h"
 #include "g2p/model/predictor.h"
+#include "g2p/sim/person.h"
 #include "g2p_test_support.h"
 
 namespace g2p::eval {
@@ -164,6 +165,11 @@ TEST(Study, AnswerHeadsNameTheLatchedAnswer) {
   const StudyOutcome out = RunStudy(c, r);
   EXPECT_EQ(out.trials, 2 * 3);
   for (const auto& [i, t] : ReadTrialResults(r.out_dir)) {
+    // a none trial names the motion the person made instead of a gesture; a gesture trial not
+    if (t.at("gesture") == "none")
+      EXPECT_NO_THROW(sim::ParseDistractor(t.at("distractor").get<std::string>())) << t.dump();
+    else
+      EXPECT_FALSE(t.contains("distractor")) << t.dump();
     if (t.at("policy") == "mpc") {
       EXPECT_FALSE(t.contains("latched")) << "only a policy with answer heads latches";
       continue;

@@ -1,10 +1,12 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
 
+#include "g2p/model/predictor.h"
 #include "g2p/model/synthetic.h"
 #include "g2p/model/train.h"
 #include "g2p/policy/gesture2path_policy.h"
@@ -410,6 +412,121 @@ TEST_F(PolicyTest, TrainedCheckpointRunsAFullEpisode) {
     ASSERT_EQ(p.path_W.size(), 10u);
     for (const auto& q : p.path_W) EXPECT_TRUE(q.allFinite());
   }
+}
+
+// a fixed answer-head net: every class's deltas are (x, y), its gesture head gives `probs`
+class FixedAnswers : public DeltaPredictor {
+ public:
+  FixedAnswers(float x, float y, std::vector<double> probs, int l = 10)
+      : x_(x), y_(y), probs_(std::move(probs)), l_(l) {}
+  data::WindowShape shape() const override { return {10, l_, 64, 128}; }
+  void Predict(const uint8_t* const*, const int8_t* const*, std::array<float, 2>, float* deltas,
+               const float* const*) override {
+    for (int i = 0; i < l_; ++i) deltas[2 * i] = x_, deltas[2 * i + 1] = y_;
+  }
+  int answer_classes() const override { return int(probs_.size()); }
+  void PredictAnswers(const uint8_t* const* rgb, const int8_t* const* grids,
+                      std::array<float, 2> tau, float* answers, float* logits,
+                      const float* const* inputs) override {
+    for (size_t c = 0; c < probs_.size(); ++c) {
+      Predict(rgb, grids, tau, answers + c * size_t(l_) * 2, inputs);
+      logits[c] = float(std::log(probs_[c])) + 3.f;  // a softmax ignores the shift
+    }
+  }
+
+ private:
+  float x_, y_;
+  std::vector<double> probs_;
+  int l_;
+};
+
+// an ensemble averages its members' deltas and their gesture heads' probabilities
+TEST(Ensemble, AveragesDeltasAndProbabilities) {
+  std::vector<std::unique_ptr<DeltaPredictor>> members;
+  members.push_back(std::make_unique<FixedAnswers>(0.1f, 0.02f, std::vector<double>{0.9, 0.1}));
+  members.push_back(std::make_unique<FixedAnswers>(0.3f, -0.04f, std::vector<double>{0.2, 0.8}));
+  auto ensemble = MakeEnsemble(std::move(members));
+  EXPECT_EQ(ensemble->answer_classes(), 2);
+  EXPECT_EQ(ensemble->shape().l, 10);
+  std::vector<float> deltas(20), answers(40), logits(2);
+  ensemble->Predict(nullptr, nullptr, {1.f, 0.f}, deltas.data(), nullptr);
+  EXPECT_FLOAT_EQ(deltas[0], 0.2f);
+  EXPECT_FLOAT_EQ(deltas[19], -0.01f);
+  ensemble->PredictAnswers(nullptr, nullptr, {1.f, 0.f}, answers.data(), logits.data(), nullptr);
+  EXPECT_FLOAT_EQ(answers[38], 0.2f);
+  EXPECT_FLOAT_EQ(answers[39], -0.01f);
+  EXPECT_NEAR(std::exp(logits[0]), 0.55, 1e-6);  // (0.9 + 0.2) / 2
+  EXPECT_NEAR(std::exp(logits[1]), 0.45, 1e-6);
+
+  std::vector<std::unique_ptr<DeltaPredictor>> mixed;
+  mixed.push_back(std::make_unique<FixedAnswers>(0.1f, 0.f, std::vector<double>{0.5, 0.5}));
+  mixed.push_back(std::make_unique<FixedAnswers>(0.1f, 0.f, std::vector<double>{0.5, 0.5}, 5));
+  EXPECT_NE(test_support::ErrorOf([&] {
+              MakeEnsemble(std::move(mixed));
+            }).find("member 1 reads or predicts"),
+            std::string::npos);
+  std::vector<std::unique_ptr<DeltaPredictor>> classes;
+  classes.push_back(std::make_unique<FixedAnswers>(0.1f, 0.f, std::vector<double>{0.5, 0.5}));
+  classes.push_back(std::make_unique<FixedAnswers>(0.1f, 0.f, std::vector<double>{1.0}));
+  EXPECT_NE(
+      test_support::ErrorOf([&] { MakeEnsemble(std::move(classes)); }).find("1 answer classes"),
+      std::string::npos);
+  EXPECT_NE(test_support::ErrorOf([] { MakeEnsemble({}); }).find("at least one network"),
+            std::string::npos);
+}
+
+// a run folder's member_<i>/ checkpoints of the same name join the one named as an ensemble
+TEST(Ensemble, MemberFoldersBesideACheckpointAreLoaded) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("g2p_ensemble_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "member_1");
+  fs::create_directories(dir / "member_3");  // not a member: member_2 is missing
+  model::NetConfig net;
+  net.image_size = 64;
+  net.grid_size = 128;
+  net.gesture_classes = 5;
+  net.answer_heads = true;
+  model::WriteRandomCheckpoint((dir / "last.pt").string(), net, 1);
+  model::WriteRandomCheckpoint((dir / "member_1" / "last.pt").string(), net, 2);
+  model::WriteRandomCheckpoint((dir / "member_3" / "last.pt").string(), net, 3);
+  // each network alone: copied to folders with no member folders beside them
+  auto alone = [&](const fs::path& file, const char* name) {
+    fs::create_directories(dir / "alone" / name);
+    fs::copy_file(file, dir / "alone" / name / "last.pt");
+    return LoadDeltaPredictor((dir / "alone" / name / "last.pt").string());
+  };
+  auto one = alone(dir / "last.pt", "first");
+  auto other = alone(dir / "member_1" / "last.pt", "second");
+  auto ensemble = LoadDeltaPredictor((dir / "last.pt").string());
+  // the same inputs to each: grey frames, free grids
+  const data::WindowShape shape = ensemble->shape();
+  std::vector<uint8_t> rgb(size_t(shape.image_size) * shape.image_size * 3, 128);
+  std::vector<int8_t> grid(size_t(shape.grid_size) * shape.grid_size, 0);
+  std::vector<const uint8_t*> rgbs(size_t(shape.k), rgb.data());
+  std::vector<const int8_t*> grids(size_t(shape.k), grid.data());
+  const size_t n = size_t(5 * shape.l * 2);
+  auto answers = [&](DeltaPredictor& p) {
+    std::vector<float> a(n), logits(5);
+    p.PredictAnswers(rgbs.data(), grids.data(), {2.f, 0.5f}, a.data(), logits.data(), nullptr);
+    return std::make_pair(a, logits);
+  };
+  // member_3 is not counted: member_2 is missing
+  const auto [a1, l1] = answers(*one);
+  const auto [a2, l2] = answers(*other);
+  const auto [ae, le] = answers(*ensemble);
+  for (size_t j = 0; j < n; ++j) EXPECT_NEAR(ae[j], 0.5f * (a1[j] + a2[j]), 1e-6) << j;
+  auto probs = [](const std::vector<float>& z) {
+    std::vector<double> p(z.size());
+    double sum = 0;
+    for (size_t c = 0; c < z.size(); ++c) sum += p[c] = std::exp(double(z[c]));
+    for (double& x : p) x /= sum;
+    return p;
+  };
+  const auto p1 = probs(l1), p2 = probs(l2), pe = probs(le);
+  for (size_t c = 0; c < 5; ++c) EXPECT_NEAR(pe[c], 0.5 * (p1[c] + p2[c]), 1e-5) << c;
+  EXPECT_NE(a1, a2) << "two random networks differ";
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -285,27 +285,44 @@ TEST(World, SensorsAreObservationChannels) {
     World plain = World::Create(cfg);
     EXPECT_TRUE(plain.Reset(StraightScenario(Gesture::kNone, -2.0), 1).channels.empty());
   }
-  cfg.sensors = {"odometry", "bumper"};
+  cfg.sensors = {"odometry", "heading", "bumper"};
   World w = World::Create(cfg);
   const Observation& first = w.Reset(StraightScenario(Gesture::kNone, -2.0), 1);
-  ASSERT_EQ(first.channels.size(), 2u);
+  ASSERT_EQ(first.channels.size(), 3u);
   EXPECT_EQ(first.channels[0].name, "odometry");
   EXPECT_EQ(first.channels[0].mirror, (std::vector<float>{1.f, -1.f}));
+  EXPECT_EQ(FindChannel(first.channels, "heading")->values, std::vector<float>{0.f});
+  EXPECT_EQ(FindChannel(first.channels, "heading")->mirror, std::vector<float>{-1.f});
   EXPECT_EQ(FindChannel(first.channels, "bumper")->values, std::vector<float>{0.f});
   bool closed = false;
+  double turned = 0;  // the measured yaw rate, summed
   for (int i = 0; i < 40 && !closed; ++i) {
     const Observation& o = w.Step({0.8, 0.02});
     const Channel* odo = FindChannel(o.channels, "odometry");
     ASSERT_NE(odo, nullptr);
     EXPECT_FLOAT_EQ(odo->values[0], float(o.velocity.v));
     EXPECT_FLOAT_EQ(odo->values[1], float(o.velocity.w));
+    turned += o.velocity.w * cfg.dt();
+    EXPECT_NEAR(FindChannel(o.channels, "heading")->values[0], turned, 1e-5) << "step " << i;
     closed = FindChannel(o.channels, "bumper")->values[0] == 1.f;
     EXPECT_EQ(closed, w.info().collision) << "step " << i;
   }
   EXPECT_TRUE(closed) << "the bumper closes when the base touches the person";
+  // the heading does not wrap: spinning in place for more than a turn reads more than 2 pi
+  cfg.sensors = {"heading"};
+  World spin = World::Create(cfg);
+  spin.Reset(StraightScenario(Gesture::kNone, -2.0), 1);
+  double heading = 0;
+  for (int i = 0; i < 120; ++i)
+    heading = FindChannel(spin.Step({0.0, 1.0}).channels, "heading")->values[0];
+  EXPECT_GT(heading, 2 * kPi) << "one CCW turn and more";
+  EXPECT_EQ(FindChannel(spin.Reset(StraightScenario(Gesture::kNone, -2.0), 1).channels, "heading")
+                ->values[0],
+            0.f)
+      << "a new episode starts from 0";
   cfg.sensors = {"odometry", "sonar"};
   EXPECT_THAT(ErrorOf([&] { World::Create(cfg); }),
-              HasSubstr("sim.sensors: unknown sensor 'sonar' (known: odometry, bumper)"));
+              HasSubstr("sim.sensors: unknown sensor 'sonar' (known: odometry, heading, bumper)"));
   cfg.sensors = {"bumper", "bumper"};
   EXPECT_THAT(ErrorOf([&] { World::Create(cfg); }), HasSubstr("'bumper' is listed twice"));
 }

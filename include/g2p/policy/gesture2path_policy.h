@@ -62,8 +62,17 @@ class DeltaPredictor {
                               const float* const* inputs);
 };
 
+/// An ensemble of networks of one shape: Predict averages the members' deltas; with answer heads,
+/// PredictAnswers averages every class's deltas and the gesture heads' probabilities (the logits
+/// it returns are the logarithms of the mean probabilities, so their softmax is that mean).
+/// Throws g2p::Error when there is no member or the members differ in shape or answer classes.
+std::unique_ptr<DeltaPredictor> MakeEnsemble(std::vector<std::unique_ptr<DeltaPredictor>> members);
+
 /// Loads a checkpoint into a DeltaPredictor backed by model::Predictor. Throws g2p::Error naming
-/// the file when it is missing, corrupt or from another network config.
+/// the file when it is missing, corrupt or from another network config. A run folder may hold
+/// more members of an ensemble: `member_1/`, `member_2/`, ... beside the checkpoint (each another
+/// training of the same data and config, with another train.seed), counted up to the first that
+/// has no file of the checkpoint's name; with any, the result is their MakeEnsemble.
 std::unique_ptr<DeltaPredictor> LoadDeltaPredictor(const std::string& checkpoint_path,
                                                    int threads = 1);
 

@@ -254,8 +254,10 @@ struct SimConfig {
   PersonConfig person;
   // the low-dimensional sensors by name, each an observation channel (g2p/core/channel.h):
   // recorded into datasets as obs/<name>, seen by Python, learned from when named in
-  // train.net.inputs. Built in: "odometry" (the measured v, w), "bumper" (1 while the base is in
-  // contact). A new one is one entry in World's sensor table (src/sim/world.cc).
+  // train.net.inputs. Built in: "odometry" (the measured v, w), "heading" (the measured yaw rate
+  // integrated since the episode began, unwrapped, rad: a memory of how far the robot has
+  // turned), "bumper" (1 while the base is in contact). A new one is one entry in World's sensor
+  // table (src/sim/world.cc).
   std::vector<std::string> sensors;
   template <class V>
   void Visit(V& v) {
@@ -266,7 +268,7 @@ struct SimConfig {
     v("occupancy", occupancy);
     v("render", render);
     v("person", person);
-    v("sensors", sensors, "observation channels to produce: odometry, bumper (none by default)");
+    v("sensors", sensors, "observation channels to produce: odometry, heading, bumper (none by default)");
   }
   double dt() const { return robot.dt; }  // the control period: one step of the world
 };
