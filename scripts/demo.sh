@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job: the end-to-end demo on the embedded default config (configs/demo.yaml, the paper's
 # method at CPU size, with the project's additions configs/tuned.yaml on top).
-#   collect a demo-size dataset with the scripted expert -> train Gesture2Path -> run the study
+#   collect a demo-size dataset with the scripted expert (and none demonstrations with motions that
+#   are not gestures, for the multi-gesture network) -> train Gesture2Path -> run the study
 #   (Gesture2Path with the tuned loop and with the paper's loop, the multi-gesture network, the
 #   MPC baseline and the expert on held-out participants; four gestures and `none`) -> write the
 #   report -> the same study on the hard pool (people unlike the demonstrators) and with two
@@ -39,16 +40,31 @@ resume=(); [[ -d "$out/demos.h5.parts" ]] && resume=(--resume)
 [[ -f "$out/demos.h5" ]] || "$cli" collect "${cfg[@]}" \
   --out "$out/demos.h5" --plot "$out/demos.png" "${resume[@]}"
 
+stage "collect: none demonstrations in which the person makes a motion that is not a gesture (for the multi-gesture network)"
+resume=(); [[ -d "$out/none.h5.parts" ]] && resume=(--resume)
+nones=90; [[ $fast == 1 ]] && nones=3
+[[ -f "$out/none.h5" ]] || "$cli" collect "${cfg[@]}" \
+  --set "collect.counts={left: 0, right: 0, circle: 0, follow: 0, none: $nones}" --set collect.seed=2 \
+  --set scenario.distractor_probability=1 --out "$out/none.h5" "${resume[@]}"
+
 stage "train: the Gesture2Path policies"
-for g in left,right circle follow all; do
+# runs/all/member_1: a second training of the multi-gesture network (train.seed 1); the policy
+# averages the two (an ensemble, README "Ensembles")
+for g in left,right circle follow all all/member_1; do
   run="$out/runs/${g//,/_}"
   resume=(); [[ -f "$run/last.pt" ]] && resume=(--resume)
-  # the multi-gesture policy: answer heads and a gesture head (configs/multi.yaml), and for its
-  # four answers twice the epochs (docs/BENCHMARKS.md, sessions 3 and 15)
-  more=(); [[ "$g" == all ]] && more=(--config configs/multi.yaml)
-  [[ "$g" == all && $fast == 0 ]] && more+=(--set train.epochs=60)
-  "$cli" train "${cfg[@]}" "${more[@]}" --data "$out/demos.h5" \
-    --gestures "$g" --out "$run" "${resume[@]}"
+  data=("$out/demos.h5")
+  # the multi-gesture policy: answer heads and a gesture head (configs/multi.yaml), for its
+  # four answers twice the epochs (docs/BENCHMARKS.md, sessions 3 and 15), and the none
+  # demonstrations above (session 16)
+  more=(--gestures "${g%%/*}")
+  if [[ "$g" == all* ]]; then
+    more+=(--config configs/multi.yaml)
+    data+=("$out/none.h5")
+    [[ $fast == 0 ]] && more+=(--set train.epochs=60)
+    [[ "$g" == all/member_1 ]] && more+=(--set train.seed=1)
+  fi
+  "$cli" train "${cfg[@]}" "${more[@]}" --data "${data[@]}" --out "$run" "${resume[@]}"
 done
 
 stage "train: the blind ablation of the left/right policy (sees tau only: the gap is the gesture read from pixels)"
