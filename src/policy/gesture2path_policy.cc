@@ -17,6 +17,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// the softmax of the logits z into p, shifted by the largest logit (no overflow)
+void Softmax(const std::vector<float>& z, std::vector<double>* p) {
+  const double top = double(*std::max_element(z.begin(), z.end()));
+  double sum = 0;
+  for (size_t j = 0; j < z.size(); ++j) sum += (*p)[j] = std::exp(double(z[j]) - top);
+  for (double& x : *p) x /= sum;
+}
+
 class ModelPredictor : public DeltaPredictor {
  public:
   ModelPredictor(const std::string& path, int threads)
@@ -46,9 +54,7 @@ class Ensemble : public DeltaPredictor {
     shape_ = members_[0]->shape();
     classes_ = members_[0]->answer_classes();
     for (size_t i = 1; i < members_.size(); ++i) {
-      const data::WindowShape s = members_[i]->shape();
-      Require(s.k == shape_.k && s.l == shape_.l && s.image_size == shape_.image_size &&
-                  s.grid_size == shape_.grid_size && s.input_dim() == shape_.input_dim(),
+      Require(members_[i]->shape() == shape_,
               "ensemble member {} reads or predicts another shape than member 0", i);
       Require(members_[i]->answer_classes() == classes_,
               "ensemble member {} has {} answer classes, member 0 {}", i,
@@ -57,6 +63,8 @@ class Ensemble : public DeltaPredictor {
     const size_t n = size_t(shape_.l) * 2;
     one_.resize(std::max<size_t>(n, size_t(classes_) * n));
     logits_.resize(size_t(classes_));
+    probs_.resize(size_t(classes_));
+    mean_.resize(size_t(classes_));
   }
   data::WindowShape shape() const override { return shape_; }
   int answer_classes() const override { return classes_; }
@@ -74,18 +82,14 @@ class Ensemble : public DeltaPredictor {
                       const float* const* inputs) override {
     const size_t n = size_t(classes_) * size_t(shape_.l) * 2, c = size_t(classes_);
     std::fill_n(answers, n, 0.f);
-    std::vector<double> p(c, 0.0);
+    std::fill(mean_.begin(), mean_.end(), 0.0);
     for (auto& m : members_) {
       m->PredictAnswers(rgb, grids, tau, one_.data(), logits_.data(), inputs);
       for (size_t j = 0; j < n; ++j) answers[j] += one_[j] / float(members_.size());
-      // this member's softmax, shifted by its largest logit
-      const float top = *std::max_element(logits_.begin(), logits_.end());
-      double sum = 0;
-      for (float z : logits_) sum += std::exp(double(z - top));
-      for (size_t j = 0; j < c; ++j)
-        p[j] += std::exp(double(logits_[j] - top)) / sum / double(members_.size());
+      Softmax(logits_, &probs_);
+      for (size_t j = 0; j < c; ++j) mean_[j] += probs_[j] / double(members_.size());
     }
-    for (size_t j = 0; j < c; ++j) logits[j] = float(std::log(p[j]));
+    for (size_t j = 0; j < c; ++j) logits[j] = float(std::log(mean_[j]));
   }
 
  private:
@@ -93,6 +97,7 @@ class Ensemble : public DeltaPredictor {
   data::WindowShape shape_;
   int classes_ = 0;
   std::vector<float> one_, logits_;  // one member's outputs
+  std::vector<double> probs_, mean_;  // its probabilities, and the members' mean
 };
 
 }  // namespace
@@ -141,8 +146,8 @@ std::unique_ptr<DeltaPredictor> LoadDeltaPredictor(const std::string& checkpoint
   }
   if (members.empty()) return first;
   members.insert(members.begin(), std::move(first));
-  log::info("{}: an ensemble of {} networks (member_1 .. member_{} beside it)", checkpoint_path,
-               members.size(), members.size() - 1);
+  log::info("{}: an ensemble of {} networks (with member_1 .. member_{} beside it)",
+            checkpoint_path, members.size(), members.size() - 1);
   return MakeEnsemble(std::move(members));
 }
 
@@ -167,6 +172,7 @@ Gesture2PathPolicy::Gesture2PathPolicy(std::unique_ptr<DeltaPredictor> net,
   answers_ = net_->answer_classes();
   answer_deltas_.resize(size_t(answers_) * deltas_.size());
   logits_.resize(size_t(answers_));
+  probs_.resize(size_t(answers_));
   record_.predicted_path_W.reserve(shape_.l);
 }
 
@@ -308,9 +314,8 @@ void Gesture2PathPolicy::PredictAnswer(std::array<float, 2> tau) {
   int best = 0;
   for (int c = 1; c < answers_; ++c)
     if (logits_[size_t(c)] > logits_[size_t(best)]) best = c;
-  double sum = 0;
-  for (float z : logits_) sum += std::exp(double(z) - double(logits_[size_t(best)]));
-  const double p = 1.0 / sum;
+  Softmax(logits_, &probs_);
+  const double p = probs_[size_t(best)];
   int drive = best;  // without a latch the named class drives
   if (config_.latch_probability <= 1) {
     // the latch: one class other than none, sure in latch_predictions predictions in a row

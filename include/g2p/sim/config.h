@@ -268,7 +268,8 @@ struct SimConfig {
     v("occupancy", occupancy);
     v("render", render);
     v("person", person);
-    v("sensors", sensors, "observation channels to produce: odometry, heading, bumper (none by default)");
+    v("sensors", sensors,
+      "observation channels to produce: odometry, heading, bumper (none by default)");
   }
   double dt() const { return robot.dt; }  // the control period: one step of the world
 };
