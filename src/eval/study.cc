@@ -87,6 +87,20 @@ std::vector<double> Flatten(const std::vector<Eigen::Vector2d>& pts, int stride)
   return out;
 }
 
+// answer heads: the gesture head's reading at each prediction, {"t": [s], "<class>": [p]}
+// (probabilities to 3 decimals); null for the other policies
+nlohmann::ordered_json HeadTrace(const policy::EpisodeLog& log) {
+  nlohmann::ordered_json j;
+  for (const auto& p : log.predictions) {
+    if (p.answer_probs.empty()) continue;
+    j["t"].push_back(std::round(p.t * 100) / 100);
+    for (size_t c = 0; c < p.answer_probs.size(); ++c)
+      j[std::string(InfoOf(sim::Gesture(c)).name)].push_back(
+          std::round(p.answer_probs[c] * 1000) / 1000);
+  }
+  return j;
+}
+
 // the policies of one worker, built on first use
 class PolicyCache {
  public:
@@ -197,6 +211,8 @@ nlohmann::ordered_json RunTrial(sim::World& world, policy::Policy& pol, const Pr
   if (log.latched_answer >= 0)  // answer heads only: the answer the policy latched, and when
     j["latched"] = {{"answer", std::string(InfoOf(sim::Gesture(log.latched_answer)).name)},
                     {"t_s", log.latched_s}};
+  if (log.first_latched_answer > 0 && log.first_latched_answer != log.latched_answer)
+    j["latched"]["first"] = std::string(InfoOf(sim::Gesture(log.first_latched_answer)).name);
   if (spec.gesture == sim::Gesture::kNone)  // which motion that is not a gesture the person made
     j["distractor"] = std::string(sim::DistractorName(scenario.distractor));
   j["onset_s"] = in.gesture_start_s;
@@ -209,6 +225,7 @@ nlohmann::ordered_json RunTrial(sim::World& world, policy::Policy& pol, const Pr
   j["person"] = {scenario.person.x, scenario.person.y, scenario.person.theta};
   j["path"] = Flatten(path, 3);
   j["person_path"] = Flatten(person, 5);
+  if (auto head = HeadTrace(log); !head.is_null()) j["head"] = std::move(head);
   return j;
 }
 

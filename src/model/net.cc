@@ -691,11 +691,14 @@ int64_t GestureLabel(const data::Window& w) {
   return int64_t(info->gesture);
 }
 
-torch::Tensor ShownLabels(const Batch& batch, double shown_s) {
+torch::Tensor ShownLabels(const Batch& batch, double shown_s, double follow_shown_s) {
   if (shown_s <= 0) return batch.gesture;
   static_assert(int(Gesture::kNone) == 0);
-  return torch::where(batch.since_onset > float(shown_s), torch::zeros_like(batch.gesture),
-                      batch.gesture);
+  torch::Tensor limit = torch::full_like(batch.since_onset, float(shown_s));
+  if (follow_shown_s > 0)
+    limit = torch::where(batch.gesture == int64_t(Gesture::kFollow),
+                         torch::full_like(limit, float(follow_shown_s)), limit);
+  return torch::where(batch.since_onset > limit, torch::zeros_like(batch.gesture), batch.gesture);
 }
 
 Batch AssembleBatch(const data::WindowSource& source, const std::vector<int64_t>& indices) {

@@ -602,7 +602,7 @@ bool TrainSession::Step(const Batch& batch) {
     loss = DeltaL2(deltas, batch.deltas) +
            config_.gesture_head_weight *
                torch::nn::functional::cross_entropy(
-                   logits, ShownLabels(batch, config_.gesture_label_s),
+                   logits, ShownLabels(batch, config_.gesture_label_s, config_.follow_label_s),
                    torch::nn::functional::CrossEntropyFuncOptions().ignore_index(-1));
   } else {
     loss = DeltaL2(net_->forward(batch.rgb, batch.grid, batch.tau, batch.inputs), batch.deltas);

@@ -315,6 +315,7 @@ void Gesture2PathPolicy::PredictAnswer(std::array<float, 2> tau) {
   for (int c = 1; c < answers_; ++c)
     if (logits_[size_t(c)] > logits_[size_t(best)]) best = c;
   Softmax(logits_, &probs_);
+  record_.answer_probs.assign(probs_.begin(), probs_.end());
   const double p = probs_[size_t(best)];
   int drive = best;  // without a latch the named class drives
   if (config_.latch_probability <= 1) {
@@ -323,6 +324,10 @@ void Gesture2PathPolicy::PredictAnswer(std::array<float, 2> tau) {
     candidate_run_ = sure ? (best == candidate_ ? candidate_run_ + 1 : 1) : 0;
     candidate_ = sure ? best : -1;
     if (answer_ == 0 && candidate_run_ >= config_.latch_predictions) answer_ = best;
+    // a latched answer is replaced only by another, sure long enough (relatch_predictions > 0)
+    if (answer_ != 0 && best != answer_ && config_.relatch_predictions > 0 &&
+        candidate_run_ >= config_.relatch_predictions)
+      answer_ = best;
     drive = answer_;
   }
   const size_t n = deltas_.size();

@@ -172,7 +172,18 @@ TEST(Study, AnswerHeadsNameTheLatchedAnswer) {
       EXPECT_FALSE(t.contains("distractor")) << t.dump();
     if (t.at("policy") == "mpc") {
       EXPECT_FALSE(t.contains("latched")) << "only a policy with answer heads latches";
+      EXPECT_FALSE(t.contains("head"));
       continue;
+    }
+    // the gesture head's reading at every prediction: one probability per class, summing to 1
+    const auto& head = t.at("head");
+    const size_t n = head.at("t").size();
+    EXPECT_GE(n, 2u) << "3 s, one prediction every k steps (the demo's period)";
+    for (size_t k = 0; k < n; ++k) {
+      double sum = 0;
+      for (const char* g : {"none", "circle", "follow", "left", "right"})
+        sum += head.at(g).at(k).get<double>();
+      EXPECT_NEAR(sum, 1.0, 0.01) << "prediction " << k;
     }
     ASSERT_TRUE(t.contains("latched")) << t.dump();
     const std::string a = t.at("latched").at("answer");

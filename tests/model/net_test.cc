@@ -190,6 +190,14 @@ TEST(ModelNet, ShownLabelsEndAfterTheGestureIsShown) {
   b.since_onset = torch::tensor({0.5f, 4.5f, float(data::kNoOnset), 3.9f, 9.f});
   EXPECT_TRUE(torch::equal(ShownLabels(b, 0), b.gesture)) << "0: the gesture to the end";
   EXPECT_TRUE(torch::equal(ShownLabels(b, 4.0), torch::tensor({1, 0, 0, 4, 0}, torch::kInt64)));
+  // train.follow_label_s: follow's targets last longer (its walk), the others' do not
+  static_assert(int(Gesture::kFollow) == 2);
+  Batch f;
+  f.gesture = torch::tensor({2, 2, 2, 3, 1}, torch::kInt64);
+  f.since_onset = torch::tensor({3.f, 6.f, 8.5f, 6.f, 6.f});
+  EXPECT_TRUE(torch::equal(ShownLabels(f, 4.0), torch::tensor({2, 0, 0, 0, 0}, torch::kInt64)));
+  EXPECT_TRUE(
+      torch::equal(ShownLabels(f, 4.0, 8.0), torch::tensor({2, 2, 0, 0, 0}, torch::kInt64)));
 }
 
 // a window's label: its gesture from the onset on, none before it (nothing shown yet)

@@ -294,6 +294,15 @@ TEST_F(PolicyTest, AnswerHeadsLatchTheAnswerTheGestureHeadIsSureOf) {
   EXPECT_EQ(latched.answer(), 1);
   EXPECT_EQ(log.latched_answer, 1) << "the log names the latched answer ...";
   EXPECT_DOUBLE_EQ(log.latched_s, log.steps[6].t) << "... and when (the 7th prediction)";
+  EXPECT_EQ(log.first_latched_answer, 1);
+  // each prediction keeps the gesture head's probabilities: the scripted class at 0.99
+  ASSERT_GE(log.predictions.size(), script.size());
+  for (size_t i = 0; i < script.size(); ++i) {
+    const auto& p = log.predictions[i].answer_probs;
+    ASSERT_EQ(p.size(), 5u);
+    if (script[i] >= 0) EXPECT_NEAR(p[size_t(script[i])], 0.99, 0.01) << "prediction " << i;
+    if (script[i] < 0) EXPECT_NEAR(p[0], 0.2, 1e-6) << "equal logits: 1/5 each";
+  }
   // a new episode starts from none again
   latched.Reset({5, 0}, 1);
   EXPECT_EQ(latched.answer(), 0);
@@ -315,12 +324,44 @@ TEST_F(PolicyTest, AnswerHeadsLatchTheAnswerTheGestureHeadIsSureOf) {
   bad.latch_predictions = 0;
   EXPECT_NE(test_support::ErrorOf([&] { bad.Validate(); }).find("latch_predictions must be >= 1"),
             std::string::npos);
+  bad.latch_predictions = 2;
+  bad.relatch_predictions = -1;
+  EXPECT_NE(test_support::ErrorOf([&] { bad.Validate(); }).find("relatch_predictions must be >= 0"),
+            std::string::npos);
   StraightNet straight;
   float out[1];
   EXPECT_NE(test_support::ErrorOf([&] {
               straight.PredictAnswers(nullptr, nullptr, {0, 0}, out, out, nullptr);
             }).find("no answer heads"),
             std::string::npos);
+}
+
+// relatch_predictions: a later answer, sure long enough, replaces a latched one
+TEST_F(PolicyTest, AnswerHeadsRelatchALaterSureAnswer) {
+  // circle latches at the 7th prediction; left is sure in the 12th to 14th
+  const std::vector<int> script = {0, 0, -1, 1, 3, 1, 1, 0, 0, 0, -1, 3, 3, 3};
+  Gesture2PathConfig relatch_config;
+  relatch_config.period = 1;
+  relatch_config.relatch_predictions = 3;
+  EpisodeOptions options;
+  options.max_time_s = 2.0;
+  Gesture2PathPolicy relatched(std::make_unique<AnswerNet>(script), relatch_config,
+                               mpc::MpcConfig{});
+  const auto re_log = RunEpisode(*world_, relatched, ScenarioFor(sim::Gesture::kNone), 5, options);
+  const std::vector<int> re_drove = DrivenClasses(re_log);
+  ASSERT_GE(re_drove.size(), script.size());
+  const std::vector<int> re_expected = {0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 3};
+  EXPECT_EQ(std::vector<int>(re_drove.begin(), re_drove.begin() + long(re_expected.size())),
+            re_expected);
+  EXPECT_EQ(re_log.latched_answer, 3) << "the log names the answer that replaced the first ...";
+  EXPECT_EQ(re_log.first_latched_answer, 1) << "... and the first";
+  EXPECT_DOUBLE_EQ(re_log.latched_s, re_log.steps[13].t);
+  // three in a row are not enough for 4
+  relatch_config.relatch_predictions = 4;
+  Gesture2PathPolicy kept(std::make_unique<AnswerNet>(script), relatch_config, mpc::MpcConfig{});
+  const auto kept_log = RunEpisode(*world_, kept, ScenarioFor(sim::Gesture::kNone), 5, options);
+  EXPECT_EQ(kept_log.latched_answer, 1);
+  EXPECT_EQ(kept_log.first_latched_answer, 1);
 }
 
 TEST_F(PolicyTest, WrongObservationSizeIsAClearError) {

@@ -121,6 +121,9 @@ struct TrainConfig {
   // The head's targets end `gesture_label_s` s after the onset (none from then on: what the
   // person shows, not what the robot does afterwards); 0: the gesture to the demo's end.
   double gesture_label_s = 0.0;
+  // The follow gesture's targets end `follow_label_s` s after its onset instead: the walk that
+  // follows the "T" is part of what that person shows (0: gesture_label_s, as for the others).
+  double follow_label_s = 0.0;
   // Colour jitter (ours): each training window's frames get one draw of a brightness gain in
   // [1 - j, 1 + j] and a pull toward grey in [0, j] (model::JitterColors); 0: off (the paper).
   double color_jitter = 0.0;
@@ -168,6 +171,8 @@ struct TrainConfig {
       "weight of the auxiliary gesture-classification loss (0: none, the paper)");
     v("gesture_label_s", gesture_label_s,
       "the gesture head names the gesture up to this many s after the onset, none after (0: to the end)");
+    v("follow_label_s", follow_label_s,
+      "... for the follow gesture (its walk is shown too): s after the onset (0: gesture_label_s)");
     v("color_jitter", color_jitter,
       "per-window brightness gain 1 +- j and pull toward grey 0..j of the frames (0: off)");
     v("mirror", mirror, "also train on the mirror image of each left/right window (left <-> right)");
@@ -201,6 +206,8 @@ struct TrainConfig {
             "gesture_head_weight must be in [0, 1000], got {}", gesture_head_weight);
     Require(std::isfinite(gesture_label_s) && gesture_label_s >= 0,
             "gesture_label_s must be finite and >= 0, got {}", gesture_label_s);
+    Require(std::isfinite(follow_label_s) && follow_label_s >= 0,
+            "follow_label_s must be finite and >= 0, got {}", follow_label_s);
     Require(!net.answer_heads || gesture_head_weight > 0,
             "net.answer_heads needs the gesture head that chooses between them: set "
             "train.gesture_head_weight > 0");

@@ -176,8 +176,9 @@ struct Batch {
 int64_t GestureLabel(const data::Window& w);
 /// The gesture head's targets of a batch: batch.gesture, and none from `shown_s` s after the
 /// onset on (train.gesture_label_s: the head names what the person shows, not what the robot
-/// does later); shown_s <= 0: batch.gesture itself.
-torch::Tensor ShownLabels(const Batch& batch, double shown_s);
+/// does later); shown_s <= 0: batch.gesture itself. follow_shown_s > 0 ends the follow windows'
+/// targets that long after the onset instead (train.follow_label_s: its walk is shown too).
+torch::Tensor ShownLabels(const Batch& batch, double shown_s, double follow_shown_s = 0);
 
 /// Copies the windows `indices` of `source` into a Batch. Throws g2p::Error on a window whose
 /// sizes disagree with the source's shape.

@@ -61,6 +61,7 @@ struct EpisodeStep {
 struct Prediction {
   double t = 0.0;
   std::vector<Eigen::Vector2d> path_W;  // the predicted positions (p_n + partial sums)
+  std::vector<double> answer_probs;     // answer heads: the gesture head's probabilities
 };
 
 struct EpisodeLog {
@@ -76,9 +77,11 @@ struct EpisodeLog {
   double gesture_onset_t = -1.0;
   bool timed_out = false;
   // a policy with answer heads (StepRecord::answer): the answer it latched and when (0 and -1:
-  // none latched); -1 for other policies
+  // none latched); -1 for other policies. With relatching (Gesture2PathConfig::
+  // relatch_predictions) the last answer latched, and the first one in first_latched_answer.
   int latched_answer = -1;
   double latched_s = -1.0;
+  int first_latched_answer = -1;
 };
 
 /// One episode step by step: the loop of RunEpisode with the command coming from outside (the

@@ -135,8 +135,11 @@ struct Gesture2PathConfig {
   // latch_predictions predictions in a row; from then on, to the episode's end, with that
   // class's set (the answer is remembered after the arm is down; no answer is taken back). A
   // latch_probability above 1 never latches: the head the gesture head names drives each step.
+  // relatch_predictions n > 0 lets a later answer replace a latched one: another class other
+  // than none, sure (latch_probability) in n predictions in a row (0: an answer is final).
   double latch_probability = 0.9;
   int latch_predictions = 2;
+  int relatch_predictions = 0;
   SensorSafetyConfig safety;
   FaultInjectionConfig inject;
   template <class V>
@@ -153,6 +156,9 @@ struct Gesture2PathConfig {
       "answer heads: the gesture head's probability that latches an answer (> 1: never latch)");
     v("latch_predictions", latch_predictions,
       "answer heads: ... in this many predictions in a row");
+    v("relatch_predictions", relatch_predictions,
+      "answer heads: another answer, sure in this many predictions in a row, replaces a latched "
+      "one (0: never)");
     v("safety", safety, "sensor checks: slow down and fall back on camera or LiDAR faults");
     v("inject", inject, "injected faults (robustness tests)");
   }
@@ -167,6 +173,8 @@ struct Gesture2PathConfig {
     Require(std::isfinite(latch_probability) && latch_probability > 0,
             "latch_probability must be finite and > 0, got {}", latch_probability);
     Require(latch_predictions >= 1, "latch_predictions must be >= 1, got {}", latch_predictions);
+    Require(relatch_predictions >= 0, "relatch_predictions must be >= 0, got {}",
+            relatch_predictions);
     safety.Validate();
     inject.Validate();
   }

@@ -34,6 +34,8 @@ struct StepRecord {
   std::vector<Eigen::Vector2d> planned_W;         // the MPC's planned positions, world frame
   double net_ms = 0.0, mpc_ms = 0.0, cycle_ms = 0.0;
   int answer = -1;  // answer heads: the gesture class whose deltas drive (0 none); -1: no heads
+  std::vector<double> answer_probs;  // answer heads: the gesture head's probabilities, one per
+                                     // class (none, circle, follow, left, right); else empty
 };
 
 class Policy {
