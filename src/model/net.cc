@@ -691,14 +691,20 @@ int64_t GestureLabel(const data::Window& w) {
   return int64_t(info->gesture);
 }
 
-torch::Tensor ShownLabels(const Batch& batch, double shown_s, double follow_shown_s) {
+torch::Tensor ShownLabels(const Batch& batch, double shown_s, double follow_shown_s,
+                          bool ignore_after) {
   if (shown_s <= 0) return batch.gesture;
   static_assert(int(Gesture::kNone) == 0);
   torch::Tensor limit = torch::full_like(batch.since_onset, float(shown_s));
   if (follow_shown_s > 0)
     limit = torch::where(batch.gesture == int64_t(Gesture::kFollow),
                          torch::full_like(limit, float(follow_shown_s)), limit);
-  return torch::where(batch.since_onset > limit, torch::zeros_like(batch.gesture), batch.gesture);
+  // after the end: none, or with ignore_after no target, except in none demos (a motion that is
+  // not a gesture stays none to the end)
+  const torch::Tensor after = ignore_after ? torch::where(batch.gesture == 0, batch.gesture,
+                                                          torch::full_like(batch.gesture, -1))
+                                           : torch::zeros_like(batch.gesture);
+  return torch::where(batch.since_onset > limit, after, batch.gesture);
 }
 
 Batch AssembleBatch(const data::WindowSource& source, const std::vector<int64_t>& indices) {

@@ -599,11 +599,16 @@ bool TrainSession::Step(const Batch& batch) {
   if (config_.gesture_head_weight > 0) {
     torch::Tensor logits;
     const auto deltas = net_->ForwardWithGesture(batch, &logits);
-    loss = DeltaL2(deltas, batch.deltas) +
-           config_.gesture_head_weight *
-               torch::nn::functional::cross_entropy(
-                   logits, ShownLabels(batch, config_.gesture_label_s, config_.follow_label_s),
-                   torch::nn::functional::CrossEntropyFuncOptions().ignore_index(-1));
+    const torch::Tensor labels = ShownLabels(batch, config_.gesture_label_s,
+                                             config_.follow_label_s,
+                                             config_.gesture_label_ignore_after);
+    loss = DeltaL2(deltas, batch.deltas);
+    // a batch without one target would make the mean cross-entropy 0/0
+    if ((labels >= 0).any().item<bool>())
+      loss = loss + config_.gesture_head_weight *
+                        torch::nn::functional::cross_entropy(
+                            logits, labels,
+                            torch::nn::functional::CrossEntropyFuncOptions().ignore_index(-1));
   } else {
     loss = DeltaL2(net_->forward(batch.rgb, batch.grid, batch.tau, batch.inputs), batch.deltas);
   }

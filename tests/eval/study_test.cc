@@ -202,6 +202,10 @@ TEST(Study, AnswerHeadsNameTheLatchedAnswer) {
   const std::string readme = ReadFile((dir / "report" / "README.md").string());
   EXPECT_NE(readme.find("the answer it latched"), std::string::npos);
   EXPECT_NE(readme.find("gesture (rows) / answer latched"), std::string::npos);
+  // the gesture head over time: a figure for the policy with answer heads, none for the MPC
+  EXPECT_TRUE(fs::exists(dir / "report" / "figures" / "head_g2p_all.png"));
+  EXPECT_NE(readme.find("figures/head_g2p_all.png"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir / "report" / "figures" / "head_mpc.png"));
   fs::remove_all(dir);
 }
 

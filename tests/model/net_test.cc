@@ -198,6 +198,14 @@ TEST(ModelNet, ShownLabelsEndAfterTheGestureIsShown) {
   EXPECT_TRUE(torch::equal(ShownLabels(f, 4.0), torch::tensor({2, 0, 0, 0, 0}, torch::kInt64)));
   EXPECT_TRUE(
       torch::equal(ShownLabels(f, 4.0, 8.0), torch::tensor({2, 2, 0, 0, 0}, torch::kInt64)));
+  // train.gesture_label_ignore_after: no target (-1, ignored by the loss) instead of none, but
+  // a none demo's windows stay none
+  EXPECT_TRUE(torch::equal(ShownLabels(f, 4.0, 0, true),
+                           torch::tensor({2, -1, -1, -1, -1}, torch::kInt64)));
+  Batch n;
+  n.gesture = torch::tensor({0, 0, 4}, torch::kInt64);
+  n.since_onset = torch::tensor({1.f, 6.f, 6.f});
+  EXPECT_TRUE(torch::equal(ShownLabels(n, 4.0, 0, true), torch::tensor({0, 0, -1}, torch::kInt64)));
 }
 
 // a window's label: its gesture from the onset on, none before it (nothing shown yet)

@@ -124,6 +124,10 @@ struct TrainConfig {
   // The follow gesture's targets end `follow_label_s` s after its onset instead: the walk that
   // follows the "T" is part of what that person shows (0: gesture_label_s, as for the others).
   double follow_label_s = 0.0;
+  // After those s a gesture demo's windows give the head no target at all (true) instead of none
+  // (false): with a short gesture_label_s it is then trained only where the expert has not yet
+  // answered, so the robot's own answer is no cue. None demos stay none to the end.
+  bool gesture_label_ignore_after = false;
   // Colour jitter (ours): each training window's frames get one draw of a brightness gain in
   // [1 - j, 1 + j] and a pull toward grey in [0, j] (model::JitterColors); 0: off (the paper).
   double color_jitter = 0.0;
@@ -173,6 +177,8 @@ struct TrainConfig {
       "the gesture head names the gesture up to this many s after the onset, none after (0: to the end)");
     v("follow_label_s", follow_label_s,
       "... for the follow gesture (its walk is shown too): s after the onset (0: gesture_label_s)");
+    v("gesture_label_ignore_after", gesture_label_ignore_after,
+      "after gesture_label_s the head gets no target (true) instead of none (false)");
     v("color_jitter", color_jitter,
       "per-window brightness gain 1 +- j and pull toward grey 0..j of the frames (0: off)");
     v("mirror", mirror, "also train on the mirror image of each left/right window (left <-> right)");

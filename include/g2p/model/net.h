@@ -178,7 +178,9 @@ int64_t GestureLabel(const data::Window& w);
 /// onset on (train.gesture_label_s: the head names what the person shows, not what the robot
 /// does later); shown_s <= 0: batch.gesture itself. follow_shown_s > 0 ends the follow windows'
 /// targets that long after the onset instead (train.follow_label_s: its walk is shown too).
-torch::Tensor ShownLabels(const Batch& batch, double shown_s, double follow_shown_s = 0);
+/// ignore_after: -1 (no target) instead of none after the end (train.gesture_label_ignore_after).
+torch::Tensor ShownLabels(const Batch& batch, double shown_s, double follow_shown_s = 0,
+                          bool ignore_after = false);
 
 /// Copies the windows `indices` of `source` into a Batch. Throws g2p::Error on a window whose
 /// sizes disagree with the source's shape.
