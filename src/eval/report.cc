@@ -160,29 +160,31 @@ void TrajectoryFigure(const Data& d, const sim::SceneLayout& layout, const std::
   c.SavePng(path);
 }
 
-
 // answer heads: the gesture head's mean probability of each class against the time since the
 // onset, one panel per gesture the person made, with the latch line; false when no trial of
 // `family` carries a head trace
 bool HeadFigure(const Data& d, const std::string& family, double latch, const std::string& path) {
-  static const std::array<const char*, 5> kClasses = {"none", "circle", "follow", "left", "right"};
-  static const std::array<Color, 5> kColors = {Color::Rgb(120, 120, 120), Color::Rgb(200, 60, 40),
-                                               Color::Rgb(40, 140, 60), Color::Rgb(40, 90, 210),
-                                               Color::Rgb(190, 140, 20)};
+  // one colour per class, in enum order (none, circle, follow, left, right)
+  static const std::array<Color, kGestureCount> kColors = {
+      Color::Rgb(120, 120, 120), Color::Rgb(200, 60, 40), Color::Rgb(40, 140, 60),
+      Color::Rgb(40, 90, 210), Color::Rgb(190, 140, 20)};
   constexpr double kT0 = -1.0, kT1 = 6.0, kBin = 0.1;
   constexpr int kBins = int((kT1 - kT0) / kBin);
   const auto fi = d.trials.find(family);
   if (fi == d.trials.end()) return false;
   const int pw = 300, ph = 220, cols = int(kGestureNames.size());
   Canvas c(cols * pw, ph + 50);
-  c.Text(10, 20, fmt::format("{}: the gesture head's mean probability of each class, s after the "
-                             "onset (dashed: the latch, {:.2f})", PolicyLabel(family), latch), 13);
+  c.Text(10, 20,
+         fmt::format("{}: the gesture head's mean probability of each class, s after the "
+                     "onset (dashed: the latch, {:.2f})",
+                     PolicyLabel(family), latch),
+         13);
   bool any = false;
   for (int col = 0; col < cols; ++col) {
     const auto it = fi->second.find(kGestureNames[col]);
     if (it == fi->second.end()) continue;
     // per class and time bin: sum of probabilities and trial count
-    std::vector<std::array<double, 5>> sum(kBins, std::array<double, 5>{});
+    std::vector<std::array<double, kGestureCount>> sum(kBins, std::array<double, kGestureCount>{});
     std::vector<int> n(kBins, 0);
     for (const auto* t : it->second) {
       if (!t->contains("head")) continue;
@@ -191,8 +193,8 @@ bool HeadFigure(const Data& d, const std::string& family, double latch, const st
       for (size_t k = 0; k < h.at("t").size(); ++k) {
         const int b = int(std::floor((h.at("t")[k].get<double>() - onset - kT0) / kBin));
         if (b < 0 || b >= kBins) continue;
-        for (size_t ci = 0; ci < kClasses.size(); ++ci)
-          sum[size_t(b)][ci] += h.at(kClasses[ci])[k].get<double>();
+        for (size_t ci = 0; ci < kGestureCount; ++ci)
+          sum[size_t(b)][ci] += h.at(std::string(InfoOf(Gesture(ci)).name))[k].get<double>();
         ++n[size_t(b)];
       }
       any = true;
@@ -205,16 +207,18 @@ bool HeadFigure(const Data& d, const std::string& family, double latch, const st
                     Color::Rgb(180, 180, 180));
     c.WorldPolyline({{0, 0}, {0, ys}}, Color::Rgb(180, 180, 180), 1.0, true);
     c.WorldPolyline({{kT0, latch * ys}, {kT1, latch * ys}}, Color::Rgb(0, 0, 0), 1.0, true);
-    for (size_t ci = 0; ci < kClasses.size(); ++ci) {
+    for (size_t ci = 0; ci < kGestureCount; ++ci) {
       std::vector<Eigen::Vector2d> line;
       for (int b = 0; b < kBins; ++b)
         if (n[size_t(b)] > 0)
           line.push_back({kT0 + (b + 0.5) * kBin, ys * sum[size_t(b)][ci] / n[size_t(b)]});
       c.WorldPolyline(line, kColors[ci], 2.0);
-      c.Text(x0 + 34 + 54 * double(ci), y0 + ph + 12, kClasses[ci], 11, kColors[ci], true);
+      c.Text(x0 + 34 + 54 * double(ci), y0 + ph + 12, std::string(InfoOf(Gesture(ci)).name), 11,
+             kColors[ci], true);
     }
-    c.Text(x0 + 30, y0 + 16, fmt::format("the person: {} ({} trials)", kGestureNames[col],
-                                         it->second.size()), 12, {}, true);
+    c.Text(x0 + 30, y0 + 16,
+           fmt::format("the person: {} ({} trials)", kGestureNames[col], it->second.size()), 12, {},
+           true);
     c.Text(x0 + 30, y0 + ph - 4, fmt::format("{:g} s", kT0), 10);
     c.Text(x0 + pw - 30, y0 + ph - 4, fmt::format("{:g} s", kT1), 10);
   }

@@ -59,7 +59,7 @@ void EpisodeRecorder::Step(const Twist& cmd, const StepRecord* r) {
       log_.predictions.push_back({obs.t, r->predicted_path_W, r->answer_probs});
     if (!r->reason.empty()) reasons_.insert(r->reason);
     // the first answer other than none, then any answer that replaced it
-    if (r->answer >= 0 && (log_.latched_answer <= 0 || r->answer != log_.latched_answer)) {
+    if (r->answer >= 0 && r->answer != log_.latched_answer) {
       log_.latched_answer = r->answer;
       if (r->answer > 0) log_.latched_s = obs.t;
       if (log_.first_latched_answer <= 0) log_.first_latched_answer = r->answer;

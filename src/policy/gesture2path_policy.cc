@@ -172,7 +172,7 @@ Gesture2PathPolicy::Gesture2PathPolicy(std::unique_ptr<DeltaPredictor> net,
   answers_ = net_->answer_classes();
   answer_deltas_.resize(size_t(answers_) * deltas_.size());
   logits_.resize(size_t(answers_));
-  probs_.resize(size_t(answers_));
+  record_.answer_probs.resize(size_t(answers_));
   record_.predicted_path_W.reserve(shape_.l);
 }
 
@@ -314,20 +314,18 @@ void Gesture2PathPolicy::PredictAnswer(std::array<float, 2> tau) {
   int best = 0;
   for (int c = 1; c < answers_; ++c)
     if (logits_[size_t(c)] > logits_[size_t(best)]) best = c;
-  Softmax(logits_, &probs_);
-  record_.answer_probs.assign(probs_.begin(), probs_.end());
-  const double p = probs_[size_t(best)];
+  Softmax(logits_, &record_.answer_probs);
+  const double p = record_.answer_probs[size_t(best)];
   int drive = best;  // without a latch the named class drives
   if (config_.latch_probability <= 1) {
     // the latch: one class other than none, sure in latch_predictions predictions in a row
     const bool sure = best != 0 && p >= config_.latch_probability && std::isfinite(p);
     candidate_run_ = sure ? (best == candidate_ ? candidate_run_ + 1 : 1) : 0;
     candidate_ = sure ? best : -1;
-    if (answer_ == 0 && candidate_run_ >= config_.latch_predictions) answer_ = best;
-    // a latched answer is replaced only by another, sure long enough (relatch_predictions > 0)
-    if (answer_ != 0 && best != answer_ && config_.relatch_predictions > 0 &&
-        candidate_run_ >= config_.relatch_predictions)
-      answer_ = best;
+    // a first answer after latch_predictions, another in place of it after relatch_predictions
+    // (0: never); candidate_run_ > 0 only for a sure class other than none
+    const int needed = answer_ == 0 ? config_.latch_predictions : config_.relatch_predictions;
+    if (needed > 0 && best != answer_ && candidate_run_ >= needed) answer_ = best;
     drive = answer_;
   }
   const size_t n = deltas_.size();

@@ -228,7 +228,6 @@ class Gesture2PathPolicy : public Policy {
   // answer heads: their number (0: none), every head's deltas, the logits, the latch
   int answers_ = 0;
   std::vector<float> answer_deltas_, logits_;
-  std::vector<double> probs_;  // the softmax of logits_
   int answer_ = 0;        // the class that drives (0: none)
   int candidate_ = -1;    // the class sure in the last predictions, and in how many in a row
   int candidate_run_ = 0;
