@@ -36,6 +36,7 @@ namespace {
 struct TrainArgs {
   ConfigArgs config;
   std::vector<std::string> data;
+  std::vector<std::string> head_data;  // demos that train only the gesture head
   std::string gestures;
   std::string out;
   bool resume = false;
@@ -99,11 +100,16 @@ void ReportInterrupt(const model::TrainResult& result, const std::string& out) {
 // what a run trains on, for --resume to compare (data.json): the files by absolute path and size,
 // the gestures, and the window counts they gave
 std::string DataIdentity(const std::vector<std::string>& files, const std::vector<std::string>& gestures,
-                         int64_t train_windows, int64_t valid_windows) {
+                         int64_t train_windows, int64_t valid_windows,
+                         const std::vector<std::string>& head_data = {}) {
   nlohmann::ordered_json j;
   for (const std::string& f : files) {
     j["files"].push_back(std::filesystem::absolute(f).lexically_normal().string());
     j["bytes"].push_back(std::filesystem::file_size(f));
+  }
+  for (const std::string& f : head_data) {
+    j["head_data"].push_back(std::filesystem::absolute(f).lexically_normal().string());
+    j["head_data_bytes"].push_back(std::filesystem::file_size(f));
   }
   j["gestures"] = gestures;
   j["train_windows"] = train_windows;
@@ -129,7 +135,7 @@ void RunTrain(const TrainArgs& a) {
   if (const auto job = model::DistributedFromEnv(a.dist_timeout_s)) run.distributed = *job;
   if (a.synthetic > 0) {
     // left/right blob windows of the configured shape (net.k, net.l, net.image_size, ...)
-    Require(a.data.empty(), "--synthetic and --data exclude each other");
+    Require(a.data.empty() && a.head_data.empty(), "--synthetic and --data exclude each other");
     const data::WindowShape shape{config.net.k, config.net.l, config.net.image_size,
                                   config.net.grid_size};
     const int n_val = a.synthetic_val > 0 ? a.synthetic_val : std::max(1, a.synthetic / 4);
@@ -141,6 +147,8 @@ void RunTrain(const TrainArgs& a) {
     return;
   }
   Require(!a.data.empty(), "train needs --data FILE.h5 [...] or --synthetic N");
+  Require(a.head_data.empty() || config.gesture_head_weight > 0,
+          "train --head-data trains the gesture head only: set train.gesture_head_weight > 0");
 #ifdef G2P_MODEL_HAVE_HDF5
   // windows of the dataset's train / valid masks (split by trajectory), streamed from disk
   data::WindowOptions options;
@@ -150,17 +158,21 @@ void RunTrain(const TrainArgs& a) {
   options.pad_end = config.pad_end;
   options.frame_cache_mb = config.frame_cache_mb;
   options.gestures = GestureList(a.gestures);
-  options.split = "train";
-  const auto train = data::Hdf5Windows::Open(a.data, options);
   options.split = "valid";
-  const auto val = data::Hdf5Windows::Open(a.data, options);
+  const auto val = data::Hdf5Windows::Open(a.data, options);  // the deltas' validation only
+  options.split = "train";
+  std::vector<std::string> files = a.data;
+  files.insert(files.end(), a.head_data.begin(), a.head_data.end());
+  options.head_only = a.head_data;
+  const auto train = data::Hdf5Windows::Open(files, options);
   // a history or horizon longer than every demo would be all padding: a typo, not a setting
   int64_t longest = 0;
   for (const auto& d : train->demos()) longest = std::max(longest, d.length);
   Require(config.net.k <= longest && config.net.l <= longest,
           "train: net.k = {} and net.l = {} must not exceed the longest training demo of --data "
           "({} samples)", config.net.k, config.net.l, longest);
-  run.data_json = DataIdentity(a.data, options.gestures, train->size(), val->size());
+  run.data_json =
+      DataIdentity(a.data, options.gestures, train->size(), val->size(), a.head_data);
   ReportInterrupt(model::TrainFromSources(config, *train, *val, run), a.out);
 #else
   Fail("--data needs the data module's HDF5 reader, which this build lacks; use --synthetic N");
@@ -265,6 +277,9 @@ void AddTrainCommand(CLI::App& app) {
       "train", "train the Gesture2Path network by imitation learning (Adam, L2 on the deltas)");
   AddConfigOptions(train, &targs->config);
   train->add_option("--data", targs->data, "HDF5 demonstration files (one or more)");
+  train->add_option("--head-data", targs->head_data,
+                    "HDF5 files whose demos train only the gesture head, at every step (e.g. "
+                    "DAgger rollouts, the learner's part included); their deltas are no target");
   train->add_option("--gestures", targs->gestures,
                     "comma-separated gestures to train on, e.g. left,right ('all' or omitted: every gesture)");
   train->add_option("--out", targs->out, "run folder (config.yaml, metrics.csv, curve.png, *.pt)")

@@ -558,6 +558,9 @@ std::unique_ptr<Hdf5Windows> Hdf5Windows::Open(const std::vector<std::string>& f
   impl.chunk_cache_bytes = options.chunk_cache_bytes;
   impl.cache_demos = size_t(std::max(1, options.cache_demos));
   const std::set<std::string> gestures(options.gestures.begin(), options.gestures.end());
+  for (const std::string& h : options.head_only)
+    Require(std::find(files.begin(), files.end(), h) != files.end(),
+            "windows: head-only file {} is not one of the dataset files", h);
 
   std::lock_guard lock(h5::H5Mutex());
   impl.offsets.push_back(0);
@@ -565,9 +568,15 @@ std::unique_ptr<Hdf5Windows> Hdf5Windows::Open(const std::vector<std::string>& f
     const std::string& file = files[fi];
     std::vector<DemoInfo> demos = ListFile(file);
     impl.files.push_back(OpenFile(file));
+    const bool head_only =
+        std::find(options.head_only.begin(), options.head_only.end(), file) != options.head_only.end();
     for (DemoInfo& d : demos) {
       if (options.split != "all" && d.split != options.split) continue;
       if (!gestures.empty() && !gestures.count(d.gesture)) continue;
+      if (head_only) {
+        d.head_only = true;
+        d.label_start = 0;
+      }
       // a DAgger rollout's windows start where the expert took over (its labels are the expert's)
       const int64_t count =
           std::max<int64_t>(0, WindowCount(d.length, options.l, options.pad_end) - d.label_start);
@@ -702,6 +711,7 @@ void Hdf5Windows::Get(int64_t index, Window* out) const {
                 out->inputs.data() + size_t(j) * D);
   out->gesture = info.gesture;
   out->since_onset_s = SinceOnset(index);
+  out->head_only = info.head_only;
 }
 
 std::unique_ptr<WindowSource> OpenWindows(const std::vector<std::string>& files,

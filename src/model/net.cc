@@ -723,8 +723,12 @@ Batch AssembleBatch(const data::WindowSource& source, const std::vector<int64_t>
   const size_t grid_n = size_t(s.k) * s.grid_size * s.grid_size;
   const size_t delta_n = size_t(s.l) * 2;
   data::Window w;
+  std::vector<float> delta_weight(size_t(b), 1.0f);
+  bool head_only = false;
   for (int64_t i = 0; i < b; ++i) {
     source.Get(indices[size_t(i)], &w);
+    if (w.head_only) delta_weight[size_t(i)] = 0.0f;
+    head_only = head_only || w.head_only;
     Require(w.rgb.size() == rgb_n && w.occupancy.size() == grid_n && w.deltas.size() == delta_n,
             "window {} has sizes rgb {}, occupancy {}, deltas {}; the source's shape needs {}, {}, "
             "{}",
@@ -743,11 +747,15 @@ Batch AssembleBatch(const data::WindowSource& source, const std::vector<int64_t>
     std::memcpy(batch.inputs.data_ptr<float>() + size_t(i) * input_n, w.inputs.data(),
                 input_n * sizeof(float));
   }
+  if (head_only) batch.delta_weight = torch::tensor(delta_weight);
   return batch;
 }
 
-torch::Tensor DeltaL2(const torch::Tensor& predicted, const torch::Tensor& target) {
-  return (predicted - target).pow(2).sum({1, 2}).mean();
+torch::Tensor DeltaL2(const torch::Tensor& predicted, const torch::Tensor& target,
+                      const torch::Tensor& weight) {
+  const torch::Tensor per_window = (predicted - target).pow(2).sum({1, 2});
+  if (!weight.defined()) return per_window.mean();
+  return (per_window * weight).sum() / weight.sum().clamp_min(1.0);
 }
 
 std::vector<std::array<double, 2>> WindowL2(Gesture2PathNetImpl& net,

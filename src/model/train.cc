@@ -602,7 +602,7 @@ bool TrainSession::Step(const Batch& batch) {
     const torch::Tensor labels = ShownLabels(batch, config_.gesture_label_s,
                                              config_.follow_label_s,
                                              config_.gesture_label_ignore_after);
-    loss = DeltaL2(deltas, batch.deltas);
+    loss = DeltaL2(deltas, batch.deltas, batch.delta_weight);
     // a batch without one target would make the mean cross-entropy 0/0
     if ((labels >= 0).any().item<bool>())
       loss = loss + config_.gesture_head_weight *
@@ -610,6 +610,9 @@ bool TrainSession::Step(const Batch& batch) {
                             logits, labels,
                             torch::nn::functional::CrossEntropyFuncOptions().ignore_index(-1));
   } else {
+    Require(!batch.delta_weight.defined(),
+            "train: head-only windows (--head-data) need the gesture head: set "
+            "train.gesture_head_weight > 0");
     loss = DeltaL2(net_->forward(batch.rgb, batch.grid, batch.tau, batch.inputs), batch.deltas);
   }
   loss.backward();

@@ -521,5 +521,38 @@ TEST(DatasetTest, LabelStartMovesTheFirstWindow) {
   EXPECT_NE(err.find("demo_1"), std::string::npos) << err;
 }
 
+// train --head-data: the demos of a head-only file give a window at every step, label_start
+// ignored, each marked head_only; the other files' windows are as before; a head-only file that
+// is not one of the files is an error naming it
+TEST(DatasetTest, HeadOnlyFilesGiveEveryStepWithoutDeltaTargets) {
+  const std::string dir = TempDir("head_only");
+  const std::string demos = dir + "/demos.h5", rollouts = dir + "/rollouts.h5";
+  WriteDataset(demos, {MakeEpisode(0, 30, "left", "train")});
+  Episode rollout = MakeEpisode(1, 30, "right", "train");
+  rollout.label_start = 12;
+  WriteDataset(rollouts, {rollout});
+  WindowOptions o;
+  o.split = "all";
+  o.l = 10;
+  const int64_t n = WindowCount(30, o.l, o.pad_end);
+  EXPECT_EQ(Hdf5Windows::Open({demos, rollouts}, o)->size(), n + (n - 12));
+  o.head_only = {rollouts};
+  const auto w = Hdf5Windows::Open({demos, rollouts}, o);
+  ASSERT_EQ(w->size(), 2 * n);
+  EXPECT_EQ(w->Locate(n), std::make_pair(1, int64_t(0)));  // the rollout's learner part too
+  EXPECT_FALSE(w->demos()[0].head_only);
+  EXPECT_TRUE(w->demos()[1].head_only);
+  Window a, b;
+  w->Get(n - 1, &a);
+  w->Get(n, &b);
+  EXPECT_FALSE(a.head_only);
+  EXPECT_TRUE(b.head_only);
+  EXPECT_EQ(b.gesture, "right");
+  EXPECT_EQ(b.deltas.size(), size_t(2 * o.l));
+  o.head_only = {dir + "/other.h5"};
+  const std::string err = test_support::ErrorOf([&] { Hdf5Windows::Open({demos, rollouts}, o); });
+  EXPECT_NE(err.find("other.h5"), std::string::npos) << err;
+}
+
 }  // namespace
 }  // namespace g2p::data

@@ -208,6 +208,31 @@ TEST(ModelNet, ShownLabelsEndAfterTheGestureIsShown) {
   EXPECT_TRUE(torch::equal(ShownLabels(n, 4.0, 0, true), torch::tensor({0, 0, -1}, torch::kInt64)));
 }
 
+// head-only windows (train --head-data): the batch weighs their deltas 0 and the L2 is the mean
+// over the others; a batch without one has no weights and the plain mean
+TEST(ModelNet, HeadOnlyWindowsHaveNoDeltaLoss) {
+  const data::WindowShape shape{1, 2, 4, 4};
+  data::InMemoryWindows windows(shape);
+  for (int i = 0; i < 3; ++i) {
+    data::Window w;
+    w.rgb.assign(4 * 4 * 3, uint8_t(i));
+    w.occupancy.assign(4 * 4, 0);
+    w.deltas.assign(4, float(i));
+    w.gesture = "left";
+    w.head_only = i == 2;
+    windows.Add(w);
+  }
+  EXPECT_FALSE(AssembleBatch(windows, {0, 1}).delta_weight.defined());
+  const Batch b = AssembleBatch(windows, {0, 1, 2});
+  ASSERT_TRUE(b.delta_weight.defined());
+  EXPECT_TRUE(torch::equal(b.delta_weight, torch::tensor({1.f, 1.f, 0.f})));
+  const torch::Tensor zero = torch::zeros({3, 2, 2});
+  // per window 4 * i^2: 0, 4, 16; the head-only window's 16 is left out
+  EXPECT_FLOAT_EQ(DeltaL2(zero, b.deltas).item<float>(), 20.f / 3);
+  EXPECT_FLOAT_EQ(DeltaL2(zero, b.deltas, b.delta_weight).item<float>(), 2.f);
+  EXPECT_FLOAT_EQ(DeltaL2(zero, b.deltas, torch::zeros({3})).item<float>(), 0.f);
+}
+
 // a window's label: its gesture from the onset on, none before it (nothing shown yet)
 TEST(ModelNet, GestureLabelsFollowTheOnset) {
   data::Window w;

@@ -62,6 +62,37 @@ TEST(ModelTrain, DemoMajorOrderKeepsTheShuffleBufferToItsDemos) {
   EXPECT_GT(first_demos.size(), 2u);
 }
 
+// train --head-data: windows marked head_only teach the gesture head but not the deltas. Every
+// training window comes twice, the copy with the other side's deltas: marked head-only, the net
+// still reads the side from the pixels; without a gesture head they are refused
+TEST(ModelTrain, HeadOnlyWindowsDoNotTeachTheDeltas) {
+  const std::string dir = TempDir("head_only");
+  TrainConfig config = TinyTrain(40);
+  config.gesture_head_weight = 0.05;
+  const auto plain = MakeSyntheticWindows(ShapeOf(config.net), 16, 21);
+  const auto val = MakeSyntheticWindows(ShapeOf(config.net), 8, 22);
+  data::InMemoryWindows mixed(ShapeOf(config.net));
+  for (int64_t i = 0; i < plain.size(); ++i) {
+    data::Window w;
+    plain.Get(i, &w);
+    mixed.Add(w);
+    for (size_t j = 1; j < w.deltas.size(); j += 2) w.deltas[j] = -w.deltas[j];
+    w.head_only = true;
+    mixed.Add(w);
+  }
+  const TrainResult r = Train(config, mixed, val, QuietRun(dir));
+  Predictor predictor(r.last_path);
+  for (int i = 0; i < 4; ++i) {
+    data::Window w;
+    plain.Get(i, &w);
+    EXPECT_EQ(predictor.Predict(w)[1] > 0, w.gesture == "left") << i;
+  }
+  config.gesture_head_weight = 0;
+  const std::string err =
+      ErrorOf([&] { Train(config, mixed, val, QuietRun(TempDir("head_only_no_head"))); });
+  EXPECT_NE(err.find("--head-data"), std::string::npos) << err;
+}
+
 // a tiny dataset is learned: training L2 falls by >= 10x and the side is read from the pixels
 TEST(ModelTrain, OverfitsTinyDatasetAndWritesRunFolder) {
   const std::string dir = TempDir("overfit");

@@ -99,6 +99,8 @@ struct DemoInfo {
   bool judge_passed = false;
   double judge_score = 0.0;
   int64_t label_start = 0;       // attribute `label_start` (DAgger rollouts; absent: 0)
+  bool head_only = false;        // not in the file: Hdf5Windows::Open marks the demos of
+                                 // WindowOptions::head_only (their label_start is then 0)
   std::vector<std::string> channels;  // its observation channels (obs/<name>), in name order
 };
 
@@ -126,6 +128,10 @@ struct WindowOptions {
   int cache_demos = 8;                  // open demos kept (HDF5 handles + chunk cache)
   int64_t chunk_cache_bytes = 8 << 20;  // HDF5 chunk cache per open dataset (fallback reads)
   int frame_cache_mb = 0;  // inflated frames kept per reading thread (LRU); 0: two windows' worth
+  // those of `files` whose demos train the gesture head only (train --head-data): every step is
+  // a window, label_start ignored (a DAgger rollout's learner part too: the person's gesture is
+  // known whoever drives), and Window::head_only says its deltas are no target
+  std::vector<std::string> head_only;
 };
 
 /// Every window of the selected demos of `files`, streamed from disk (poses and goals of all

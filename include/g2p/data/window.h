@@ -38,6 +38,7 @@ struct Window {
   std::vector<float> inputs;       // k * input_dim: the channels of WindowShape::inputs, oldest first
   std::string gesture;             // the demonstration's gesture ("left", "circle", ...)
   double since_onset_s = kNoOnset;  // s from the gesture onset to step n (kNoOnset: unknown)
+  bool head_only = false;  // its deltas are no target: it trains the gesture head only
 };
 
 /// A random-access set of windows (e.g. every window of the training split of some HDF5 files).

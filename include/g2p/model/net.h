@@ -170,6 +170,8 @@ struct Batch {
   torch::Tensor gesture;  // int64 (B): GestureLabel of each window (-1: unknown gesture)
   torch::Tensor since_onset;  // float (B): s from the gesture onset to the window's step
                               // (data::kNoOnset without one)
+  torch::Tensor delta_weight;  // float (B): 1, 0 for a head-only window (data::Window::head_only);
+                               // undefined when the batch has none
 };
 /// The auxiliary head's label of a window: its gesture's enum value (g2p/core/gesture.h) from the
 /// onset on, `none` before it (nothing shown yet), -1 when the gesture name is unknown.
@@ -186,8 +188,10 @@ torch::Tensor ShownLabels(const Batch& batch, double shown_s, double follow_show
 /// sizes disagree with the source's shape.
 Batch AssembleBatch(const data::WindowSource& source, const std::vector<int64_t>& indices);
 
-/// The L2 loss: per window the sum of squared delta errors (m^2), mean over the batch.
-torch::Tensor DeltaL2(const torch::Tensor& predicted, const torch::Tensor& target);
+/// The L2 loss: per window the sum of squared delta errors (m^2), mean over the batch. With a
+/// defined `weight` (Batch::delta_weight) the mean is over the windows of weight 1 (0 when none).
+torch::Tensor DeltaL2(const torch::Tensor& predicted, const torch::Tensor& target,
+                      const torch::Tensor& weight = {});
 
 /// Each window's L2 (sum of squared delta errors, m^2) under `net` in eval mode, split into its
 /// x (forward) and y (left) parts, for the windows `indices` of `source`, in batches of
