@@ -392,10 +392,16 @@ torch::Tensor Gesture2PathNetImpl::ForwardNormalized(const torch::Tensor& rgb_n,
   return Deltas(Features(rgb_n, grid_n, tau, inputs));
 }
 
-torch::Tensor Gesture2PathNetImpl::ForwardWithGesture(const Batch& batch, torch::Tensor* logits) {
+torch::Tensor Gesture2PathNetImpl::ForwardWithGesture(const Batch& batch, torch::Tensor* logits,
+                                                      bool head_only_to_trunk) {
   Require(config_.gesture_classes > 0, "the network has no gesture head (gesture_classes 0)");
   const torch::Tensor h = RawFeatures(batch.rgb, batch.grid, batch.tau, batch.inputs);
-  *logits = gesture_head->forward(h);
+  if (head_only_to_trunk || !batch.delta_weight.defined()) {
+    *logits = gesture_head->forward(h);
+  } else {
+    const torch::Tensor shared = (batch.delta_weight > 0).unsqueeze(1);  // (B, 1)
+    *logits = gesture_head->forward(torch::where(shared, h, h.detach()));
+  }
   // answer heads: each window's own gesture's set (-1, an unknown gesture, reads none's)
   if (config_.answer_heads) return PickHead(AnswerDeltas(h), batch.gesture);
   return Deltas(h);

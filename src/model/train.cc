@@ -598,7 +598,7 @@ bool TrainSession::Step(const Batch& batch) {
   torch::Tensor loss;
   if (config_.gesture_head_weight > 0) {
     torch::Tensor logits;
-    const auto deltas = net_->ForwardWithGesture(batch, &logits);
+    const auto deltas = net_->ForwardWithGesture(batch, &logits, config_.head_data_trains_trunk);
     const torch::Tensor labels = ShownLabels(batch, config_.gesture_label_s,
                                              config_.follow_label_s,
                                              config_.gesture_label_ignore_after);

@@ -233,6 +233,36 @@ TEST(ModelNet, HeadOnlyWindowsHaveNoDeltaLoss) {
   EXPECT_FLOAT_EQ(DeltaL2(zero, b.deltas, torch::zeros({3})).item<float>(), 0.f);
 }
 
+// train.head_data_trains_trunk false: a head-only window's gesture loss reaches the head's own
+// layer and no shared layer; true (the default) or a window with deltas reaches both
+TEST(ModelNet, HeadOnlyWindowsCanBeKeptOffTheSharedLayers) {
+  NetConfig c = TinyNet();
+  c.gesture_classes = 5;
+  torch::manual_seed(4);
+  Gesture2PathNet net(c);
+  Batch b;
+  b.rgb = torch::randint(0, 256, {2, c.k, 16, 16, 3}).to(torch::kUInt8);
+  b.grid = torch::zeros({2, c.k, 16, 16}, torch::kInt8);
+  b.tau = torch::randn({2, 2});
+  b.gesture = torch::zeros({2}, torch::kInt64);
+  // the gradient norms of fc1 (shared) and of the gesture head from the logits alone
+  auto grads = [&](const torch::Tensor& weight, bool to_trunk) {
+    b.delta_weight = weight;
+    net->zero_grad();
+    torch::Tensor logits;
+    net->ForwardWithGesture(b, &logits, to_trunk);
+    logits.pow(2).sum().backward();
+    const auto& shared = net->fc1->weight.grad();
+    return std::make_pair(shared.defined() ? shared.norm().item<double>() : 0.0,
+                          net->gesture_head->weight.grad().norm().item<double>());
+  };
+  const auto kept_off = grads(torch::zeros({2}), false);
+  EXPECT_EQ(kept_off.first, 0.0);
+  EXPECT_GT(kept_off.second, 0.0);
+  EXPECT_GT(grads(torch::zeros({2}), true).first, 0.0);
+  EXPECT_GT(grads(torch::tensor({1.f, 0.f}), false).first, 0.0);
+}
+
 // a window's label: its gesture from the onset on, none before it (nothing shown yet)
 TEST(ModelNet, GestureLabelsFollowTheOnset) {
   data::Window w;

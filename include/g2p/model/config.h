@@ -128,6 +128,9 @@ struct TrainConfig {
   // (false): with a short gesture_label_s it is then trained only where the expert has not yet
   // answered, so the robot's own answer is no cue. None demos stay none to the end.
   bool gesture_label_ignore_after = false;
+  // `train --head-data` windows train the gesture head through the shared layers (true) or only
+  // the head's own layer, their features detached (false)
+  bool head_data_trains_trunk = true;
   // Colour jitter (ours): each training window's frames get one draw of a brightness gain in
   // [1 - j, 1 + j] and a pull toward grey in [0, j] (model::JitterColors); 0: off (the paper).
   double color_jitter = 0.0;
@@ -179,6 +182,8 @@ struct TrainConfig {
       "... for the follow gesture (its walk is shown too): s after the onset (0: gesture_label_s)");
     v("gesture_label_ignore_after", gesture_label_ignore_after,
       "after gesture_label_s the head gets no target (true) instead of none (false)");
+    v("head_data_trains_trunk", head_data_trains_trunk,
+      "--head-data windows train the shared layers too (true) or only the gesture head (false)");
     v("color_jitter", color_jitter,
       "per-window brightness gain 1 +- j and pull toward grey 0..j of the frames (0: off)");
     v("mirror", mirror, "also train on the mirror image of each left/right window (left <-> right)");
