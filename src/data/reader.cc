@@ -535,10 +535,8 @@ void CopyFromChunks(const PendingChunks& pending, const size_t frames[2], uint64
   }
 }
 
-}  // namespace
-
-std::unique_ptr<Hdf5Windows> Hdf5Windows::Open(const std::vector<std::string>& files,
-                                               const WindowOptions& options) {
+// Hdf5Windows::Open's arguments, before any file is read
+void CheckWindowOptions(const std::vector<std::string>& files, const WindowOptions& options) {
   Require(!files.empty(), "windows: no dataset files given");
   Require(options.split == "train" || options.split == "valid" || options.split == "all",
           "windows: split must be train, valid or all, got '{}'", options.split);
@@ -550,6 +548,16 @@ std::unique_ptr<Hdf5Windows> Hdf5Windows::Open(const std::vector<std::string>& f
       Require(options.inputs[j] != options.inputs[i], "windows: input '{}' is named twice",
               options.inputs[i]);
   }
+  for (const std::string& h : options.head_only)
+    Require(std::find(files.begin(), files.end(), h) != files.end(),
+            "windows: head-only file {} is not one of the dataset files", h);
+}
+
+}  // namespace
+
+std::unique_ptr<Hdf5Windows> Hdf5Windows::Open(const std::vector<std::string>& files,
+                                               const WindowOptions& options) {
+  CheckWindowOptions(files, options);
   std::unique_ptr<Hdf5Windows> w(new Hdf5Windows());
   w->options_ = options;
   w->impl_ = std::make_unique<Impl>();
@@ -558,9 +566,6 @@ std::unique_ptr<Hdf5Windows> Hdf5Windows::Open(const std::vector<std::string>& f
   impl.chunk_cache_bytes = options.chunk_cache_bytes;
   impl.cache_demos = size_t(std::max(1, options.cache_demos));
   const std::set<std::string> gestures(options.gestures.begin(), options.gestures.end());
-  for (const std::string& h : options.head_only)
-    Require(std::find(files.begin(), files.end(), h) != files.end(),
-            "windows: head-only file {} is not one of the dataset files", h);
 
   std::lock_guard lock(h5::H5Mutex());
   impl.offsets.push_back(0);
