@@ -101,7 +101,7 @@ void ReportInterrupt(const model::TrainResult& result, const std::string& out) {
 // the gestures, and the window counts they gave
 std::string DataIdentity(const std::vector<std::string>& files, const std::vector<std::string>& gestures,
                          int64_t train_windows, int64_t valid_windows,
-                         const std::vector<std::string>& head_data = {}) {
+                         const std::vector<std::string>& head_data) {
   nlohmann::ordered_json j;
   for (const std::string& f : files) {
     j["files"].push_back(std::filesystem::absolute(f).lexically_normal().string());

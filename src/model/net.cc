@@ -393,10 +393,10 @@ torch::Tensor Gesture2PathNetImpl::ForwardNormalized(const torch::Tensor& rgb_n,
 }
 
 torch::Tensor Gesture2PathNetImpl::ForwardWithGesture(const Batch& batch, torch::Tensor* logits,
-                                                      bool head_only_to_trunk) {
+                                                      bool head_data_trains_trunk) {
   Require(config_.gesture_classes > 0, "the network has no gesture head (gesture_classes 0)");
   const torch::Tensor h = RawFeatures(batch.rgb, batch.grid, batch.tau, batch.inputs);
-  if (head_only_to_trunk || !batch.delta_weight.defined()) {
+  if (head_data_trains_trunk || !batch.delta_weight.defined()) {
     *logits = gesture_head->forward(h);
   } else {
     const torch::Tensor shared = (batch.delta_weight > 0).unsqueeze(1);  // (B, 1)
@@ -730,11 +730,9 @@ Batch AssembleBatch(const data::WindowSource& source, const std::vector<int64_t>
   const size_t delta_n = size_t(s.l) * 2;
   data::Window w;
   std::vector<float> delta_weight(size_t(b), 1.0f);
-  bool head_only = false;
   for (int64_t i = 0; i < b; ++i) {
     source.Get(indices[size_t(i)], &w);
     if (w.head_only) delta_weight[size_t(i)] = 0.0f;
-    head_only = head_only || w.head_only;
     Require(w.rgb.size() == rgb_n && w.occupancy.size() == grid_n && w.deltas.size() == delta_n,
             "window {} has sizes rgb {}, occupancy {}, deltas {}; the source's shape needs {}, {}, "
             "{}",
@@ -753,7 +751,8 @@ Batch AssembleBatch(const data::WindowSource& source, const std::vector<int64_t>
     std::memcpy(batch.inputs.data_ptr<float>() + size_t(i) * input_n, w.inputs.data(),
                 input_n * sizeof(float));
   }
-  if (head_only) batch.delta_weight = torch::tensor(delta_weight);
+  if (std::find(delta_weight.begin(), delta_weight.end(), 0.0f) != delta_weight.end())
+    batch.delta_weight = torch::tensor(delta_weight);
   return batch;
 }
 

@@ -73,11 +73,11 @@ struct Gesture2PathNetImpl : torch::nn::Module {
   /// forward() of a batch that also returns the auxiliary gesture head's logits (B, classes) in
   /// *logits (train.gesture_head_weight). Throws when the net has no head. With answer heads the
   /// deltas are those of each window's own gesture (batch.gesture; none where it is -1): the
-  /// training loss fits each head on its gesture's windows only. head_only_to_trunk false: the
+  /// training loss fits each head on its gesture's windows only. head_data_trains_trunk false: the
   /// gesture head reads the head-only windows' features detached (batch.delta_weight 0), so
   /// they train its own layer and not the shared ones (train.head_data_trains_trunk).
   torch::Tensor ForwardWithGesture(const Batch& batch, torch::Tensor* logits,
-                                   bool head_only_to_trunk = true);
+                                   bool head_data_trains_trunk = true);
   /// Answer heads (NetConfig::answer_heads): every head's deltas (B, classes, l, 2) metres and
   /// the gesture head's logits (B, classes) in *logits, from normalized inputs as
   /// ForwardNormalized. Throws when the net has no answer heads.
