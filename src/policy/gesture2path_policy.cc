@@ -366,7 +366,10 @@ Twist Gesture2PathPolicy::Act(const sim::Observation& obs) {
   // control loop: the MPC towards p_t, the final goal near the end or when the net failed
   const bool near_goal = (goal_W_ - obs.pose.translation()).norm() < config_.handover_radius_m;
   record_.fallback = !has_target_;
-  const Eigen::Vector2d target = (near_goal || !has_target_) ? goal_W_ : target_W_;
+  // plain_until_latched: no answer yet, and the plain crossing drives (none's deltas set the cap)
+  const bool plain = config_.plain_until_latched && answers_ > 0 && answer_ == 0 &&
+                     config_.latch_probability <= 1;
+  const Eigen::Vector2d target = (near_goal || !has_target_ || plain) ? goal_W_ : target_W_;
   double cap = config_.speed_cap_factor > 0 && has_target_ && !near_goal
                    ? config_.speed_cap_factor * predicted_speed_
                    : std::numeric_limits<double>::infinity();

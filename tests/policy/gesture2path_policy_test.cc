@@ -336,6 +336,41 @@ TEST_F(PolicyTest, AnswerHeadsLatchTheAnswerTheGestureHeadIsSureOf) {
             std::string::npos);
 }
 
+// plain_until_latched: until an answer latches the MPC drives to the final goal itself (none's
+// deltas do not set the target, and it is no fallback); from the latch on the answer's set drives
+TEST_F(PolicyTest, PlainUntilLatchedDrivesToTheGoalUntilAnAnswerLatches) {
+  const std::vector<int> script = {0, 0, -1, 1, 3, 1, 1, 0, 0, 0};
+  Gesture2PathConfig config;
+  config.period = 1;
+  config.plain_until_latched = true;
+  EpisodeOptions options;
+  options.max_time_s = 1.5;
+  const auto scenario = ScenarioFor(sim::Gesture::kNone);
+  Gesture2PathPolicy policy(std::make_unique<AnswerNet>(script), config, mpc::MpcConfig{});
+  const auto log = RunEpisode(*world_, policy, scenario, 5, options);
+  ASSERT_GE(log.steps.size(), script.size() + 2);
+  for (size_t i = 0; i + 1 < log.steps.size(); ++i) {  // the last sample has no command
+    const auto& s = log.steps[i];
+    EXPECT_FALSE(s.fallback) << "step " << i;
+    const double ahead = (s.target_W - s.X_WR.translation()).norm();
+    if (i < 6) {  // before the latch (the 7th prediction): the goal, metres away
+      EXPECT_LT((s.target_W - log.steps[0].target_W).norm(), 1e-12) << "step " << i;
+      EXPECT_GT(ahead, 3.0) << "step " << i;
+    } else {  // the circle set: 0.5 m ahead, 0.1 m to the left
+      EXPECT_NEAR(s.X_WR.InverseTransformPoint(s.target_W).y(), 0.1, 1e-4) << "step " << i;
+      EXPECT_LT(ahead, 1.0) << "step " << i;
+    }
+  }
+  EXPECT_EQ(log.latched_answer, 1);
+  // nobody sure of anything: the plain crossing drives the whole episode
+  Gesture2PathPolicy never(std::make_unique<AnswerNet>(std::vector<int>(40, 0)), config,
+                           mpc::MpcConfig{});
+  const auto plain_log = RunEpisode(*world_, never, scenario, 5, options);
+  for (size_t i = 0; i + 1 < plain_log.steps.size(); ++i)
+    EXPECT_LT((plain_log.steps[i].target_W - plain_log.steps[0].target_W).norm(), 1e-12);
+  EXPECT_EQ(plain_log.latched_answer, 0);
+}
+
 // relatch_predictions: a later answer, sure long enough, replaces a latched one
 TEST_F(PolicyTest, AnswerHeadsRelatchALaterSureAnswer) {
   // circle latches at the 7th prediction; left is sure in the 12th to 14th

@@ -140,6 +140,11 @@ struct Gesture2PathConfig {
   double latch_probability = 0.9;
   int latch_predictions = 2;
   int relatch_predictions = 0;
+  // Answer heads with a latch: plain_until_latched makes the MPC drive the plain crossing (to
+  // the final goal, as the MPC baseline does) while no answer has latched, instead of none's set
+  // of deltas: the network then only decides whether and how to answer. The speed cap still
+  // reads none's predicted speed. false: none's set drives (the network answers none itself).
+  bool plain_until_latched = false;
   SensorSafetyConfig safety;
   FaultInjectionConfig inject;
   template <class V>
@@ -159,6 +164,9 @@ struct Gesture2PathConfig {
     v("relatch_predictions", relatch_predictions,
       "answer heads: another answer, sure in this many predictions in a row, replaces a latched "
       "one (0: never)");
+    v("plain_until_latched", plain_until_latched,
+      "answer heads: until an answer latches, the MPC drives to the goal itself instead of "
+      "none's set of deltas");
     v("safety", safety, "sensor checks: slow down and fall back on camera or LiDAR faults");
     v("inject", inject, "injected faults (robustness tests)");
   }
