@@ -41,6 +41,8 @@ policy:
     period: 1                    # predict every step (paper: every k steps)
     lead_steps: 4                # target 4 steps past the prediction's end (paper: p_n + sum delta)
     speed_cap_factor: 1.0        # MPC speed capped at the predicted speed (paper: no cap)
+    plain_until_latched: true    # multi-gesture net: the MPC drives the plain crossing until an
+                                 # answer latches, not none's deltas (paper: no multi-gesture net)
 study:
   checkpoint: last.pt            # the last epoch (paper: the lowest validation L2, best.pt)
   paper_loop: true               # also run the same networks with the paper's loop (g2p_paper)

@@ -82,6 +82,8 @@ TEST(PaperConfig, TunedIsAnOverlay) {
   EXPECT_EQ(tuned.policy.g2p.period, 1);
   EXPECT_EQ(tuned.policy.g2p.lead_steps, 4.0);
   EXPECT_EQ(tuned.policy.g2p.speed_cap_factor, 1.0);
+  EXPECT_TRUE(tuned.policy.g2p.plain_until_latched);
+  EXPECT_FALSE(paper.policy.g2p.plain_until_latched);
   EXPECT_EQ(tuned.train.gesture_weight, 8);
   EXPECT_TRUE(tuned.train.mirror);
   EXPECT_EQ(tuned.study.checkpoint, "last.pt");
