@@ -174,6 +174,9 @@ Gesture2PathPolicy::Gesture2PathPolicy(std::unique_ptr<DeltaPredictor> net,
   logits_.resize(size_t(answers_));
   record_.answer_probs.resize(size_t(answers_));
   record_.predicted_path_W.reserve(shape_.l);
+  // the plain crossing before a latch needs answer heads and a latch that can latch
+  plain_until_latched_ =
+      config_.plain_until_latched && answers_ > 0 && config_.latch_probability <= 1;
 }
 
 void Gesture2PathPolicy::Reset(const Eigen::Vector2d& goal_W, uint64_t seed) {
@@ -367,8 +370,7 @@ Twist Gesture2PathPolicy::Act(const sim::Observation& obs) {
   const bool near_goal = (goal_W_ - obs.pose.translation()).norm() < config_.handover_radius_m;
   record_.fallback = !has_target_;
   // plain_until_latched: no answer yet, and the plain crossing drives (none's deltas set the cap)
-  const bool plain = config_.plain_until_latched && answers_ > 0 && answer_ == 0 &&
-                     config_.latch_probability <= 1;
+  const bool plain = plain_until_latched_ && answer_ == 0;
   const Eigen::Vector2d target = (near_goal || !has_target_ || plain) ? goal_W_ : target_W_;
   double cap = config_.speed_cap_factor > 0 && has_target_ && !near_goal
                    ? config_.speed_cap_factor * predicted_speed_

@@ -239,6 +239,7 @@ class Gesture2PathPolicy : public Policy {
   int answer_ = 0;        // the class that drives (0: none)
   int candidate_ = -1;    // the class sure in the last predictions, and in how many in a row
   int candidate_run_ = 0;
+  bool plain_until_latched_ = false;  // config's option, where it applies (answer heads, a latch)
   // current intermediate target
   bool has_target_ = false;
   bool failing_ = false;   // a prediction failed (or a camera fault) since the last good one
