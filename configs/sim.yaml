@@ -69,7 +69,8 @@ scenario:
   goal_lateral: [-0.4, 0.4]
   start_heading_jitter_deg: 8.0
   person_facing_jitter_deg: 8.0
-  distractor_probability: 0.5  # gesture none: touch face / cross arms / shift / wave away
+  distractor_probability: 0.5  # gesture none: a motion that is not a gesture, this often ...
+  distractors: [touch_face, cross_arms, shift, wave_away]  # ... drawn from these, equally likely
   goal_radius: 0.5
   follow_end_fraction: 0.75    # follow end region along person -> goal ...
   follow_end_lateral: 1.2      # ... shifted to the person's original left

@@ -150,6 +150,10 @@ void ScenarioConfig::Validate() const {
           "start_distance and goal_distance must be > 0 m");
   Require(distractor_probability >= 0 && distractor_probability <= 1,
           "distractor_probability must be in [0, 1], got {}", distractor_probability);
+  Require(!distractors.empty(), "distractors must list at least one motion");
+  for (const std::string& d : distractors)
+    Require(d == "touch_face" || d == "cross_arms" || d == "shift" || d == "wave_away",
+            "distractors: unknown motion '{}' (known: touch_face, cross_arms, shift, wave_away)", d);
   Require(goal_radius > 0, "goal_radius must be > 0 m, got {}", goal_radius);
   Require(follow_end_fraction > 0 && follow_end_fraction <= 1.5,
           "follow_end_fraction must be in (0, 1.5], got {}", follow_end_fraction);

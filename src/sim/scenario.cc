@@ -209,9 +209,10 @@ Scenario MakeScenario(const ScenarioConfig& cfg, const RoomConfig& room, Gesture
   sc.person = Pose2(p, WrapAngle(std::atan2(to_start.y(), to_start.x()) +
                                  rng.Uniform(-1, 1) * cfg.person_facing_jitter_deg * kDeg));
   // none: stands still, or one of the motions that are not a gesture, equally likely
+  // from cfg.distractors (the default list draws what earlier versions drew: the same motions)
   const bool distract = rng.Bernoulli(cfg.distractor_probability);
-  const int kind = rng.UniformInt(1, 4);
-  sc.distractor = gesture == Gesture::kNone && distract ? static_cast<Distractor>(kind)
+  const auto kind = size_t(rng.UniformInt(0, int64_t(cfg.distractors.size()) - 1));
+  sc.distractor = gesture == Gesture::kNone && distract ? ParseDistractor(cfg.distractors[kind])
                                                         : Distractor::kNone;
   // follow: end region along person -> goal, shifted to the side the person turns through
   // (their original left = the right of the walking direction)

@@ -103,6 +103,12 @@ TEST(Validation, EachSectionNamesItsFieldAndValue) {
               HasSubstr("goal_lateral must be [lo, hi] with lo <= hi, got [1, -1]"));
   EXPECT_THAT(ErrorAfter<ScenarioConfig>([](ScenarioConfig& c) { c.distractor_probability = 2; }),
               HasSubstr("distractor_probability must be in [0, 1], got 2"));
+  EXPECT_THAT(ErrorAfter<ScenarioConfig>([](ScenarioConfig& c) { c.distractors = {"juggle"}; }),
+              HasSubstr("distractors: unknown motion 'juggle'"));
+  EXPECT_THAT(ErrorAfter<ScenarioConfig>([](ScenarioConfig& c) { c.distractors = {"none"}; }),
+              HasSubstr("distractors: unknown motion 'none'"));
+  EXPECT_THAT(ErrorAfter<ScenarioConfig>([](ScenarioConfig& c) { c.distractors.clear(); }),
+              HasSubstr("distractors must list at least one motion"));
   EXPECT_THAT(ErrorAfter<ScenarioConfig>([](ScenarioConfig& c) { c.follow_end_fraction = 0; }),
               HasSubstr("follow_end_fraction must be in (0, 1.5]"));
 }

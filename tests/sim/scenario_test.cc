@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 
 #include "g2p/core/config.h"
 #include "g2p/core/error.h"
@@ -44,6 +45,34 @@ TEST(MakeScenario, NoneGetsDistractorsAndGesturesDoNot) {
   }
   EXPECT_GT(distractors, 8);
   EXPECT_LT(distractors, 32);
+}
+
+TEST(MakeScenario, DistractorsListsTheMotionsDrawnFrom) {
+  ScenarioConfig only_wave, reversed;
+  only_wave.distractor_probability = reversed.distractor_probability = 1;
+  only_wave.distractors = {"wave_away"};
+  reversed.distractors = {"wave_away", "shift", "cross_arms", "touch_face"};
+  ScenarioConfig all = reversed;
+  all.distractors = ScenarioConfig{}.distractors;
+  const std::map<Distractor, Distractor> mirrored = {
+      {Distractor::kTouchFace, Distractor::kWaveAway}, {Distractor::kCrossArms, Distractor::kShift},
+      {Distractor::kShift, Distractor::kCrossArms}, {Distractor::kWaveAway, Distractor::kTouchFace}};
+  std::map<Distractor, int> seen;
+  for (uint64_t seed = 0; seed < 40; ++seed) {
+    const auto make = [seed](const ScenarioConfig& c) {
+      return MakeScenario(c, RoomConfig{}, Gesture::kNone, 0, Pool::kTrain, seed);
+    };
+    const Scenario a = make(all);
+    ++seen[a.distractor];
+    EXPECT_EQ(make(only_wave).distractor, Distractor::kWaveAway);
+    // the list is indexed by the draw: the reversed list gives the mirrored motion, and the
+    // rest of the scenario is the same
+    const Scenario r = make(reversed);
+    EXPECT_EQ(r.distractor, mirrored.at(a.distractor));
+    EXPECT_EQ(r.start.x, a.start.x);
+    EXPECT_EQ(r.follow_end.x(), a.follow_end.x());
+  }
+  EXPECT_EQ(seen.size(), 4u);  // every motion of the default list, and never standing still
 }
 
 TEST(Validation, GoalInsideAWallOrStartOverlappingIsRejected) {

@@ -399,6 +399,9 @@ struct ScenarioConfig {
   double start_heading_jitter_deg = 8.0;                 // robot heading around "toward goal"
   double person_facing_jitter_deg = 8.0;                 // person yaw around "facing the start"
   double distractor_probability = 0.5;                   // gesture none: touch face / cross arms / shift / wave away
+  // gesture none: the motions a distractor is drawn from, equally likely (a name twice counts
+  // twice: the default draws each of the four with 1/4)
+  std::vector<std::string> distractors = {"touch_face", "cross_arms", "shift", "wave_away"};
   double goal_radius = 0.5;                              // m, goal region
   double follow_end_fraction = 0.75;                     // end region along person -> goal
   double follow_end_lateral = 1.2;                       // m, end region offset to the arc's side
@@ -416,6 +419,8 @@ struct ScenarioConfig {
     v("start_heading_jitter_deg", start_heading_jitter_deg, "robot start heading jitter, deg");
     v("person_facing_jitter_deg", person_facing_jitter_deg, "person yaw jitter, deg");
     v("distractor_probability", distractor_probability, "gesture none: chance of a distractor");
+    v("distractors", distractors,
+      "gesture none: the motions drawn from, equally likely (touch_face|cross_arms|shift|wave_away)");
     v("goal_radius", goal_radius, "goal region radius, m");
     v("follow_end_fraction", follow_end_fraction, "follow: end region along person->goal (0..1)");
     v("follow_end_lateral", follow_end_lateral, "follow: end region lateral offset, m");
