@@ -47,6 +47,14 @@ nones=90; [[ $fast == 1 ]] && nones=3
   --set "collect.counts={left: 0, right: 0, circle: 0, follow: 0, none: $nones}" --set collect.seed=2 \
   --set scenario.distractor_probability=1 --out "$out/none.h5" "${resume[@]}"
 
+stage "collect: none demonstrations in which the person waves at someone else (hard negatives for the multi-gesture network)"
+resume=(); [[ -d "$out/wave.h5.parts" ]] && resume=(--resume)
+waves=90; [[ $fast == 1 ]] && waves=3
+[[ -f "$out/wave.h5" ]] || "$cli" collect "${cfg[@]}" \
+  --set "collect.counts={left: 0, right: 0, circle: 0, follow: 0, none: $waves}" --set collect.seed=5 \
+  --set scenario.distractor_probability=1 --set 'scenario.distractors=[wave_away]' \
+  --out "$out/wave.h5" "${resume[@]}"
+
 stage "train: the Gesture2Path policies"
 # runs/all/member_1: a second training of the multi-gesture network (train.seed 1); the policy
 # averages the two (an ensemble, README "Ensembles")
@@ -56,11 +64,11 @@ for g in left,right circle follow all all/member_1; do
   data=("$out/demos.h5")
   # the multi-gesture policy: answer heads and a gesture head (configs/multi.yaml), for its
   # four answers twice the epochs (docs/BENCHMARKS.md, sessions 3 and 15), and the none
-  # demonstrations above (session 16)
+  # demonstrations above (sessions 16 and 20)
   more=(--gestures "${g%%/*}")
   if [[ "$g" == all* ]]; then
     more+=(--config configs/multi.yaml)
-    data+=("$out/none.h5")
+    data+=("$out/none.h5" "$out/wave.h5")
     [[ $fast == 0 ]] && more+=(--set train.epochs=60)
     [[ "$g" == all/member_1 ]] && more+=(--set train.seed=1)
   fi
