@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "g2p/sim/person.h"
+
 namespace g2p::sim {
 
 namespace {
@@ -152,7 +154,7 @@ void ScenarioConfig::Validate() const {
           "distractor_probability must be in [0, 1], got {}", distractor_probability);
   Require(!distractors.empty(), "distractors must list at least one motion");
   for (const std::string& d : distractors)
-    Require(d == "touch_face" || d == "cross_arms" || d == "shift" || d == "wave_away",
+    Require(FindDistractor(d).value_or(Distractor::kNone) != Distractor::kNone,
             "distractors: unknown motion '{}' (known: touch_face, cross_arms, shift, wave_away)", d);
   Require(goal_radius > 0, "goal_radius must be > 0 m, got {}", goal_radius);
   Require(follow_end_fraction > 0 && follow_end_fraction <= 1.5,

@@ -72,10 +72,15 @@ std::string_view DistractorName(Distractor d) {
   return "?";
 }
 
-Distractor ParseDistractor(std::string_view name) {
+std::optional<Distractor> FindDistractor(std::string_view name) {
   for (Distractor d : {Distractor::kNone, Distractor::kTouchFace, Distractor::kCrossArms,
                        Distractor::kShift, Distractor::kWaveAway})
     if (DistractorName(d) == name) return d;
+  return std::nullopt;
+}
+
+Distractor ParseDistractor(std::string_view name) {
+  if (const auto d = FindDistractor(name)) return *d;
   Fail("unknown distractor '{}' (expected none|touch_face|cross_arms|shift|wave_away)", name);
 }
 

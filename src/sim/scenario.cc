@@ -208,8 +208,8 @@ Scenario MakeScenario(const ScenarioConfig& cfg, const RoomConfig& room, Gesture
   const Eigen::Vector2d to_start = start - p;
   sc.person = Pose2(p, WrapAngle(std::atan2(to_start.y(), to_start.x()) +
                                  rng.Uniform(-1, 1) * cfg.person_facing_jitter_deg * kDeg));
-  // none: stands still, or one of the motions that are not a gesture, equally likely
-  // from cfg.distractors (the default list draws what earlier versions drew: the same motions)
+  // none: stands still, or one of cfg.distractors, equally likely (the default list gives the
+  // motions earlier versions drew from the same draw)
   const bool distract = rng.Bernoulli(cfg.distractor_probability);
   const auto kind = size_t(rng.UniformInt(0, int64_t(cfg.distractors.size()) - 1));
   sc.distractor = gesture == Gesture::kNone && distract ? ParseDistractor(cfg.distractors[kind])

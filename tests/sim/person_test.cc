@@ -122,6 +122,8 @@ TEST(Distractors, NamesRoundTripAndNoneScenariosDrawEveryKind) {
                        Distractor::kShift, Distractor::kWaveAway})
     EXPECT_EQ(ParseDistractor(DistractorName(d)), d);
   EXPECT_THROW(ParseDistractor("juggle"), Error);
+  EXPECT_EQ(FindDistractor("wave_away"), Distractor::kWaveAway);
+  EXPECT_EQ(FindDistractor("juggle"), std::nullopt);
   std::map<Distractor, int> seen;
   ScenarioConfig cfg;
   for (uint64_t seed = 0; seed < 200; ++seed)

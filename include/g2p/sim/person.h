@@ -12,6 +12,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -32,6 +33,8 @@ enum class GesturePhase { kNotStarted = 0, kRising, kHold, kReturn, kDone, kWalk
 std::string_view DistractorName(Distractor d);
 /// "none" | "touch_face" | "cross_arms" | "shift" | "wave_away"; throws g2p::Error otherwise.
 Distractor ParseDistractor(std::string_view name);
+/// The same names; std::nullopt for any other.
+std::optional<Distractor> FindDistractor(std::string_view name);
 std::string_view PhaseName(GesturePhase p);
 std::string_view PoolName(Pool p);
 /// "train" | "eval" | "hard"; throws g2p::Error on anything else.
