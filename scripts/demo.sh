@@ -40,20 +40,22 @@ resume=(); [[ -d "$out/demos.h5.parts" ]] && resume=(--resume)
 [[ -f "$out/demos.h5" ]] || "$cli" collect "${cfg[@]}" \
   --out "$out/demos.h5" --plot "$out/demos.png" "${resume[@]}"
 
+# none demonstrations for the multi-gesture network, every person making a motion that is not a
+# gesture: collect_nones FILE SEED [--set ...] (90 demos; 3 in a smoke run), resumed when rerun
+collect_nones() {
+  local file=$1 seed=$2 n=90 resume=(); shift 2
+  [[ $fast == 1 ]] && n=3
+  [[ -d "$out/$file.parts" ]] && resume=(--resume)
+  [[ -f "$out/$file" ]] || "$cli" collect "${cfg[@]}" \
+    --set "collect.counts={left: 0, right: 0, circle: 0, follow: 0, none: $n}" --set collect.seed="$seed" \
+    --set scenario.distractor_probability=1 "$@" --out "$out/$file" "${resume[@]}"
+}
+
 stage "collect: none demonstrations in which the person makes a motion that is not a gesture (for the multi-gesture network)"
-resume=(); [[ -d "$out/none.h5.parts" ]] && resume=(--resume)
-nones=90; [[ $fast == 1 ]] && nones=3
-[[ -f "$out/none.h5" ]] || "$cli" collect "${cfg[@]}" \
-  --set "collect.counts={left: 0, right: 0, circle: 0, follow: 0, none: $nones}" --set collect.seed=2 \
-  --set scenario.distractor_probability=1 --out "$out/none.h5" "${resume[@]}"
+collect_nones none.h5 2
 
 stage "collect: none demonstrations in which the person waves at someone else (hard negatives for the multi-gesture network)"
-resume=(); [[ -d "$out/wave.h5.parts" ]] && resume=(--resume)
-waves=90; [[ $fast == 1 ]] && waves=3
-[[ -f "$out/wave.h5" ]] || "$cli" collect "${cfg[@]}" \
-  --set "collect.counts={left: 0, right: 0, circle: 0, follow: 0, none: $waves}" --set collect.seed=5 \
-  --set scenario.distractor_probability=1 --set 'scenario.distractors=[wave_away]' \
-  --out "$out/wave.h5" "${resume[@]}"
+collect_nones wave.h5 5 --set 'scenario.distractors=[wave_away]'
 
 stage "train: the Gesture2Path policies"
 # runs/all/member_1: a second training of the multi-gesture network (train.seed 1); the policy
