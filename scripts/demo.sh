@@ -2,7 +2,8 @@
 # The main job: the end-to-end demo on the embedded default config (configs/demo.yaml, the paper's
 # method at CPU size, with the project's additions configs/tuned.yaml on top).
 #   collect a demo-size dataset with the scripted expert (and none demonstrations with motions that
-#   are not gestures, for the multi-gesture network) -> train Gesture2Path -> run the study
+#   are not gestures, for the multi-gesture network; follow demonstrations with the operator closer
+#   behind the person, for the per-gesture follow network) -> train Gesture2Path -> run the study
 #   (Gesture2Path with the tuned loop and with the paper's loop, the multi-gesture network, the
 #   MPC baseline and the expert on held-out participants; four gestures and `none`) -> write the
 #   report -> the same study on the hard pool (people unlike the demonstrators) and with two
@@ -40,15 +41,22 @@ resume=(); [[ -d "$out/demos.h5.parts" ]] && resume=(--resume)
 [[ -f "$out/demos.h5" ]] || "$cli" collect "${cfg[@]}" \
   --out "$out/demos.h5" --plot "$out/demos.png" "${resume[@]}"
 
-# none demonstrations for the multi-gesture network, every person making a motion that is not a
-# gesture: collect_nones FILE SEED [--set ...] (90 demos; 3 in a smoke run), resumed when rerun
-collect_nones() {
-  local file=$1 seed=$2 n=90 resume=(); shift 2
+# collect_one FILE CASE N [--set ...]: N demonstrations of one case only (3 in a smoke run), with
+# the demo's config and the given overrides; resumed when rerun
+collect_one() {
+  local file=$1 case=$2 n=$3 resume=() counts="left: 0, right: 0, circle: 0, follow: 0, none: 0"
+  shift 3
   [[ $fast == 1 ]] && n=3
+  counts=${counts/$case: 0/$case: $n}
   [[ -d "$out/$file.parts" ]] && resume=(--resume)
-  [[ -f "$out/$file" ]] || "$cli" collect "${cfg[@]}" \
-    --set "collect.counts={left: 0, right: 0, circle: 0, follow: 0, none: $n}" --set collect.seed="$seed" \
-    --set scenario.distractor_probability=1 "$@" --out "$out/$file" "${resume[@]}"
+  [[ -f "$out/$file" ]] || "$cli" collect "${cfg[@]}" --set "collect.counts={$counts}" "$@" \
+    --out "$out/$file" "${resume[@]}"
+}
+# none demonstrations for the multi-gesture network, every person making a motion that is not a
+# gesture: collect_nones FILE SEED [--set ...] (90 demos)
+collect_nones() {
+  local file=$1 seed=$2; shift 2
+  collect_one "$file" none 90 --set collect.seed="$seed" --set scenario.distractor_probability=1 "$@"
 }
 
 stage "collect: none demonstrations in which the person makes a motion that is not a gesture (for the multi-gesture network)"
@@ -57,6 +65,12 @@ collect_nones none.h5 2
 stage "collect: none demonstrations in which the person waves at someone else (hard negatives for the multi-gesture network)"
 collect_nones wave.h5 5 --set 'scenario.distractors=[wave_away]'
 
+stage "collect: follow demonstrations with the operator closer behind the person (for the per-gesture follow network)"
+# 0.8-1.1 m instead of configs/tuned.yaml's 1.0-1.3 m: the per-gesture follow network then keeps
+# inside the judge's band behind the hard pool's fast walkers; the multi-gesture network learns
+# follow better from demos.h5's (docs/BENCHMARKS.md, session 21)
+collect_one follow_close.h5 follow 120 --set 'expert.follow_distance_m=[0.8, 1.1]'
+
 stage "train: the Gesture2Path policies"
 # runs/all/member_1: a second training of the multi-gesture network (train.seed 1); the policy
 # averages the two (an ensemble, README "Ensembles")
@@ -64,6 +78,8 @@ for g in left,right circle follow all all/member_1; do
   run="$out/runs/${g//,/_}"
   resume=(); [[ -f "$run/last.pt" ]] && resume=(--resume)
   data=("$out/demos.h5")
+  # the per-gesture follow network: its own demonstrations, the operator closer (session 21)
+  [[ "$g" == follow ]] && data=("$out/follow_close.h5")
   # the multi-gesture policy: answer heads and a gesture head (configs/multi.yaml), for its
   # four answers twice the epochs (docs/BENCHMARKS.md, sessions 3 and 15), and the none
   # demonstrations above (sessions 16 and 20)
