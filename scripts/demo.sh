@@ -44,10 +44,10 @@ resume=(); [[ -d "$out/demos.h5.parts" ]] && resume=(--resume)
 # collect_one FILE CASE N [--set ...]: N demonstrations of one case only (3 in a smoke run), with
 # the demo's config and the given overrides; resumed when rerun
 collect_one() {
-  local file=$1 case=$2 n=$3 resume=() counts="left: 0, right: 0, circle: 0, follow: 0, none: 0"
+  local file=$1 kind=$2 n=$3 resume=() counts="left: 0, right: 0, circle: 0, follow: 0, none: 0"
   shift 3
   [[ $fast == 1 ]] && n=3
-  counts=${counts/$case: 0/$case: $n}
+  counts=${counts/$kind: 0/$kind: $n}
   [[ -d "$out/$file.parts" ]] && resume=(--resume)
   [[ -f "$out/$file" ]] || "$cli" collect "${cfg[@]}" --set "collect.counts={$counts}" "$@" \
     --out "$out/$file" "${resume[@]}"
