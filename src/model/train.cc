@@ -207,7 +207,9 @@ bool InGesturePhase(const data::WindowSource& source, int64_t index, const Train
 }
 
 // The sampling pool: every training window once, gesture-phase windows gesture_weight times;
-// with balance_gestures each gesture's windows round(largest gesture count / its count) times.
+// with balance_gestures each gesture's windows round(largest gesture count / its count) times,
+// or with balance_exact exactly that many on average (the fraction spread by error diffusion
+// over the gesture's windows in index order, so the pool stays deterministic).
 // Logs how many windows are in the gesture phase (and the gesture weights when balancing).
 std::vector<int64_t> SamplingPool(const data::WindowSource& source, const TrainConfig& c) {
   std::map<std::string, int64_t> count;
@@ -216,9 +218,11 @@ std::vector<int64_t> SamplingPool(const data::WindowSource& source, const TrainC
     for (int64_t i = 0; i < source.size(); ++i) ++count[gesture[size_t(i)] = source.GestureOf(i)];
   int64_t largest = 0;
   for (const auto& [g, n] : count) largest = std::max(largest, n);
-  std::map<std::string, int> weight;
+  std::map<std::string, double> weight;
   for (const auto& [g, n] : count)
-    weight[g] = std::max(1, int(std::lround(double(largest) / double(n))));
+    weight[g] = c.balance_exact ? double(largest) / double(n)
+                                : std::max(1.0, double(std::lround(double(largest) / double(n))));
+  std::map<std::string, double> owed;  // balance_exact: copies due to each gesture, not yet given
   std::vector<int64_t> pool;
   pool.reserve(size_t(source.size()));
   int64_t phase = 0;
@@ -226,7 +230,12 @@ std::vector<int64_t> SamplingPool(const data::WindowSource& source, const TrainC
     const bool in_phase = InGesturePhase(source, i, c);
     phase += in_phase;
     int copies = c.gesture_weight > 1 && in_phase ? c.gesture_weight : 1;
-    if (c.balance_gestures) copies *= weight[gesture[size_t(i)]];
+    if (c.balance_gestures) {
+      double& due = owed[gesture[size_t(i)]];
+      due += copies * weight[gesture[size_t(i)]];
+      copies = int(std::floor(due + 0.5));
+      due -= copies;
+    }
     for (int j = 0; j < copies; ++j) pool.push_back(i);
   }
   log::info("gesture phase [{:g}, {:g}] s after the onset: {} of {} training windows (sampled x{})",
@@ -234,8 +243,8 @@ std::vector<int64_t> SamplingPool(const data::WindowSource& source, const TrainC
   if (c.balance_gestures && count.size() > 1) {
     std::string text;
     for (const auto& [g, n] : count)
-      text += fmt::format("{}{} {} windows x{}", text.empty() ? "" : ", ", g.empty() ? "?" : g, n,
-                          weight[g]);
+      text += fmt::format("{}{} {} windows x{:.3g}", text.empty() ? "" : ", ", g.empty() ? "?" : g,
+                          n, weight[g]);
     log::info("balanced gestures: {}", text);
   }
   return pool;

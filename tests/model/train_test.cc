@@ -410,7 +410,8 @@ TEST(ModelTrain, RejectsBadInput) {
   EXPECT_THROW(Train(config, train, train, resume), Error);  // no last.pt
 }
 
-// balance_gestures: each gesture's windows appear round(largest count / its count) times.
+// balance_gestures: each gesture's windows appear round(largest count / its count) times, or
+// with balance_exact the unrounded ratio on average.
 TEST(ModelTrain, BalancesTheGesturesOfAMultiGesturePool) {
   TrainConfig config = TinyTrain(1);
   data::InMemoryWindows src = MakeSyntheticWindows(ShapeOf(config.net), 14, 41);
@@ -428,6 +429,28 @@ TEST(ModelTrain, BalancesTheGesturesOfAMultiGesturePool) {
   EXPECT_EQ(std::count(pool.begin(), pool.end(), 0), 1);
   EXPECT_EQ(std::count(pool.begin(), pool.end(), 9), 4) << "circle: 8 / 2";
   EXPECT_EQ(std::count(pool.begin(), pool.end(), 13), 2) << "follow: 8 / 4";
+
+  // balance_exact: 8 left, 3 circle, 3 follow windows; circle and follow weigh 8 / 3 each, so
+  // their windows come 3, 2, 3 times (error diffusion) and each gesture's share is 8
+  data::InMemoryWindows uneven(src.shape());
+  for (int64_t i = 0; i < src.size(); ++i) {
+    data::Window w;
+    src.Get(i, &w);
+    w.gesture = i < 8 ? "left" : (i < 11 ? "circle" : "follow");
+    uneven.Add(std::move(w));
+  }
+  EXPECT_EQ(SamplingPool(uneven, config).size(), 8u + 3u * 3u + 3u * 3u) << "rounded: 8 / 3 -> 3";
+  config.balance_exact = true;
+  const std::vector<int64_t> exact = SamplingPool(uneven, config);
+  ASSERT_EQ(exact.size(), 8u + 8u + 8u);
+  const std::vector<int64_t> copies = {3, 2, 3};
+  for (int64_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(std::count(exact.begin(), exact.end(), 8 + k), copies[size_t(k)]) << "circle " << k;
+    EXPECT_EQ(std::count(exact.begin(), exact.end(), 11 + k), copies[size_t(k)]) << "follow " << k;
+  }
+  EXPECT_EQ(std::count(exact.begin(), exact.end(), 0), 1) << "the largest gesture: once";
+  config.balance_gestures = false;
+  EXPECT_EQ(SamplingPool(uneven, config).size(), 14u) << "balance_exact alone does nothing";
 }
 
 // train.gesture_head_weight: the checkpoint carries the head, and the head learns to name the

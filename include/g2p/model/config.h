@@ -141,6 +141,10 @@ struct TrainConfig {
   // Each gesture's windows are sampled round(largest gesture's count / its count) times, so a
   // policy trained on several gestures sees each about equally often (the multi-gesture policy).
   bool balance_gestures = false;
+  // With balance_gestures: the weights are largest / count exactly, not rounded to whole copies
+  // (each window then gets the whole part, and error diffusion within its gesture spreads the
+  // fraction), so every gesture's share of an epoch equals the largest gesture's.
+  bool balance_exact = false;
   // `train --data` windows: false (the paper's "all possible subsequences") keeps only windows
   // whose l future deltas lie inside the demonstration; true also keeps the last l windows of
   // each demo, their deltas past the end padded with zeros (an instant stop where the demo ended
@@ -189,6 +193,8 @@ struct TrainConfig {
     v("mirror", mirror, "also train on the mirror image of each left/right window (left <-> right)");
     v("balance_gestures", balance_gestures,
       "sample each gesture about equally often (weights from the window counts)");
+    v("balance_exact", balance_exact,
+      "balance_gestures with the exact weights largest / count (false: rounded to whole copies)");
     v("pad_end", pad_end,
       "train --data: also the windows whose future runs past the demo's end (zero deltas there)");
     v("save_every", save_every, "also write epoch_<e>.pt every n epochs (0: none)");

@@ -82,7 +82,9 @@ bool InGesturePhase(const data::WindowSource& source, int64_t index, const Train
 
 /// An epoch's sampling pool: every window index of `source` once, gesture-phase windows
 /// config.gesture_weight times, and with config.balance_gestures each gesture's windows
-/// round(largest gesture's count / its count) times as well. Epochs draw seeded permutations.
+/// round(largest gesture's count / its count) times as well (with config.balance_exact that
+/// ratio unrounded: each gesture's windows then add up to the largest gesture's count, the
+/// fractions spread over its windows by error diffusion). Epochs draw seeded permutations.
 std::vector<int64_t> SamplingPool(const data::WindowSource& source, const TrainConfig& config);
 
 /// The window order of epoch `epoch` (1-based): `count` entries drawn from `pool`, as seeded
