@@ -220,8 +220,8 @@ std::vector<int64_t> SamplingPool(const data::WindowSource& source, const TrainC
   for (const auto& [g, n] : count) largest = std::max(largest, n);
   std::map<std::string, double> weight;
   for (const auto& [g, n] : count)
-    weight[g] = c.balance_exact ? double(largest) / double(n)
-                                : std::max(1.0, double(std::lround(double(largest) / double(n))));
+    weight[g] = c.balance_exact ? double(largest) / double(n)  // >= 1: largest >= n
+                                : double(std::lround(double(largest) / double(n)));
   std::map<std::string, double> owed;  // balance_exact: copies due to each gesture, not yet given
   std::vector<int64_t> pool;
   pool.reserve(size_t(source.size()));
@@ -231,8 +231,9 @@ std::vector<int64_t> SamplingPool(const data::WindowSource& source, const TrainC
     phase += in_phase;
     int copies = c.gesture_weight > 1 && in_phase ? c.gesture_weight : 1;
     if (c.balance_gestures) {
-      double& due = owed[gesture[size_t(i)]];
-      due += copies * weight[gesture[size_t(i)]];
+      const std::string& g = gesture[size_t(i)];
+      double& due = owed[g];
+      due += copies * weight[g];
       copies = int(std::floor(due + 0.5));
       due -= copies;
     }

@@ -414,14 +414,19 @@ TEST(ModelTrain, RejectsBadInput) {
 // with balance_exact the unrounded ratio on average.
 TEST(ModelTrain, BalancesTheGesturesOfAMultiGesturePool) {
   TrainConfig config = TinyTrain(1);
-  data::InMemoryWindows src = MakeSyntheticWindows(ShapeOf(config.net), 14, 41);
-  data::InMemoryWindows marked(src.shape());
-  for (int64_t i = 0; i < src.size(); ++i) {
-    data::Window w;
-    src.Get(i, &w);
-    w.gesture = i < 8 ? "left" : (i < 10 ? "circle" : "follow");  // 8, 2 and 4 windows
-    marked.Add(std::move(w));
-  }
+  const data::InMemoryWindows src = MakeSyntheticWindows(ShapeOf(config.net), 14, 41);
+  // windows 0..7 left, then circle up to `follow_from`, the rest follow
+  auto with_gestures = [&](int64_t follow_from) {
+    data::InMemoryWindows out(src.shape());
+    for (int64_t i = 0; i < src.size(); ++i) {
+      data::Window w;
+      src.Get(i, &w);
+      w.gesture = i < 8 ? "left" : (i < follow_from ? "circle" : "follow");
+      out.Add(std::move(w));
+    }
+    return out;
+  };
+  const data::InMemoryWindows marked = with_gestures(10);  // 8, 2 and 4 windows
   EXPECT_EQ(SamplingPool(marked, config).size(), 14u) << "off by default: every window once";
   config.balance_gestures = true;
   const std::vector<int64_t> pool = SamplingPool(marked, config);
@@ -432,13 +437,7 @@ TEST(ModelTrain, BalancesTheGesturesOfAMultiGesturePool) {
 
   // balance_exact: 8 left, 3 circle, 3 follow windows; circle and follow weigh 8 / 3 each, so
   // their windows come 3, 2, 3 times (error diffusion) and each gesture's share is 8
-  data::InMemoryWindows uneven(src.shape());
-  for (int64_t i = 0; i < src.size(); ++i) {
-    data::Window w;
-    src.Get(i, &w);
-    w.gesture = i < 8 ? "left" : (i < 11 ? "circle" : "follow");
-    uneven.Add(std::move(w));
-  }
+  const data::InMemoryWindows uneven = with_gestures(11);
   EXPECT_EQ(SamplingPool(uneven, config).size(), 8u + 3u * 3u + 3u * 3u) << "rounded: 8 / 3 -> 3";
   config.balance_exact = true;
   const std::vector<int64_t> exact = SamplingPool(uneven, config);
