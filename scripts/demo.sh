@@ -41,17 +41,8 @@ resume=(); [[ -d "$out/demos.h5.parts" ]] && resume=(--resume)
 [[ -f "$out/demos.h5" ]] || "$cli" collect "${cfg[@]}" \
   --out "$out/demos.h5" --plot "$out/demos.png" "${resume[@]}"
 
-# collect_one FILE CASE N [--set ...]: N demonstrations of one case only (3 in a smoke run), with
-# the demo's config and the given overrides; resumed when rerun
-collect_one() {
-  local file=$1 kind=$2 n=$3 resume=() counts="left: 0, right: 0, circle: 0, follow: 0, none: 0"
-  shift 3
-  [[ $fast == 1 ]] && n=3
-  counts=${counts/$kind: 0/$kind: $n}
-  [[ -d "$out/$file.parts" ]] && resume=(--resume)
-  [[ -f "$out/$file" ]] || "$cli" collect "${cfg[@]}" --set "collect.counts={$counts}" "$@" \
-    --out "$out/$file" "${resume[@]}"
-}
+# collect_one FILE CASE N [--set ...]: N demonstrations of one case only
+source scripts/collect_one.sh
 # none demonstrations for the multi-gesture network, every person making a motion that is not a
 # gesture: collect_nones FILE SEED [--set ...] (90 demos)
 collect_nones() {

@@ -23,22 +23,18 @@ start=$(date +%s)
 step() { printf '[%4d s] %s\n' $(( $(date +%s) - start )) "$*"; }
 
 step "collect: 60 circle demonstrations with a lower reach"
-file="$out/circle_lowreach.h5"
-resume=(); [[ -d "$file.parts" ]] && resume=(--resume)
-[[ -f "$file" ]] || "$cli" collect "${cfg[@]}" --set collect.seed=7 \
-  --set 'collect.counts={left: 0, right: 0, circle: 60, follow: 0, none: 0}' \
-  --set 'scenario.participants.train.reach=[0.62, 0.85]' --out "$file" "${resume[@]}"
+source scripts/collect_one.sh
+collect_one circle_lowreach.h5 circle 60 --set collect.seed=7 \
+  --set 'scenario.participants.train.reach=[0.62, 0.85]'
 
-for g in all all/member_1 all/member_2; do
-  step "train: the multi-gesture network $g"
-  run="$out/runs/$g"
-  more=(--set train.seed=0)
-  [[ "$g" == all/member_1 ]] && more=(--set train.seed=1)
-  [[ "$g" == all/member_2 ]] && more=(--set train.seed=2)
+for seed in 0 1 2; do
+  run="$out/runs/all"; (( seed > 0 )) && run+="/member_$seed"
+  step "train: the multi-gesture network ${run#"$out/runs/"} (train.seed $seed)"
   resume=(); [[ -f "$run/last.pt" ]] && resume=(--resume)
   "$cli" train "${cfg[@]}" --config configs/multi.yaml --gestures all --set train.epochs=60 \
-    --set train.balance_exact=true "${more[@]}" --out "$run" "${resume[@]}" \
-    --data "$demo/demos.h5" "$demo/none.h5" "$demo/wave.h5" "$file" "$demo/follow_close.h5"
+    --set train.balance_exact=true --set train.seed=$seed --out "$run" "${resume[@]}" \
+    --data "$demo/demos.h5" "$demo/none.h5" "$demo/wave.h5" "$out/circle_lowreach.h5" \
+    "$demo/follow_close.h5"
 done
 
 for pool in hard eval; do
