@@ -31,8 +31,11 @@ void WritePoolSheet(const SimFileConfig& cfg, const sim::DemoOptions& o, int cou
   const std::string path = o.out_dir + "/pool_sheet.png";
   MakeDirs(o.out_dir);
   WritePng(path, sim::PoolSheet(cfg.sim, cfg.scenario, o.gesture, o.pool, count, o.seed));
-  std::printf("%s: participants 0-%d of the %s pool, %s\n", path.c_str(), count - 1,
-              std::string(sim::PoolName(o.pool)).c_str(), std::string(sim::GestureName(o.gesture)).c_str());
+  const std::string csv = o.out_dir + "/pool_sheet.csv";
+  WriteFileAtomic(csv, sim::ParticipantsCsv(o.pool, cfg.scenario.participants.Of(o.pool), count));
+  std::printf("%s: participants 0-%d of the %s pool, %s (their drawn styles: %s)\n", path.c_str(),
+              count - 1, std::string(sim::PoolName(o.pool)).c_str(),
+              std::string(sim::GestureName(o.gesture)).c_str(), csv.c_str());
 }
 
 }  // namespace
@@ -72,7 +75,8 @@ void AddSimCommand(CLI::App& app) {
   auto sheet = std::make_shared<int>(0);
   cmd->add_option("--pool-sheet", *sheet,
                   "instead of an episode: write DIR/pool_sheet.png, participants 0..N-1 of "
-                  "--pool doing --scenario, as the camera sees them in the held pose");
+                  "--pool doing --scenario, as the camera sees them in the held pose, and "
+                  "DIR/pool_sheet.csv, each one's drawn height, colours, timing and motion");
   cmd->callback([=] {
     SimFileConfig cfg = LoadConfig<SimFileConfig>(args->configs, args->overrides);
     if (!bvh->empty()) {

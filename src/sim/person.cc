@@ -193,6 +193,27 @@ ParticipantStyle DrawParticipant(int id, Pool pool, const ParticipantRanges& r) 
   return s;
 }
 
+std::string ParticipantsCsv(Pool pool, const ParticipantRanges& ranges, int count) {
+  Require(count >= 1, "participants table: count must be >= 1, got {}", count);
+  auto rgb = [](const std::array<double, 3>& c) {
+    return fmt::format("{:.3f},{:.3f},{:.3f}", c[0], c[1], c[2]);
+  };
+  std::string csv =
+      "pool,id,height,leg_ratio,arm_ratio,shoulder_ratio,girth,skin_r,skin_g,skin_b,shirt_r,"
+      "shirt_g,shirt_b,pants_r,pants_g,pants_b,long_sleeves,onset_delay,duration,follow_hold,"
+      "amplitude,reach,speed,lean_deg,walk_speed,arc_radius\n";
+  for (int id = 0; id < count; ++id) {
+    const ParticipantStyle s = DrawParticipant(id, pool, ranges);
+    csv += fmt::format("{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{},{},{},{},{:.3f},{:.3f},{:.3f},"
+                       "{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f}\n",
+                       PoolName(pool), id, s.height, s.leg_ratio, s.arm_ratio, s.shoulder_ratio,
+                       s.girth, rgb(s.skin), rgb(s.shirt), rgb(s.pants), s.long_sleeves ? 1 : 0,
+                       s.onset_delay, s.duration, s.follow_hold, s.amplitude, s.reach, s.speed,
+                       s.lean_deg, s.walk_speed, s.arc_radius);
+  }
+  return csv;
+}
+
 BodyDims DimsFor(const ParticipantStyle& s) {
   Require(s.height > 0.5 && s.height < 2.5, "participant height must be in (0.5, 2.5) m, got {}",
           s.height);

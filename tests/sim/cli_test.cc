@@ -42,6 +42,27 @@ TEST(SimCli, WritesFramesGridsContactSheetAndTopDown) {
   EXPECT_GT(fs::file_size(dir / "top_down.png"), 5000u);
 }
 
+// --pool-sheet: the picture of a pool's people and the table of their drawn styles
+TEST(SimCli, PoolSheetWritesThePictureAndTheTable) {
+  const fs::path dir = fs::path(G2P_BINARY_DIR) / "sim_cli_pool_sheet";
+  fs::remove_all(dir);
+  const CliRun r = Cli("sim --pool-sheet 3 --pool hard --scenario circle --out " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(fs::exists(dir / "pool_sheet.png"));
+  std::FILE* f = std::fopen((dir / "pool_sheet.csv").c_str(), "r");
+  ASSERT_NE(f, nullptr);
+  int lines = 0, hard_rows = 0;
+  char buf[1024];
+  while (std::fgets(buf, sizeof(buf), f)) {
+    ++lines;
+    hard_rows += std::string(buf).rfind("hard,", 0) == 0 ? 1 : 0;
+  }
+  std::fclose(f);
+  EXPECT_EQ(lines, 4);  // the header and participants 0, 1, 2
+  EXPECT_EQ(hard_rows, 3);
+  EXPECT_THAT(r.out, ::testing::HasSubstr("pool_sheet.csv"));
+}
+
 TEST(SimCli, BadInputIsOneClearLine) {
   CliRun r = Cli("sim --scenario wave --out /tmp/g2p_sim_never");
   EXPECT_NE(r.code, 0);

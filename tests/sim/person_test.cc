@@ -3,10 +3,13 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <map>
 #include <set>
+#include <string>
+#include <vector>
 
 #include "g2p/core/error.h"
 #include "g2p/sim/world.h"
@@ -260,6 +263,43 @@ TEST(Participants, PoolsDrawFromTheirConfiguredRanges) {
   bad.reach = {0.5, 1.5};
   EXPECT_THAT(test_support::ErrorOf([&] { DrawParticipant(1, Pool::kTrain, bad); }),
               ::testing::HasSubstr("reach must lie in [0, 1]"));
+}
+
+// the table of a pool's people: one row per id, each the draw DrawParticipant gives
+TEST(Participants, CsvListsEachPersonsDrawnStyle) {
+  const ParticipantPools pools;
+  const std::string csv = ParticipantsCsv(Pool::kHard, pools.hard, 5);
+  auto split = [](const std::string& text, char sep) {
+    std::vector<std::string> out;
+    size_t a = 0;
+    for (size_t b; (b = text.find(sep, a)) != std::string::npos; a = b + 1)
+      out.push_back(text.substr(a, b - a));
+    out.push_back(text.substr(a));
+    return out;
+  };
+  const std::vector<std::string> lines = split(csv, '\n');
+  ASSERT_EQ(lines.size(), 7u);  // the header, five people and the empty rest after the last \n
+  EXPECT_EQ(lines.back(), "");
+  const auto header = split(lines[0], ',');
+  ASSERT_EQ(header.size(), 26u);
+  auto column = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    EXPECT_NE(it, header.end()) << name;
+    return size_t(it - header.begin());
+  };
+  for (int id = 0; id < 5; ++id) {
+    const auto row = split(lines[id + 1], ',');
+    ASSERT_EQ(row.size(), header.size());
+    const ParticipantStyle s = DrawParticipant(id, Pool::kHard, pools.hard);
+    EXPECT_EQ(row[column("pool")], "hard");
+    EXPECT_EQ(std::stoi(row[column("id")]), id);
+    EXPECT_NEAR(std::stod(row[column("height")]), s.height, 5e-4);
+    EXPECT_NEAR(std::stod(row[column("reach")]), s.reach, 5e-4);
+    EXPECT_NEAR(std::stod(row[column("shirt_g")]), s.shirt[1], 5e-4);
+    EXPECT_NEAR(std::stod(row[column("duration")]), s.duration, 5e-4);
+  }
+  EXPECT_NE(lines[1].substr(5), lines[2].substr(5));  // other people
+  EXPECT_THROW(ParticipantsCsv(Pool::kEval, pools.eval, 0), Error);
 }
 
 TEST(Participants, ReachTakesTheArmPartOfTheWay) {

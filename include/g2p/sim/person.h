@@ -77,6 +77,11 @@ struct ParticipantStyle {
 ParticipantStyle DrawParticipant(int id, Pool pool, const ParticipantRanges& ranges);
 /// ... from the pool's default ranges (ParticipantPools{}).
 ParticipantStyle DrawParticipant(int id, Pool pool);
+/// Participants 0..count-1 of `pool` drawn from `ranges` as CSV: a header, then one row per
+/// person with every drawn field (body, colours as r g b, timing and motion), so that a study's
+/// people can be read next to its trials (`gesture2path sim --pool-sheet N` writes it beside the
+/// picture). Throws g2p::Error when count < 1 or the ranges are invalid.
+std::string ParticipantsCsv(Pool pool, const ParticipantRanges& ranges, int count);
 
 /// Joint angles of the skeleton (radians) plus the root. Shoulder: abduction in the frontal
 /// plane (0 = arm down, pi/2 = out to the side, pi = straight up), flexion forward, internal
