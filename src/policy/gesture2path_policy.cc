@@ -193,6 +193,8 @@ void Gesture2PathPolicy::Reset(const Eigen::Vector2d& goal_W, uint64_t seed) {
   record_.answer = answers_ > 0 ? 0 : -1;
   candidate_ = -1;
   candidate_run_ = 0;
+  steady_ = -1;
+  steady_run_ = 0;
   record_.predicted_path_W.clear();
   record_.reason.clear();
 }
@@ -325,10 +327,18 @@ void Gesture2PathPolicy::PredictAnswer(std::array<float, 2> tau) {
     const bool sure = best != 0 && p >= config_.latch_probability && std::isfinite(p);
     candidate_run_ = sure ? (best == candidate_ ? candidate_run_ + 1 : 1) : 0;
     candidate_ = sure ? best : -1;
-    // a first answer after latch_predictions, another in place of it after relatch_predictions
-    // (0: never); candidate_run_ > 0 only for a sure class other than none
+    // the sustained latch: the same class other than none the most likely, steadily
+    const bool steady = best != 0 && p >= config_.sustained_probability && std::isfinite(p);
+    steady_run_ = steady ? (best == steady_ ? steady_run_ + 1 : 1) : 0;
+    steady_ = steady ? best : -1;
+    // a first answer after latch_predictions (or sustained_predictions of steady evidence),
+    // another in place of it after relatch_predictions (0: never); candidate_run_ and
+    // steady_run_ are > 0 only for a class other than none
     const int needed = answer_ == 0 ? config_.latch_predictions : config_.relatch_predictions;
     if (needed > 0 && best != answer_ && candidate_run_ >= needed) answer_ = best;
+    if (answer_ == 0 && config_.sustained_predictions > 0 &&
+        steady_run_ >= config_.sustained_predictions)
+      answer_ = best;
     drive = answer_;
   }
   const size_t n = deltas_.size();

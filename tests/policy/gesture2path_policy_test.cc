@@ -241,7 +241,9 @@ TEST_F(PolicyTest, LatePredictionsAreDiscarded) {
 // follow a script of classes, one per prediction (-1: nobody is sure).
 class AnswerNet : public DeltaPredictor {
  public:
-  explicit AnswerNet(std::vector<int> script) : script_(std::move(script)) {}
+  // sure_logit: the scripted class's logit against 0 for the other four (6: p 0.99, 2.5: 0.75)
+  explicit AnswerNet(std::vector<int> script, float sure_logit = 6.f)
+      : script_(std::move(script)), sure_logit_(sure_logit) {}
   data::WindowShape shape() const override { return {10, 10, 64, 128}; }
   void Predict(const uint8_t* const*, const int8_t* const*, std::array<float, 2>, float*,
                const float* const*) override {
@@ -256,12 +258,13 @@ class AnswerNet : public DeltaPredictor {
         answers[(c * 10 + i) * 2 + 1] = 0.01f * float(c);
       }
     const int sure = calls_ < int(script_.size()) ? script_[size_t(calls_)] : 0;
-    for (int c = 0; c < 5; ++c) logits[c] = sure < 0 ? 0.f : (c == sure ? 6.f : 0.f);  // p 0.99
+    for (int c = 0; c < 5; ++c) logits[c] = sure < 0 ? 0.f : (c == sure ? sure_logit_ : 0.f);
     ++calls_;
   }
 
  private:
   std::vector<int> script_;
+  float sure_logit_;
   int calls_ = 0;
 };
 
@@ -397,6 +400,46 @@ TEST_F(PolicyTest, AnswerHeadsRelatchALaterSureAnswer) {
   const auto kept_log = RunEpisode(*world_, kept, ScenarioFor(sim::Gesture::kNone), 5, options);
   EXPECT_EQ(kept_log.latched_answer, 1);
   EXPECT_EQ(kept_log.first_latched_answer, 1);
+}
+
+// sustained_predictions: steady evidence below latch_probability latches the first answer too
+TEST_F(PolicyTest, AnswerHeadsLatchSteadyEvidenceWhenSustained) {
+  // circle the most likely at p 0.75 in 4 predictions, none, then left at 0.75 in 5
+  const std::vector<int> script = {0, 1, 1, 1, 1, 0, 3, 3, 3, 3, 3, 0, 0, 0};
+  Gesture2PathConfig config;
+  config.period = 1;  // latch_probability 0.9 x 2: never sure enough
+  EpisodeOptions options;
+  options.max_time_s = 2.0;
+  const auto scenario = ScenarioFor(sim::Gesture::kNone);
+  auto run = [&](const Gesture2PathConfig& c) {
+    Gesture2PathPolicy policy(std::make_unique<AnswerNet>(script, 2.5f), c, mpc::MpcConfig{});
+    return RunEpisode(*world_, policy, scenario, 5, options);
+  };
+  const auto off = run(config);
+  EXPECT_EQ(off.latched_answer, 0) << "sustained_predictions 0: only the 0.9 latch";
+  config.sustained_probability = 0.7;
+  config.sustained_predictions = 5;
+  const auto steady = run(config);
+  const std::vector<int> drove = DrivenClasses(steady);
+  ASSERT_GE(drove.size(), script.size());
+  const std::vector<int> expected = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 3, 3, 3, 3};
+  EXPECT_EQ(std::vector<int>(drove.begin(), drove.begin() + long(expected.size())), expected)
+      << "four steady circles are not enough, the fifth steady left latches";
+  EXPECT_EQ(steady.latched_answer, 3);
+  EXPECT_DOUBLE_EQ(steady.latched_s, steady.steps[10].t);
+  config.sustained_predictions = 4;
+  EXPECT_EQ(run(config).latched_answer, 1) << "four are enough for 4";
+  config.sustained_probability = 0.8;
+  EXPECT_EQ(run(config).latched_answer, 0) << "0.75 is not steady at 0.8";
+  Gesture2PathConfig bad;
+  bad.sustained_probability = 1.5;
+  EXPECT_NE(test_support::ErrorOf([&] { bad.Validate(); })
+                .find("sustained_probability must be in (0, 1]"),
+            std::string::npos);
+  bad = {};
+  bad.sustained_predictions = -1;
+  EXPECT_NE(test_support::ErrorOf([&] { bad.Validate(); }).find("sustained_predictions must be >= 0"),
+            std::string::npos);
 }
 
 TEST_F(PolicyTest, WrongObservationSizeIsAClearError) {

@@ -140,6 +140,11 @@ struct Gesture2PathConfig {
   double latch_probability = 0.9;
   int latch_predictions = 2;
   int relatch_predictions = 0;
+  // A second way to the first answer, for evidence that is steady but not sure: one class other
+  // than none, the gesture head's most likely with at least sustained_probability, in
+  // sustained_predictions predictions in a row (0: off, only the latch above latches).
+  double sustained_probability = 0.7;
+  int sustained_predictions = 0;
   // Answer heads with a latch: plain_until_latched makes the MPC drive the plain crossing (to
   // the final goal, as the MPC baseline does) while no answer has latched, instead of none's set
   // of deltas: the network then only decides whether and how to answer. The speed cap still
@@ -164,6 +169,11 @@ struct Gesture2PathConfig {
     v("relatch_predictions", relatch_predictions,
       "answer heads: another answer, sure in this many predictions in a row, replaces a latched "
       "one (0: never)");
+    v("sustained_probability", sustained_probability,
+      "answer heads: the first answer also latches when one class other than none is the most "
+      "likely with at least this probability ...");
+    v("sustained_predictions", sustained_predictions,
+      "answer heads: ... in this many predictions in a row (0: off)");
     v("plain_until_latched", plain_until_latched,
       "answer heads: until an answer latches, the MPC drives to the goal itself instead of "
       "none's set of deltas");
@@ -183,6 +193,11 @@ struct Gesture2PathConfig {
     Require(latch_predictions >= 1, "latch_predictions must be >= 1, got {}", latch_predictions);
     Require(relatch_predictions >= 0, "relatch_predictions must be >= 0, got {}",
             relatch_predictions);
+    Require(std::isfinite(sustained_probability) && sustained_probability > 0 &&
+                sustained_probability <= 1,
+            "sustained_probability must be in (0, 1], got {}", sustained_probability);
+    Require(sustained_predictions >= 0, "sustained_predictions must be >= 0, got {}",
+            sustained_predictions);
     safety.Validate();
     inject.Validate();
   }
@@ -239,6 +254,8 @@ class Gesture2PathPolicy : public Policy {
   int answer_ = 0;        // the class that drives (0: none)
   int candidate_ = -1;    // the class sure in the last predictions, and in how many in a row
   int candidate_run_ = 0;
+  int steady_ = -1;       // the same for the sustained latch (sustained_probability)
+  int steady_run_ = 0;
   bool plain_until_latched_ = false;  // config's option, where it applies (answer heads, a latch)
   // current intermediate target
   bool has_target_ = false;
