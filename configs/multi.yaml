@@ -9,5 +9,6 @@ train:
   gesture_label_ignore_after: true  # ... and no head target after it in a gesture demo (none
                              # demos stay none): the head is not taught "none" while the expert
                              # answers (session 18; the follow set's misses 9 -> 1 of 72)
+  balance_exact: true        # every gesture's share of an epoch exactly the largest's (session 22)
   net:
     answer_heads: true       # one set of deltas per gesture; the policy latches the named one

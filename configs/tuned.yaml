@@ -43,6 +43,8 @@ policy:
     speed_cap_factor: 1.0        # MPC speed capped at the predicted speed (paper: no cap)
     plain_until_latched: true    # multi-gesture net: the MPC drives the plain crossing until an
                                  # answer latches, not none's deltas (paper: no multi-gesture net)
+    sustained_predictions: 5     # multi-gesture net: a class other than none the most likely at
+                                 # >= 0.7 in 5 predictions in a row also latches (session 23)
 study:
   checkpoint: last.pt            # the last epoch (paper: the lowest validation L2, best.pt)
   paper_loop: true               # also run the same networks with the paper's loop (g2p_paper)

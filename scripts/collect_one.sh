@@ -1,5 +1,5 @@
 # shellcheck shell=bash disable=SC2154  # out, cli, cfg (and fast) come from the sourcing script
-# Sourced by scripts/demo.sh and scripts/multi3.sh (not run on its own).
+# Sourced by scripts/demo.sh (not run on its own).
 # collect_one FILE CASE N [--set ...]: N demonstrations of one case only (3 when $fast is 1) into
 # $out/FILE, with "$cli" collect "${cfg[@]}" and the given overrides; resumed when rerun, skipped
 # when the file is complete.
