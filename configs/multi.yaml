@@ -10,5 +10,8 @@ train:
                              # demos stay none): the head is not taught "none" while the expert
                              # answers (session 18; the follow set's misses 9 -> 1 of 72)
   balance_exact: true        # every gesture's share of an epoch exactly the largest's (session 22)
+  val_max_windows: 500       # a smaller validation subset each epoch: 3 min 10 s per training
+                             # instead of 4 min 15 s; the policy reads last.pt, which is the same
+                             # (session 23)
   net:
     answer_heads: true       # one set of deltas per gesture; the policy latches the named one
