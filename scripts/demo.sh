@@ -67,7 +67,8 @@ collect_extra > "$out/collect_extra.log" 2>&1 &
 extra_pid=$!
 resume=(); [[ -d "$out/demos.h5.parts" ]] && resume=(--resume)
 [[ -f "$out/demos.h5" ]] || "$cli" collect "${cfg[@]}" \
-  --out "$out/demos.h5" --plot "$out/demos.png" "${resume[@]}" || { kill "$extra_pid"; exit 1; }
+  --out "$out/demos.h5" --plot "$out/demos.png" "${resume[@]}" ||
+  { wait "$extra_pid"; echo "demo: the main collection failed"; exit 1; }  # the others complete
 wait "$extra_pid" || { cat "$out/collect_extra.log"; echo "demo: a collection failed"; exit 1; }
 grep -E '^===|^collected' "$out/collect_extra.log" || true
 

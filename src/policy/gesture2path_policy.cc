@@ -191,10 +191,8 @@ void Gesture2PathPolicy::Reset(const Eigen::Vector2d& goal_W, uint64_t seed) {
   target_t_ = -1;
   answer_ = 0;
   record_.answer = answers_ > 0 ? 0 : -1;
-  candidate_ = -1;
-  candidate_run_ = 0;
-  steady_ = -1;
-  steady_run_ = 0;
+  sure_ = {};
+  steady_ = {};
   record_.predicted_path_W.clear();
   record_.reason.clear();
 }
@@ -324,20 +322,17 @@ void Gesture2PathPolicy::PredictAnswer(std::array<float, 2> tau) {
   int drive = best;  // without a latch the named class drives
   if (config_.latch_probability <= 1) {
     // the latch: one class other than none, sure in latch_predictions predictions in a row
-    const bool sure = best != 0 && p >= config_.latch_probability && std::isfinite(p);
-    candidate_run_ = sure ? (best == candidate_ ? candidate_run_ + 1 : 1) : 0;
-    candidate_ = sure ? best : -1;
-    // the sustained latch: the same class other than none the most likely, steadily
-    const bool steady = best != 0 && p >= config_.sustained_probability && std::isfinite(p);
-    steady_run_ = steady ? (best == steady_ ? steady_run_ + 1 : 1) : 0;
-    steady_ = steady ? best : -1;
+    // and the sustained latch: the same class the most likely at sustained_probability
+    const bool other = best != 0 && std::isfinite(p);
+    sure_.Update(best, other && p >= config_.latch_probability);
+    steady_.Update(best, other && p >= config_.sustained_probability);
     // a first answer after latch_predictions (or sustained_predictions of steady evidence),
-    // another in place of it after relatch_predictions (0: never); candidate_run_ and
-    // steady_run_ are > 0 only for a class other than none
+    // another in place of it after relatch_predictions (0: never); a streak's run is > 0 only
+    // for a class other than none
     const int needed = answer_ == 0 ? config_.latch_predictions : config_.relatch_predictions;
-    if (needed > 0 && best != answer_ && candidate_run_ >= needed) answer_ = best;
+    if (needed > 0 && best != answer_ && sure_.run >= needed) answer_ = best;
     if (answer_ == 0 && config_.sustained_predictions > 0 &&
-        steady_run_ >= config_.sustained_predictions)
+        steady_.run >= config_.sustained_predictions)
       answer_ = best;
     drive = answer_;
   }

@@ -252,10 +252,18 @@ class Gesture2PathPolicy : public Policy {
   int answers_ = 0;
   std::vector<float> answer_deltas_, logits_;
   int answer_ = 0;        // the class that drives (0: none)
-  int candidate_ = -1;    // the class sure in the last predictions, and in how many in a row
-  int candidate_run_ = 0;
-  int steady_ = -1;       // the same for the sustained latch (sustained_probability)
-  int steady_run_ = 0;
+  // a class other than none that met a probability threshold in the last predictions, and in
+  // how many in a row (class -1, run 0: none did)
+  struct Streak {
+    int cls = -1;
+    int run = 0;
+    void Update(int best, bool met) {
+      run = met ? (best == cls ? run + 1 : 1) : 0;
+      cls = met ? best : -1;
+    }
+  };
+  Streak sure_;    // at latch_probability
+  Streak steady_;  // at sustained_probability
   bool plain_until_latched_ = false;  // config's option, where it applies (answer heads, a latch)
   // current intermediate target
   bool has_target_ = false;
